@@ -1,0 +1,451 @@
+"""Riemannian fast marching: distance maps, Voronoi labels, local updates (DESIGN §3).
+
+The scheme is the causal Eulerian discretisation built on Selling's
+decomposition of ``D = H⁻¹`` (Mirebeau 2019): at each pixel ``D = Σ ρ_k v_k v_kᵀ``
+with three integer offsets ``v_k``, and ``U`` solves
+``Σ ρ_k max(0, U - min(U(x ± v_k)))² = h²``. It is monotone and causal for every
+anisotropy, so a Dijkstra-like ordering is exact for the discrete system and
+the error does not blow up with the anisotropy ratio.
+"""
+
+from __future__ import annotations
+
+import weakref
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _fm_kernels as K
+from .metric import Metric
+
+__all__ = ["fast_marching", "Propagation", "Stencil", "SEED_RADIUS"]
+
+#: Pixels within this many pixels of a seed get the exact local distance
+#: ``sqrt((x - s)ᵀ H(s) (x - s))`` instead of the marched one.
+SEED_RADIUS = 2.0
+
+
+# --------------------------------------------------------------------------- validation
+def _check_metric(metric) -> Metric:
+    if not isinstance(metric, Metric):
+        raise TypeError(f"metric must be an anigeo.Metric, got {type(metric).__name__}")
+    return metric
+
+
+def _check_spacing(spacing) -> float:
+    try:
+        h = float(spacing)
+    except (TypeError, ValueError):
+        raise TypeError(f"spacing must be a positive number, got {spacing!r}") from None
+    if not np.isfinite(h) or h <= 0:
+        raise ValueError(f"spacing must be a positive finite number, got {spacing!r}")
+    return h
+
+
+def check_domain(domain, shape) -> np.ndarray | None:
+    """Validate a boolean mask of the grid's shape (``None``: the whole grid)."""
+    if domain is None:
+        return None
+    d = np.asarray(domain)
+    if d.dtype != bool:
+        if np.issubdtype(d.dtype, np.integer) and d.size and np.isin(d, (0, 1)).all():
+            d = d.astype(bool)
+        else:
+            raise TypeError(f"domain must be a boolean mask, got dtype {d.dtype}")
+    if d.shape != tuple(shape):
+        raise ValueError(f"domain has shape {d.shape}, expected the grid shape {tuple(shape)}")
+    if not d.any():
+        raise ValueError("domain is empty (no True pixel)")
+    return np.ascontiguousarray(d)
+
+
+def check_points(points, shape, domain=None, name: str = "seeds") -> np.ndarray:
+    """Validate points ``(k, 2)`` or ``(2,)`` in pixel units inside the grid and domain."""
+    try:
+        pts = np.array(points, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be an array of (i, j) pairs, got {points!r}") from None
+    if pts.ndim == 1 and pts.shape[0] == 2:
+        pts = pts[None, :]
+    if pts.ndim != 2 or pts.shape[1] != 2:
+        raise ValueError(f"{name} must have shape (k, 2), got {pts.shape}")
+    if pts.shape[0] == 0:
+        raise ValueError(f"{name} is empty: give at least one (i, j) point")
+    bad = ~np.isfinite(pts).all(axis=1)
+    if bad.any():
+        k = int(np.flatnonzero(bad)[0])
+        raise ValueError(f"{name}[{k}] = {tuple(pts[k])} is not finite")
+    n0, n1 = shape
+    out = (pts[:, 0] < 0) | (pts[:, 0] > n0 - 1) | (pts[:, 1] < 0) | (pts[:, 1] > n1 - 1)
+    if out.any():
+        k = int(np.flatnonzero(out)[0])
+        raise ValueError(
+            f"{name}[{k}] = {tuple(pts[k])} lies outside the grid [0, {n0 - 1}] x [0, {n1 - 1}]"
+        )
+    if domain is not None:
+        near = np.rint(pts).astype(np.int64)
+        off = ~domain[near[:, 0], near[:, 1]]
+        if off.any():
+            k = int(np.flatnonzero(off)[0])
+            raise ValueError(f"{name}[{k}] = {tuple(pts[k])} lies outside the domain")
+    return pts
+
+
+# --------------------------------------------------------------------------- stencil
+@dataclass(eq=False)
+class Stencil:
+    """Selling stencils of a metric on a domain, with the reverse-neighbour table.
+
+    Built once per (metric, domain, spacing) and shared by every propagation on
+    them. Memory: 30 bytes per pixel for the stencils, 4 + 2·(≈6.5) for the
+    reverse table.
+    """
+
+    shape: tuple[int, int]
+    spacing: float
+    offsets: np.ndarray  # int8 (n, 3, 2)
+    weights: np.ndarray  # float64 (n, 3), rho_k / h^2
+    state0: np.ndarray  # uint8 (n,), FAR / OUTSIDE and FALLBACK bits
+    rptr: np.ndarray  # int32 (n + 1,)
+    rent: np.ndarray  # int8 (nnz, 2)
+
+    @classmethod
+    def build(cls, metric: Metric, domain: np.ndarray | None, spacing: float) -> Stencil:
+        n0, n1 = metric.shape
+        n = n0 * n1
+        offsets = np.empty((n, 3, 2), dtype=np.int8)
+        weights = np.empty((n, 3), dtype=np.float64)
+        bad = K.build_stencils(
+            metric.h00.ravel(), metric.h01.ravel(), metric.h11.ravel(), spacing, offsets, weights
+        )
+        if bad >= 0:
+            idx = np.unravel_index(bad, metric.shape)
+            raise ValueError(
+                f"metric at pixel {tuple(int(v) for v in idx)} is too anisotropic or too badly "
+                "conditioned for the Selling stencil (offsets longer than 127 px)"
+            )
+        inside = np.ones(n, dtype=bool) if domain is None else domain.ravel()
+        state0 = np.empty(n, dtype=np.uint8)
+        K.init_state(n0, n1, inside, offsets, weights, state0)
+        rptr, rent = K.build_reverse(n0, n1, offsets, weights, state0)
+        if rptr[-1] >= 2**31:
+            raise ValueError(f"grid {metric.shape} is too large for the reverse stencil table")
+        rptr32 = rptr.astype(np.int32)
+        return cls((n0, n1), spacing, offsets, weights, state0, rptr32, rent)
+
+    @property
+    def nbytes(self) -> int:
+        return sum(
+            a.nbytes for a in (self.offsets, self.weights, self.state0, self.rptr, self.rent)
+        )
+
+
+_STENCIL_CACHE: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def get_stencil(metric: Metric, domain: np.ndarray | None, spacing: float) -> Stencil:
+    """The cached :class:`Stencil` of ``(metric, domain, spacing)``, built on first use."""
+    key = (spacing, None if domain is None else hash(np.packbits(domain).tobytes()))
+    per_metric = _STENCIL_CACHE.setdefault(metric, {})
+    st = per_metric.get(key)
+    if st is None:
+        st = Stencil.build(metric, domain, spacing)
+        if len(per_metric) >= 2:  # bound memory: keep the two latest domains
+            per_metric.pop(next(iter(per_metric)))
+        per_metric[key] = st
+    return st
+
+
+# --------------------------------------------------------------------------- propagation
+_EMPTY_I64 = np.empty(0, dtype=np.int64)
+
+
+class Propagation:
+    """Result of a fast marching: distance map, Voronoi labels, seeds, and local updates.
+
+    Built by :func:`fast_marching`; see there for the parameters.
+
+    Attributes
+    ----------
+    distance : ndarray float64, shape (n0, n1)
+        Geodesic distance to the closest seed in physical units; ``inf`` where
+        unreached (outside the domain or not connected to a seed).
+    labels : ndarray int32, shape (n0, n1)
+        Index (into :attr:`seeds`) of the closest seed; ``-1`` where unreached.
+    seeds : ndarray float64, shape (k, 2)
+        Seed positions ``(i, j)`` in pixel units.
+    metric : Metric
+    domain : ndarray bool, shape (n0, n1), or None
+    spacing : float
+        Physical grid step ``h``.
+    """
+
+    def __init__(self, metric: Metric, domain, spacing: float, stencil: Stencil):
+        self.metric = metric
+        self.domain = domain
+        self.spacing = spacing
+        self._stencil = stencil
+        n = metric.shape[0] * metric.shape[1]
+        self._dist = np.full(n, np.inf)
+        self._lab = np.full(n, -1, dtype=np.int32)
+        self._state = stencil.state0.copy()
+        self._seeds = np.empty((0, 2))
+        self._history: list[tuple] = []
+        self._last_changed = _EMPTY_I64
+
+    # ----------------------------------------------------------------- views
+    @property
+    def shape(self) -> tuple[int, int]:
+        """Grid shape ``(n0, n1)``."""
+        return self.metric.shape
+
+    @property
+    def distance(self) -> np.ndarray:
+        v = self._dist.reshape(self.shape)
+        v.flags.writeable = False
+        return v
+
+    @property
+    def labels(self) -> np.ndarray:
+        v = self._lab.reshape(self.shape)
+        v.flags.writeable = False
+        return v
+
+    @property
+    def seeds(self) -> np.ndarray:
+        return self._seeds.copy()
+
+    @property
+    def n_seeds(self) -> int:
+        return self._seeds.shape[0]
+
+    @property
+    def stencil(self) -> Stencil:
+        """The Selling stencils and reverse table used by this propagation."""
+        return self._stencil
+
+    @property
+    def can_undo(self) -> bool:
+        """Whether :meth:`undo` has an insertion to revert."""
+        return bool(self._history)
+
+    def changed_pixels(self) -> np.ndarray:
+        """Linear indices of the pixels whose distance the last march changed."""
+        return self._last_changed.copy()
+
+    def max_distance(self) -> tuple[float, tuple[int, int]]:
+        """Largest finite distance and the pixel ``(i, j)`` where it is reached."""
+        d = np.where(np.isfinite(self._dist), self._dist, -np.inf)
+        p = int(np.argmax(d))
+        return float(d[p]), tuple(int(v) for v in np.unravel_index(p, self.shape))
+
+    def flow(self) -> np.ndarray:
+        """Unit geodesic flow field, shape (n0, n1, 2): direction of ``-H⁻¹∇U``.
+
+        Built from the upwind terms of the scheme (DESIGN §3.5): following it
+        from a pixel descends the distance toward its closest seed.
+        """
+        st = self._stencil
+        out = np.empty(self.shape + (2,))
+        K.upwind_flow(*self.shape, self._dist, self._state, st.offsets, st.weights, out)
+        return out
+
+    def copy(self) -> Propagation:
+        """Independent copy (the stencil is shared, it is read-only)."""
+        new = Propagation.__new__(Propagation)
+        new.__dict__.update(self.__dict__)
+        new._dist = self._dist.copy()
+        new._lab = self._lab.copy()
+        new._state = self._state.copy()
+        new._seeds = self._seeds.copy()
+        new._history = list(self._history)
+        return new
+
+    def __repr__(self) -> str:
+        reached = int(np.isfinite(self._dist).sum())
+        return (
+            f"Propagation(shape={self.shape}, seeds={self.n_seeds}, reached={reached}, "
+            f"spacing={self.spacing})"
+        )
+
+    # ----------------------------------------------------------------- marching
+    def _seed_start(self, pts: np.ndarray, first_label: int):
+        m = self.metric
+        inside = self._inside_flat()
+        pix, val, lab = [], [], []
+        for k, (si, sj) in enumerate(pts):
+            p, v = K.seed_pixels(
+                float(si),
+                float(sj),
+                SEED_RADIUS,
+                *self.shape,
+                inside,
+                m.h00.ravel(),
+                m.h01.ravel(),
+                m.h11.ravel(),
+                self.spacing,
+            )
+            pix.append(p)
+            val.append(v)
+            lab.append(np.full(p.shape[0], first_label + k, dtype=np.int32))
+        pix = np.concatenate(pix)
+        val = np.concatenate(val)
+        lab = np.concatenate(lab)
+        # Several seeds may claim a pixel: the smallest exact value wins, ties to the
+        # lower label, whatever the order of insertion.
+        order = np.lexsort((lab, val))
+        return pix[order], val[order], lab[order]
+
+    def _inside_flat(self) -> np.ndarray:
+        if self.domain is None:
+            if not hasattr(self, "_all_inside"):
+                self._all_inside = np.ones(self._dist.shape[0], dtype=bool)
+            return self._all_inside
+        return self.domain.ravel()
+
+    def _march(self, pix, val, lab, log: bool, stop_value: float = np.inf):
+        st = self._stencil
+        if log:
+            cap = 256
+            bufs = (
+                np.empty(cap, np.int64),
+                np.empty(cap),
+                np.empty(cap, np.int32),
+                np.empty(cap, np.uint8),
+            )
+        else:
+            bufs = (
+                np.empty(1, np.int64),
+                np.empty(1),
+                np.empty(1, np.int32),
+                np.empty(1, np.uint8),
+            )
+        li, ld, ll, ls, nlog, _ = K.march(
+            *self.shape,
+            self._dist,
+            self._lab,
+            self._state,
+            st.offsets,
+            st.weights,
+            st.rptr,
+            st.rent,
+            pix,
+            val,
+            lab,
+            log,
+            *bufs,
+            stop_value,
+        )
+        if log:
+            return li[:nlog].copy(), ld[:nlog].copy(), ll[:nlog].copy(), ls[:nlog].copy()
+        return None
+
+    def _run_full(self, pts: np.ndarray, stop_value: float = np.inf) -> None:
+        self._seeds = pts.copy()
+        pix, val, lab = self._seed_start(pts, 0)
+        self._march(pix, val, lab, log=False, stop_value=stop_value)
+        self._last_changed = _EMPTY_I64
+
+    def add_seed(self, point, *, keep_undo: bool = True) -> int:
+        """Insert a seed and update the distance map locally (paper §2).
+
+        The march starts from the new seed alone, on the current distances, and
+        only pixels whose distance decreases enter its front; its cost follows
+        the number of changed pixels, not the grid size. The result equals a
+        full :func:`fast_marching` with all seeds (up to round-off).
+
+        Parameters
+        ----------
+        point : (i, j)
+            New seed in pixel units, inside the grid and the domain.
+        keep_undo : bool
+            Keep the changed pixels' previous values so that :meth:`undo` can
+            revert this insertion. With False, earlier history is dropped too
+            (sampling many seeds then holds no memory).
+
+        Returns
+        -------
+        int
+            Number of pixels whose distance changed.
+        """
+        pt = check_points(point, self.shape, self.domain, name="point")
+        if pt.shape[0] != 1:
+            raise ValueError(f"point must be a single (i, j) pair, got {pt.shape[0]} points")
+        k = self.n_seeds
+        pix, val, lab = self._seed_start(pt, k)
+        log = self._march(pix, val, lab, log=True)
+        self._seeds = np.vstack([self._seeds, pt])
+        self._last_changed = log[0]
+        if keep_undo:
+            self._history.append(log)
+        else:
+            self._history.clear()
+        return int(log[0].shape[0])
+
+    def undo(self) -> None:
+        """Revert the last :meth:`add_seed` exactly (bit for bit).
+
+        Raises
+        ------
+        RuntimeError
+            If there is no insertion to revert.
+        """
+        if not self._history:
+            raise RuntimeError("nothing to undo: no add_seed(keep_undo=True) since the last march")
+        li, ld, ll, ls = self._history.pop()
+        K.restore(self._dist, self._lab, self._state, li, ld, ll, ls, li.shape[0])
+        self._seeds = self._seeds[:-1].copy()
+        self._last_changed = li
+
+
+def fast_marching(
+    metric: Metric,
+    seeds,
+    *,
+    domain=None,
+    spacing: float = 1.0,
+    stop_value: float | None = None,
+) -> Propagation:
+    """Geodesic distance map and Voronoi labels of ``seeds`` under a Riemannian metric.
+
+    Solves ``sqrt(∇Uᵀ H(x)⁻¹ ∇U) = 1`` with ``U = 0`` at the seeds (paper eq. 4)
+    by Selling-decomposition fast marching (DESIGN §3).
+
+    Parameters
+    ----------
+    metric : Metric
+        SPD tensor field ``H`` of shape ``(n0, n1)``.
+    seeds : array_like, shape (k, 2) or (2,)
+        Seed points ``(i, j)`` in pixel units; they may lie between pixel
+        centres but must lie in ``[0, n0-1] x [0, n1-1]`` and their nearest
+        pixel in the domain.
+    domain : bool ndarray, shape (n0, n1), optional
+        Pixels that may be entered. Pixels outside are ``inf`` / label ``-1``.
+        Paths are 4-connected at least; long stencil offsets may step over a
+        wall thinner than the offset (thick walls always block).
+    spacing : float
+        Physical size ``h`` of a pixel; distances are in these units.
+    stop_value : float, optional
+        Stop the front at this distance (for pictures of the propagation);
+        pixels beyond keep ``inf`` or a tentative value.
+
+    Returns
+    -------
+    Propagation
+        With ``distance`` (float64, physical units), ``labels`` (int32) and
+        ``seeds``; ``add_seed`` / ``undo`` update it locally.
+
+    Raises
+    ------
+    TypeError, ValueError
+        For a bad metric, seeds, domain or spacing; the message names the
+        argument and the first offending entry.
+    """
+    metric = _check_metric(metric)
+    h = _check_spacing(spacing)
+    dom = check_domain(domain, metric.shape)
+    pts = check_points(seeds, metric.shape, dom)
+    stop = np.inf if stop_value is None else float(stop_value)
+    prop = Propagation(metric, dom, h, get_stencil(metric, dom, h))
+    prop._run_full(pts, stop)
+    return prop

@@ -1,0 +1,327 @@
+"""Fields of symmetric 2x2 tensors on a grid: :class:`TensorField` and :class:`Metric`.
+
+Tensors are stored as three float64 arrays ``H00, H01, H11`` of the grid's shape,
+in the ``(i, j)`` = ``(row, column)`` axes (DESIGN §2). A :class:`Metric` is a
+:class:`TensorField` whose tensors are all symmetric positive definite; it defines
+the length of a curve as ``∫ sqrt(γ'ᵀ H(γ) γ') dt`` (paper eq. 1).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["TensorField", "Metric"]
+
+
+def _as_grid_shape(shape, name: str = "shape") -> tuple[int, int]:
+    try:
+        shp = tuple(int(s) for s in shape)
+    except TypeError as exc:
+        raise TypeError(f"{name} must be a pair of positive integers, got {shape!r}") from exc
+    if len(shp) != 2 or min(shp) < 1:
+        raise ValueError(f"{name} must be a pair of positive integers, got {shape!r}")
+    return shp
+
+
+def _index_str(flat_index: int, shape: tuple[int, ...]) -> str:
+    return str(tuple(int(v) for v in np.unravel_index(flat_index, shape)))
+
+
+def _components_from_array(data, name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    arr = np.asarray(data)
+    if arr.dtype == object or not np.issubdtype(arr.dtype, np.number):
+        raise TypeError(f"{name} must be a numeric array, got dtype {arr.dtype}")
+    if np.iscomplexobj(arr):
+        raise TypeError(f"{name} must be real, got dtype {arr.dtype}")
+    arr = arr.astype(np.float64, copy=False)
+    if arr.ndim == 4 and arr.shape[2:] == (2, 2):
+        bad = ~np.isfinite(arr).all(axis=(2, 3))
+        if bad.any():
+            raise ValueError(
+                f"{name} has a non-finite tensor at pixel {_index_str(np.flatnonzero(bad)[0], bad.shape)}"
+            )
+        h00, h01, h10, h11 = arr[..., 0, 0], arr[..., 0, 1], arr[..., 1, 0], arr[..., 1, 1]
+        scale = np.maximum(np.abs(h00) + np.abs(h11), np.finfo(float).tiny)
+        asym = np.abs(h01 - h10) > 1e-10 * scale
+        if asym.any():
+            idx = _index_str(np.flatnonzero(asym)[0], asym.shape)
+            raise ValueError(f"{name} is not symmetric at pixel {idx} (H01 != H10)")
+        return h00, 0.5 * (h01 + h10), h11
+    if arr.ndim == 3 and arr.shape[2] == 3:
+        return arr[..., 0], arr[..., 1], arr[..., 2]
+    raise ValueError(
+        f"{name} must have shape (n0, n1, 2, 2) or (n0, n1, 3) (H00, H01, H11), got {arr.shape}"
+    )
+
+
+class TensorField:
+    """A field of symmetric 2x2 tensors (positive semi-definite allowed).
+
+    Parameters
+    ----------
+    data : array_like
+        Shape ``(n0, n1, 2, 2)`` (full tensors, must be symmetric) or
+        ``(n0, n1, 3)`` holding ``(H00, H01, H11)`` in the ``(i, j)`` axes.
+
+    Notes
+    -----
+    Components are available as the float64 arrays :attr:`h00`, :attr:`h01`,
+    :attr:`h11`, each of shape ``(n0, n1)``.
+    """
+
+    _kind = "tensor field"
+
+    def __init__(self, data, *, _name: str = "data"):
+        h00, h01, h11 = _components_from_array(data, _name)
+        self._set(h00, h01, h11, _name)
+
+    def _set(self, h00, h01, h11, name):
+        h00 = np.ascontiguousarray(h00, dtype=np.float64)
+        h01 = np.ascontiguousarray(h01, dtype=np.float64)
+        h11 = np.ascontiguousarray(h11, dtype=np.float64)
+        if h00.ndim != 2 or h00.shape != h01.shape or h00.shape != h11.shape:
+            raise ValueError(f"{name} components must be 2-D arrays of one shape")
+        bad = ~(np.isfinite(h00) & np.isfinite(h01) & np.isfinite(h11))
+        if bad.any():
+            raise ValueError(
+                f"{name} has a non-finite tensor at pixel {_index_str(np.flatnonzero(bad)[0], bad.shape)}"
+            )
+        self._check(h00, h01, h11, name)
+        self.h00, self.h01, self.h11 = h00, h01, h11
+        for a in (self.h00, self.h01, self.h11):
+            a.flags.writeable = False
+
+    def _check(self, h00, h01, h11, name):
+        tol = 1e-12 * (np.abs(h00) + np.abs(h11))
+        bad = (h00 < -tol) | (h11 < -tol) | (h00 * h11 - h01 * h01 < -tol * tol - 1e-300)
+        if bad.any():
+            idx = _index_str(np.flatnonzero(bad)[0], bad.shape)
+            raise ValueError(f"{name} is not positive semi-definite at pixel {idx}")
+
+    @classmethod
+    def _from_components(cls, h00, h01, h11, name="data"):
+        obj = cls.__new__(cls)
+        obj._set(h00, h01, h11, name)
+        return obj
+
+    # ------------------------------------------------------------------ shape
+    @property
+    def shape(self) -> tuple[int, int]:
+        """Grid shape ``(n0, n1)``."""
+        return self.h00.shape
+
+    @property
+    def tensors(self) -> np.ndarray:
+        """Full tensors as a new ``(n0, n1, 2, 2)`` float64 array."""
+        out = np.empty(self.shape + (2, 2))
+        out[..., 0, 0] = self.h00
+        out[..., 0, 1] = self.h01
+        out[..., 1, 0] = self.h01
+        out[..., 1, 1] = self.h11
+        return out
+
+    def components(self) -> np.ndarray:
+        """Components ``(H00, H01, H11)`` stacked as a new ``(n0, n1, 3)`` array."""
+        return np.stack([self.h00, self.h01, self.h11], axis=-1)
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}(shape={self.shape})"
+
+    # ------------------------------------------------------------ spectral
+    def eigen(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Eigen-decomposition ``H = λ1 e1 e1ᵀ + λ2 e2 e2ᵀ`` (paper eq. 1).
+
+        Returns
+        -------
+        lam1, lam2 : ndarray, shape (n0, n1)
+            Eigenvalues with ``lam1 >= lam2``.
+        e1 : ndarray, shape (n0, n1, 2)
+            Unit eigenvector of ``lam1`` in the ``(i, j)`` axes (sign arbitrary);
+            ``e2 = (-e1[..., 1], e1[..., 0])``. Where the tensor is isotropic,
+            ``e1 = (1, 0)``.
+        """
+        a, c, b = self.h00, self.h01, self.h11
+        half_tr = 0.5 * (a + b)
+        r = np.hypot(0.5 * (a - b), c)
+        lam1 = half_tr + r
+        lam2 = half_tr - r
+        theta = 0.5 * np.arctan2(2.0 * c, a - b)
+        e1 = np.stack([np.cos(theta), np.sin(theta)], axis=-1)
+        return lam1, lam2, e1
+
+    def anisotropy(self) -> np.ndarray:
+        """Anisotropy ``α = (λ1 - λ2) / (λ1 + λ2)`` in ``[0, 1]`` (paper eq. 2), shape (n0, n1).
+
+        Zero tensors have anisotropy 0.
+        """
+        a, c, b = self.h00, self.h01, self.h11
+        tr = a + b
+        num = np.sqrt((a - b) ** 2 + 4.0 * c * c)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            alpha = np.where(tr > 0, num / np.where(tr > 0, tr, 1.0), 0.0)
+        return np.clip(alpha, 0.0, 1.0)
+
+    def orientation(self) -> np.ndarray:
+        """Angle θ of ``e1 = (cos θ, sin θ)`` in radians, in ``(-π/2, π/2]``, shape (n0, n1)."""
+        return 0.5 * np.arctan2(2.0 * self.h01, self.h00 - self.h11)
+
+
+class Metric(TensorField):
+    """A Riemannian metric: a field of symmetric positive definite 2x2 tensors.
+
+    Parameters
+    ----------
+    data : array_like
+        Shape ``(n0, n1, 2, 2)`` or ``(n0, n1, 3)`` (``H00, H01, H11``).
+
+    Raises
+    ------
+    ValueError
+        If a tensor is non-finite, asymmetric or not positive definite; the
+        message names the first bad pixel.
+
+    Notes
+    -----
+    A metric with eigenvalues ``1/h1², 1/h2²`` gives unit length to a step of
+    ``h1`` along ``e1`` and ``h2`` along ``e2``. Travel is cheapest along the
+    eigenvector of the *smallest* eigenvalue (``e2`` with this class's ordering
+    ``λ1 >= λ2``), so geodesics tend to follow it. The paper's remark that
+    geodesics follow ``e1`` refers to its grouping metric (eq. 9), whose first
+    eigenvector carries the smaller value ``ψ(μ1)``.
+    """
+
+    _kind = "metric"
+
+    def __init__(self, data):
+        super().__init__(data, _name="metric")
+
+    def _check(self, h00, h01, h11, name):
+        det = h00 * h11 - h01 * h01
+        bad = ~((h00 > 0) & (h11 > 0) & (det > 1e-14 * (h00 * h11)))
+        if bad.any():
+            idx = _index_str(np.flatnonzero(bad)[0], bad.shape)
+            raise ValueError(f"{name} is not positive definite at pixel {idx}")
+
+    # ----------------------------------------------------------- builders
+    @classmethod
+    def constant(cls, H, shape) -> Metric:
+        """The same tensor ``H`` (2x2 SPD array_like) at every pixel of a grid ``shape``."""
+        shp = _as_grid_shape(shape)
+        h = np.asarray(H, dtype=np.float64)
+        if h.shape != (2, 2):
+            raise ValueError(f"H must be a 2x2 matrix, got shape {h.shape}")
+        if not np.isfinite(h).all():
+            raise ValueError("H must be finite")
+        if abs(h[0, 1] - h[1, 0]) > 1e-12 * (abs(h[0, 0]) + abs(h[1, 1])):
+            raise ValueError("H must be symmetric")
+        if not (h[0, 0] > 0 and np.linalg.det(h) > 0):
+            raise ValueError("H must be positive definite")
+        off = 0.5 * (h[0, 1] + h[1, 0])
+        return cls._from_components(
+            np.full(shp, h[0, 0]), np.full(shp, off), np.full(shp, h[1, 1]), "H"
+        )
+
+    @classmethod
+    def isotropic(cls, W, shape=None) -> Metric:
+        """Isotropic metric ``H = W² Id`` from a cost per unit length ``W > 0``.
+
+        Parameters
+        ----------
+        W : array_like, shape (n0, n1), or scalar
+            Cost per unit length (a slowness). The distance map then solves the
+            eikonal equation ``|∇U| = W`` (paper eq. 6; the paper writes the
+            metric as ``W Id`` with its own ``W`` being our ``W²``).
+        shape : pair of int, optional
+            Grid shape, required when ``W`` is a scalar.
+        """
+        w = np.asarray(W, dtype=np.float64)
+        if w.ndim == 0:
+            if shape is None:
+                raise ValueError("shape is required when W is a scalar")
+            w = np.full(_as_grid_shape(shape), float(w))
+        elif w.ndim != 2:
+            raise ValueError(f"W must be a 2-D array, got shape {w.shape}")
+        if shape is not None and w.shape != _as_grid_shape(shape):
+            raise ValueError(f"W has shape {w.shape}, expected {tuple(shape)}")
+        bad = ~(np.isfinite(w) & (w > 0))
+        if bad.any():
+            idx = _index_str(np.flatnonzero(bad)[0], w.shape)
+            raise ValueError(f"W must be finite and > 0; bad value at pixel {idx}")
+        w2 = w * w
+        return cls._from_components(w2, np.zeros_like(w2), w2.copy(), "W")
+
+    @classmethod
+    def from_eigen(cls, theta, lam1, lam2, shape=None) -> Metric:
+        """Metric ``λ1 e1 e1ᵀ + λ2 e2 e2ᵀ`` with ``e1 = (cos θ, sin θ)`` in the ``(i, j)`` axes.
+
+        Parameters
+        ----------
+        theta : array_like or float
+            Angle of ``e1`` in radians, measured from the ``i`` axis toward ``j``.
+        lam1, lam2 : array_like or float
+            Eigenvalues (> 0) along ``e1`` and ``e2``.
+        shape : pair of int, optional
+            Grid shape; required when all three arguments are scalars.
+
+        Scalars and arrays broadcast to the grid.
+        """
+        th, l1, l2 = (np.asarray(v, dtype=np.float64) for v in (theta, lam1, lam2))
+        if shape is None:
+            try:
+                shp = np.broadcast_shapes(th.shape, l1.shape, l2.shape)
+            except ValueError as exc:
+                raise ValueError(f"theta, lam1, lam2 do not broadcast: {exc}") from None
+            if len(shp) != 2:
+                raise ValueError("shape is required unless theta, lam1 or lam2 is a 2-D array")
+        else:
+            shp = _as_grid_shape(shape)
+        for name, v in (("theta", th), ("lam1", l1), ("lam2", l2)):
+            try:
+                np.broadcast_to(v, shp)
+            except ValueError:
+                raise ValueError(f"{name} of shape {v.shape} does not broadcast to {shp}") from None
+            if not np.isfinite(v).all():
+                raise ValueError(f"{name} must be finite")
+        for name, v in (("lam1", l1), ("lam2", l2)):
+            if (v <= 0).any():
+                idx = _index_str(np.flatnonzero(np.broadcast_to(v, shp) <= 0)[0], shp)
+                raise ValueError(f"{name} must be > 0; bad value at pixel {idx}")
+        c, s = np.cos(th), np.sin(th)
+        h00 = np.broadcast_to(l1 * c * c + l2 * s * s, shp)
+        h01 = np.broadcast_to((l1 - l2) * c * s, shp)
+        h11 = np.broadcast_to(l1 * s * s + l2 * c * c, shp)
+        return cls._from_components(h00, h01, h11, "metric")
+
+    # ------------------------------------------------------------ transforms
+    def inverse(self) -> Metric:
+        """The field of inverse tensors ``H⁻¹`` (the dual metric ``D`` of eq. 4)."""
+        det = self.h00 * self.h11 - self.h01 * self.h01
+        return Metric._from_components(self.h11 / det, -self.h01 / det, self.h00 / det, "metric")
+
+    def determinant(self) -> np.ndarray:
+        """``det H`` per pixel, shape (n0, n1)."""
+        return self.h00 * self.h11 - self.h01 * self.h01
+
+    def with_anisotropy(self, alpha) -> Metric:
+        """Same eigenvectors and determinant, anisotropy (eq. 2) set to ``alpha``.
+
+        Parameters
+        ----------
+        alpha : float or array_like, shape (n0, n1)
+            Target anisotropy in ``[0, 1)``; 0 gives the isotropic metric
+            ``sqrt(det H) Id``.
+        """
+        a = np.asarray(alpha, dtype=np.float64)
+        if not np.isfinite(a).all() or (a < 0).any() or (a >= 1).any():
+            raise ValueError("alpha must lie in [0, 1)")
+        a = np.broadcast_to(a, self.shape)
+        _, _, e1 = self.eigen()
+        ratio = (1.0 + a) / (1.0 - a)
+        lam2 = np.sqrt(self.determinant() / ratio)
+        lam1 = ratio * lam2
+        return Metric.from_eigen(np.arctan2(e1[..., 1], e1[..., 0]), lam1, lam2)
+
+    def at(self, point) -> np.ndarray:
+        """The 2x2 tensor at the pixel nearest to ``point = (i, j)``."""
+        i, j = (int(np.clip(np.rint(v), 0, n - 1)) for v, n in zip(point, self.shape, strict=True))
+        return np.array([[self.h00[i, j], self.h01[i, j]], [self.h01[i, j], self.h11[i, j]]])
