@@ -1,0 +1,127 @@
+"""``anigeo distance`` and ``anigeo demo``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+import numpy as np
+
+from .fast_marching import fast_marching
+from .io import load_image, load_metric, parse_point, read_points_csv, save_array
+from .metric import Metric
+
+
+def image_cost_metric(img: np.ndarray, epsilon: float, invert: bool) -> Metric:
+    """Isotropic metric ``W = ε + f`` from a gray image ``f`` in [0, 1] (``1 - f`` if inverted)."""
+    f = 1.0 - img if invert else img
+    return Metric.isotropic(epsilon + np.clip(f, 0.0, None))
+
+
+def load_metric_input(path: str, epsilon: float, invert: bool) -> Metric:
+    """A ``.npz`` metric, or an image turned into the isotropic cost metric."""
+    if Path(path).suffix.lower() == ".npz":
+        return load_metric(path)
+    if epsilon <= 0:
+        raise ValueError(f"--epsilon must be > 0, got {epsilon}")
+    return image_cost_metric(load_image(path, as_gray=True), epsilon, invert)
+
+
+def gather_seeds(seed: tuple[str, ...], seeds_file: str | None) -> np.ndarray:
+    pts = [parse_point(s, "--seed") for s in seed]
+    if seeds_file:
+        pts.extend(map(tuple, read_points_csv(seeds_file, "--seeds")))
+    if not pts:
+        raise ValueError("give at least one seed with --seed i,j or --seeds FILE.csv")
+    return np.array(pts, dtype=float)
+
+
+@click.command("distance")
+@click.argument("input_path", metavar="INPUT", type=click.Path())
+@click.option("--seed", "seed", multiple=True, metavar="I,J", help="Seed point (repeatable).")
+@click.option("--seeds", "seeds_file", type=click.Path(), help="CSV file of i,j seed points.")
+@click.option(
+    "--out",
+    "out",
+    default="anigeo-distance",
+    show_default=True,
+    type=click.Path(),
+    help="Output folder: distance.npy, labels.npy, distance.png.",
+)
+@click.option(
+    "--epsilon",
+    default=0.01,
+    show_default=True,
+    help="For an image input: W = epsilon + gray level.",
+)
+@click.option("--invert", is_flag=True, help="For an image input: W = epsilon + 1 - gray level.")
+@click.option("--spacing", default=1.0, show_default=True, help="Physical size of a pixel.")
+@click.option(
+    "--domain",
+    "domain_path",
+    type=click.Path(),
+    help="Mask image (nonzero = inside) restricting the propagation.",
+)
+def distance_cmd(input_path, seed, seeds_file, out, epsilon, invert, spacing, domain_path):
+    """Geodesic distance map and Voronoi labels from seeds.
+
+    INPUT is a gray image (turned into the isotropic metric W = epsilon + f)
+    or a metric saved as .npz (keys H, or H00, H01, H11).
+    """
+    from .plot import distance as plot_distance
+    from .plot import save_figure
+
+    metric = load_metric_input(input_path, epsilon, invert)
+    seeds = gather_seeds(seed, seeds_file)
+    domain = None
+    if domain_path:
+        domain = load_image(domain_path, as_gray=True) > 0.5
+        if domain.shape != metric.shape:
+            raise ValueError(f"--domain has shape {domain.shape}, the metric {metric.shape}")
+    prop = fast_marching(metric, seeds, domain=domain, spacing=spacing)
+    out = Path(out)
+    save_array(out / "distance.npy", prop.distance)
+    save_array(out / "labels.npy", prop.labels)
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 6))
+    plot_distance(prop, ax, levels=12, title=f"geodesic distance, {prop.n_seeds} seeds")
+    save_figure(fig, out / "distance.png")
+    finite = np.isfinite(prop.distance)
+    click.echo(
+        f"wrote {out}/distance.npy, labels.npy, distance.png "
+        f"(max distance {prop.distance[finite].max():.4g}, {int((~finite).sum())} pixels unreached)"
+    )
+
+
+@click.command("demo")
+@click.option(
+    "--out",
+    "out",
+    default="anigeo-demo",
+    show_default=True,
+    type=click.Path(),
+    help="Folder for the figures.",
+)
+@click.option("--quick", is_flag=True, help="Smaller grids (a fast check that everything runs).")
+@click.option("--only", default=None, help="Only figures whose name contains this text.")
+def demo_cmd(out, quick, only):
+    """Render the paper's figures on built-in data into a folder."""
+    from tqdm import tqdm
+
+    from .demos import all_figures
+
+    figs = [(n, f) for n, f in all_figures() if only is None or only in n]
+    if not figs:
+        raise ValueError(f"--only {only!r} matches no figure")
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+    for name, fn in tqdm(figs, desc="anigeo demo", unit="figure"):
+        written.extend(fn(out, quick))
+    click.echo(f"wrote {len(written)} figures into {out}/")
+    for p in written:
+        click.echo(f"  {p}")
+
+
+COMMANDS = [distance_cmd, demo_cmd]
