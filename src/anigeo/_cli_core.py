@@ -117,7 +117,7 @@ def demo_cmd(out, quick, only):
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     written = []
-    for name, fn in tqdm(figs, desc="anigeo demo", unit="figure"):
+    for _name, fn in tqdm(figs, desc="anigeo demo", unit="figure"):
         written.extend(fn(out, quick))
     click.echo(f"wrote {len(written)} figures into {out}/")
     for p in written:

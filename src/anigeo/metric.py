@@ -37,9 +37,8 @@ def _components_from_array(data, name: str) -> tuple[np.ndarray, np.ndarray, np.
     if arr.ndim == 4 and arr.shape[2:] == (2, 2):
         bad = ~np.isfinite(arr).all(axis=(2, 3))
         if bad.any():
-            raise ValueError(
-                f"{name} has a non-finite tensor at pixel {_index_str(np.flatnonzero(bad)[0], bad.shape)}"
-            )
+            idx = _index_str(np.flatnonzero(bad)[0], bad.shape)
+            raise ValueError(f"{name} has a non-finite tensor at pixel {idx}")
         h00, h01, h10, h11 = arr[..., 0, 0], arr[..., 0, 1], arr[..., 1, 0], arr[..., 1, 1]
         scale = np.maximum(np.abs(h00) + np.abs(h11), np.finfo(float).tiny)
         asym = np.abs(h01 - h10) > 1e-10 * scale
@@ -83,9 +82,8 @@ class TensorField:
             raise ValueError(f"{name} components must be 2-D arrays of one shape")
         bad = ~(np.isfinite(h00) & np.isfinite(h01) & np.isfinite(h11))
         if bad.any():
-            raise ValueError(
-                f"{name} has a non-finite tensor at pixel {_index_str(np.flatnonzero(bad)[0], bad.shape)}"
-            )
+            idx = _index_str(np.flatnonzero(bad)[0], bad.shape)
+            raise ValueError(f"{name} has a non-finite tensor at pixel {idx}")
         self._check(h00, h01, h11, name)
         self.h00, self.h01, self.h11 = h00, h01, h11
         for a in (self.h00, self.h01, self.h11):
