@@ -1,0 +1,500 @@
+"""Synthetic perceptual-grouping scenes with ground truth (benchmark and tests of §3).
+
+A scene is a gray image of smooth random curves, open or closed, drawn as
+dashes (gaps between them) on a noisy background, with one point at the
+centre of each dash. The ground truth is the order of the points along each
+curve, hence the set of true consecutive pairs a grouping should recover.
+
+Categories (:data:`CATEGORIES`):
+
+``"separated"``
+    Two or three curves far apart (more than twice the point spacing).
+``"parallel"``
+    Two or three parallel curves (offsets of one another) closer to each other
+    than the gap between their dashes: the Euclidean nearest neighbour of a
+    point lies on the other curve.
+``"tangent"``
+    Two crossing-free curves that become nearly tangent: two closed curves
+    almost touching, or an open curve and a curve that peels away from it
+    quadratically; the minimal separation is below the dash gap.
+``"sparse"``
+    Two curves sampled with a large spacing (about twice the usual), short
+    dashes and stronger bending between points.
+``"clutter"``
+    Well separated curves under heavy pixel noise and many short random
+    strokes that carry no point.
+
+Everything is drawn from a seeded :class:`numpy.random.Generator`, so
+``make_scene(category, seed=s)`` is reproducible.
+
+All lengths are in pixels; points are ``(i, j)`` = ``(row, col)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import ndimage
+from scipy.spatial import cKDTree
+
+__all__ = ["CATEGORIES", "Scene", "make_scene", "scene_set", "dashed_image", "score", "hausdorff"]
+
+CATEGORIES = ("separated", "parallel", "tangent", "sparse", "clutter")
+
+
+@dataclass
+class Scene:
+    """A synthetic grouping scene with its ground truth.
+
+    Attributes
+    ----------
+    image : ndarray float64, shape (n, n)
+        Gray levels in ``[0, 1]``: bright dashes on a dark, noisy background.
+    points : ndarray float64, shape (N, 2)
+        Points ``(i, j)`` in pixels, one per dash (jittered), in random order.
+    curves : list of ndarray int
+        For each true curve, the indices into ``points`` in their order along it.
+    closed : list of bool
+        Whether each true curve is closed.
+    polylines : list of ndarray float64, shape (L, 2)
+        Each true curve sampled every 0.5 px between its first and last point
+        (the whole loop for a closed curve).
+    category : str
+    seed : int
+    spacing : float
+        Arc length between consecutive points, pixels.
+    info : dict
+        Generator parameters (dash length, gap, separation, noise, ...).
+    """
+
+    image: np.ndarray
+    points: np.ndarray
+    curves: list[np.ndarray]
+    closed: list[bool]
+    polylines: list[np.ndarray]
+    category: str
+    seed: int
+    spacing: float
+    info: dict = field(default_factory=dict)
+
+    @property
+    def n_points(self) -> int:
+        return int(self.points.shape[0])
+
+    def true_edges(self) -> set[tuple[int, int]]:
+        """The true consecutive pairs ``(i, j)``, ``i < j``, closing pair included."""
+        out: set[tuple[int, int]] = set()
+        for idx, cl in zip(self.curves, self.closed, strict=True):
+            seq = list(idx) + ([idx[0]] if cl and len(idx) > 2 else [])
+            for a, b in zip(seq[:-1], seq[1:], strict=True):
+                out.add((min(int(a), int(b)), max(int(a), int(b))))
+        return out
+
+
+# --------------------------------------------------------------------------- curves
+def _smooth_curvature(rng, length: float, kmax: float, n_modes: int = 3):
+    """Curvature ``κ(s)``, ``s`` in ``[0, length]``: a few low-frequency sines, ``|κ| ≤ kmax``."""
+    amps = rng.uniform(-1, 1, n_modes)
+    amps *= kmax / max(np.abs(amps).sum(), 1e-9)
+    freqs = rng.uniform(0.3, 1.5, n_modes) * 2 * np.pi / length
+    phases = rng.uniform(0, 2 * np.pi, n_modes)
+
+    def kappa(s):
+        s = np.asarray(s)[..., None]
+        return (amps * np.sin(freqs * s + phases)).sum(axis=-1)
+
+    return kappa
+
+
+def _open_curve(rng, start, theta0, length, kmax, ds=0.25):
+    """Arc-length sampled open curve (M, 2) and its unit normals, from a curvature law."""
+    s = np.arange(0.0, length + ds, ds)
+    kappa = _smooth_curvature(rng, length, kmax)(s)
+    theta = theta0 + np.concatenate([[0.0], np.cumsum(0.5 * (kappa[1:] + kappa[:-1]) * ds)])
+    tang = np.stack([np.cos(theta), np.sin(theta)], axis=1)
+    steps = 0.5 * (tang[1:] + tang[:-1]) * ds
+    xy = np.asarray(start, float) + np.concatenate([[[0.0, 0.0]], np.cumsum(steps, axis=0)])
+    normal = np.stack([-tang[:, 1], tang[:, 0]], axis=1)
+    return xy, normal
+
+
+def _closed_curve(rng, centre, radius, wobble=0.08, ds=0.25):
+    """Smooth star-shaped closed curve ``r(φ) = R(1 + Σ a_k cos(kφ + φ_k))``, sampled every ~ds."""
+    n = max(int(2 * np.pi * radius * 1.3 / ds), 64)
+    phi = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    r = np.ones_like(phi)
+    for k in (2, 3):
+        r += rng.uniform(-wobble, wobble) * np.cos(k * phi + rng.uniform(0, 2 * np.pi))
+    xy = np.asarray(centre, float) + radius * r[:, None] * np.stack(
+        [np.cos(phi), np.sin(phi)], axis=1
+    )
+    return _resample(xy, ds, closed=True)
+
+
+def _resample(xy, ds, closed=False):
+    """Resample a polyline at (nearly) constant arc-length step ``ds``."""
+    pts = np.vstack([xy, xy[:1]]) if closed else xy
+    seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
+    s = np.concatenate([[0.0], np.cumsum(seg)])
+    total = s[-1]
+    m = max(int(round(total / ds)), 2)
+    t = np.linspace(0, total, m, endpoint=not closed)
+    return np.stack([np.interp(t, s, pts[:, 0]), np.interp(t, s, pts[:, 1])], axis=1)
+
+
+def _arclength(xy, closed=False):
+    pts = np.vstack([xy, xy[:1]]) if closed else xy
+    return np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
+
+
+def _inside(xy, n, margin):
+    return bool((xy.min() >= margin) and (xy.max() <= n - 1 - margin))
+
+
+def _min_dist(a, b):
+    return float(cKDTree(b).query(a)[0].min())
+
+
+# --------------------------------------------------------------------------- drawing
+def dashed_image(
+    n: int, dashes: list[np.ndarray], *, width: float = 0.8, noise: float = 0.0, rng=None
+) -> np.ndarray:
+    """Draw polylines as bright strokes with Gaussian cross-section, plus pixel noise.
+
+    Parameters
+    ----------
+    n : int
+        Image side, pixels.
+    dashes : list of ndarray, shape (M, 2)
+        Densely sampled strokes (steps ≤ 0.5 px), pixel coordinates.
+    width : float
+        Standard deviation of the stroke profile, pixels.
+    noise : float
+        Standard deviation of the additive Gaussian noise (gray levels);
+        the result is clipped to ``[0, 1]``.
+    rng : numpy Generator, optional
+        Needed when ``noise > 0``.
+
+    Returns
+    -------
+    ndarray float64, shape (n, n)
+    """
+    mask = np.zeros((n, n), dtype=bool)
+    for d in dashes:
+        ij = np.rint(d).astype(int)
+        ok = (ij >= 0).all(axis=1) & (ij < n).all(axis=1)
+        mask[ij[ok, 0], ij[ok, 1]] = True
+    dist = ndimage.distance_transform_edt(~mask)
+    img = np.exp(-(dist**2) / (2 * width**2))
+    if noise > 0:
+        img = img + rng.normal(0.0, noise, img.shape)
+    return np.clip(img, 0.0, 1.0)
+
+
+def _dash_points(xy, closed, spacing, dash, rng, jitter):
+    """Points every ``spacing`` along a curve and the dash (sub-polyline) centred on each.
+
+    Returns the points (K, 2), the dashes, and the true polyline between the
+    first and last point (whole loop if closed).
+    """
+    s = _arclength(xy, closed)
+    total = s[-1]
+    if closed:
+        k = max(int(round(total / spacing)), 3)
+        step = total / k
+        centres = rng.uniform(0, step) + step * np.arange(k)
+    else:
+        k = max(int((total - dash) // spacing) + 1, 2)
+        span = (k - 1) * spacing
+        first = dash / 2 + rng.uniform(0, max(total - dash - span, 0.0))
+        centres = first + spacing * np.arange(k)
+    pts_loop = np.vstack([xy, xy[:1]]) if closed else xy
+
+    def at(t):
+        t = np.mod(t, total) if closed else np.clip(t, 0, total)
+        return np.stack([np.interp(t, s, pts_loop[:, 0]), np.interp(t, s, pts_loop[:, 1])], -1)
+
+    pts = at(centres) + rng.normal(0.0, jitter, (len(centres), 2))
+    dashes = [at(np.arange(c - dash / 2, c + dash / 2 + 1e-9, 0.4)) for c in centres]
+    if closed:
+        true_line = at(np.arange(0, total, 0.5))
+    else:
+        true_line = at(np.arange(centres[0], centres[-1] + 1e-9, 0.5))
+    return pts, dashes, true_line
+
+
+# --------------------------------------------------------------------------- layouts
+def _random_open(rng, n, margin, length, kmax):
+    start = rng.uniform(margin, n - 1 - margin, 2)
+    theta0 = rng.uniform(0, 2 * np.pi)
+    return _open_curve(rng, start, theta0, length, kmax)
+
+
+def _layout_separated(rng, n, count, spacing, min_sep, margin, closed_prob=0.4):
+    """``count`` curves pairwise farther apart than ``min_sep`` (rejection sampling)."""
+    for _ in range(400):
+        curves, closed = [], []
+        for _c in range(count):
+            for _t in range(200):
+                if rng.random() < closed_prob:
+                    r = rng.uniform(0.12, 0.2) * n
+                    xy = _closed_curve(rng, rng.uniform(margin + r, n - 1 - margin - r, 2), r)
+                    cl = True
+                else:
+                    length = rng.uniform(0.45, 0.75) * n
+                    xy, _ = _random_open(rng, n, margin, length, kmax=1.0 / (0.35 * n))
+                    cl = False
+                if _inside(xy, n, margin) and all(_min_dist(xy, c) > min_sep for c in curves):
+                    curves.append(xy)
+                    closed.append(cl)
+                    break
+        if len(curves) == count:
+            return curves, closed
+    raise RuntimeError("could not lay out separated curves; enlarge the image")
+
+
+def _layout_parallel(rng, n, count, sep, margin):
+    """``count`` offset copies of one gently bending open curve, ``sep`` pixels apart."""
+    for _ in range(400):
+        length = rng.uniform(0.55, 0.8) * n
+        base, normal = _random_open(rng, n, margin, length, kmax=1.0 / (0.5 * n))
+        shift = -0.5 * (count - 1) * sep
+        curves = [base + (shift + k * sep) * normal for k in range(count)]
+        if all(_inside(c, n, margin) for c in curves):
+            return [_resample(c, 0.25) for c in curves], [False] * count
+    raise RuntimeError("could not lay out parallel curves")
+
+
+def _layout_tangent(rng, n, gap, margin):
+    """Two crossing-free curves nearly tangent, minimal distance ``gap`` pixels."""
+    for _ in range(400):
+        if rng.random() < 0.5:
+            # Two closed curves (circles with a slight wobble) almost touching.
+            r1, r2 = rng.uniform(0.15, 0.22, 2) * n
+            ang = rng.uniform(0, 2 * np.pi)
+            u = np.array([np.cos(ang), np.sin(ang)])
+            c1 = np.array([n / 2, n / 2]) - u * (r2 + gap / 2)
+            c2 = c1 + u * (r1 + r2 + gap)
+            a = _closed_curve(rng, c1, r1, wobble=0.0)
+            b = _closed_curve(rng, c2, r2, wobble=0.0)
+            curves, closed = [a, b], [True, True]
+        else:
+            # An open curve and a second one peeling away quadratically from it.
+            length = rng.uniform(0.6, 0.8) * n
+            base, normal = _random_open(rng, n, margin, length, kmax=1.0 / (0.5 * n))
+            s = _arclength(base)
+            s0 = rng.uniform(0.35, 0.65) * s[-1]
+            beta = rng.uniform(0.004, 0.01)
+            off = gap + beta * (s - s0) ** 2
+            other = base + off[:, None] * normal
+            curves, closed = [base, _resample(other, 0.25)], [False, False]
+        if all(_inside(c, n, margin) for c in curves):
+            if abs(_min_dist(curves[0], curves[1]) - gap) < 0.5 * gap:
+                return curves, closed
+    raise RuntimeError("could not lay out tangent curves")
+
+
+def _clutter_strokes(rng, n, count, length=(4.0, 9.0)):
+    out = []
+    for _ in range(count):
+        c = rng.uniform(0, n - 1, 2)
+        ang = rng.uniform(0, np.pi)
+        half = 0.5 * rng.uniform(*length)
+        t = np.arange(-half, half + 1e-9, 0.4)
+        out.append(c + t[:, None] * np.array([np.cos(ang), np.sin(ang)]))
+    return out
+
+
+# --------------------------------------------------------------------------- public
+def make_scene(
+    category: str,
+    *,
+    seed: int = 0,
+    size: int = 192,
+    spacing: float = 14.0,
+    dash: float = 7.0,
+    noise: float = 0.1,
+    jitter: float = 0.3,
+) -> Scene:
+    """Draw one random scene of a category.
+
+    Parameters
+    ----------
+    category : str
+        One of :data:`CATEGORIES`.
+    seed : int
+        Seed of the random generator (the scene is a function of the arguments).
+    size : int
+        Image side ``n``, pixels (≥ 96).
+    spacing : float
+        Arc length between consecutive points, pixels (doubled for ``"sparse"``).
+    dash : float
+        Dash length, pixels; the gap between dashes is ``spacing - dash``.
+    noise : float
+        Pixel noise standard deviation (gray levels; 0.35 for ``"clutter"``).
+    jitter : float
+        Standard deviation of the point positions around the dash centres, px.
+
+    Returns
+    -------
+    Scene
+    """
+    if category not in CATEGORIES:
+        raise ValueError(f"category must be one of {CATEGORIES}, got {category!r}")
+    if int(size) < 96:
+        raise ValueError(f"size must be >= 96 pixels, got {size}")
+    if not 0 < dash < spacing:
+        raise ValueError(f"need 0 < dash < spacing, got dash={dash}, spacing={spacing}")
+    n = int(size)
+    rng = np.random.default_rng([int(seed), CATEGORIES.index(category)])
+    margin = 8.0
+    gap = spacing - dash
+    info = {"dash": dash, "gap": gap, "noise": noise, "jitter": jitter}
+    clutter = []
+    if category == "separated":
+        curves, closed = _layout_separated(
+            rng, n, int(rng.integers(2, 4)), spacing, 2.2 * spacing, margin
+        )
+    elif category == "parallel":
+        sep = rng.uniform(0.55, 0.8) * gap
+        info["separation"] = sep
+        curves, closed = _layout_parallel(rng, n, int(rng.integers(2, 4)), sep, margin)
+    elif category == "tangent":
+        tg = rng.uniform(0.5, 0.8) * gap
+        info["separation"] = tg
+        curves, closed = _layout_tangent(rng, n, tg, margin)
+    elif category == "sparse":
+        spacing = 2.0 * spacing
+        dash = 0.6 * dash
+        info.update(dash=dash, gap=spacing - dash)
+        curves, closed = _layout_separated(rng, n, 2, spacing, 1.3 * spacing, margin, 0.5)
+    else:  # clutter
+        noise = max(noise, 0.35)
+        info["noise"] = noise
+        curves, closed = _layout_separated(
+            rng, n, int(rng.integers(2, 4)), spacing, 2.2 * spacing, margin
+        )
+        clutter = _clutter_strokes(rng, n, count=int(0.004 * n * n))
+        info["clutter_strokes"] = len(clutter)
+
+    all_pts, all_dashes, lines, groups = [], [], [], []
+    k0 = 0
+    for xy, cl in zip(curves, closed, strict=True):
+        pts, dashes, line = _dash_points(xy, cl, spacing, dash, rng, jitter)
+        all_pts.append(pts)
+        all_dashes.extend(dashes)
+        lines.append(line)
+        groups.append(np.arange(k0, k0 + len(pts)))
+        k0 += len(pts)
+    points = np.clip(np.concatenate(all_pts), 0.0, n - 1.0)
+    # Random point order so that nothing can lean on the index order.
+    perm = rng.permutation(points.shape[0])
+    inv = np.empty_like(perm)
+    inv[perm] = np.arange(perm.size)
+    points = points[perm]
+    groups = [inv[g] for g in groups]
+    image = dashed_image(n, all_dashes + clutter, noise=noise, rng=rng)
+    return Scene(image, points, groups, list(closed), lines, category, int(seed), spacing, info)
+
+
+def scene_set(per_category: int = 20, *, seed: int = 0, categories=CATEGORIES, **kwargs):
+    """``per_category`` scenes of each category, seeds ``seed, seed + 1, ...``.
+
+    Returns
+    -------
+    list of Scene
+        Grouped by category in the order of ``categories``.
+    """
+    out = []
+    for cat in categories:
+        for k in range(int(per_category)):
+            out.append(make_scene(cat, seed=seed + k, **kwargs))
+    return out
+
+
+# --------------------------------------------------------------------------- scoring
+def hausdorff(a, b) -> float:
+    """Symmetric Hausdorff distance between two point sets / polylines (pixels).
+
+    Parameters
+    ----------
+    a, b : ndarray, shape (La, 2) and (Lb, 2)
+        Sampled curves; sample them densely (≤ 1 px) for a curve distance.
+    """
+    from scipy.spatial.distance import directed_hausdorff
+
+    a = np.asarray(a, float).reshape(-1, 2)
+    b = np.asarray(b, float).reshape(-1, 2)
+    if a.shape[0] == 0 or b.shape[0] == 0:
+        return float("inf")
+    return float(max(directed_hausdorff(a, b)[0], directed_hausdorff(b, a)[0]))
+
+
+def _densify(poly, step=0.5):
+    poly = np.asarray(poly, float).reshape(-1, 2)
+    if poly.shape[0] < 2:
+        return poly
+    out = [poly[:1]]
+    for p, q in zip(poly[:-1], poly[1:], strict=True):
+        k = max(int(np.ceil(np.linalg.norm(q - p) / step)), 1)
+        t = np.arange(1, k + 1)[:, None] / k
+        out.append(p + t * (q - p))
+    return np.concatenate(out)
+
+
+def score(scene: Scene, edges, curves=None) -> dict:
+    """Compare a grouping with the scene's ground truth.
+
+    Parameters
+    ----------
+    scene : Scene
+    edges : iterable of (i, j)
+        The kept edges of the grouping.
+    curves : list of (indices, polyline), optional
+        The recovered curves (point indices, geometric realization (L, 2)),
+        for the Hausdorff distance; e.g. ``[(c.indices, c.polyline) for c in
+        grouping.curves]``.
+
+    Returns
+    -------
+    dict
+        ``tp``, ``n_pred``, ``n_true`` (edge counts), ``precision``,
+        ``recall``, ``f1``, ``exact`` (the kept edges are exactly the true
+        consecutive pairs), and with ``curves`` also ``hausdorff``: for each
+        true curve, the symmetric Hausdorff distance (pixels) to the
+        recovered curve holding most of its points, averaged over the true
+        curves. A true curve none of whose points is on a recovered curve is
+        compared with its bare points.
+    """
+    pred = {(min(int(a), int(b)), max(int(a), int(b))) for a, b in edges}
+    true = scene.true_edges()
+    tp = len(pred & true)
+    prec = tp / len(pred) if pred else 1.0
+    rec = tp / len(true) if true else 1.0
+    f1 = 2 * prec * rec / (prec + rec) if prec + rec > 0 else 0.0
+    out = {
+        "tp": tp,
+        "n_pred": len(pred),
+        "n_true": len(true),
+        "precision": prec,
+        "recall": rec,
+        "f1": f1,
+        "exact": pred == true,
+    }
+    if curves is not None:
+        owner = np.full(scene.n_points, -1)
+        for k, (idx, _poly) in enumerate(curves):
+            owner[np.asarray(idx, dtype=int)] = k
+        hs = []
+        for idx, line in zip(scene.curves, scene.polylines, strict=True):
+            own = owner[idx]
+            own = own[own >= 0]
+            if own.size:
+                k = int(np.bincount(own).argmax())
+                rec_line = _densify(curves[k][1])
+            else:
+                rec_line = scene.points[idx]
+            hs.append(hausdorff(rec_line, line))
+        out["hausdorff"] = float(np.mean(hs))
+    return out
