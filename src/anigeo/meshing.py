@@ -1,0 +1,1112 @@
+"""Anisotropic meshing of planar domains by geodesic Delaunay refinement (paper §4, Table 2).
+
+The mesher keeps one :class:`~anigeo.fast_marching.Propagation` of the current
+point set ``S`` and its geodesic Voronoi diagram, and inserts points with local
+marches only:
+
+1. *boundary enforcement* — a boundary sub-curve ``θ_ij`` between consecutive
+   boundary seeds is encroached when a pixel of it belongs to another cell
+   than ``C_i`` or ``C_j``; it is split at the point of ``θ_ij ∩ C_k`` nearest
+   its midpoint (arc length);
+2. *triangulation enforcement* — a seed of degree ≤ 1 gets the farthest point
+   of its cell inserted;
+3. *refinement* — the Voronoi vertex of largest ``ρ = U(V) / min(d_ij, d_jk,
+   d_ki)`` above ``ρ*`` (or, once quality holds, of largest ``U`` above
+   ``U*``) is tried: ``add_seed`` then, if its cell reaches the boundary,
+   ``undo`` and split the sub-curves it would encroach instead;
+4. *final pass* — adjacent triangles that overlap get one of their Voronoi
+   vertices inserted, and the loop resumes.
+
+The output uses straight edges and is checked to be a valid triangulation of
+the polygon of boundary seeds (DESIGN §8, :meth:`Mesh.check`). When the raw
+geodesic Delaunay complex is not valid (the grid Voronoi can miss a vertex, or
+the point set stays too sparse near a feature), the invalid part is replaced
+by an advancing-front triangulation of the uncovered region that picks, for
+each front edge, the apex of best metric quality; ``Mesh.stats`` records how
+many triangles came from this repair.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .domain import Domain, signed_area
+from .fast_marching import fast_marching
+from .metric import Metric
+
+__all__ = ["Mesh", "MeshError", "mesh", "mesh_quality", "check_triangulation"]
+
+#: Target circumradius of a unit equilateral triangle: U* for ``size="unit"``.
+UNIT_RADIUS = 1.0 / math.sqrt(3.0)
+
+
+class MeshError(ValueError):
+    """A triangulation fails the validity checks of DESIGN §8."""
+
+
+# ============================================================================ Mesh
+@dataclass(eq=False)
+class Mesh:
+    """A triangle mesh of a planar domain.
+
+    Attributes
+    ----------
+    points : ndarray float64, shape (N, 2)
+        Vertices in physical ``(i, j) · spacing`` coordinates.
+    triangles : ndarray int64, shape (M, 3)
+        Vertex indices, counter-clockwise in the ``(i, j)`` axes (positive
+        ``(b-a)_i (c-a)_j - (b-a)_j (c-a)_i``).
+    boundary_loops : list of ndarray int64
+        For each boundary curve, its mesh points in order (domain on the left).
+    spacing : float
+        Physical pixel size of the grid the mesh was built on.
+    shape : (int, int) or None
+        Grid shape ``(n0, n1)`` (used by :meth:`write` to flip the image axes).
+    stats : dict
+        Counters of the run: insertions, rejections, splits, repaired triangles,
+        stop reason, seconds.
+    curved_edges : dict or None
+        ``{(a, b): polyline (k, 2)}`` geodesic realisations of the edges
+        (physical coordinates), when requested.
+    """
+
+    points: np.ndarray
+    triangles: np.ndarray
+    boundary_loops: list = field(default_factory=list)
+    spacing: float = 1.0
+    shape: tuple | None = None
+    stats: dict = field(default_factory=dict)
+    curved_edges: dict | None = None
+
+    @property
+    def n_points(self) -> int:
+        return int(self.points.shape[0])
+
+    @property
+    def n_triangles(self) -> int:
+        return int(self.triangles.shape[0])
+
+    @property
+    def boundary_edges(self) -> np.ndarray:
+        """Directed boundary edges, shape (B, 2): consecutive boundary points of each loop."""
+        if not self.boundary_loops:
+            return np.empty((0, 2), dtype=np.int64)
+        return np.concatenate(
+            [np.stack([lp, np.roll(lp, -1)], axis=1) for lp in self.boundary_loops]
+        ).astype(np.int64)
+
+    @property
+    def on_boundary(self) -> np.ndarray:
+        """Whether each point lies on the domain boundary, shape (N,) bool."""
+        out = np.zeros(self.n_points, dtype=bool)
+        for lp in self.boundary_loops:
+            out[lp] = True
+        return out
+
+    def edges(self) -> np.ndarray:
+        """Undirected edges ``a < b``, shape (E, 2), sorted."""
+        t = self.triangles
+        e = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
+        return np.unique(np.sort(e, axis=1), axis=0)
+
+    def area(self) -> float:
+        """Total triangle area, physical units squared."""
+        return float(np.sum(_tri_area2(self.points, self.triangles)) / 2.0)
+
+    def check(self) -> None:
+        """Verify that the mesh is a valid triangulation of its boundary polygon (DESIGN §8).
+
+        Raises
+        ------
+        MeshError
+            Naming the first failed condition.
+        """
+        check_triangulation(self.points, self.triangles, self.boundary_loops)
+
+    def image_xy(self) -> np.ndarray:
+        """Points as ``(x, y) = (j, n0 - 1 - i) · spacing`` (image the same way up)."""
+        h = self.spacing
+        n0 = self.shape[0] if self.shape is not None else 1
+        return np.stack([self.points[:, 1], (n0 - 1) * h - self.points[:, 0]], axis=1)
+
+    def write(self, path, *, curved: bool = False) -> Path:
+        """Write the mesh with meshio (format from the extension: .vtk .vtu .msh .obj ...).
+
+        Coordinates are ``(x, y, 0)`` with ``(x, y) = (j, n0 - 1 - i) · spacing``, so a mesh
+        of a mask image shows the same way up as the image in a mesh viewer; this
+        map keeps the triangles counter-clockwise.
+
+        Parameters
+        ----------
+        path : str or Path
+        curved : bool
+            Also write the geodesic edge polylines (:attr:`curved_edges`, which
+            ``mesh(..., curved_edges=True)`` fills) as ``line`` cells.
+        """
+        import meshio
+
+        from .io import atomic_write
+
+        path = Path(path)
+        xy = self.image_xy()
+        pts = np.column_stack([xy, np.zeros(len(xy))])
+        cells = [("triangle", self.triangles.astype(np.int64))]
+        if curved:
+            if not self.curved_edges:
+                raise ValueError("curved=True needs a mesh built with curved_edges=True")
+            extra, lines = [], []
+            base = len(pts)
+            for poly in self.curved_edges.values():
+                poly = np.asarray(poly)
+                if len(poly) < 2:
+                    continue
+                q = np.stack([poly[:, 1], (self.shape[0] - 1) * self.spacing - poly[:, 0]], axis=1)
+                idx = base + np.arange(len(q))
+                extra.append(q)
+                lines.append(np.stack([idx[:-1], idx[1:]], axis=1))
+                base += len(q)
+            if extra:
+                e = np.concatenate(extra)
+                pts = np.vstack([pts, np.column_stack([e, np.zeros(len(e))])])
+                cells.append(("line", np.concatenate(lines).astype(np.int64)))
+        m = meshio.Mesh(pts, cells)
+        fmt = None
+        if path.suffix.lower() == ".msh":
+            fmt = "gmsh22"
+        try:
+            with atomic_write(path) as tmp:
+                meshio.write(tmp, m, file_format=fmt or _meshio_format(path))
+        except (KeyError, meshio.WriteError) as exc:
+            raise ValueError(f"cannot write mesh to {str(path)!r}: {exc}") from None
+        return path
+
+
+def _meshio_format(path: Path) -> str:
+    import meshio
+
+    ext = path.suffix.lower()
+    fmts = meshio.extension_to_filetypes.get(ext)
+    if not fmts:
+        raise ValueError(f"unknown mesh file extension {ext!r} for {str(path)!r}")
+    return fmts[0]
+
+
+# ============================================================================ validity
+def _tri_area2(points: np.ndarray, tris: np.ndarray) -> np.ndarray:
+    a, b, c = points[tris[:, 0]], points[tris[:, 1]], points[tris[:, 2]]
+    return (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+
+
+def check_triangulation(points, triangles, loops) -> None:
+    """Raise :class:`MeshError` unless ``triangles`` triangulate the polygon of ``loops``.
+
+    Conditions (DESIGN §8): every triangle counter-clockwise with positive area;
+    every directed edge used once; every interior edge used in both directions;
+    the edges used once are exactly the consecutive pairs of the loops, in the
+    loops' direction; every point used; total area equal to the polygon's;
+    Euler characteristic ``2 - (number of loops)`` per connected component.
+
+    Parameters
+    ----------
+    points : ndarray, shape (N, 2)
+    triangles : ndarray int, shape (M, 3)
+    loops : list of int arrays
+        Boundary loops (point indices), domain on the left.
+    """
+    pts = np.asarray(points, dtype=np.float64)
+    t = np.asarray(triangles)
+    n = len(pts)
+    if t.ndim != 2 or t.shape[1] != 3 or len(t) == 0:
+        raise MeshError(f"triangles must have shape (M, 3) with M >= 1, got {t.shape}")
+    if t.min() < 0 or t.max() >= n:
+        raise MeshError("triangles reference points out of range")
+    scale = max(float(np.ptp(pts, axis=0).max()), 1e-300)
+    a2 = _tri_area2(pts, t)
+    bad = np.flatnonzero(a2 <= 1e-14 * scale * scale)
+    if bad.size:
+        k = int(bad[0])
+        raise MeshError(f"triangle {k} {tuple(t[k])} is not counter-clockwise (area {a2[k] / 2:g})")
+    d = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]]).astype(np.int64)
+    key = d[:, 0] * n + d[:, 1]
+    uk, cnt = np.unique(key, return_counts=True)
+    if (cnt > 1).any():
+        k = int(uk[cnt > 1][0])
+        raise MeshError(f"directed edge {(k // n, k % n)} is used by two triangles (overlap)")
+    rkey = d[:, 1] * n + d[:, 0]
+    single = key[~np.isin(rkey, key)]
+    bnd = [np.stack([np.asarray(lp), np.roll(np.asarray(lp), -1)], axis=1) for lp in loops]
+    bnd = np.concatenate(bnd).astype(np.int64) if bnd else np.empty((0, 2), np.int64)
+    bkey = bnd[:, 0] * n + bnd[:, 1]
+    extra = np.setdiff1d(single, bkey)
+    if extra.size:
+        k = int(extra[0])
+        raise MeshError(f"edge {(k // n, k % n)} bounds one triangle but is not a boundary edge")
+    missing = np.setdiff1d(bkey, single)
+    if missing.size:
+        k = int(missing[0])
+        raise MeshError(f"boundary edge {(k // n, k % n)} is not an edge of the mesh")
+    used = np.zeros(n, dtype=bool)
+    used[t.ravel()] = True
+    if not used.all():
+        k = int(np.flatnonzero(~used)[0])
+        raise MeshError(f"point {k} is not a vertex of any triangle")
+    poly_area = sum(signed_area(pts[np.asarray(lp)]) for lp in loops)
+    area = a2.sum() / 2.0
+    if abs(area - poly_area) > 1e-9 * max(abs(poly_area), 1e-300):
+        raise MeshError(
+            f"mesh area {area:.12g} differs from the boundary polygon's {poly_area:.12g}"
+        )
+    # Euler characteristic per component: V - E + F = 2 - (loops of the component).
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    und = np.unique(np.sort(d, axis=1), axis=0)
+    g = coo_matrix((np.ones(len(und)), (und[:, 0], und[:, 1])), shape=(n, n))
+    ncomp, comp = connected_components(g, directed=False)
+    v_c = np.bincount(comp, minlength=ncomp)
+    e_c = np.bincount(comp[und[:, 0]], minlength=ncomp)
+    f_c = np.bincount(comp[t[:, 0]], minlength=ncomp)
+    l_c = np.bincount([comp[int(np.asarray(lp)[0])] for lp in loops], minlength=ncomp)
+    chi = v_c - e_c + f_c
+    bad = np.flatnonzero(chi != 2 - l_c)
+    if bad.size:
+        c = int(bad[0])
+        raise MeshError(
+            f"component {c} has Euler characteristic {chi[c]}, expected {2 - l_c[c]} "
+            f"for {l_c[c]} boundary loop(s)"
+        )
+
+
+# ============================================================================ metric helpers
+def _metric_sampler(metric, spacing: float):
+    """Return ``f(points (n, 2) physical) -> (h00, h01, h11)`` arrays of shape (n,)."""
+    if isinstance(metric, Metric):
+        n0, n1 = metric.shape
+
+        def f(p):
+            i = np.clip(np.rint(p[:, 0] / spacing), 0, n0 - 1).astype(np.int64)
+            j = np.clip(np.rint(p[:, 1] / spacing), 0, n1 - 1).astype(np.int64)
+            return metric.h00[i, j], metric.h01[i, j], metric.h11[i, j]
+
+        return f
+    if callable(metric):
+
+        def g(p):
+            H = np.asarray(metric(p), dtype=np.float64)
+            if H.shape != (len(p), 2, 2):
+                raise ValueError(f"metric(points) must return shape (n, 2, 2), got {H.shape}")
+            return H[:, 0, 0], 0.5 * (H[:, 0, 1] + H[:, 1, 0]), H[:, 1, 1]
+
+        return g
+    H = np.asarray(metric, dtype=np.float64)
+    if H.shape != (2, 2):
+        raise TypeError("metric must be a Metric, a callable points -> (n, 2, 2), or a 2x2 array")
+
+    def c(p):
+        n = len(p)
+        return np.full(n, H[0, 0]), np.full(n, 0.5 * (H[0, 1] + H[1, 0])), np.full(n, H[1, 1])
+
+    return c
+
+
+def _tri_measures(P: np.ndarray, T: np.ndarray, sampler):
+    """Metric edge lengths (M, 3), angles (M, 3) in degrees and Q (M,) per triangle."""
+    a, b, c = P[T[:, 0]], P[T[:, 1]], P[T[:, 2]]
+    h00, h01, h11 = sampler((a + b + c) / 3.0)
+
+    def ip(u, v):
+        return (
+            h00 * u[:, 0] * v[:, 0]
+            + h01 * (u[:, 0] * v[:, 1] + u[:, 1] * v[:, 0])
+            + (h11 * u[:, 1] * v[:, 1])
+        )
+
+    e = [b - a, c - b, a - c]
+    sq = np.stack([ip(x, x) for x in e], axis=1)
+    lens = np.sqrt(np.maximum(sq, 0))
+    ang = []
+    for u, v in ((b - a, c - a), (c - b, a - b), (a - c, b - c)):
+        cosv = ip(u, v) / np.maximum(np.sqrt(ip(u, u) * ip(v, v)), 1e-300)
+        ang.append(np.degrees(np.arccos(np.clip(cosv, -1, 1))))
+    ang = np.stack(ang, axis=1)
+    area = 0.5 * np.abs((b - a)[:, 0] * (c - a)[:, 1] - (b - a)[:, 1] * (c - a)[:, 0])
+    det = np.maximum(h00 * h11 - h01 * h01, 0)
+    q = 4 * math.sqrt(3) * np.sqrt(det) * area / np.maximum(sq.sum(axis=1), 1e-300)
+    return lens, ang, q
+
+
+def mesh_quality(mesh, metric) -> dict:
+    """Quality of a mesh measured in a metric (DESIGN §8).
+
+    For each triangle, ``M`` is the metric at its centroid; edge lengths are
+    ``sqrt(eᵀ M e)`` (each triangle's three edges, so an interior edge counts
+    twice), angles ``arccos(uᵀ M v / (|u|_M |v|_M))``, and
+    ``Q = 4√3 sqrt(det M) area / Σ l²`` (1 for a metric-equilateral triangle).
+
+    Parameters
+    ----------
+    mesh : Mesh, or (points (N, 2), triangles (M, 3)) in physical coordinates
+    metric : Metric (sampled at the nearest pixel, using ``mesh.spacing``),
+        callable ``points (n, 2) -> (n, 2, 2)``, or a constant 2x2 array.
+
+    Returns
+    -------
+    dict
+        ``n_points, n_triangles, edge_in_range`` (share of lengths in
+        ``[1/√2, √2]``), ``edge_mean, edge_std, angle_min, angle_p5,
+        angle_mean`` (degrees, of the per-triangle minimum angle), ``q_min,
+        q_mean``.
+    """
+    if isinstance(mesh, Mesh):
+        P, T, h = mesh.points, mesh.triangles, mesh.spacing
+    else:
+        P, T = (np.asarray(x) for x in mesh)
+        h = 1.0
+    lens, ang, q = _tri_measures(
+        np.asarray(P, float), np.asarray(T, np.int64), _metric_sampler(metric, h)
+    )
+    l = lens.ravel()
+    amin = ang.min(axis=1)
+    return {
+        "n_points": int(len(P)),
+        "n_triangles": int(len(T)),
+        "edge_in_range": float(np.mean((l >= 1 / math.sqrt(2)) & (l <= math.sqrt(2)))),
+        "edge_mean": float(l.mean()),
+        "edge_std": float(l.std()),
+        "angle_min": float(amin.min()),
+        "angle_p5": float(np.percentile(amin, 5)),
+        "angle_mean": float(amin.mean()),
+        "q_min": float(q.min()),
+        "q_mean": float(q.mean()),
+    }
+
+
+# ============================================================================ mesher
+class _Curve:
+    """Boundary seeds on one curve, sorted by arc length, and the curve's samples."""
+
+    def __init__(self, curve, index: int, first_sample: int, step: float):
+        self.curve = curve
+        self.index = index
+        n = max(int(math.ceil(curve.length / step)), 8)
+        self.s = np.linspace(0.0, curve.length, n, endpoint=False)
+        self.pts = curve.at(self.s)
+        self.first = first_sample
+        self.params: list[float] = []  # arc lengths of boundary seeds, sorted
+        self.seeds: list[int] = []  # matching seed indices
+
+
+class _Mesher:
+    def __init__(self, domain: Domain, metric: Metric, rho, radius, max_points, progress):
+        self.dom = domain
+        self.metric = metric
+        self.h = domain.spacing
+        self.rho = rho
+        self.radius = radius
+        self.max_points = max_points
+        self.progress = progress
+        self.stats = {
+            "inserted_vertices": 0,
+            "boundary_splits": 0,
+            "isolated_fixes": 0,
+            "overlap_fixes": 0,
+            "rejected_encroaching": 0,
+            "rejected_degenerate": 0,
+            "stop": "converged",
+        }
+        self.points: list[np.ndarray] = []  # exact mesh positions, pixel units
+        self.is_bnd: list[bool] = []
+        self.curves = []
+        first = 0
+        for k, c in enumerate(domain.curves):
+            cv = _Curve(c, k, first, step=0.5)
+            first += len(cv.s)
+            self.curves.append(cv)
+        self.samp_pts = np.concatenate([c.pts for c in self.curves])
+        self.samp_curve = np.concatenate(
+            [np.full(len(c.s), k, dtype=np.int64) for k, c in enumerate(self.curves)]
+        )
+        self.samp_pix = self._pixel_of(self.samp_pts)
+        self.samp_a = np.zeros(len(self.samp_pts), dtype=np.int64)
+        self.samp_b = np.zeros(len(self.samp_pts), dtype=np.int64)
+        self.rejected: set = set()
+        self.bar = None
+
+    # ------------------------------------------------------------- geometry
+    def _fm_point(self, p: np.ndarray) -> np.ndarray:
+        """A marchable stand-in for ``p``: same point if its nearest pixel is in the mask.
+
+        Boundary points of a mask lie halfway between an inside and an outside
+        pixel; the fast marching takes the nearest pixel as the seed's home, so
+        the seed is nudged (by at most half a pixel) toward the nearest inside
+        pixel centre. The mesh keeps the exact point.
+        """
+        mask = self.dom.mask
+        n0, n1 = mask.shape
+        q = np.array([min(max(p[0], 0.0), n0 - 1.0), min(max(p[1], 0.0), n1 - 1.0)])
+        r = np.rint(q).astype(np.int64)
+        if mask[r[0], r[1]] and np.hypot(*(q - p)) == 0:
+            return q
+        best, bd = None, np.inf
+        base = np.floor(q).astype(np.int64)
+        for di in (-1, 0, 1, 2):
+            for dj in (-1, 0, 1, 2):
+                c = base + (di, dj)
+                if 0 <= c[0] < n0 and 0 <= c[1] < n1 and mask[c[0], c[1]]:
+                    dd = np.hypot(*(c - p))
+                    if dd < bd:
+                        best, bd = c, dd
+        if best is None:
+            raise ValueError(f"boundary point {tuple(p)} has no domain pixel within 2 pixels")
+        out = best + np.clip(q - best, -0.45, 0.45)
+        return np.clip(out, 0, [n0 - 1, n1 - 1])
+
+    def _pixel_of(self, pts: np.ndarray) -> np.ndarray:
+        n1 = self.dom.mask.shape[1]
+        out = np.empty(len(pts), dtype=np.int64)
+        for k, p in enumerate(pts):
+            q = self._fm_point(p)
+            r = np.rint(q).astype(np.int64)
+            out[k] = r[0] * n1 + r[1]
+        return out
+
+    # ------------------------------------------------------------- seeds
+    def _new_seed(self, p, boundary: bool, curve=None, s=None, trial=False) -> int:
+        idx = len(self.points)
+        self.prop.add_seed(self._fm_point(np.asarray(p, float)), keep_undo=trial)
+        self.points.append(np.asarray(p, float))
+        self.is_bnd.append(boundary)
+        if boundary:
+            cv = self.curves[curve]
+            pos = int(np.searchsorted(cv.params, s))
+            cv.params.insert(pos, float(s))
+            cv.seeds.insert(pos, idx)
+            self._refresh_curve(curve)
+        if self.bar is not None:
+            self.bar.update(1)
+        return idx
+
+    def _refresh_curve(self, k: int) -> None:
+        """Endpoint seeds (a, b) of the sub-curve holding each sample of curve ``k``."""
+        cv = self.curves[k]
+        sl = slice(cv.first, cv.first + len(cv.s))
+        if not cv.seeds:
+            self.samp_a[sl] = -1
+            self.samp_b[sl] = -1
+            return
+        par = np.asarray(cv.params)
+        pos = np.searchsorted(par, cv.s, side="right") - 1  # -1 wraps to the last seed
+        seeds = np.asarray(cv.seeds)
+        self.samp_a[sl] = seeds[pos % len(seeds)]
+        self.samp_b[sl] = seeds[(pos + 1) % len(seeds)]
+
+    def _init_seeds(self) -> None:
+        pts, info = [], []
+        for k, cv in enumerate(self.curves):
+            c = cv.curve
+            if len(c.corners):
+                svals = c.vertex_params[c.corners]
+            else:
+                # At least one seed per curve (Table 2); three make the first
+                # boundary polygon non-degenerate.
+                svals = np.array([0.0, c.length / 3, 2 * c.length / 3])
+            for s in svals:
+                pts.append(c.at(float(s)))
+                info.append((k, float(s)))
+        fm_pts = np.array([self._fm_point(p) for p in pts])
+        self.prop = fast_marching(self.metric, fm_pts, domain=self.dom.mask, spacing=self.h)
+        for idx, (p, (k, s)) in enumerate(zip(pts, info, strict=True)):
+            self.points.append(p)
+            self.is_bnd.append(True)
+            cv = self.curves[k]
+            pos = int(np.searchsorted(cv.params, s))
+            cv.params.insert(pos, s)
+            cv.seeds.insert(pos, idx)
+        for k in range(len(self.curves)):
+            self._refresh_curve(k)
+
+    # ------------------------------------------------------------- boundary
+    def _sub_curve_split(self, k_samples: np.ndarray, owner_sample: int):
+        """Split parameter for the sub-curve holding sample ``owner_sample``.
+
+        ``k_samples`` are the sample indices of that sub-curve lying in the
+        encroaching cell; the one nearest the sub-curve's arc midpoint wins.
+        Returns ``(curve, s)`` or None when the sub-curve is too short to split.
+        """
+        ci = int(self.samp_curve[owner_sample])
+        cv = self.curves[ci]
+        L = cv.curve.length
+        a, b = int(self.samp_a[owner_sample]), int(self.samp_b[owner_sample])
+        ia, ib = cv.seeds.index(a), cv.seeds.index(b)
+        sa = cv.params[ia]
+        sb = cv.params[ib] if ib != ia else sa + L
+        if sb <= sa:
+            sb += L
+        length = sb - sa
+        if length < 1.0:  # below a pixel the grid cannot tell the cells apart
+            return None
+        mid = sa + length / 2
+        ss = cv.s[k_samples - cv.first]
+        ss = np.where(ss < sa - 1e-9, ss + L, ss)
+        ok = (ss > sa + 0.25 * min(length, 2.0)) & (ss < sb - 0.25 * min(length, 2.0))
+        if ok.any():
+            ss = ss[ok]
+            s = float(ss[np.argmin(np.abs(ss - mid))])
+        else:
+            s = mid
+        return ci, s % L
+
+    def _encroached(self, labels_at_samples: np.ndarray, by: int | None = None):
+        """Splits ``[(curve, s)]`` for encroached sub-curves (one per sub-curve)."""
+        lab = labels_at_samples
+        if by is None:
+            enc = (lab != self.samp_a) & (lab != self.samp_b) & (lab >= 0)
+        else:
+            enc = lab == by
+        if not enc.any():
+            return []
+        hits = np.flatnonzero(enc)
+        splits, seen = [], set()
+        for smp in hits:
+            key = (int(self.samp_a[smp]), int(self.samp_b[smp]), int(self.samp_curve[smp]))
+            if key in seen:
+                continue
+            seen.add(key)
+            same = hits[
+                (self.samp_a[hits] == key[0])
+                & (self.samp_b[hits] == key[1])
+                & (self.samp_curve[hits] == key[2])
+                & (lab[hits] == lab[smp])
+            ]
+            sp = self._sub_curve_split(same, int(smp))
+            if sp is not None:
+                splits.append(sp)
+        return splits
+
+    def _enforce_boundary(self) -> int:
+        """Split encroached sub-curves until none is left; returns the number of splits."""
+        total = 0
+        while True:
+            lab = self.prop.labels.ravel()[self.samp_pix]
+            splits = self._encroached(lab)
+            done = 0
+            for ci, s in splits:
+                if self._full():
+                    return total + done
+                cv = self.curves[ci]
+                if any(abs(s - q) < 1e-6 for q in cv.params):
+                    continue
+                self._new_seed(cv.curve.at(s), True, ci, s)
+                done += 1
+            self.stats["boundary_splits"] += done
+            total += done
+            if done == 0:
+                return total
+
+    # ------------------------------------------------------------- insertions
+    def _full(self) -> bool:
+        return len(self.points) >= self.max_points
+
+    def _try_interior(self, p: np.ndarray, key) -> bool:
+        """Trial insertion of an interior point; split sub-curves instead if it encroaches.
+
+        Returns True when something was inserted (the point or boundary splits).
+        """
+        if not self.dom.contains(p * self.h):
+            self.rejected.add(key)
+            self.stats["rejected_degenerate"] += 1
+            return False
+        P = np.asarray(self.points)
+        if np.min(np.hypot(*(P - p).T)) < 0.75:
+            self.rejected.add(key)
+            self.stats["rejected_degenerate"] += 1
+            return False
+        idx = len(self.points)
+        self._new_seed(p, False, trial=True)
+        lab = self.prop.labels.ravel()[self.samp_pix]
+        splits = self._encroached(lab, by=idx)
+        if not (lab == idx).any():
+            return True
+        # The candidate's cell reaches the boundary: revert it, split instead.
+        self.prop.undo()
+        self.points.pop()
+        self.is_bnd.pop()
+        self.stats["rejected_encroaching"] += 1
+        done = 0
+        for ci, s in splits:
+            cv = self.curves[ci]
+            if self._full() or any(abs(s - q) < 1e-6 for q in cv.params):
+                continue
+            self._new_seed(cv.curve.at(s), True, ci, s)
+            done += 1
+        self.stats["boundary_splits"] += done
+        if done == 0:
+            self.rejected.add(key)
+            return False
+        return True
+
+    def _edge_length_lookup(self, vor, n_seeds):
+        e = np.asarray(vor.edges, dtype=np.int64)
+        key = e[:, 0] * n_seeds + e[:, 1]
+        order = np.argsort(key)
+        return key[order], np.asarray(vor.edge_lengths, dtype=np.float64)[order]
+
+    def _rho(self, vor, T: np.ndarray, U: np.ndarray) -> np.ndarray:
+        n = self.prop.n_seeds
+        keys, lens = self._edge_length_lookup(vor, n)
+        dmin = np.full(len(T), np.inf)
+        for x, y in ((0, 1), (1, 2), (2, 0)):
+            a, b = np.minimum(T[:, x], T[:, y]), np.maximum(T[:, x], T[:, y])
+            k = a * n + b
+            pos = np.clip(np.searchsorted(keys, k), 0, max(len(keys) - 1, 0))
+            found = (len(keys) > 0) & (keys[pos] == k) if len(keys) else np.zeros(len(k), bool)
+            d = np.where(found, lens[pos] if len(keys) else np.inf, np.inf)
+            dmin = np.minimum(dmin, d)
+        return U / np.maximum(dmin, 1e-300)
+
+    def _refine_step(self, vor) -> bool:
+        """Insert the worst Voronoi vertex (Table 2 step 4); False when all bounds hold."""
+        V = np.asarray(vor.vertices, dtype=np.float64)
+        if len(V) == 0:
+            return False
+        U = np.asarray(vor.vertex_distances, dtype=np.float64)
+        T = np.asarray(vor.triangles, dtype=np.int64)
+        score = np.full(len(V), -np.inf)
+        if self.rho is not None:
+            rho = self._rho(vor, T, U)
+            bad = np.isfinite(rho) & (rho > self.rho)
+            score = np.where(bad, rho, score)
+        if not np.isfinite(score).any() and self.radius is not None:
+            score = np.where(U > self.radius, U, score)
+        order = np.argsort(-score, kind="stable")
+        for v in order:
+            if not np.isfinite(score[v]):
+                return False
+            key = (tuple(sorted(T[v].tolist())), round(V[v, 0], 1), round(V[v, 1], 1))
+            if key in self.rejected:
+                continue
+            if self._try_interior(V[v], key):
+                self.stats["inserted_vertices"] += 1
+                return True
+        return False
+
+    def _fix_isolated(self, vor) -> bool:
+        iso = np.asarray(vor.isolated_seeds(), dtype=np.int64)
+        if iso.size == 0:
+            return False
+        lab = self.prop.labels.ravel()
+        dist = self.prop.distance.ravel()
+        for k in iso:
+            key = ("iso", int(k), len(self.points))
+            cell = np.flatnonzero(lab == k)
+            if cell.size == 0:
+                continue
+            p = cell[np.argmax(dist[cell])]
+            pt = np.array(np.unravel_index(p, self.prop.shape), dtype=float)
+            if ("iso", int(k)) in self.rejected:
+                continue
+            if self._try_interior(pt, ("iso", int(k))):
+                self.stats["isolated_fixes"] += 1
+                return True
+            del key
+        return False
+
+    def _fix_overlaps(self, vor) -> bool:
+        pairs = np.asarray(vor.overlapping_triangles(), dtype=np.int64).reshape(-1, 2)
+        if pairs.size == 0:
+            return False
+        V = np.asarray(vor.vertices, dtype=np.float64)
+        U = np.asarray(vor.vertex_distances, dtype=np.float64)
+        T = np.asarray(vor.triangles, dtype=np.int64)
+        for a, b in pairs:
+            for v in sorted((int(a), int(b)), key=lambda x: -U[x]):
+                key = ("ov", tuple(sorted(T[v].tolist())))
+                if key in self.rejected:
+                    continue
+                if self._try_interior(V[v], key):
+                    self.stats["overlap_fixes"] += 1
+                    return True
+        return False
+
+    # ------------------------------------------------------------- main loop
+    def run(self):
+        self._init_seeds()
+        if self.progress:
+            from tqdm import tqdm
+
+            self.bar = tqdm(desc="anigeo mesh", unit="pt", initial=len(self.points))
+        try:
+            while True:
+                if self._full():
+                    self.stats["stop"] = "max_points"
+                    break
+                if self._enforce_boundary():
+                    continue
+                vor = self.prop.voronoi()
+                if self._fix_isolated(vor):
+                    continue
+                if self._refine_step(vor):
+                    continue
+                if self._fix_overlaps(vor):
+                    continue
+                break
+        finally:
+            if self.bar is not None:
+                self.bar.close()
+        if self.stats["stop"] == "max_points":
+            warnings.warn(
+                f"mesh: stopped at max_points={self.max_points} before the bounds were met; "
+                "the mesh is valid but coarser than asked",
+                RuntimeWarning,
+                stacklevel=3,
+            )
+        return self.prop.voronoi()
+
+    def loops(self) -> list[np.ndarray]:
+        return [np.asarray(cv.seeds, dtype=np.int64) for cv in self.curves]
+
+
+# ============================================================================ assembly / repair
+def _raw_triangles(P: np.ndarray, vor) -> np.ndarray:
+    """Geodesic Delaunay triangles, deduplicated and oriented by the exact points."""
+    T = np.asarray(vor.triangles, dtype=np.int64).reshape(-1, 3)
+    if len(T) == 0:
+        return T
+    T = T[(T[:, 0] != T[:, 1]) & (T[:, 1] != T[:, 2]) & (T[:, 0] != T[:, 2])]
+    _, first = np.unique(np.sort(T, axis=1), axis=0, return_index=True)
+    T = T[np.sort(first)]
+    a2 = _tri_area2(P, T)
+    T = np.where((a2 < 0)[:, None], T[:, [0, 2, 1]], T)
+    return T[np.abs(a2) > 1e-12]
+
+
+def _in_loops(points: np.ndarray, P: np.ndarray, loops) -> np.ndarray:
+    from matplotlib.path import Path as MplPath
+
+    inside = np.zeros(len(points), dtype=bool)
+    for lp in loops:
+        inside ^= MplPath(P[lp], closed=False).contains_points(points)
+    return inside
+
+
+def _select_consistent(P, T, loops, sampler) -> np.ndarray:
+    """Keep a conforming subset of triangles: inside the polygon, no directed edge twice,
+    no crossing edges; better metric quality first."""
+    if len(T) == 0:
+        return T
+    cen = P[T].mean(axis=1)
+    T = T[_in_loops(cen, P, loops)]
+    if len(T) == 0:
+        return T
+    n = len(P)
+    bnd = np.concatenate([np.stack([lp, np.roll(lp, -1)], axis=1) for lp in loops])
+    bkey = set((bnd[:, 1] * n + bnd[:, 0]).tolist())  # reversed boundary edges never allowed
+    _, _, q = _tri_measures(P, T, sampler)
+    order = np.argsort(-q, kind="stable")
+    used: set = set()
+    kept = []
+    from scipy.spatial import cKDTree
+
+    for t in order:
+        a, b, c = (int(v) for v in T[t])
+        des = (a * n + b, b * n + c, c * n + a)
+        if any(k in used or k in bkey for k in des):
+            continue
+        kept.append(t)
+        used.update(des)
+    kept = np.array(sorted(kept), dtype=np.int64)
+    T = T[kept]
+    # Remove triangles whose edges properly cross another kept triangle's edges
+    # (non-adjacent overlaps), worst quality first.
+    edges = np.unique(
+        np.sort(np.concatenate([T[:, [0, 1]], T[:, [1, 2]], T[:, [2, 0]]]), 1), axis=0
+    )
+    mid = P[edges].mean(axis=1)
+    half = np.hypot(*(P[edges[:, 0]] - P[edges[:, 1]]).T) / 2
+    tree = cKDTree(mid)
+    rmax = float(half.max()) * 2 if len(half) else 0.0
+    bad_edges = set()
+    for e, (m, r) in enumerate(zip(mid, half, strict=True)):
+        for f in tree.query_ball_point(m, r + rmax):
+            if f <= e:
+                continue
+            if _proper_cross(P, edges[e], edges[f]):
+                bad_edges.add(e)
+                bad_edges.add(f)
+    if bad_edges:
+        bad_keys = {tuple(edges[e]) for e in bad_edges}
+        keep = []
+        for t in T:
+            es = {tuple(sorted((int(t[x]), int(t[y])))) for x, y in ((0, 1), (1, 2), (2, 0))}
+            keep.append(not (es & bad_keys))
+        T = T[np.array(keep, dtype=bool)]
+    return T
+
+
+def _proper_cross(P, e, f) -> bool:
+    if len({int(e[0]), int(e[1]), int(f[0]), int(f[1])}) < 4:
+        return False
+    p1, p2, q1, q2 = P[e[0]], P[e[1]], P[f[0]], P[f[1]]
+
+    def o(a, b, c):
+        return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+
+    return (o(q1, q2, p1) * o(q1, q2, p2) < 0) and (o(p1, p2, q1) * o(p1, p2, q2) < 0)
+
+
+def _advancing_front(P, T, loops, sampler, budget_s: float = 60.0) -> np.ndarray:
+    """Triangulate the part of the polygon not covered by ``T``; returns the new triangles.
+
+    The front is the set of directed edges with the uncovered region on their
+    left: uncovered boundary edges, and reversed triangle edges without twin.
+    For the smallest front edge ``(a, b)`` the apex ``c`` of best metric quality
+    is chosen among front vertices and unused points such that the triangle is
+    counter-clockwise, contains no other candidate and its new edges cross no
+    front edge.
+    """
+    n = len(P)
+    directed = set()
+    for a, b, c in T.tolist():
+        directed.update(((a, b), (b, c), (c, a)))
+    bnd = set()
+    for lp in loops:
+        lp = [int(v) for v in lp]
+        bnd.update(zip(lp, lp[1:] + lp[:1], strict=True))
+    front = {e for e in bnd if e not in directed}
+    for a, b in directed:
+        if (b, a) not in directed and (a, b) not in bnd:
+            front.add((b, a))
+    used = np.zeros(n, dtype=bool)
+    if len(T):
+        used[T.ravel()] = True
+    for lp in loops:
+        used[np.asarray(lp)] = True
+    free = set(np.flatnonzero(~used).tolist())
+    new = []
+    t0 = time.perf_counter()
+    scale = float(np.ptp(P, axis=0).max()) if n else 1.0
+    eps = 1e-12 * scale * scale
+    while front:
+        if time.perf_counter() - t0 > budget_s:
+            raise MeshError("mesh repair did not finish in time")
+        a, b = min(front)
+        fr = np.array(sorted(front), dtype=np.int64)
+        cand = np.array(sorted(set(fr.ravel().tolist()) | free), dtype=np.int64)
+        cand = cand[(cand != a) & (cand != b)]
+        pa, pb = P[a], P[b]
+        pc = P[cand]
+        orient = (pb[0] - pa[0]) * (pc[:, 1] - pa[1]) - (pb[1] - pa[1]) * (pc[:, 0] - pa[0])
+        cand = cand[orient > eps]
+        if len(cand) == 0:
+            raise MeshError(f"mesh repair is stuck at front edge {(a, b)}")
+        Tc = np.column_stack([np.full(len(cand), a), np.full(len(cand), b), cand])
+        _, _, q = _tri_measures(P, Tc, sampler)
+        others = np.array(sorted(set(fr.ravel().tolist()) | free), dtype=np.int64)
+        chosen = None
+        for ci in np.argsort(-q, kind="stable"):
+            c = int(cand[ci])
+            if _tri_ok(P, a, b, c, others, fr, eps):
+                chosen = c
+                break
+        if chosen is None:
+            raise MeshError(f"mesh repair found no apex for front edge {(a, b)}")
+        c = chosen
+        new.append((a, b, c))
+        front.discard((a, b))
+        for u, v in ((b, c), (c, a)):
+            if (u, v) in front:
+                front.discard((u, v))
+            else:
+                front.add((v, u))
+        free.discard(c)
+    return np.array(new, dtype=np.int64).reshape(-1, 3)
+
+
+def _tri_ok(P, a, b, c, others, fr, eps) -> bool:
+    pa, pb, pc = P[a], P[b], P[c]
+    o = others[(others != a) & (others != b) & (others != c)]
+    if len(o):
+        q = P[o]
+
+        def side(p1, p2):
+            return (p2[0] - p1[0]) * (q[:, 1] - p1[1]) - (p2[1] - p1[1]) * (q[:, 0] - p1[0])
+
+        s1, s2, s3 = side(pa, pb), side(pb, pc), side(pc, pa)
+        if np.any((s1 >= -eps) & (s2 >= -eps) & (s3 >= -eps)):
+            return False
+    if len(fr) == 0:
+        return True
+    f1, f2 = P[fr[:, 0]], P[fr[:, 1]]
+    for u, v in ((b, c), (c, a)):
+        pu, pv = P[u], P[v]
+        touch = (fr[:, 0] == u) | (fr[:, 1] == u) | (fr[:, 0] == v) | (fr[:, 1] == v)
+
+        d1 = _o(f1, f2, pu)
+        d2 = _o(f1, f2, pv)
+        d3 = _o2(pu, pv, f1)
+        d4 = _o2(pu, pv, f2)
+        cross = (d1 * d2 < 0) & (d3 * d4 < 0) & ~touch
+        if cross.any():
+            return False
+    return True
+
+
+def _o(f1, f2, p):
+    return (f2[:, 0] - f1[:, 0]) * (p[1] - f1[:, 1]) - (f2[:, 1] - f1[:, 1]) * (p[0] - f1[:, 0])
+
+
+def _o2(p1, p2, q):
+    return (p2[0] - p1[0]) * (q[:, 1] - p1[1]) - (p2[1] - p1[1]) * (q[:, 0] - p1[0])
+
+
+def _assemble(P: np.ndarray, vor, loops, sampler, stats) -> np.ndarray:
+    T = _raw_triangles(P, vor)
+    stats["raw_triangles"] = int(len(T))
+    try:
+        check_triangulation(P, T, loops)
+        stats["repaired_triangles"] = 0
+        stats["raw_valid"] = True
+        return T
+    except MeshError as exc:
+        stats["raw_valid"] = False
+        stats["raw_error"] = str(exc)
+    keep = _select_consistent(P, T, loops, sampler)
+    try:
+        fill = _advancing_front(P, keep, loops, sampler)
+        out = np.vstack([keep, fill]) if len(fill) else keep
+        check_triangulation(P, out, loops)
+        stats["repaired_triangles"] = int(len(fill))
+        stats["dropped_triangles"] = int(len(T) - len(keep))
+        return out
+    except MeshError:
+        # Last resort: rebuild everything from the points with the same front.
+        fill = _advancing_front(P, np.empty((0, 3), np.int64), loops, sampler)
+        check_triangulation(P, fill, loops)
+        stats["repaired_triangles"] = int(len(fill))
+        stats["dropped_triangles"] = int(len(T))
+        return fill
+
+
+# ============================================================================ public entry
+def mesh(
+    domain: Domain,
+    metric: Metric,
+    *,
+    rho: float | None = None,
+    max_radius: float | None = None,
+    size=None,
+    max_points: int = 20000,
+    progress: bool = False,
+    curved_edges: bool = False,
+) -> Mesh:
+    """Anisotropic triangle mesh of a planar domain by geodesic Delaunay refinement.
+
+    Parameters
+    ----------
+    domain : Domain
+        From :meth:`Domain.from_mask` or :meth:`Domain.from_polygons`.
+    metric : Metric
+        Tensor field on the domain's grid (shape ``domain.shape``), in physical
+        units: a segment ``e`` (physical ``(i, j)`` units) has length ``sqrt(eᵀ H e)``.
+    rho : float, optional
+        Quality bound ``ρ*`` on ``U(V) / min(d_ij, d_jk, d_ki)``; the smallest
+        metric angle tends to ``arcsin(1 / (2ρ*))`` (√2 gives about 20.7°).
+        Values below 1 may not terminate before ``max_points``.
+    max_radius : float, optional
+        Size bound ``U*`` (metric distance units): refine until every Voronoi
+        vertex is within ``U*`` of its seeds (farthest-point strategy).
+    size : float or "unit", optional
+        Target metric edge length ``S``; sets ``U* = S / √3`` (``"unit"``: S = 1,
+        so edges have metric length about 1 for a metric with eigenvalues ``1/h²``).
+        Ignored when ``max_radius`` is given.
+    max_points : int
+        Hard cap on the number of points; reaching it stops the refinement with
+        a ``RuntimeWarning`` (the result is still a valid mesh).
+    progress : bool
+        Show a tqdm progress bar (points inserted).
+    curved_edges : bool
+        Also store the geodesic realisation of each mesh edge (``Mesh.curved_edges``).
+
+    Returns
+    -------
+    Mesh
+        Checked with :meth:`Mesh.check`; ``stats`` tells what the run did.
+        Without ``rho``, ``max_radius`` and ``size``, ``rho = √2``.
+
+    Raises
+    ------
+    TypeError, ValueError
+        Bad domain, metric or parameters (the message names the argument).
+    """
+    t0 = time.perf_counter()
+    if not isinstance(domain, Domain):
+        raise TypeError(f"domain must be an anigeo.Domain, got {type(domain).__name__}")
+    if not isinstance(metric, Metric):
+        raise TypeError(f"metric must be an anigeo.Metric, got {type(metric).__name__}")
+    if metric.shape != domain.shape:
+        raise ValueError(f"metric has shape {metric.shape}, the domain {domain.shape}")
+    if rho is not None:
+        rho = float(rho)
+        if not np.isfinite(rho) or rho <= 0.5:
+            raise ValueError(f"rho must be a number > 0.5 (ρ* ≥ 1 recommended), got {rho!r}")
+    radius = None
+    if max_radius is not None:
+        radius = float(max_radius)
+        if not np.isfinite(radius) or radius <= 0:
+            raise ValueError(f"max_radius must be > 0, got {max_radius!r}")
+    elif size is not None:
+        if isinstance(size, str):
+            if size != "unit":
+                raise ValueError(f"size must be a positive number or 'unit', got {size!r}")
+            s = 1.0
+        else:
+            s = float(size)
+            if not np.isfinite(s) or s <= 0:
+                raise ValueError(f"size must be a positive number or 'unit', got {size!r}")
+        radius = s * UNIT_RADIUS
+    if rho is None and radius is None:
+        rho = math.sqrt(2.0)
+    if int(max_points) < 3:
+        raise ValueError(f"max_points must be >= 3, got {max_points!r}")
+    m = _Mesher(domain, metric, rho, radius, int(max_points), progress)
+    if not hasattr(m, "prop") and not hasattr(_propagation_class(), "voronoi"):
+        raise RuntimeError("anigeo.mesh needs Propagation.voronoi() (anigeo.voronoi, issue 3)")
+    vor = m.run()
+    h = domain.spacing
+    P = np.asarray(m.points) * h
+    loops = m.loops()
+    sampler = _metric_sampler(metric, h)
+    T = _assemble(P, vor, loops, sampler, m.stats)
+    m.stats["n_points"] = int(len(P))
+    m.stats["n_triangles"] = int(len(T))
+    m.stats["seconds"] = time.perf_counter() - t0
+    out = Mesh(P, T, loops, h, domain.shape, m.stats)
+    if curved_edges:
+        out.curved_edges = _curved(out, vor, h)
+    out.check()
+    return out
+
+
+def _propagation_class():
+    from .fast_marching import Propagation
+
+    return Propagation
+
+
+def _curved(mesh_: Mesh, vor, h: float) -> dict:
+    out = {}
+    if not hasattr(vor, "edge_path"):
+        return out
+    for a, b in mesh_.edges().tolist():
+        try:
+            poly = np.asarray(vor.edge_path(a, b), dtype=np.float64) * h
+        except (KeyError, ValueError, IndexError):
+            poly = mesh_.points[[a, b]]
+        out[(a, b)] = poly
+    return out
