@@ -1,0 +1,95 @@
+"""Domain: boundary curves from masks and polygons, orientation, area, containment."""
+
+import numpy as np
+import pytest
+
+from anigeo.domain import Domain, signed_area
+
+
+def test_mask_square_with_hole_curves_and_area():
+    m = np.zeros((20, 30), bool)
+    m[2:18, 2:28] = True
+    m[8:12, 10:14] = False
+    d = Domain.from_mask(m, spacing=0.5)
+    assert d.n_components == 1 and d.n_holes == 1
+    orient = d.orientations()
+    for c, o in zip(d.curves, orient, strict=True):
+        assert np.sign(signed_area(c.points)) == o
+    # The 0.5 contour cuts each convex pixel corner by 1/8 and adds 1/8 at concave ones.
+    assert d.area == pytest.approx((m.sum() - 4 / 8 + 4 / 8) * 0.25)
+    assert d.contains([[1.5, 1.5], [5.0, 6.0], [0.2, 0.2]]).tolist() == [True, False, False]
+
+
+def test_mask_two_components():
+    m = np.zeros((20, 40), bool)
+    m[2:18, 2:18] = True
+    m[2:18, 22:38] = True
+    d = Domain.from_mask(m)
+    assert d.n_components == 2 and d.n_holes == 0
+    assert sorted(c.component for c in d.curves) == [0, 1]
+
+
+def test_hole_touching_border_is_a_notch():
+    # Documented: a hole open to the image border is part of the outer boundary.
+    m = np.ones((20, 20), bool)
+    m[0:8, 8:12] = False
+    d = Domain.from_mask(m)
+    assert d.n_holes == 0 and d.n_components == 1
+
+
+def test_polygons_exact_corners_and_nesting():
+    sq = [(0, 0), (0, 1), (1, 1), (1, 0)]  # clockwise in (i, j): reoriented
+    tri = [(0.3, 0.3), (0.6, 0.3), (0.6, 0.6)]
+    d = Domain.from_polygons([sq, tri], (51, 51), 1 / 50)
+    assert d.n_holes == 1
+    assert d.area == pytest.approx(1 - 0.045)
+    outer = d.boundary_curves()[0]
+    assert {tuple(np.round(p, 12)) for p in outer} == {(0, 0), (0, 1), (1, 1), (1, 0)}
+    assert len(d.curves[0].corners) == 4
+    # Every boundary point has a marchable nearest pixel.
+    for c in d.curves:
+        p = np.rint(c.at(np.linspace(0, c.length, 500, endpoint=False))).astype(int)
+        assert d.mask[p[:, 0], p[:, 1]].all()
+    assert not d.contains([0.45, 0.4]) and d.contains([0.1, 0.9])
+
+
+def test_smooth_ring_has_no_corners():
+    t = np.linspace(0, 2 * np.pi, 40, endpoint=False)
+    circle = np.stack([5 + 3 * np.cos(t), 5 + 3 * np.sin(t)], 1)
+    d = Domain.from_polygons([circle], (11, 11), smooth=[0])
+    assert len(d.curves[0].corners) == 0
+
+
+@pytest.mark.parametrize(
+    "mask, err",
+    [
+        (np.zeros((5, 5), bool), "empty"),
+        (np.zeros((5, 5)), "boolean"),
+        (np.zeros(5, bool), "2-D"),
+    ],
+)
+def test_bad_masks(mask, err):
+    with pytest.raises((ValueError, TypeError), match=err):
+        Domain.from_mask(mask)
+
+
+def test_one_pixel_mask_is_a_tiny_diamond():
+    m = np.zeros((5, 5), bool)
+    m[2, 2] = True
+    d = Domain.from_mask(m)
+    assert d.area == pytest.approx(0.5)
+
+
+@pytest.mark.parametrize(
+    "rings, err",
+    [
+        ([[(0, 0), (1, 1)]], "at least 3"),
+        ([[(0, 0), (1, 1), (2, 2)]], "zero area"),
+        ([[(0, 0), (0, 20), (5, 5)]], "outside the grid"),
+        ([[(0, 0), (4, 4), (0, 7), (5, 0)]], "crosses itself"),
+        ([], "empty"),
+    ],
+)
+def test_bad_polygons(rings, err):
+    with pytest.raises(ValueError, match=err):
+        Domain.from_polygons(rings, (10, 10))

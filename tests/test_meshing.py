@@ -1,0 +1,173 @@
+"""Meshing (Table 2): validity on several domains, the ρ* angle bound, determinism,
+degenerate inputs, quality measures and output files."""
+
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, str(Path(__file__).parent))
+import _voronoi_fallback  # noqa: E402
+
+_voronoi_fallback.install()  # only if the library has no Propagation.voronoi yet
+
+from anigeo import Metric  # noqa: E402
+from anigeo.domain import Domain  # noqa: E402
+from anigeo.meshing import Mesh, MeshError, check_triangulation, mesh, mesh_quality  # noqa: E402
+
+
+def unit_square(n=61):
+    h = 1 / (n - 1)
+    return Domain.from_polygons([[(0, 0), (0, 1), (1, 1), (1, 0)]], (n, n), h)
+
+
+def test_square_constant_metric_valid_and_angle_bound():
+    dom = unit_square()
+    metric = Metric.constant(np.diag([1 / 0.15**2, 1 / 0.3**2]), dom.shape)
+    rho = math.sqrt(2)
+    m = mesh(dom, metric, rho=rho)
+    m.check()
+    assert m.stats["stop"] == "converged"
+    q = mesh_quality(m, metric)
+    # θ_min = arcsin(1 / (2ρ*)) ≈ 20.7° for ρ* = √2; the grid Voronoi blurs ρ
+    # slightly, so allow a few degrees on the very worst triangle.
+    bound = math.degrees(math.asin(1 / (2 * rho)))
+    assert q["angle_p5"] >= bound
+    assert q["angle_min"] >= bound - 5
+    # The four corners are points, the boundary edges follow the square.
+    corners = {(0.0, 0.0), (0.0, 1.0), (1.0, 1.0), (1.0, 0.0)}
+    assert corners <= {tuple(np.round(p, 12)) for p in m.points[m.on_boundary]}
+    assert m.area() == pytest.approx(1.0)
+
+
+def test_disk_hole_unit_size():
+    n = 81
+    ii, jj = np.mgrid[0:n, 0:n]
+    mask = (ii - 40) ** 2 + (jj - 40) ** 2 > 15**2
+    dom = Domain.from_mask(mask)
+    metric = Metric.constant(np.eye(2) / 36, mask.shape)
+    m = mesh(dom, metric, size="unit")
+    m.check()
+    assert len(m.boundary_loops) == 2
+    q = mesh_quality(m, metric)
+    assert q["q_mean"] > 0.8
+    assert 0.6 < q["edge_mean"] < 1.3
+
+
+def test_two_components_anisotropic():
+    mask = np.zeros((50, 90), bool)
+    mask[5:45, 5:40] = True
+    mask[5:45, 50:85] = True
+    dom = Domain.from_mask(mask)
+    metric = Metric.from_eigen(0.5, 1 / 3.0**2, 1 / 9.0**2, shape=mask.shape)
+    m = mesh(dom, metric, rho=1.5, size="unit")
+    m.check()
+    assert len(m.boundary_loops) == 2
+
+
+def test_horse_valid():
+    import skimage.data
+
+    mask = ~skimage.data.horse()[::5, ::5].astype(bool)
+    dom = Domain.from_mask(mask)
+    metric = Metric.constant(np.eye(2) / 9, mask.shape)
+    m = mesh(dom, metric, rho=1.5, size="unit")
+    m.check()
+    assert m.stats["n_triangles"] == m.n_triangles
+    assert "repaired_triangles" in m.stats
+
+
+def test_deterministic():
+    dom = unit_square(41)
+    metric = Metric.from_eigen(0.3, 1 / 0.1**2, 1 / 0.25**2, shape=dom.shape)
+    a = mesh(dom, metric, size="unit")
+    b = mesh(dom, metric, size="unit")
+    assert np.array_equal(a.points, b.points)
+    assert np.array_equal(a.triangles, b.triangles)
+
+
+def test_max_points_stops_with_warning_and_valid_mesh():
+    dom = unit_square(41)
+    metric = Metric.constant(np.eye(2) * 400, dom.shape)
+    with pytest.warns(RuntimeWarning, match="max_points"):
+        m = mesh(dom, metric, size="unit", max_points=30)
+    m.check()
+    assert m.stats["stop"] == "max_points"
+    assert m.n_points <= 30
+
+
+def test_one_pixel_domain():
+    mask = np.zeros((7, 7), bool)
+    mask[3, 3] = True
+    m = mesh(Domain.from_mask(mask), Metric.constant(np.eye(2), mask.shape), size="unit")
+    m.check()  # documented: the diamond of its contour, 3 boundary points, 1 triangle
+    assert m.n_triangles >= 1
+
+
+def test_bad_arguments():
+    dom = unit_square(21)
+    metric = Metric.constant(np.eye(2), dom.shape)
+    with pytest.raises(ValueError, match="rho"):
+        mesh(dom, metric, rho=0.2)
+    with pytest.raises(ValueError, match="size"):
+        mesh(dom, metric, size="huge")
+    with pytest.raises(ValueError, match="shape"):
+        mesh(dom, Metric.constant(np.eye(2), (5, 5)))
+    with pytest.raises(TypeError, match="domain"):
+        mesh(np.ones((21, 21), bool), metric)
+    with pytest.raises(ValueError, match="empty"):
+        Domain.from_mask(np.zeros((4, 4), bool))
+
+
+def test_check_catches_invalid():
+    P = np.array([[0, 0], [0, 1], [1, 1], [1, 0]], float)  # CCW in (i, j): (0,0)->(0,1)->(1,1)
+    loop = [np.array([0, 3, 2, 1])]
+    # Orientation in (i, j): cross((0,1)-(0,0), (1,1)-(0,0)) = 0*1 - 1*1 < 0 -> (0,3,2,1) is CCW.
+    good = np.array([[0, 3, 2], [0, 2, 1]])
+    check_triangulation(P, good, loop)
+    with pytest.raises(MeshError):
+        check_triangulation(P, good[:1], loop)  # half the square missing
+    with pytest.raises(MeshError):
+        check_triangulation(P, good[:, ::-1], loop)  # clockwise
+    with pytest.raises(MeshError):
+        check_triangulation(P, np.vstack([good, [[0, 3, 2]]]), loop)  # overlap
+
+
+def test_quality_of_equilateral_is_one():
+    P = np.array([[0, 0], [1, 0], [0.5, math.sqrt(3) / 2]])
+    q = mesh_quality((P, np.array([[0, 1, 2]])), np.eye(2))
+    assert q["q_mean"] == pytest.approx(1.0)
+    assert q["angle_min"] == pytest.approx(60.0)
+    assert q["edge_in_range"] == 1.0
+
+
+def test_write_keeps_orientation(tmp_path):
+    import meshio
+
+    mask = np.zeros((30, 40), bool)
+    mask[3:27, 3:37] = True
+    m = mesh(Domain.from_mask(mask), Metric.constant(np.eye(2) / 25, mask.shape), size="unit")
+    for ext in (".vtk", ".vtu", ".msh", ".obj"):
+        p = m.write(tmp_path / f"m{ext}")
+        back = meshio.read(p)
+        tri = back.cells_dict["triangle"]
+        xy = back.points[:, :2]
+        a, b, c = xy[tri[:, 0]], xy[tri[:, 1]], xy[tri[:, 2]]
+        cross = (b - a)[:, 0] * (c - a)[:, 1] - (b - a)[:, 1] * (c - a)[:, 0]
+        assert (cross > 0).all()
+        # Image rows grow downward; y must grow upward: top row i = 3 maps to the largest y.
+        assert xy[:, 1].max() == pytest.approx(29 - 2.5)
+    with pytest.raises(ValueError, match="extension"):
+        m.write(tmp_path / "m.unknownext")
+    assert not list(tmp_path.glob(".*part*"))
+
+
+def test_mesh_class_roundtrip_props():
+    P = np.array([[0, 0], [0, 1], [1, 1], [1, 0]], float)
+    m = Mesh(P, np.array([[0, 3, 2], [0, 2, 1]]), [np.array([0, 3, 2, 1])])
+    m.check()
+    assert m.boundary_edges.shape == (4, 2)
+    assert m.on_boundary.all()
+    assert m.edges().shape == (5, 2)
