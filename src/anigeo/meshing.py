@@ -804,6 +804,9 @@ def _select_consistent(P, T, loops, sampler) -> np.ndarray:
     T = T[_in_loops(cen, P, loops)]
     if len(T) == 0:
         return T
+    T = T[~_crosses_boundary(P, T, loops)]
+    if len(T) == 0:
+        return T
     n = len(P)
     bnd = np.concatenate([np.stack([lp, np.roll(lp, -1)], axis=1) for lp in loops])
     bkey = set((bnd[:, 1] * n + bnd[:, 0]).tolist())  # reversed boundary edges never allowed
@@ -847,6 +850,37 @@ def _select_consistent(P, T, loops, sampler) -> np.ndarray:
             keep.append(not (es & bad_keys))
         T = T[np.array(keep, dtype=bool)]
     return T
+
+
+def _crosses_boundary(P, T, loops) -> np.ndarray:
+    """Whether a triangle edge properly crosses a boundary segment, shape (M,) bool.
+
+    A triangle whose centroid is inside may still stick out through a concave
+    part of the boundary; its reversed edge would then face the outside.
+    """
+    seg = np.concatenate([np.stack([lp, np.roll(lp, -1)], axis=1) for lp in loops])
+    q1, q2 = P[seg[:, 0]], P[seg[:, 1]]
+    out = np.zeros(len(T), dtype=bool)
+    for x, y in ((0, 1), (1, 2), (2, 0)):
+        a, b = T[:, x], T[:, y]
+        for lo in range(0, len(T), 256):
+            sl = slice(lo, lo + 256)
+            p1, p2 = P[a[sl]][:, None, :], P[b[sl]][:, None, :]
+            d1 = _orient3(q1[None], q2[None], p1)
+            d2 = _orient3(q1[None], q2[None], p2)
+            d3 = _orient3(p1, p2, q1[None])
+            d4 = _orient3(p1, p2, q2[None])
+            shared = (a[sl][:, None] == seg[None, :, 0]) | (a[sl][:, None] == seg[None, :, 1])
+            shared |= (b[sl][:, None] == seg[None, :, 0]) | (b[sl][:, None] == seg[None, :, 1])
+            hit = (d1 * d2 < 0) & (d3 * d4 < 0) & ~shared
+            out[sl] |= hit.any(axis=1)
+    return out
+
+
+def _orient3(p1, p2, q):
+    return (p2[..., 0] - p1[..., 0]) * (q[..., 1] - p1[..., 1]) - (p2[..., 1] - p1[..., 1]) * (
+        q[..., 0] - p1[..., 0]
+    )
 
 
 def _proper_cross(P, e, f) -> bool:

@@ -1,0 +1,151 @@
+"""``anigeo mesh``: anisotropic triangle mesh of a mask image or polygons (paper §4)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import click
+import numpy as np
+
+from .io import load_image, load_metric
+from .metric import Metric
+
+
+def load_domain(path: str, spacing: float):
+    """A Domain from a mask image (nonzero = inside) or a polygon JSON file.
+
+    The JSON holds ``{"shape": [n0, n1], "rings": [[[i, j], ...], ...]}`` with
+    optional ``"spacing"`` (overrides ``--spacing``) and ``"smooth"`` (indices of
+    rings standing for smooth curves); ring vertices are physical ``(i, j)``.
+    """
+    from .domain import Domain
+
+    p = Path(path)
+    if not p.is_file():
+        raise ValueError(f"DOMAIN file {path!r} does not exist")
+    if p.suffix.lower() == ".json":
+        try:
+            data = json.loads(p.read_text())
+        except (OSError, json.JSONDecodeError) as exc:
+            raise ValueError(f"DOMAIN {path!r} is not valid JSON: {exc}") from None
+        if not isinstance(data, dict) or "rings" not in data or "shape" not in data:
+            raise ValueError(f"DOMAIN {path!r} must be a JSON object with 'shape' and 'rings'")
+        h = float(data.get("spacing", spacing))
+        return Domain.from_polygons(data["rings"], data["shape"], h, smooth=data.get("smooth", ()))
+    mask = load_image(p, as_gray=True) > 0.5
+    return Domain.from_mask(mask, spacing)
+
+
+def image_mesh_metric(img: np.ndarray, spacing: float) -> Metric:
+    """Metric for approximating an image: short edges across its edges.
+
+    ``H = I / h_max² + (1/h_min² - 1/h_max²) G / max tr G`` with ``G`` the
+    smoothed gradient tensor ``∇f ∇fᵀ * G_σ``; ``h_max`` is an eighth of the
+    image and ``h_min`` two pixels (physical units).
+    """
+    from .design import structure_tensor
+
+    T = structure_tensor(img, sigma=2.0)
+    tr = T.h00 + T.h11
+    g00, g01, g11 = tr - T.h00, -T.h01, tr - T.h11  # ∇f∇fᵀ = tr(T) I - T
+    scale = max(float((g00 + g11).max()), 1e-300)
+    hmax = max(img.shape) / 8 * spacing
+    hmin = 2.0 * spacing
+    k = (1 / hmin**2 - 1 / hmax**2) / scale
+    base = 1 / hmax**2
+    return Metric(np.stack([base + k * g00, k * g01, base + k * g11], axis=-1))
+
+
+def build_metric(spec: str, domain, spacing: float) -> Metric:
+    if spec == "uniform":
+        return Metric.constant(np.eye(2), domain.shape)
+    if spec == "medial":
+        from .design import medial_axis_metric
+
+        return medial_axis_metric(domain.mask)
+    if spec.startswith("image:"):
+        img = load_image(spec[len("image:") :], as_gray=True)
+        if img.shape != domain.shape:
+            raise ValueError(f"--metric image has shape {img.shape}, the domain {domain.shape}")
+        return image_mesh_metric(img, spacing)
+    if spec.lower().endswith(".npz"):
+        m = load_metric(spec)
+        if m.shape != domain.shape:
+            raise ValueError(f"--metric {spec!r} has shape {m.shape}, the domain {domain.shape}")
+        return m
+    raise ValueError(f"--metric must be uniform, image:PATH, medial or FILE.npz, got {spec!r}")
+
+
+def parse_size(text):
+    if text is None or text == "unit":
+        return text
+    try:
+        v = float(text)
+    except ValueError:
+        raise ValueError(f"--size must be a positive number or 'unit', got {text!r}") from None
+    if not v > 0:
+        raise ValueError(f"--size must be a positive number or 'unit', got {text!r}")
+    return v
+
+
+@click.command("mesh")
+@click.argument("domain_path", metavar="DOMAIN", type=click.Path())
+@click.option(
+    "--metric",
+    "metric_spec",
+    default="uniform",
+    show_default=True,
+    help="uniform | image:PATH | medial | FILE.npz",
+)
+@click.option("--rho", type=float, default=None, help="Quality bound ρ* (default √2).")
+@click.option("--size", "size", default=None, help="Target metric edge length, or 'unit'.")
+@click.option("--spacing", default=1.0, show_default=True, help="Physical size of a pixel.")
+@click.option("--max-points", default=20000, show_default=True, help="Cap on the points.")
+@click.option(
+    "--out", "out", required=True, type=click.Path(), help="Mesh file (.vtk .vtu .msh .obj ...)."
+)
+def mesh_cmd(domain_path, metric_spec, rho, size, spacing, max_points, out):
+    """Anisotropic triangle mesh of DOMAIN (mask image or polygon JSON).
+
+    Writes the mesh (format from --out's extension, image the same way up) and
+    a PNG picture beside it.
+    """
+    import warnings
+
+    from .meshing import mesh as run_mesh
+    from .meshing import mesh_quality
+    from .plot import mesh as plot_mesh
+    from .plot import save_figure
+
+    size = parse_size(size)
+    if size is None and rho is None and metric_spec != "uniform":
+        size = "unit"  # designed metrics ask for unit edges
+    out = Path(out)
+    from .meshing import _meshio_format
+
+    _meshio_format(out)  # fail on a bad extension before the work
+    domain = load_domain(domain_path, spacing)
+    metric = build_metric(metric_spec, domain, domain.spacing)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        m = run_mesh(domain, metric, rho=rho, size=size, max_points=max_points, progress=True)
+    m.write(out)
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 6 * domain.shape[0] / max(domain.shape[1], 1) + 0.3))
+    plot_mesh(
+        m, ax, background=domain.mask, title=f"{m.n_points} points, {m.n_triangles} triangles"
+    )
+    png = save_figure(fig, out.with_suffix(".png"))
+    q = mesh_quality(m, metric)
+    for w in caught:
+        click.echo(f"warning: {w.message}", err=True)
+    click.echo(
+        f"wrote {out} and {png}: {m.n_points} points, {m.n_triangles} triangles, "
+        f"mean Q {q['q_mean']:.3f}, min angle {q['angle_min']:.1f}°, "
+        f"repaired {m.stats['repaired_triangles']}"
+    )
+
+
+COMMANDS = [mesh_cmd]
