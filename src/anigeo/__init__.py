@@ -1,5 +1,17 @@
 """anigeo: anisotropic geodesics on 2D grids (Bougleux, Peyré & Cohen, ECCV 2008)."""
 
+from .design import (
+    boundary_distance_metric,
+    complete_tensor_field,
+    confidence_region,
+    eigen_mapping,
+    grouping_metric,
+    isotropic_image_metric,
+    medial_axis_metric,
+    parametric_surface_metric,
+    structure_tensor,
+    surface_metric,
+)
 from .domain import Domain
 from .fast_marching import Propagation, fast_marching
 from .meshing import Mesh, mesh, mesh_quality
@@ -7,4 +19,16 @@ from .metric import Metric, TensorField
 
 __all__ = ["Metric", "TensorField", "Propagation", "fast_marching"]
 __all__ += ["Domain", "Mesh", "mesh", "mesh_quality"]  # meshing (paper §4)
+__all__ += [  # metric design (paper §3)
+    "structure_tensor",
+    "confidence_region",
+    "complete_tensor_field",
+    "eigen_mapping",
+    "grouping_metric",
+    "isotropic_image_metric",
+    "medial_axis_metric",
+    "boundary_distance_metric",
+    "surface_metric",
+    "parametric_surface_metric",
+]
 __version__ = "0.1.0"

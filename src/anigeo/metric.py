@@ -290,6 +290,86 @@ class Metric(TensorField):
         h11 = np.broadcast_to(l1 * s * s + l2 * c * c, shp)
         return cls._from_components(h00, h01, h11, "metric")
 
+    @classmethod
+    def from_function(cls, f, shape, *, vectorized: bool | None = None) -> Metric:
+        """Metric from a user function of the pixel indices ``f(i, j)``.
+
+        Parameters
+        ----------
+        f : callable
+            ``f(i, j)`` returns either the tensor ``H`` (a 2x2 array_like) or a
+            3-tuple ``(θ, λ1, λ2)`` for :meth:`from_eigen`.
+        shape : pair of int
+            Grid shape ``(n0, n1)``.
+        vectorized : bool, optional
+            ``True``: call ``f`` once on the float64 index grids ``i, j`` of
+            shape ``(n0, n1)`` (``np.indices``); it must return a tuple of
+            three arrays broadcasting to the grid, or ``H`` of shape
+            ``(n0, n1, 2, 2)`` or ``(2, 2, n0, n1)`` (as built by
+            ``np.array([[a, b], [b, c]])``; for a 2x2 grid the first reading
+            wins), or one constant 2x2 ``H``. ``False``: call ``f(i, j)`` with
+            Python ints at every pixel (slow: about a microsecond per pixel
+            plus the cost of ``f``). ``None`` (default): try the vectorised
+            call and fall back to the per-pixel loop if it raises or returns
+            an unusable shape.
+
+        Returns
+        -------
+        Metric
+        """
+        shp = _as_grid_shape(shape)
+        if not callable(f):
+            raise TypeError(f"f must be callable, got {type(f).__name__}")
+        if vectorized is None or vectorized:
+            ii, jj = np.indices(shp, dtype=np.float64)
+            try:
+                r = f(ii, jj)
+            except Exception as exc:  # noqa: BLE001 - any failure means "not vectorisable"
+                if vectorized:
+                    raise ValueError(f"f(i, j) on index grids failed: {exc}") from exc
+                r = None
+            # A result of the right shape is final: its errors (not SPD...) are the user's.
+            out = None if r is None else cls._from_output(r, shp)
+            if out is not None:
+                return out
+            if vectorized:
+                raise ValueError(
+                    "f(i, j) on index grids must return (theta, lam1, lam2) or H of shape "
+                    f"{shp + (2, 2)} or {(2, 2) + shp}"
+                )
+        h = np.empty(shp + (2, 2))
+        for i in range(shp[0]):
+            for j in range(shp[1]):
+                r = f(i, j)
+                if isinstance(r, tuple) and len(r) == 3:
+                    th, l1, l2 = (float(v) for v in r)
+                    c, s = np.cos(th), np.sin(th)
+                    h[i, j] = [[l1 * c * c + l2 * s * s, (l1 - l2) * c * s],
+                               [(l1 - l2) * c * s, l1 * s * s + l2 * c * c]]  # fmt: skip
+                else:
+                    a = np.asarray(r, dtype=np.float64)
+                    if a.shape != (2, 2):
+                        raise ValueError(
+                            f"f({i}, {j}) must return a 2x2 matrix or (theta, lam1, lam2), "
+                            f"got shape {a.shape}"
+                        )
+                    h[i, j] = a
+        return cls(h)
+
+    @classmethod
+    def _from_output(cls, r, shp) -> Metric | None:
+        """Interpret a vectorised ``f(i, j)`` result; None if its shape does not fit."""
+        if isinstance(r, tuple) and len(r) == 3:
+            return cls.from_eigen(*r, shape=shp)
+        a = np.asarray(r, dtype=np.float64)
+        if a.shape == shp + (2, 2):
+            return cls(a)
+        if a.shape == (2, 2) + shp:
+            return cls(np.moveaxis(a, (0, 1), (2, 3)))
+        if a.shape == (2, 2):
+            return cls.constant(a, shp)
+        return None
+
     # ------------------------------------------------------------ transforms
     def inverse(self) -> Metric:
         """The field of inverse tensors ``H⁻¹`` (the dual metric ``D`` of eq. 4)."""
