@@ -424,7 +424,7 @@ def grouping_metric(
     eta: float = 0.05,
     sigma_grad: float = 1.0,
     normalize: bool = True,
-    min_strength: float = 0.0,
+    min_strength: float = 0.01,
     solver: str = "auto",
 ) -> Metric:
     """The grouping metric of paper §3 in one call.
@@ -447,7 +447,12 @@ def grouping_metric(
     normalize : bool
         See ``eta``.
     min_strength : float
-        Passed to :func:`confidence_region`.
+        Passed to :func:`confidence_region`. Not in the paper: on a noise-free
+        image the faint Gaussian tails around an edge are perfectly oriented
+        (``α ≈ 1``) and would enter ``Ω_α`` with values near 0, walling the
+        curve in with an isotropic shell; dropping pixels whose trace is
+        below 1% of the maximum avoids it (noisy images are unaffected:
+        their tails are not anisotropic).
     solver : str
         Passed to :func:`complete_tensor_field`.
 

@@ -2,5 +2,7 @@
 
 from .maps import boundaries, distance, save_figure
 from .mesh import mesh
+from .tensors import tensors
 
 __all__ = ["distance", "boundaries", "save_figure", "mesh"]
+__all__ += ["tensors"]
