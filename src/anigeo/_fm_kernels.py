@@ -3,16 +3,21 @@
 Nothing here checks its input: :mod:`anigeo.fast_marching` does. Pixels are
 addressed by their linear index ``p = i * n1 + j``.
 
-Per-pixel state (uint8): the low 3 bits hold the status, bit 3 marks a pixel
-whose Selling stencil leaves the grid or the domain (it also gets the
-8-neighbour fallback update), bit 4 marks a pixel already logged in the current
-run (so that each change is logged once, for undo).
+Per-pixel state (uint8): the low 3 bits hold the status; bit 3 (FALLBACK)
+marks a pixel whose Selling stencil leaves the grid or the domain, which also
+gets the 8-neighbour fallback update; bit 5 (NEARFB) marks the 8-neighbours of
+such pixels, which must update them when accepted; bit 4 (LOGGED) marks a pixel
+already logged in the current run, so that each change is logged once.
+
+Stencils are stored per pixel, or once for the whole grid when every pixel has
+the same offsets (isotropic and constant metrics): ``ostride`` / ``wstride``
+are then 0, and the reverse table is the common stencil itself.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 FAR = 0  # never reached
 TRIAL = 1  # tentative value, in the heap
@@ -21,9 +26,17 @@ OUTSIDE = 3  # outside the domain: never entered
 STATUS = 7
 FALLBACK = 8
 LOGGED = 16
+NEARFB = 32
 
-_NB8_I = np.array([-1, -1, -1, 0, 0, 1, 1, 1], dtype=np.int64)
-_NB8_J = np.array([-1, 0, 1, -1, 1, -1, 0, 1], dtype=np.int64)
+# march() return codes
+DONE = 0
+HEAP_FULL = 1
+LOG_FULL = 2
+STOPPED = 3
+
+_NB8 = np.array(
+    [[-1, -1], [-1, 0], [-1, 1], [0, -1], [0, 1], [1, -1], [1, 0], [1, 1]], dtype=np.int64
+)
 
 
 # --------------------------------------------------------------------------- Selling
@@ -74,9 +87,9 @@ def _selling_one(d00, d01, d11, off, wts):
     return steps
 
 
-@njit(cache=True)
-def build_stencils(h00, h01, h11, spacing, offsets, weights):
-    """Selling stencils of ``D = H⁻¹`` for every pixel.
+@njit(cache=True, parallel=True)
+def build_stencils(h00, h01, h11, spacing, offsets, weights, status):
+    """Selling stencils of ``D = H⁻¹`` for every pixel (two threads).
 
     Parameters
     ----------
@@ -87,47 +100,58 @@ def build_stencils(h00, h01, h11, spacing, offsets, weights):
         ``Σ w_k (U - m_k)_+² = 1``.
     offsets : int8 (n, 3, 2), out
     weights : float64 (n, 3), out
-
-    Returns
-    -------
-    int
-        -1 on success; otherwise the first pixel whose decomposition failed
-        (reduction did not end, offsets longer than 127, or reconstruction
-        error above 1e-9 relative).
+    status : int8 (n,), out
+        0 where the decomposition succeeded; 1 if the reduction did not end or
+        an offset is longer than 127; 2 if ``Σ ρ_k v_k v_kᵀ`` misses ``D`` by
+        more than 1e-9 relative.
     """
     n = h00.shape[0]
-    off = np.empty((3, 2), dtype=np.int64)
-    wts = np.empty(3)
     inv_h2 = 1.0 / (spacing * spacing)
-    for p in range(n):
-        a, c, b = h00[p], h01[p], h11[p]
-        det = a * b - c * c
-        d00, d01, d11 = b / det, -c / det, a / det
-        if _selling_one(d00, d01, d11, off, wts) < 0:
-            return p
-        r00 = 0.0
-        r01 = 0.0
-        r11 = 0.0
-        for k in range(3):
-            v0, v1 = off[k, 0], off[k, 1]
-            if v0 > 127 or v0 < -127 or v1 > 127 or v1 < -127:
-                return p
-            r00 += wts[k] * v0 * v0
-            r01 += wts[k] * v0 * v1
-            r11 += wts[k] * v1 * v1
-            offsets[p, k, 0] = v0
-            offsets[p, k, 1] = v1
-            weights[p, k] = wts[k] * inv_h2
-        err = abs(r00 - d00) + 2.0 * abs(r01 - d01) + abs(r11 - d11)
-        if err > 1e-9 * (d00 + d11):
-            return p
-    return -1
+    nchunk = 64
+    for c in prange(nchunk):
+        off = np.empty((3, 2), dtype=np.int64)
+        wts = np.empty(3)
+        for p in range(c * n // nchunk, (c + 1) * n // nchunk):
+            a, cc, b = h00[p], h01[p], h11[p]
+            det = a * b - cc * cc
+            d00, d01, d11 = b / det, -cc / det, a / det
+            status[p] = 0
+            if _selling_one(d00, d01, d11, off, wts) < 0:
+                status[p] = 1
+                continue
+            r00 = 0.0
+            r01 = 0.0
+            r11 = 0.0
+            for k in range(3):
+                v0, v1 = off[k, 0], off[k, 1]
+                if v0 > 127 or v0 < -127 or v1 > 127 or v1 < -127:
+                    status[p] = 1
+                r00 += wts[k] * v0 * v0
+                r01 += wts[k] * v0 * v1
+                r11 += wts[k] * v1 * v1
+                offsets[p, k, 0] = v0
+                offsets[p, k, 1] = v1
+                weights[p, k] = wts[k] * inv_h2
+            err = abs(r00 - d00) + 2.0 * abs(r01 - d01) + abs(r11 - d11)
+            if err > 1e-9 * (d00 + d11):
+                status[p] = 2
 
 
-# --------------------------------------------------------------------------- reverse stencil
 @njit(cache=True)
-def init_state(n0, n1, inside, offsets, weights, state):
-    """Status OUTSIDE/FAR per pixel and the FALLBACK bit where a stencil leaves the domain."""
+def all_offsets_equal(offsets):
+    """Whether every pixel has the same three offsets (then one stencil serves all)."""
+    n = offsets.shape[0]
+    for p in range(1, n):
+        for k in range(3):
+            if offsets[p, k, 0] != offsets[0, k, 0] or offsets[p, k, 1] != offsets[0, k, 1]:
+                return False
+    return True
+
+
+# --------------------------------------------------------------------------- state, reverse
+@njit(cache=True)
+def init_state(n0, n1, inside, offsets, ostride, weights, wstride, state):
+    """OUTSIDE/FAR per pixel, FALLBACK where a stencil leaves the domain, NEARFB around those."""
     for i in range(n0):
         for j in range(n1):
             p = i * n1 + j
@@ -135,28 +159,44 @@ def init_state(n0, n1, inside, offsets, weights, state):
                 state[p] = OUTSIDE
                 continue
             st = FAR
+            po = p * ostride
+            pw = p * wstride
             for k in range(3):
-                if weights[p, k] == 0.0:
+                if weights[pw, k] == 0.0:
                     continue
-                for sgn in (-1, 1):
-                    qi = i + sgn * offsets[p, k, 0]
-                    qj = j + sgn * offsets[p, k, 1]
+                for s in range(2):
+                    sgn = 2 * s - 1
+                    qi = i + sgn * offsets[po, k, 0]
+                    qj = j + sgn * offsets[po, k, 1]
                     if qi < 0 or qi >= n0 or qj < 0 or qj >= n1 or not inside[qi * n1 + qj]:
                         st = FAR | FALLBACK
             state[p] = st
+    for i in range(n0):
+        for j in range(n1):
+            p = i * n1 + j
+            if not (state[p] & FALLBACK):
+                continue
+            for t in range(8):
+                qi = i + _NB8[t, 0]
+                qj = j + _NB8[t, 1]
+                if 0 <= qi < n0 and 0 <= qj < n1:
+                    q = qi * n1 + qj
+                    if (state[q] & STATUS) != OUTSIDE:
+                        state[q] |= NEARFB
 
 
 @njit(cache=True)
 def build_reverse(n0, n1, offsets, weights, state):
     """Reverse stencils: for each pixel ``x``, the pixels ``y`` whose update reads ``x``.
 
-    Returns ``(ptr, entries)``: CSR row pointers (int64, n + 1) and the entries
-    ``y - x`` as int8 pairs, so that accepting ``x`` knows whom to update.
+    Returns ``(ptr, entries)``: CSR row pointers (int32, n + 1) and the entries
+    ``y - x`` as int8 pairs. The 8-neighbour fallback is not listed here (the
+    NEARFB bit covers it).
     """
     n = n0 * n1
-    ptr = np.zeros(n + 1, dtype=np.int64)
+    ptr = np.zeros(n + 1, dtype=np.int32)
     entries = np.empty((0, 2), dtype=np.int8)
-    fill = np.empty(0, dtype=np.int64)
+    fill = np.empty(0, dtype=np.int32)
     for phase in range(2):  # 0: count, 1: fill
         if phase == 1:
             for p in range(n):
@@ -166,22 +206,15 @@ def build_reverse(n0, n1, offsets, weights, state):
         for i in range(n0):
             for j in range(n1):
                 y = i * n1 + j
-                sy = state[y]
-                if (sy & STATUS) == OUTSIDE:
+                if (state[y] & STATUS) == OUTSIDE:
                     continue
-                for t in range(14):
-                    if t < 6:
-                        k = t >> 1
-                        if weights[y, k] == 0.0:
-                            continue
-                        sgn = 2 * (t & 1) - 1
-                        di = sgn * offsets[y, k, 0]
-                        dj = sgn * offsets[y, k, 1]
-                    elif sy & FALLBACK:
-                        di = _NB8_I[t - 6]
-                        dj = _NB8_J[t - 6]
-                    else:
-                        break
+                for t in range(6):
+                    k = t >> 1
+                    if weights[y, k] == 0.0:
+                        continue
+                    sgn = 2 * (t & 1) - 1
+                    di = sgn * offsets[y, k, 0]
+                    dj = sgn * offsets[y, k, 1]
                     xi = i + di
                     xj = j + dj
                     if xi < 0 or xi >= n0 or xj < 0 or xj >= n1:
@@ -199,172 +232,130 @@ def build_reverse(n0, n1, offsets, weights, state):
     return ptr, entries
 
 
-# --------------------------------------------------------------------------- heap
-@njit(cache=True, inline="always")
-def _heap_push(hk, hv, size, key, val):
-    pos = size
-    while pos > 0:
-        parent = (pos - 1) >> 1
-        if hk[parent] <= key:
+# --------------------------------------------------------------------------- indexed heap
+@njit(cache=True, inline="always", error_model="numpy")
+def _sift_up(hk, hv, pos, i, key, val):
+    while i > 0:
+        par = (i - 1) >> 1
+        pk = hk[par]
+        if pk <= key:
             break
-        hk[pos] = hk[parent]
-        hv[pos] = hv[parent]
-        pos = parent
-    hk[pos] = key
-    hv[pos] = val
+        pv = hv[par]
+        hk[i] = pk
+        hv[i] = pv
+        pos[pv] = i
+        i = par
+    hk[i] = key
+    hv[i] = val
+    pos[val] = i
 
 
-@njit(cache=True, inline="always")
-def _heap_pop(hk, hv, size):
-    """Remove the root of a heap of ``size`` entries (the caller has read it)."""
+@njit(cache=True, inline="always", error_model="numpy")
+def _pop_root(hk, hv, pos, size):
+    """Remove the root: move the hole down to a leaf, then sift the last entry up."""
     last = size - 1
-    key = hk[last]
-    val = hv[last]
-    pos = 0
+    pos[hv[0]] = -1
+    i = 0
     while True:
-        child = 2 * pos + 1
-        if child >= last:
+        c = 2 * i + 1
+        if c >= last:
             break
-        if child + 1 < last and hk[child + 1] < hk[child]:
-            child += 1
-        if hk[child] >= key:
-            break
-        hk[pos] = hk[child]
-        hv[pos] = hv[child]
-        pos = child
-    hk[pos] = key
-    hv[pos] = val
+        if c + 1 < last and hk[c + 1] < hk[c]:
+            c += 1
+        v = hv[c]
+        hk[i] = hk[c]
+        hv[i] = v
+        pos[v] = i
+        i = c
+    if i != last:
+        _sift_up(hk, hv, pos, i, hk[last], hv[last])
+
+
+@njit(cache=True)
+def clear_heap(hv, hsize, pos):
+    """Forget the entries left in a heap (after a march stopped at ``stop_value``)."""
+    for t in range(hsize):
+        pos[hv[t]] = -1
 
 
 # --------------------------------------------------------------------------- local solve
-@njit(cache=True, inline="always")
-def _accepted(st):
-    return (st & STATUS) == ACCEPTED
+@njit(cache=True, inline="always", error_model="numpy")
+def _factor_corr(yi, yj, qi, qj, si, sj, a, b, c, spacing):
+    """Source-factorisation correction of the difference ``U(y) - U(q)``.
 
-
-@njit(cache=True)
-def _local_value(y, yi, yj, n0, n1, dist, labels, state, offsets, weights, res):
-    """Solve the Selling update at pixel ``y`` from its accepted neighbours.
-
-    Returns the root ``U`` of ``Σ w_k (U - m_k)_+² = 1`` (``inf`` if no neighbour
-    is accepted) and writes its Voronoi label into ``res[0]``.
+    With ``t(x) = |x - s|_{H(s)}`` the exact distance to the seed ``s`` for the
+    metric ``H(s) = [[a, b], [b, c]]`` frozen at the seed, the upwind difference
+    is corrected by ``t(y) - t(q) - <∇t(y), y - q>`` (≤ 0, t is convex), which
+    removes the O(h/r) error of the fronts' curvature near the seed; it
+    vanishes for a plane wave. Scalars only: array arguments would cost
+    reference counting in the innermost loop.
     """
-    m0 = np.inf
-    m1 = np.inf
-    m2 = np.inf
-    w0 = 0.0
-    w1 = 0.0
-    w2 = 0.0
-    q0 = -1
-    q1 = -1
-    q2 = -1
-    for k in range(3):
-        w = weights[y, k]
-        if w == 0.0:
-            continue
-        best = np.inf
-        bq = -1
-        for sgn in (-1, 1):
-            qi = yi + sgn * offsets[y, k, 0]
-            qj = yj + sgn * offsets[y, k, 1]
-            if qi < 0 or qi >= n0 or qj < 0 or qj >= n1:
-                continue
-            q = qi * n1 + qj
-            if not _accepted(state[q]):
-                continue
-            u = dist[q]
-            if u < best:
-                best = u
-                bq = q
-        if bq < 0:
-            continue
-        # insertion into the sorted triple (m0 <= m1 <= m2)
-        if best < m0:
-            m2, w2, q2 = m1, w1, q1
-            m1, w1, q1 = m0, w0, q0
-            m0, w0, q0 = best, w, bq
-        elif best < m1:
-            m2, w2, q2 = m1, w1, q1
-            m1, w1, q1 = best, w, bq
-        else:
-            m2, w2, q2 = best, w, bq
-    val = np.inf
-    lab_q = -1
-    if q0 >= 0:
-        a = w0
-        b = w0 * m0
-        c = w0 * m0 * m0 - 1.0
-        val = m0 + 1.0 / np.sqrt(w0)
-        if q1 >= 0 and val > m1:
-            a += w1
-            b += w1 * m1
-            c += w1 * m1 * m1
-            disc = b * b - a * c
-            val = (b + np.sqrt(max(disc, 0.0))) / a
-            if q2 >= 0 and val > m2:
-                a += w2
-                b += w2 * m2
-                c += w2 * m2 * m2
-                disc = b * b - a * c
-                val = (b + np.sqrt(max(disc, 0.0))) / a
-        # label: neighbour with the largest term w_k (U - m_k)
-        lab_q = q0
-        tbest = w0 * (val - m0)
-        if q1 >= 0 and m1 < val:
-            t = w1 * (val - m1)
-            if t > tbest:
-                tbest = t
-                lab_q = q1
-        if q2 >= 0 and m2 < val:
-            t = w2 * (val - m2)
-            if t > tbest:
-                lab_q = q2
-    if state[y] & FALLBACK:
-        # Short 8-neighbour edges where the long stencil leaves the domain:
-        # U(q) + |y - q|_H(y) bounds the distance from above, so taking the
-        # minimum keeps the scheme monotone and reaches every connected pixel.
-        d00 = weights[y, 0] * offsets[y, 0, 0] * offsets[y, 0, 0]
-        d01 = weights[y, 0] * offsets[y, 0, 0] * offsets[y, 0, 1]
-        d11 = weights[y, 0] * offsets[y, 0, 1] * offsets[y, 0, 1]
-        for k in range(1, 3):
-            d00 += weights[y, k] * offsets[y, k, 0] * offsets[y, k, 0]
-            d01 += weights[y, k] * offsets[y, k, 0] * offsets[y, k, 1]
-            d11 += weights[y, k] * offsets[y, k, 1] * offsets[y, k, 1]
-        det = d00 * d11 - d01 * d01
-        g00 = d11 / det
-        g01 = -d01 / det
-        g11 = d00 / det
-        for t in range(8):
-            qi = yi + _NB8_I[t]
-            qj = yj + _NB8_J[t]
-            if qi < 0 or qi >= n0 or qj < 0 or qj >= n1:
-                continue
-            q = qi * n1 + qj
-            if not _accepted(state[q]):
-                continue
-            ei = _NB8_I[t]
-            ej = _NB8_J[t]
-            cand = dist[q] + np.sqrt(g00 * ei * ei + 2.0 * g01 * ei * ej + g11 * ej * ej)
-            if cand < val:
-                val = cand
-                lab_q = q
-    if lab_q >= 0:
-        res[0] = labels[lab_q]
-    return val
+    ai = yi - si
+    aj = yj - sj
+    gi = a * ai + b * aj
+    gj = b * ai + c * aj
+    ty2 = ai * gi + aj * gj
+    if ty2 <= 0.0:
+        return 0.0
+    ty = np.sqrt(ty2)
+    bi = qi - si
+    bj = qj - sj
+    tq = np.sqrt(max(a * bi * bi + 2.0 * b * bi * bj + c * bj * bj, 0.0))
+    return spacing * (ty - tq - (gi * (yi - qi) + gj * (yj - qj)) / ty)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _root(m0, w0, m1, w1, m2, w2):
+    """Largest root of ``Σ w_k (U - m_k)_+² = 1`` for sorted ``m0 <= m1 <= m2``.
+
+    Terms with ``w = 0`` are absent. Returns ``(U, k)`` with ``k`` the index of
+    the largest term ``w_k (U - m_k)``, which gives the Voronoi label.
+    """
+    a = w0
+    b = w0 * m0
+    c = w0 * m0 * m0 - 1.0
+    val = m0 + 1.0 / np.sqrt(w0)
+    if w1 > 0.0 and val > m1:
+        a += w1
+        b += w1 * m1
+        c += w1 * m1 * m1
+        val = (b + np.sqrt(max(b * b - a * c, 0.0))) / a
+        if w2 > 0.0 and val > m2:
+            a += w2
+            b += w2 * m2
+            c += w2 * m2 * m2
+            val = (b + np.sqrt(max(b * b - a * c, 0.0))) / a
+    kbest = 0
+    tbest = w0 * (val - m0)
+    if w1 > 0.0 and m1 < val:
+        t = w1 * (val - m1)
+        if t > tbest:
+            tbest = t
+            kbest = 1
+    if w2 > 0.0 and m2 < val and w2 * (val - m2) > tbest:
+        kbest = 2
+    return val, kbest
 
 
 # --------------------------------------------------------------------------- march
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def march(
     n0,
     n1,
     dist,
     labels,
     state,
+    pos,
     offsets,
+    ostride,
     weights,
+    wstride,
     rptr,
     rent,
+    shared,
+    hk,
+    hv,
+    hsize,
     start_pix,
     start_val,
     start_lab,
@@ -373,48 +364,37 @@ def march(
     log_dist,
     log_lab,
     log_state,
+    nlog,
     stop_value,
+    seed_pos,
+    seed_h,
+    spacing,
+    factor_radius,
 ):
     """Dijkstra-ordered Selling fast marching from ``start_pix`` on the current state.
 
     A full propagation is this march on ``dist = inf``; a local update (paper
     §2) is the same march from the new seed's pixels on a finished state: a
-    pixel enters the front only if its value decreases, so the work is
-    proportional to the number of changed pixels.
+    pixel enters the front only if its value decreases, so the work follows
+    the number of changed pixels. A pixel whose value drops after it was
+    accepted goes back to the front, which makes the result the unique fixed
+    point of the scheme, whatever the order in which seeds came.
 
-    Parameters
-    ----------
-    start_pix, start_val, start_lab : (s,) arrays
-        Seed pixels with their exact local distances and labels.
-    log_on : bool
-        Record each changed pixel's previous (dist, label, state) once.
-    log_* : arrays
-        Initial log buffers; they grow by doubling when full.
-    stop_value : float
-        Pixels are accepted only up to this value (``inf``: to the end); the
-        front that remains is left TRIAL. Used for the front-stage figures.
+    The heap ``(hk, hv)`` and the log buffers are owned by the caller; when
+    one is too small the march returns HEAP_FULL or LOG_FULL before touching
+    anything, and is resumed (with no start pixels) once the caller grew them.
 
     Returns
     -------
-    (log_idx, log_dist, log_lab, log_state, n_logged, n_popped)
+    (code, hsize, nlog, npop)
     """
-    cap = 1024
-    hk = np.empty(cap)
-    hv = np.empty(cap, dtype=np.int64)
-    hsize = 0
-    nlog = 0
-    res = np.empty(1, dtype=np.int32)
-
+    factor_r2 = factor_radius * factor_radius
     for s in range(start_pix.shape[0]):
         p = start_pix[s]
         v = start_val[s]
         if (state[p] & STATUS) == OUTSIDE or not (v < dist[p]):
             continue
         if log_on and not (state[p] & LOGGED):
-            if nlog == log_idx.shape[0]:
-                log_idx, log_dist, log_lab, log_state = _grow_log(
-                    log_idx, log_dist, log_lab, log_state
-                )
             log_idx[nlog] = p
             log_dist[nlog] = dist[p]
             log_lab[nlog] = labels[p]
@@ -423,46 +403,156 @@ def march(
             state[p] |= LOGGED
         dist[p] = v
         labels[p] = start_lab[s]
-        # Seed pixels start as tentative values that the march may still lower,
-        # so that the result is the unique fixed point U = min(U_seed, Λ(U))
-        # whatever the order in which seeds were inserted.
         state[p] = (state[p] & ~STATUS) | TRIAL
-        if hsize == cap:
-            hk, hv, cap = _grow_heap(hk, hv, cap)
-        _heap_push(hk, hv, hsize, v, p)
-        hsize += 1
+        if pos[p] >= 0:
+            _sift_up(hk, hv, pos, pos[p], v, p)
+        else:
+            _sift_up(hk, hv, pos, hsize, v, p)
+            hsize += 1
 
+    cap = hk.shape[0]
+    logcap = log_idx.shape[0]
     npop = 0
     while hsize > 0:
         u = hk[0]
         x = hv[0]
         if u > stop_value:
-            break
-        _heap_pop(hk, hv, hsize)
+            return STOPPED, hsize, nlog, npop
+        if shared:
+            base = 0
+            nrev = rent.shape[0]
+        else:
+            base = rptr[x]
+            nrev = rptr[x + 1] - base
+        nfb = 8 if state[x] & NEARFB else 0
+        if hsize + nrev + nfb > cap:
+            return HEAP_FULL, hsize, nlog, npop
+        if log_on and nlog + nrev + nfb > logcap:
+            return LOG_FULL, hsize, nlog, npop
+        _pop_root(hk, hv, pos, hsize)
         hsize -= 1
-        if u != dist[x]:
-            continue  # stale entry
-        if (state[x] & STATUS) != TRIAL:
-            continue
         state[x] = (state[x] & ~STATUS) | ACCEPTED
         npop += 1
         xi = x // n1
         xj = x - xi * n1
-        for e in range(rptr[x], rptr[x + 1]):
-            yi = xi + rent[e, 0]
-            yj = xj + rent[e, 1]
+        for t in range(nrev + nfb):
+            if t < nrev:
+                yi = xi + rent[base + t, 0]
+                yj = xj + rent[base + t, 1]
+                if yi < 0 or yi >= n0 or yj < 0 or yj >= n1:
+                    continue
+            else:
+                yi = xi + _NB8[t - nrev, 0]
+                yj = xj + _NB8[t - nrev, 1]
+                if yi < 0 or yi >= n0 or yj < 0 or yj >= n1:
+                    continue
             y = yi * n1 + yj
-            if (state[y] & STATUS) == OUTSIDE:
+            sy = state[y]
+            if (sy & STATUS) == OUTSIDE:
                 continue
-            cand = _local_value(y, yi, yj, n0, n1, dist, labels, state, offsets, weights, res)
+            # A pixel accepted in this run is final (the scheme is causal); pixels
+            # accepted in an earlier run (not LOGGED yet) may still decrease.
+            if (sy & STATUS) == ACCEPTED and (not log_on or (sy & LOGGED)):
+                continue
+            # --- Selling update of y from its accepted neighbours (inlined: a call
+            # passing arrays costs reference counting on every pixel).
+            m0 = np.inf
+            m1 = np.inf
+            m2 = np.inf
+            w0 = 0.0
+            w1 = 0.0
+            w2 = 0.0
+            q0 = -1
+            q1 = -1
+            q2 = -1
+            yo = y * ostride
+            yw = y * wstride
+            for k in range(3):
+                w = weights[yw, k]
+                if w == 0.0:
+                    continue
+                best = np.inf
+                bq = -1
+                for s in range(2):
+                    sgn = 2 * s - 1
+                    qi = yi + sgn * offsets[yo, k, 0]
+                    qj = yj + sgn * offsets[yo, k, 1]
+                    if qi < 0 or qi >= n0 or qj < 0 or qj >= n1:
+                        continue
+                    q = qi * n1 + qj
+                    if (state[q] & STATUS) != ACCEPTED:
+                        continue
+                    uq = dist[q]
+                    if factor_r2 > 0.0:
+                        lq = labels[q]
+                        si = seed_pos[lq, 0]
+                        sj = seed_pos[lq, 1]
+                        if (yi - si) ** 2 + (yj - sj) ** 2 <= factor_r2:
+                            uq += _factor_corr(
+                                yi,
+                                yj,
+                                qi,
+                                qj,
+                                si,
+                                sj,
+                                seed_h[lq, 0],
+                                seed_h[lq, 1],
+                                seed_h[lq, 2],
+                                spacing,
+                            )
+                    if uq < best:
+                        best = uq
+                        bq = q
+                if bq < 0:
+                    continue
+                if best < m0:
+                    m2, w2, q2 = m1, w1, q1
+                    m1, w1, q1 = m0, w0, q0
+                    m0, w0, q0 = best, w, bq
+                elif best < m1:
+                    m2, w2, q2 = m1, w1, q1
+                    m1, w1, q1 = best, w, bq
+                else:
+                    m2, w2, q2 = best, w, bq
+            cand = np.inf
+            lab_q = -1
+            if q0 >= 0:
+                cand, kb = _root(m0, w0, m1, w1, m2, w2)
+                lab_q = q0 if kb == 0 else (q1 if kb == 1 else q2)
+            if state[y] & FALLBACK:
+                # Short 8-neighbour edges where the long stencil leaves the domain:
+                # U(q) + |y - q|_H(y) bounds the distance from above, so the minimum
+                # keeps the scheme monotone and reaches every connected pixel.
+                d00 = 0.0
+                d01 = 0.0
+                d11 = 0.0
+                for k in range(3):
+                    v0 = offsets[yo, k, 0]
+                    v1 = offsets[yo, k, 1]
+                    d00 += weights[yw, k] * v0 * v0
+                    d01 += weights[yw, k] * v0 * v1
+                    d11 += weights[yw, k] * v1 * v1
+                det = d00 * d11 - d01 * d01
+                for tt in range(8):
+                    ei = _NB8[tt, 0]
+                    ej = _NB8[tt, 1]
+                    qi = yi + ei
+                    qj = yj + ej
+                    if qi < 0 or qi >= n0 or qj < 0 or qj >= n1:
+                        continue
+                    q = qi * n1 + qj
+                    if (state[q] & STATUS) != ACCEPTED:
+                        continue
+                    c8 = dist[q] + np.sqrt(
+                        (d11 * ei * ei - 2.0 * d01 * ei * ej + d00 * ej * ej) / det
+                    )
+                    if c8 < cand:
+                        cand = c8
+                        lab_q = q
             old = dist[y]
             # The relative margin keeps round-off from re-opening unchanged pixels.
             if cand < old * (1.0 - 1e-13):
                 if log_on and not (state[y] & LOGGED):
-                    if nlog == log_idx.shape[0]:
-                        log_idx, log_dist, log_lab, log_state = _grow_log(
-                            log_idx, log_dist, log_lab, log_state
-                        )
                     log_idx[nlog] = y
                     log_dist[nlog] = old
                     log_lab[nlog] = labels[y]
@@ -470,47 +560,27 @@ def march(
                     nlog += 1
                     state[y] |= LOGGED
                 dist[y] = cand
-                labels[y] = res[0]
+                labels[y] = labels[lab_q]
                 state[y] = (state[y] & ~STATUS) | TRIAL
-                if hsize == cap:
-                    hk, hv, cap = _grow_heap(hk, hv, cap)
-                _heap_push(hk, hv, hsize, cand, y)
-                hsize += 1
-    if log_on:
-        for t in range(nlog):
-            state[log_idx[t]] &= ~LOGGED
-    return log_idx, log_dist, log_lab, log_state, nlog, npop
+                if pos[y] >= 0:
+                    _sift_up(hk, hv, pos, pos[y], cand, y)
+                else:
+                    _sift_up(hk, hv, pos, hsize, cand, y)
+                    hsize += 1
+    return DONE, hsize, nlog, npop
 
 
 @njit(cache=True)
-def _grow_heap(hk, hv, cap):
-    ncap = 2 * cap
-    nk = np.empty(ncap)
-    nv = np.empty(ncap, dtype=np.int64)
-    nk[:cap] = hk
-    nv[:cap] = hv
-    return nk, nv, ncap
+def clear_logged(state, log_idx, nlog):
+    """Drop the LOGGED bit of the pixels logged in a finished run."""
+    for t in range(nlog):
+        state[log_idx[t]] &= ~LOGGED
 
 
 @njit(cache=True)
-def _grow_log(log_idx, log_dist, log_lab, log_state):
-    n = log_idx.shape[0]
-    m = max(2 * n, 256)
-    a = np.empty(m, dtype=log_idx.dtype)
-    b = np.empty(m, dtype=log_dist.dtype)
-    c = np.empty(m, dtype=log_lab.dtype)
-    d = np.empty(m, dtype=log_state.dtype)
-    a[:n] = log_idx
-    b[:n] = log_dist
-    c[:n] = log_lab
-    d[:n] = log_state
-    return a, b, c, d
-
-
-@njit(cache=True)
-def restore(dist, labels, state, log_idx, log_dist, log_lab, log_state, nlog):
+def restore(dist, labels, state, log_idx, log_dist, log_lab, log_state):
     """Undo a logged march: put back each logged pixel's previous values."""
-    for t in range(nlog - 1, -1, -1):
+    for t in range(log_idx.shape[0] - 1, -1, -1):
         p = log_idx[t]
         dist[p] = log_dist[t]
         labels[p] = log_lab[t]
@@ -519,16 +589,15 @@ def restore(dist, labels, state, log_idx, log_dist, log_lab, log_state, nlog):
 
 # --------------------------------------------------------------------------- seeds
 @njit(cache=True)
-def seed_pixels(si, sj, radius, n0, n1, inside, h00, h01, h11, spacing):
+def seed_pixels(si, sj, radius, n0, n1, inside, a, b, d, spacing):
     """Pixels within ``radius`` px of the seed ``(si, sj)`` with the exact local distance.
 
-    The local distance ``h sqrt((x - s)ᵀ H(s) (x - s))`` uses the tensor at the
-    pixel nearest to the seed.
+    The local distance is ``h sqrt((x - s)ᵀ H (x - s))`` with ``H = [[a, b], [b, d]]``
+    the tensor at the pixel nearest to the seed, which is always included.
     """
     ci = min(max(int(np.floor(si + 0.5)), 0), n0 - 1)
     cj = min(max(int(np.floor(sj + 0.5)), 0), n1 - 1)
     c = ci * n1 + cj
-    a, b, d = h00[c], h01[c], h11[c]
     r = int(np.ceil(radius)) + 1
     cnt = 0
     pix = np.empty((2 * r + 1) * (2 * r + 1), dtype=np.int64)
@@ -554,7 +623,7 @@ def seed_pixels(si, sj, radius, n0, n1, inside, h00, h01, h11, spacing):
 
 # --------------------------------------------------------------------------- flow
 @njit(cache=True)
-def upwind_flow(n0, n1, dist, state, offsets, weights, flow):
+def upwind_flow(n0, n1, dist, state, offsets, ostride, weights, wstride, flow):
     """Discrete geodesic flow ``Σ_k w_k (U - m_k)_+ (±v_k)`` per pixel, normalised.
 
     It points from each pixel toward its upwind neighbours, i.e. along
@@ -563,19 +632,22 @@ def upwind_flow(n0, n1, dist, state, offsets, weights, flow):
     for yi in range(n0):
         for yj in range(n1):
             y = yi * n1 + yj
+            yo = y * ostride
+            yw = y * wstride
             f0 = 0.0
             f1 = 0.0
             u = dist[y]
             if np.isfinite(u) and (state[y] & STATUS) != OUTSIDE:
                 for k in range(3):
-                    w = weights[y, k]
+                    w = weights[yw, k]
                     if w == 0.0:
                         continue
                     best = u
                     bs = 0
-                    for sgn in (-1, 1):
-                        qi = yi + sgn * offsets[y, k, 0]
-                        qj = yj + sgn * offsets[y, k, 1]
+                    for s in range(2):
+                        sgn = 2 * s - 1
+                        qi = yi + sgn * offsets[yo, k, 0]
+                        qj = yj + sgn * offsets[yo, k, 1]
                         if qi < 0 or qi >= n0 or qj < 0 or qj >= n1:
                             continue
                         q = qi * n1 + qj
@@ -586,8 +658,8 @@ def upwind_flow(n0, n1, dist, state, offsets, weights, flow):
                             bs = sgn
                     if bs != 0:
                         t = w * (u - best)
-                        f0 += t * bs * offsets[y, k, 0]
-                        f1 += t * bs * offsets[y, k, 1]
+                        f0 += t * bs * offsets[yo, k, 0]
+                        f1 += t * bs * offsets[yo, k, 1]
                 nrm = np.sqrt(f0 * f0 + f1 * f1)
                 if nrm > 0:
                     f0 /= nrm

@@ -18,11 +18,16 @@ import numpy as np
 from . import _fm_kernels as K
 from .metric import Metric
 
-__all__ = ["fast_marching", "Propagation", "Stencil", "SEED_RADIUS"]
+__all__ = ["fast_marching", "Propagation", "Stencil", "SEED_RADIUS", "FACTORING_FRACTION"]
 
 #: Pixels within this many pixels of a seed get the exact local distance
 #: ``sqrt((x - s)ᵀ H(s) (x - s))`` instead of the marched one.
 SEED_RADIUS = 2.0
+
+#: Default radius of the source factorisation, as a fraction of the grid's
+#: larger side: fixed in physical size, so the error still falls at first order
+#: under grid refinement, with a constant about 4x smaller than without it.
+FACTORING_FRACTION = 0.125
 
 
 # --------------------------------------------------------------------------- validation
@@ -97,17 +102,28 @@ class Stencil:
     """Selling stencils of a metric on a domain, with the reverse-neighbour table.
 
     Built once per (metric, domain, spacing) and shared by every propagation on
-    them. Memory: 30 bytes per pixel for the stencils, 4 + 2·(≈6.5) for the
-    reverse table.
+    them. When all pixels share the same offsets (isotropic and constant
+    metrics) a single stencil is stored and the reverse table is that stencil;
+    otherwise 30 bytes per pixel for the stencils and about 4 + 2·6 bytes per
+    pixel for the reverse table.
     """
 
     shape: tuple[int, int]
     spacing: float
-    offsets: np.ndarray  # int8 (n, 3, 2)
-    weights: np.ndarray  # float64 (n, 3), rho_k / h^2
-    state0: np.ndarray  # uint8 (n,), FAR / OUTSIDE and FALLBACK bits
-    rptr: np.ndarray  # int32 (n + 1,)
-    rent: np.ndarray  # int8 (nnz, 2)
+    offsets: np.ndarray  # int8 (n or 1, 3, 2)
+    weights: np.ndarray  # float64 (n or 1, 3), rho_k / h^2
+    state0: np.ndarray  # uint8 (n,), FAR / OUTSIDE, FALLBACK and NEARFB bits
+    rptr: np.ndarray  # int32 (n + 1,), or (1,) when shared
+    rent: np.ndarray  # int8 (nnz, 2); the 6 common entries when shared
+    shared: bool
+
+    @property
+    def ostride(self) -> int:
+        return 0 if self.offsets.shape[0] == 1 else 1
+
+    @property
+    def wstride(self) -> int:
+        return 0 if self.weights.shape[0] == 1 else 1
 
     @classmethod
     def build(cls, metric: Metric, domain: np.ndarray | None, spacing: float) -> Stencil:
@@ -115,23 +131,43 @@ class Stencil:
         n = n0 * n1
         offsets = np.empty((n, 3, 2), dtype=np.int8)
         weights = np.empty((n, 3), dtype=np.float64)
-        bad = K.build_stencils(
-            metric.h00.ravel(), metric.h01.ravel(), metric.h11.ravel(), spacing, offsets, weights
+        status = np.empty(n, dtype=np.int8)
+        K.build_stencils(
+            metric.h00.ravel(),
+            metric.h01.ravel(),
+            metric.h11.ravel(),
+            spacing,
+            offsets,
+            weights,
+            status,
         )
-        if bad >= 0:
-            idx = np.unravel_index(bad, metric.shape)
-            raise ValueError(
-                f"metric at pixel {tuple(int(v) for v in idx)} is too anisotropic or too badly "
-                "conditioned for the Selling stencil (offsets longer than 127 px)"
+        bad = np.flatnonzero(status)
+        if bad.size:
+            idx = tuple(int(v) for v in np.unravel_index(bad[0], metric.shape))
+            why = (
+                "is too anisotropic for the Selling stencil (offsets longer than 127 px)"
+                if status[bad[0]] == 1
+                else "is too badly conditioned: its Selling decomposition misses H⁻¹"
             )
+            raise ValueError(f"metric at pixel {idx} {why}")
+        shared = bool(K.all_offsets_equal(offsets))
+        if shared:
+            offsets = offsets[:1].copy()
+            if (weights == weights[0]).all():
+                weights = weights[:1].copy()
         inside = np.ones(n, dtype=bool) if domain is None else domain.ravel()
-        state0 = np.empty(n, dtype=np.uint8)
-        K.init_state(n0, n1, inside, offsets, weights, state0)
-        rptr, rent = K.build_reverse(n0, n1, offsets, weights, state0)
-        if rptr[-1] >= 2**31:
-            raise ValueError(f"grid {metric.shape} is too large for the reverse stencil table")
-        rptr32 = rptr.astype(np.int32)
-        return cls((n0, n1), spacing, offsets, weights, state0, rptr32, rent)
+        st = cls((n0, n1), spacing, offsets, weights, np.empty(n, np.uint8), None, None, shared)
+        K.init_state(n0, n1, inside, offsets, st.ostride, weights, st.wstride, st.state0)
+        if shared:
+            # The common stencil is symmetric, so it is its own reverse.
+            o = offsets[0].astype(np.int64)
+            st.rent = np.concatenate([o, -o]).astype(np.int8)
+            st.rptr = np.zeros(1, dtype=np.int32)
+        else:
+            if 6 * n >= 2**31:
+                raise ValueError(f"grid {metric.shape} is too large for the reverse table")
+            st.rptr, st.rent = K.build_reverse(n0, n1, offsets, weights, st.state0)
+        return st
 
     @property
     def nbytes(self) -> int:
@@ -156,6 +192,11 @@ def get_stencil(metric: Metric, domain: np.ndarray | None, spacing: float) -> St
     return st
 
 
+def clear_stencil_cache() -> None:
+    """Forget every cached stencil (benchmarks use it to time stencil construction)."""
+    _STENCIL_CACHE.clear()
+
+
 # --------------------------------------------------------------------------- propagation
 _EMPTY_I64 = np.empty(0, dtype=np.int64)
 
@@ -169,7 +210,7 @@ class Propagation:
     ----------
     distance : ndarray float64, shape (n0, n1)
         Geodesic distance to the closest seed in physical units; ``inf`` where
-        unreached (outside the domain or not connected to a seed).
+        unreached (outside the domain or not connected to a seed). Read-only.
     labels : ndarray int32, shape (n0, n1)
         Index (into :attr:`seeds`) of the closest seed; ``-1`` where unreached.
     seeds : ndarray float64, shape (k, 2)
@@ -178,18 +219,27 @@ class Propagation:
     domain : ndarray bool, shape (n0, n1), or None
     spacing : float
         Physical grid step ``h``.
+    factoring : float
+        Radius (pixels) of the source factorisation around the seed; 0 when
+        the propagation has several seeds (see :func:`fast_marching`).
     """
 
-    def __init__(self, metric: Metric, domain, spacing: float, stencil: Stencil):
+    def __init__(self, metric: Metric, domain, spacing: float, stencil: Stencil, factoring):
         self.metric = metric
         self.domain = domain
         self.spacing = spacing
+        self.factoring = factoring
         self._stencil = stencil
         n = metric.shape[0] * metric.shape[1]
         self._dist = np.full(n, np.inf)
         self._lab = np.full(n, -1, dtype=np.int32)
         self._state = stencil.state0.copy()
+        self._pos = np.full(n, -1, dtype=np.int32)
+        cap = 4 * (metric.shape[0] + metric.shape[1]) + 64
+        self._hk = np.empty(cap)
+        self._hv = np.empty(cap, dtype=np.int64)
         self._seeds = np.empty((0, 2))
+        self._seed_h = np.empty((0, 3))
         self._history: list[tuple] = []
         self._last_changed = _EMPTY_I64
 
@@ -247,17 +297,24 @@ class Propagation:
         """
         st = self._stencil
         out = np.empty(self.shape + (2,))
-        K.upwind_flow(*self.shape, self._dist, self._state, st.offsets, st.weights, out)
+        K.upwind_flow(
+            *self.shape,
+            self._dist,
+            self._state,
+            st.offsets,
+            st.ostride,
+            st.weights,
+            st.wstride,
+            out,
+        )
         return out
 
     def copy(self) -> Propagation:
         """Independent copy (the stencil is shared, it is read-only)."""
         new = Propagation.__new__(Propagation)
         new.__dict__.update(self.__dict__)
-        new._dist = self._dist.copy()
-        new._lab = self._lab.copy()
-        new._state = self._state.copy()
-        new._seeds = self._seeds.copy()
+        for name in ("_dist", "_lab", "_state", "_pos", "_hk", "_hv", "_seeds", "_seed_h"):
+            setattr(new, name, getattr(self, name).copy())
         new._history = list(self._history)
         return new
 
@@ -268,33 +325,45 @@ class Propagation:
             f"spacing={self.spacing})"
         )
 
+    def voronoi(self):
+        """Geodesic Voronoi diagram and Delaunay complex (see :func:`anigeo.voronoi_diagram`).
+
+        Incremental: after :meth:`add_seed` or :meth:`undo` only the changed
+        region is scanned again.
+        """
+        from .voronoi import voronoi_diagram
+
+        return voronoi_diagram(self)
+
     # ----------------------------------------------------------------- marching
     def _seed_start(self, pts: np.ndarray, first_label: int):
         m = self.metric
         inside = self._inside_flat()
-        pix, val, lab = [], [], []
+        pix, val, lab, hs = [], [], [], []
         for k, (si, sj) in enumerate(pts):
+            H = m.at((si, sj))
             p, v = K.seed_pixels(
                 float(si),
                 float(sj),
                 SEED_RADIUS,
                 *self.shape,
                 inside,
-                m.h00.ravel(),
-                m.h01.ravel(),
-                m.h11.ravel(),
+                H[0, 0],
+                H[0, 1],
+                H[1, 1],
                 self.spacing,
             )
             pix.append(p)
             val.append(v)
             lab.append(np.full(p.shape[0], first_label + k, dtype=np.int32))
+            hs.append((H[0, 0], H[0, 1], H[1, 1]))
         pix = np.concatenate(pix)
         val = np.concatenate(val)
         lab = np.concatenate(lab)
         # Several seeds may claim a pixel: the smallest exact value wins, ties to the
         # lower label, whatever the order of insertion.
         order = np.lexsort((lab, val))
-        return pix[order], val[order], lab[order]
+        return pix[order], val[order], lab[order], np.array(hs, dtype=np.float64)
 
     def _inside_flat(self) -> np.ndarray:
         if self.domain is None:
@@ -304,45 +373,73 @@ class Propagation:
         return self.domain.ravel()
 
     def _march(self, pix, val, lab, log: bool, stop_value: float = np.inf):
+        """Run the kernel, growing the heap and the log when it asks for room."""
         st = self._stencil
-        if log:
-            cap = 256
-            bufs = (
-                np.empty(cap, np.int64),
-                np.empty(cap),
-                np.empty(cap, np.int32),
-                np.empty(cap, np.uint8),
+        n_extra = pix.shape[0]
+        if self._hk.shape[0] < n_extra + 64:
+            self._grow_heap(n_extra + 64)
+        cap = max(256, 2 * n_extra)
+        li, ld = np.empty(cap, np.int64), np.empty(cap)
+        ll, ls = np.empty(cap, np.int32), np.empty(cap, np.uint8)
+        hsize, nlog = 0, 0
+        radius = float(self.factoring)
+        while True:
+            code, hsize, nlog, _ = K.march(
+                *self.shape,
+                self._dist,
+                self._lab,
+                self._state,
+                self._pos,
+                st.offsets,
+                st.ostride,
+                st.weights,
+                st.wstride,
+                st.rptr,
+                st.rent,
+                st.shared,
+                self._hk,
+                self._hv,
+                hsize,
+                pix,
+                val,
+                lab,
+                log,
+                li,
+                ld,
+                ll,
+                ls,
+                nlog,
+                stop_value,
+                self._seeds,
+                self._seed_h,
+                self.spacing,
+                radius,
             )
-        else:
-            bufs = (
-                np.empty(1, np.int64),
-                np.empty(1),
-                np.empty(1, np.int32),
-                np.empty(1, np.uint8),
-            )
-        li, ld, ll, ls, nlog, _ = K.march(
-            *self.shape,
-            self._dist,
-            self._lab,
-            self._state,
-            st.offsets,
-            st.weights,
-            st.rptr,
-            st.rent,
-            pix,
-            val,
-            lab,
-            log,
-            *bufs,
-            stop_value,
-        )
-        if log:
-            return li[:nlog].copy(), ld[:nlog].copy(), ll[:nlog].copy(), ls[:nlog].copy()
-        return None
+            pix, val, lab = pix[:0], val[:0], lab[:0]  # resumed runs start nothing new
+            if code == K.HEAP_FULL:
+                self._grow_heap(2 * self._hk.shape[0])
+            elif code == K.LOG_FULL:
+                m = 2 * li.shape[0]
+                li, ld = np.resize(li, m), np.resize(ld, m)
+                ll, ls = np.resize(ll, m), np.resize(ls, m)
+            else:
+                break
+        if code == K.STOPPED:
+            K.clear_heap(self._hv, hsize, self._pos)
+        if not log:
+            return None
+        K.clear_logged(self._state, li, nlog)
+        return li[:nlog].copy(), ld[:nlog].copy(), ll[:nlog].copy(), ls[:nlog].copy()
+
+    def _grow_heap(self, cap: int) -> None:
+        # Entries past the live size are garbage, so only the buffers grow.
+        self._hk = np.resize(self._hk, cap)
+        self._hv = np.resize(self._hv, cap)
 
     def _run_full(self, pts: np.ndarray, stop_value: float = np.inf) -> None:
+        pix, val, lab, hs = self._seed_start(pts, 0)
         self._seeds = pts.copy()
-        pix, val, lab = self._seed_start(pts, 0)
+        self._seed_h = hs
         self._march(pix, val, lab, log=False, stop_value=stop_value)
         self._last_changed = _EMPTY_I64
 
@@ -371,11 +468,25 @@ class Propagation:
         pt = check_points(point, self.shape, self.domain, name="point")
         if pt.shape[0] != 1:
             raise ValueError(f"point must be a single (i, j) pair, got {pt.shape[0]} points")
-        k = self.n_seeds
-        pix, val, lab = self._seed_start(pt, k)
-        log = self._march(pix, val, lab, log=True)
+        snapshot = None
+        if self.factoring > 0:
+            # Factorised single-seed values are not the fixed point of the plain
+            # scheme that several seeds use: redo the first seed plainly (once,
+            # O(grid)), keeping the factorised state for undo.
+            snapshot = (self._dist.copy(), self._lab.copy(), self._state.copy(), self.factoring)
+            self._dist.fill(np.inf)
+            self._lab.fill(-1)
+            self._state[:] = self._stencil.state0
+            self.factoring = 0.0
+            self._run_full(self._seeds)
+        pix, val, lab, hs = self._seed_start(pt, self.n_seeds)
         self._seeds = np.vstack([self._seeds, pt])
+        self._seed_h = np.vstack([self._seed_h, hs])
+        log = self._march(pix, val, lab, log=True)
         self._last_changed = log[0]
+        if snapshot is not None:
+            log = log + (snapshot,)
+            self._last_changed = np.arange(self._dist.shape[0])
         if keep_undo:
             self._history.append(log)
         else:
@@ -392,10 +503,16 @@ class Propagation:
         """
         if not self._history:
             raise RuntimeError("nothing to undo: no add_seed(keep_undo=True) since the last march")
-        li, ld, ll, ls = self._history.pop()
-        K.restore(self._dist, self._lab, self._state, li, ld, ll, ls, li.shape[0])
+        entry = self._history.pop()
+        li, ld, ll, ls = entry[:4]
+        K.restore(self._dist, self._lab, self._state, li, ld, ll, ls)
         self._seeds = self._seeds[:-1].copy()
+        self._seed_h = self._seed_h[:-1].copy()
         self._last_changed = li
+        if len(entry) == 5:  # back to the factorised single-seed state
+            d, lab, st, self.factoring = entry[4]
+            self._dist[:], self._lab[:], self._state[:] = d, lab, st
+            self._last_changed = np.arange(self._dist.shape[0])
 
 
 def fast_marching(
@@ -404,6 +521,7 @@ def fast_marching(
     *,
     domain=None,
     spacing: float = 1.0,
+    factoring: float | None = None,
     stop_value: float | None = None,
 ) -> Propagation:
     """Geodesic distance map and Voronoi labels of ``seeds`` under a Riemannian metric.
@@ -425,6 +543,16 @@ def fast_marching(
         wall thinner than the offset (thick walls always block).
     spacing : float
         Physical size ``h`` of a pixel; distances are in these units.
+    factoring : float, optional
+        Radius in pixels around the seed where the source factorisation is used
+        (the upwind differences are corrected by the exact distance of the
+        metric frozen at the seed), which removes most of the first-order error
+        caused by the curvature of the fronts near the seed. It applies to a
+        single seed only: with several seeds the correction would depend on the
+        Voronoi labels, and the result on the order of the seeds, so several
+        seeds use the plain scheme (and :meth:`Propagation.add_seed` on a
+        factorised propagation first redoes its seed plainly, once). Default
+        ``FACTORING_FRACTION * max(n0, n1)`` for one seed; 0 turns it off.
     stop_value : float, optional
         Stop the front at this distance (for pictures of the propagation);
         pixels beyond keep ``inf`` or a tentative value.
@@ -445,7 +573,17 @@ def fast_marching(
     h = _check_spacing(spacing)
     dom = check_domain(domain, metric.shape)
     pts = check_points(seeds, metric.shape, dom)
+    if factoring is None:
+        factoring = FACTORING_FRACTION * max(metric.shape) if pts.shape[0] == 1 else 0.0
+    try:
+        factoring = float(factoring)
+    except (TypeError, ValueError):
+        raise TypeError(f"factoring must be a radius in pixels, got {factoring!r}") from None
+    if not (factoring >= 0):
+        raise ValueError(f"factoring must be a radius >= 0 in pixels, got {factoring!r}")
+    if factoring > 0 and pts.shape[0] > 1:
+        raise ValueError("factoring applies to a single seed; pass factoring=0 with several seeds")
     stop = np.inf if stop_value is None else float(stop_value)
-    prop = Propagation(metric, dom, h, get_stencil(metric, dom, h))
+    prop = Propagation(metric, dom, h, get_stencil(metric, dom, h), factoring)
     prop._run_full(pts, stop)
     return prop
