@@ -170,7 +170,8 @@ def main(argv=None):
     args = ap.parse_args(argv)
     size = args.size if args.size == "unit" else float(args.size)
     # Warm numba's caches so that compile/load time is not counted for either mesher.
-    run_anigeo("a", 41, args.rho, size)
+    warm = Domain.from_polygons([[(0, 0), (0, 1), (1, 1), (1, 0)]], (41, 41), 1 / 40)
+    mesh(warm, Metric.constant(np.eye(2) * 16, (41, 41)), size="unit")
     rows = []
     for case in args.cases:
         ideal = ideal_count(case)

@@ -14,10 +14,12 @@ from .design import (
 )
 from .domain import Domain
 from .fast_marching import Propagation, fast_marching
+from .grouping import Curve, Grouping, fragment_endpoints, group
 from .meshing import Mesh, mesh, mesh_quality
 from .metric import Metric, TensorField
 
 __all__ = ["Metric", "TensorField", "Propagation", "fast_marching"]
+__all__ += ["group", "Grouping", "Curve", "fragment_endpoints"]  # grouping (paper §3)
 __all__ += ["Domain", "Mesh", "mesh", "mesh_quality"]  # meshing (paper §4)
 __all__ += [  # metric design (paper §3)
     "structure_tensor",

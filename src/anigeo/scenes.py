@@ -158,14 +158,14 @@ def _min_dist(a, b):
 
 # --------------------------------------------------------------------------- drawing
 def dashed_image(
-    n: int, dashes: list[np.ndarray], *, width: float = 0.8, noise: float = 0.0, rng=None
+    shape, dashes: list[np.ndarray], *, width: float = 0.8, noise: float = 0.0, rng=None
 ) -> np.ndarray:
     """Draw polylines as bright strokes with Gaussian cross-section, plus pixel noise.
 
     Parameters
     ----------
-    n : int
-        Image side, pixels.
+    shape : int or (int, int)
+        Image shape ``(n0, n1)`` in pixels (an int: a square image).
     dashes : list of ndarray, shape (M, 2)
         Densely sampled strokes (steps ≤ 0.5 px), pixel coordinates.
     width : float
@@ -178,12 +178,13 @@ def dashed_image(
 
     Returns
     -------
-    ndarray float64, shape (n, n)
+    ndarray float64, shape (n0, n1)
     """
-    mask = np.zeros((n, n), dtype=bool)
+    shp = (int(shape), int(shape)) if np.ndim(shape) == 0 else tuple(int(v) for v in shape)
+    mask = np.zeros(shp, dtype=bool)
     for d in dashes:
         ij = np.rint(d).astype(int)
-        ok = (ij >= 0).all(axis=1) & (ij < n).all(axis=1)
+        ok = (ij >= 0).all(axis=1) & (ij < np.array(shp)).all(axis=1)
         mask[ij[ok, 0], ij[ok, 1]] = True
     dist = ndimage.distance_transform_edt(~mask)
     img = np.exp(-(dist**2) / (2 * width**2))
@@ -312,9 +313,9 @@ def make_scene(
     *,
     seed: int = 0,
     size: int = 192,
-    spacing: float = 14.0,
-    dash: float = 7.0,
-    noise: float = 0.1,
+    spacing: float = 18.0,
+    dash: float = 10.0,
+    noise: float = 0.05,
     jitter: float = 0.3,
 ) -> Scene:
     """Draw one random scene of a category.

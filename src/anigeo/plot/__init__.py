@@ -1,8 +1,10 @@
 """Pictures of anigeo results with matplotlib (PNG files for the CLI and the demo)."""
 
+from .grouping import grouping_overlay
 from .maps import boundaries, distance, save_figure
 from .mesh import mesh
 from .tensors import tensors
 
 __all__ = ["distance", "boundaries", "save_figure", "mesh"]
 __all__ += ["tensors"]
+__all__ += ["grouping_overlay"]

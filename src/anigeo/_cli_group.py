@@ -1,0 +1,115 @@
+"""``anigeo group``: perceptual grouping of points on an image (paper §3, Table 1)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import click
+import numpy as np
+
+from .io import atomic_write, load_image, load_metric, read_points_csv
+
+
+@click.command("group")
+@click.argument("image_path", metavar="IMAGE", type=click.Path())
+@click.option("--points", "points_file", type=click.Path(), help="CSV file of i,j points.")
+@click.option(
+    "--auto",
+    is_flag=True,
+    help="Find the points as the end points of the image's fragments (fragment_endpoints).",
+)
+@click.option(
+    "--metric",
+    "metric",
+    default="anisotropic",
+    show_default=True,
+    help="anisotropic, isotropic, euclidean, or a metric file .npz of the image's shape.",
+)
+@click.option(
+    "--out",
+    "out",
+    default="anigeo-group",
+    show_default=True,
+    type=click.Path(),
+    help="Output folder: curves.svg, curves.json, overlay.png.",
+)
+@click.option("--sigma", default=2.0, show_default=True, help="Structure tensor pooling, px.")
+@click.option("--eps", default=0.05, show_default=True, help="Confidence threshold epsilon.")
+@click.option("--eta", default=0.05, show_default=True, help="eta of psi(mu) = 1/(eta+|mu|).")
+@click.option(
+    "--epsilon", default=0.05, show_default=True, help="Cost floor of the isotropic metric."
+)
+@click.option(
+    "--threshold",
+    default=None,
+    type=float,
+    help="--auto: threshold of the smoothed image (default: Otsu).",
+)
+@click.option("--invert", is_flag=True, help="--auto: fragments are dark on a bright background.")
+def group_cmd(
+    image_path, points_file, auto, metric, out, sigma, eps, eta, epsilon, threshold, invert
+):
+    """Link points into non-crossing open or closed curves along the image's fragments.
+
+    IMAGE is a gray image of sparse, broken curves. The points come from
+    --points FILE (CSV, columns i,j in pixels) or, with --auto, from the end
+    points of the image's fragments.
+    """
+    from .grouping import fragment_endpoints, group
+    from .plot import save_figure
+    from .plot.grouping import grouping_overlay, grouping_svg
+
+    if bool(points_file) == bool(auto):
+        raise ValueError("give exactly one of --points FILE or --auto")
+    img = load_image(image_path, as_gray=True)
+    if auto:
+        pts = fragment_endpoints(img, threshold=threshold, invert=invert)
+        if pts.shape[0] < 2:
+            raise ValueError(
+                f"--auto found {pts.shape[0]} fragment end point(s) in {image_path!r}; "
+                "need two (try --threshold or --invert, or give --points)"
+            )
+    else:
+        pts = read_points_csv(points_file, "--points")
+    if metric.lower().endswith(".npz"):
+        metric_arg = load_metric(metric)
+        if metric_arg.shape != img.shape:
+            raise ValueError(f"--metric has shape {metric_arg.shape}, the image {img.shape}")
+    elif metric in ("anisotropic", "isotropic", "euclidean"):
+        metric_arg = metric
+    else:
+        raise ValueError(
+            f"--metric must be anisotropic, isotropic, euclidean or a .npz file, got {metric!r}"
+        )
+    g = group(img, pts, metric=metric_arg, sigma=sigma, eps=eps, eta=eta, epsilon=epsilon)
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    with atomic_write(out / "curves.svg") as tmp:
+        tmp.write_text(grouping_svg(g, img.shape))
+    data = g.to_dict()
+    data["image"] = str(image_path)
+    data["shape"] = list(img.shape)
+    data["parameters"] = {"sigma": sigma, "eps": eps, "eta": eta, "epsilon": epsilon}
+    with atomic_write(out / "curves.json") as tmp:
+        tmp.write_text(json.dumps(data, indent=1))
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 7 * img.shape[0] / max(img.shape[1], 1)))
+    n_closed = sum(c.closed for c in g.curves)
+    grouping_overlay(
+        g,
+        ax,
+        image=img,
+        title=f"{g.method}: {len(g.curves)} curves ({n_closed} closed), {g.n_points} points",
+    )
+    save_figure(fig, out / "overlay.png")
+    iso = int(np.asarray(g.isolated).size)
+    click.echo(
+        f"wrote {out}/curves.svg, curves.json, overlay.png: {len(g.curves)} curves "
+        f"({n_closed} closed) from {g.n_points} points, {iso} isolated"
+    )
+
+
+COMMANDS = [group_cmd]

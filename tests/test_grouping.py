@@ -1,0 +1,268 @@
+"""Perceptual grouping (paper §3, Table 1): greedy selection, curves, metrics, inputs, CLI."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from anigeo import Metric
+from anigeo.grouping import (
+    chain_curves,
+    euclidean_delaunay_edges,
+    fragment_endpoints,
+    greedy_selection,
+    group,
+)
+from anigeo.scenes import dashed_image, make_scene, score
+
+# Parameters of the tests' metric design, the same as the benchmark's.
+PARAMS = {"sigma": 1.5, "sigma_grad": 1.5, "eps": 0.05, "eta": 0.005}
+
+
+def dashes_along(p0, p1, spacing, dash):
+    """Points every ``spacing`` px on segment p0 -> p1 (dash centres) and their dashes."""
+    p0, p1 = np.asarray(p0, float), np.asarray(p1, float)
+    u = (p1 - p0) / np.linalg.norm(p1 - p0)
+    n = int(np.linalg.norm(p1 - p0) // spacing) + 1
+    centres = p0 + spacing * np.arange(n)[:, None] * u
+    t = np.arange(-dash / 2, dash / 2 + 1e-9, 0.4)
+    return centres, [c + t[:, None] * u for c in centres]
+
+
+@pytest.fixture(scope="module")
+def parallel_lines():
+    """Two parallel dashed lines 5 px apart; dashes 10 px, gaps 8 px (> 5 px)."""
+    rng = np.random.default_rng(3)
+    a, da = dashes_along((40, 12), (40, 150), 18.0, 10.0)
+    b, db = dashes_along((45, 12), (45, 150), 18.0, 10.0)
+    img = dashed_image((90, 162), da + db, noise=0.03, rng=rng)
+    return img, a, b
+
+
+def segments_cross(p, q) -> bool:
+    """Whether two polylines (L, 2) have a proper crossing between their segments."""
+    a0, a1 = p[:-1, None, :], p[1:, None, :]
+    b0, b1 = q[None, :-1, :], q[None, 1:, :]
+
+    def orient(x, y, z):
+        return (y[..., 0] - x[..., 0]) * (z[..., 1] - x[..., 1]) - (y[..., 1] - x[..., 1]) * (
+            z[..., 0] - x[..., 0]
+        )
+
+    d1, d2 = orient(a0, a1, b0), orient(a0, a1, b1)
+    d3, d4 = orient(b0, b1, a0), orient(b0, b1, a1)
+    return bool(np.any((d1 * d2 < 0) & (d3 * d4 < 0)))
+
+
+# --------------------------------------------------------------------------- Table 1
+def test_greedy_selection_follows_table1():
+    # A star centre 0 with three spokes: the two shortest spokes win, then the
+    # outer points link.
+    edges = [(0, 1), (0, 2), (0, 3), (1, 3), (2, 3)]
+    lengths = [1.0, 2.0, 3.0, 4.0, 5.0]
+    kept = greedy_selection(4, edges, lengths)
+    assert kept.tolist() == [0, 1, 3, 4]
+    # Equal lengths: ties broken by the lower index pair, whatever the input order.
+    kept = greedy_selection(3, [(1, 2), (0, 2), (0, 1)], [1.0, 1.0, 1.0])
+    assert kept.tolist() == [2, 1, 0]
+    with pytest.raises(ValueError, match="lengths"):
+        greedy_selection(3, [(0, 1)], [1.0, 2.0])
+
+
+def test_chain_curves_open_closed_isolated():
+    curves, isolated = chain_curves(8, [(3, 1), (1, 0), (4, 5), (5, 6), (6, 4)])
+    assert isolated.tolist() == [2, 7]
+    (open_idx, open_cl), (loop_idx, loop_cl) = curves
+    assert not open_cl and open_idx.tolist() == [0, 1, 3]
+    assert loop_cl and loop_idx.tolist() == [4, 5, 6]
+    with pytest.raises(ValueError, match="degree 3"):
+        chain_curves(4, [(0, 1), (0, 2), (0, 3)])
+
+
+def test_euclidean_delaunay_collinear_points():
+    pts = np.array([[0.0, 5.0], [0.0, 1.0], [0.0, 3.0]])
+    e, d = euclidean_delaunay_edges(pts)
+    assert {tuple(x) for x in e.tolist()} == {(1, 2), (0, 2)}
+    assert np.allclose(d, 2.0)
+
+
+# --------------------------------------------------------------------------- metrics
+def test_parallel_dashed_lines_anisotropic_right_euclidean_wrong(parallel_lines):
+    img, a, b = parallel_lines
+    pts = np.vstack([a, b])
+    na = len(a)
+    line = np.r_[np.zeros(na, int), np.ones(len(b), int)]
+    true = {(k, k + 1) for k in range(na - 1)} | {(na + k, na + k + 1) for k in range(len(b) - 1)}
+    ends = {0, na - 1, na, len(pts) - 1}
+
+    g = group(img, pts, metric="anisotropic", **PARAMS)
+    kept = g.edge_set()
+    assert true <= kept, "every consecutive pair along a line is linked"
+    cross = {e for e in kept if line[e[0]] != line[e[1]]}
+    # Table 1 never stops: the only cross-line edges join the lines' free ends.
+    assert all(e[0] in ends and e[1] in ends for e in cross)
+
+    ge = group(img, pts, metric="euclidean")
+    wrong = {e for e in ge.edge_set() if line[e[0]] != line[e[1]]}
+    interior_wrong = {e for e in wrong if not (e[0] in ends and e[1] in ends)}
+    assert len(interior_wrong) >= na // 2, "Euclidean links across the lines"
+    assert any(len(set(line[c.indices])) == 2 for c in ge.curves)
+
+
+def test_stop_ratio_leaves_far_ends_open():
+    rng = np.random.default_rng(4)
+    a, da = dashes_along((20, 10), (20, 100), 18.0, 10.0)
+    b, db = dashes_along((70, 10), (70, 100), 18.0, 10.0)
+    img = dashed_image((90, 112), da + db, noise=0.03, rng=rng)
+    pts = np.vstack([a, b])
+    g = group(img, pts, metric="anisotropic", **PARAMS)
+    assert len(g.curves) == 1 and g.curves[0].closed  # Table 1 links the free ends
+    g2 = group(img, pts, metric="anisotropic", stop_ratio=3.0, **PARAMS)
+    assert [c.indices.tolist() for c in g2.curves] == [
+        list(range(len(a))),
+        list(range(len(a), len(pts))),
+    ]
+    assert not any(c.closed for c in g2.curves)
+
+
+def test_dashed_circle_closes():
+    rng = np.random.default_rng(5)
+    n, r, k = 96, 32.0, 12
+    phi = 2 * np.pi * np.arange(k) / k
+    c = (n - 1) / 2
+    pts = c + r * np.stack([np.cos(phi), np.sin(phi)], axis=1)
+    dashes = []
+    for p in phi:
+        t = p + np.linspace(-0.2, 0.2, 30)
+        dashes.append(c + r * np.stack([np.cos(t), np.sin(t)], axis=1))
+    img = dashed_image(n, dashes, noise=0.03, rng=rng)
+    perm = rng.permutation(k)  # shuffled input order
+    g = group(img, pts[perm], metric="anisotropic", **PARAMS)
+    assert len(g.curves) == 1
+    curve = g.curves[0]
+    assert curve.closed and curve.n_points == k
+    order = perm[curve.indices]  # back to angular order
+    step = np.diff(np.r_[order, order[:1]]) % k
+    assert np.all(step == 1) or np.all(step == k - 1)
+    assert np.allclose(curve.polyline[0], curve.polyline[-1])
+    assert curve.length > 0
+
+
+@pytest.mark.parametrize("category", ["tangent", "parallel"])
+def test_degree_at_most_two_and_no_crossing(category):
+    sc = make_scene(category, seed=1)
+    for metric in ("anisotropic", "isotropic"):
+        g = group(sc.image, sc.points, metric=metric, **PARAMS)
+        assert g.degree().max() <= 2
+        assert sum(c.n_points for c in g.curves) + g.isolated.size == sc.n_points
+        for k, c in enumerate(g.curves):
+            assert c.polyline.ndim == 2 and c.polyline.shape[1] == 2
+            for c2 in g.curves[k + 1 :]:
+                assert not segments_cross(c.polyline, c2.polyline), metric
+
+
+def test_metric_instance_and_scores():
+    sc = make_scene("separated", seed=2)
+    H = Metric.constant(np.eye(2), sc.image.shape)
+    g = group(sc.image, sc.points, metric=H)
+    assert g.method == "metric" and g.propagation is not None
+    s = score(sc, g.edges, [(c.indices, c.polyline) for c in g.curves])
+    assert s["recall"] == 1.0  # well separated curves: even Euclidean geodesics link them
+    assert np.isfinite(s["hausdorff"])
+
+
+# --------------------------------------------------------------------------- inputs
+@pytest.mark.parametrize(
+    ("points", "match"),
+    [
+        ([[10.0, 10.0]], "at least two points"),
+        ([[10.0, 10.0], [30.0, 20.0], [10.0, 10.0]], r"points\[0\] and points\[2\] are duplicates"),
+        ([[10.0, 10.0], [10.2, 10.1]], "0.224 px apart"),
+        ([[10.0, 10.0], [-1.0, 3.0]], r"points\[1\] .* outside the image"),
+        ([[10.0, 10.0], [5.0, 64.0]], r"points\[1\] .* outside the image"),
+        ([[10.0, 10.0], [np.nan, 3.0]], "not finite"),
+        ([1.0, 2.0, 3.0], "shape"),
+    ],
+)
+def test_bad_points(points, match):
+    img = np.zeros((40, 64))
+    with pytest.raises(ValueError, match=match):
+        group(img, points, metric="euclidean")
+
+
+def test_bad_metric_and_parameters():
+    img = np.zeros((40, 64))
+    pts = [[10.0, 10.0], [20.0, 30.0]]
+    with pytest.raises(ValueError, match="metric must be one of"):
+        group(img, pts, metric="riemann")
+    with pytest.raises(ValueError, match="metric has shape"):
+        group(img, pts, metric=Metric.constant(np.eye(2), (10, 10)))
+    with pytest.raises(ValueError, match="eta"):
+        group(img, pts, eta=0.0)
+    with pytest.raises(ValueError, match="image must be a 2-D"):
+        group(np.zeros((4, 4, 3)), pts)
+    with pytest.raises(ValueError, match="stop_ratio"):
+        group(img, pts, metric="euclidean", stop_ratio=-1)
+
+
+def test_fragment_endpoints_finds_dash_ends():
+    _, d1 = dashes_along((20, 10), (20, 11), 18.0, 20.0)
+    _, d2 = dashes_along((50, 40), (51, 41), 18.0, 16.0)
+    img = dashed_image(80, d1 + d2, width=1.0)
+    ends = fragment_endpoints(img)
+    assert ends.shape == (4, 2)
+    expected = np.array([[20.0, 0.5], [20.0, 20.5], [44.8, 34.8], [56.2, 46.2]])
+    dist = np.linalg.norm(ends[:, None] - expected[None], axis=2).min(axis=0)
+    assert dist.max() < 3.0
+    assert fragment_endpoints(np.zeros((20, 20)) + 0.5, threshold=0.9).shape == (0, 2)
+    with pytest.raises(ValueError, match="source"):
+        fragment_endpoints(img, source="edges")
+
+
+# --------------------------------------------------------------------------- CLI
+def test_cli_group_writes_outputs(tmp_path, parallel_lines):
+    import skimage.io
+
+    from anigeo.cli import main
+
+    img, a, b = parallel_lines
+    im_path = tmp_path / "lines.png"
+    skimage.io.imsave(im_path, (255 * img).astype(np.uint8), check_contrast=False)
+    csv = tmp_path / "pts.csv"
+    csv.write_text("i,j\n" + "\n".join(f"{p[0]},{p[1]}" for p in np.vstack([a, b])))
+    out = tmp_path / "out"
+    args = ["group", str(im_path), "--points", str(csv), "--out", str(out)]
+    args += ["--sigma", "1.5", "--eta", "0.005"]
+    assert main(args) == 0
+    data = json.loads((out / "curves.json").read_text())
+    assert data["method"] == "anisotropic" and len(data["points"]) == len(a) + len(b)
+    assert all(len(c["polyline"]) >= 2 for c in data["curves"])
+    assert (out / "curves.svg").read_text().startswith("<?xml")
+    assert (out / "overlay.png").stat().st_size > 1000
+    assert main(["group", str(im_path), "--auto", "--metric", "euclidean", "--out", str(out)]) == 0
+    assert not list(out.glob(".*part*")), "no temporary file left behind"
+
+
+def test_cli_group_errors(tmp_path, capsys):
+    from anigeo.cli import main
+
+    img = tmp_path / "x.npy"
+    np.save(img, np.zeros((20, 20)))
+    assert main(["group", str(img), "--out", str(tmp_path / "o")]) == 2
+    assert "exactly one of --points" in capsys.readouterr().err
+    csv = tmp_path / "p.csv"
+    csv.write_text("1,1\n1,1\n")
+    assert main(["group", str(img), "--points", str(csv), "--metric", "euclidean"]) == 2
+    err = capsys.readouterr().err
+    assert "duplicates" in err and "Traceback" not in err
+    assert main(["group", str(img), "--points", str(csv), "--metric", "bogus"]) == 2
+
+
+def test_demo_fig6_quick(tmp_path):
+    from anigeo.demos.fig_06_grouping import FIGURES
+
+    ((name, fn),) = FIGURES
+    paths = fn(tmp_path, True)
+    assert paths and all(p.exists() and p.stat().st_size > 1000 for p in paths)

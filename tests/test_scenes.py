@@ -1,0 +1,87 @@
+"""Synthetic grouping scenes: reproducibility, ground truth, category geometry, scoring."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.spatial import cKDTree
+
+from anigeo.scenes import CATEGORIES, hausdorff, make_scene, scene_set, score
+
+
+@pytest.mark.parametrize("category", CATEGORIES)
+def test_scene_ground_truth_is_consistent(category):
+    sc = make_scene(category, seed=7)
+    n0, n1 = sc.image.shape
+    assert sc.image.dtype == np.float64 and 0 <= sc.image.min() and sc.image.max() <= 1
+    assert (sc.points >= 0).all() and (sc.points[:, 0] <= n0 - 1).all()
+    assert (sc.points[:, 1] <= n1 - 1).all()
+    # Every point belongs to exactly one curve.
+    allidx = np.sort(np.concatenate(sc.curves))
+    assert allidx.tolist() == list(range(sc.n_points))
+    n_true = sum(
+        len(c) - 1 + (cl and len(c) > 2) for c, cl in zip(sc.curves, sc.closed, strict=True)
+    )
+    assert len(sc.true_edges()) == n_true
+    # Consecutive points are about `spacing` apart along the curve (chord <= arc).
+    for idx, cl in zip(sc.curves, sc.closed, strict=True):
+        seq = np.r_[idx, idx[:1]] if cl else idx
+        chord = np.linalg.norm(np.diff(sc.points[seq], axis=0), axis=1)
+        assert chord.max() < 1.2 * sc.spacing + 2
+        assert chord.min() > 0.5 * sc.spacing
+    # True polylines pass near their points.
+    for idx, line in zip(sc.curves, sc.polylines, strict=True):
+        assert cKDTree(line).query(sc.points[idx])[0].max() < 2.0
+
+
+def test_scenes_are_reproducible_and_seeded():
+    a, b = make_scene("tangent", seed=3), make_scene("tangent", seed=3)
+    assert np.array_equal(a.image, b.image) and np.array_equal(a.points, b.points)
+    c = make_scene("tangent", seed=4)
+    assert not np.array_equal(a.points.shape, c.points.shape) or not np.allclose(a.points, c.points)
+    s = scene_set(2, seed=10, categories=("sparse", "clutter"))
+    assert [x.category for x in s] == ["sparse", "sparse", "clutter", "clutter"]
+    assert [x.seed for x in s] == [10, 11, 10, 11]
+
+
+@pytest.mark.parametrize("category", ["parallel", "tangent"])
+def test_close_categories_are_closer_than_the_gaps(category):
+    for seed in range(3):
+        sc = make_scene(category, seed=seed)
+        a, b = sc.polylines[0], sc.polylines[1]
+        d = cKDTree(b).query(a)[0].min()
+        assert d < sc.info["gap"], "curves closer than their dash gaps"
+        assert d > 2.0, "but they do not touch"
+
+
+def test_separated_curves_are_far_apart():
+    sc = make_scene("separated", seed=1)
+    lines = sc.polylines
+    for k in range(len(lines)):
+        for m in range(k + 1, len(lines)):
+            assert cKDTree(lines[m]).query(lines[k])[0].min() > 2 * sc.spacing
+
+
+def test_bad_scene_arguments():
+    with pytest.raises(ValueError, match="category"):
+        make_scene("spiral")
+    with pytest.raises(ValueError, match="size"):
+        make_scene("sparse", size=40)
+    with pytest.raises(ValueError, match="dash"):
+        make_scene("sparse", dash=20.0, spacing=10.0)
+
+
+def test_score_and_hausdorff():
+    sc = make_scene("separated", seed=0)
+    true = sorted(sc.true_edges())
+    curves = [
+        (idx, sc.points[np.r_[idx, idx[:1]] if cl else idx])
+        for idx, cl in zip(sc.curves, sc.closed, strict=True)
+    ]
+    s = score(sc, true, curves)
+    assert s["f1"] == 1.0 and s["exact"] and s["hausdorff"] < 0.6 * sc.spacing
+    s = score(sc, true[:-1])
+    assert s["precision"] == 1.0 and s["recall"] < 1.0 and not s["exact"]
+    s = score(sc, [])
+    assert s["recall"] == 0.0 and s["f1"] == 0.0
+    assert hausdorff([[0, 0], [0, 1]], [[0, 0], [3, 1]]) == pytest.approx(3.0)
