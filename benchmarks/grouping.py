@@ -35,7 +35,8 @@ from anigeo.scenes import CATEGORIES, scene_set, score
 METHODS = ("anisotropic", "isotropic", "euclidean")
 
 #: Parameters shared by every scene of the benchmark (documented in the report).
-PARAMS = {"sigma": 2.0, "eps": 0.05, "eta": 0.05, "epsilon": 0.05}
+#: Tuned once on scenes of seeds 100-105 (not the benchmark's seeds 0-19), see the report.
+PARAMS = {"sigma": 1.5, "sigma_grad": 1.5, "eps": 0.05, "eta": 0.005, "epsilon": 0.05}
 
 
 def run(per_category: int, seed: int, params: dict, methods=METHODS, max_length=None):

@@ -34,9 +34,12 @@ from .io import atomic_write, load_image, load_metric, read_points_csv
     type=click.Path(),
     help="Output folder: curves.svg, curves.json, overlay.png.",
 )
-@click.option("--sigma", default=2.0, show_default=True, help="Structure tensor pooling, px.")
+@click.option("--sigma", default=1.5, show_default=True, help="Structure tensor pooling, px.")
+@click.option(
+    "--sigma-grad", default=1.5, show_default=True, help="Smoothing before the gradient, px."
+)
 @click.option("--eps", default=0.05, show_default=True, help="Confidence threshold epsilon.")
-@click.option("--eta", default=0.05, show_default=True, help="eta of psi(mu) = 1/(eta+|mu|).")
+@click.option("--eta", default=0.005, show_default=True, help="eta of psi(mu) = 1/(eta+|mu|).")
 @click.option(
     "--epsilon", default=0.05, show_default=True, help="Cost floor of the isotropic metric."
 )
@@ -48,7 +51,18 @@ from .io import atomic_write, load_image, load_metric, read_points_csv
 )
 @click.option("--invert", is_flag=True, help="--auto: fragments are dark on a bright background.")
 def group_cmd(
-    image_path, points_file, auto, metric, out, sigma, eps, eta, epsilon, threshold, invert
+    image_path,
+    points_file,
+    auto,
+    metric,
+    out,
+    sigma,
+    sigma_grad,
+    eps,
+    eta,
+    epsilon,
+    threshold,
+    invert,
 ):
     """Link points into non-crossing open or closed curves along the image's fragments.
 
@@ -82,7 +96,16 @@ def group_cmd(
         raise ValueError(
             f"--metric must be anisotropic, isotropic, euclidean or a .npz file, got {metric!r}"
         )
-    g = group(img, pts, metric=metric_arg, sigma=sigma, eps=eps, eta=eta, epsilon=epsilon)
+    g = group(
+        img,
+        pts,
+        metric=metric_arg,
+        sigma=sigma,
+        sigma_grad=sigma_grad,
+        eps=eps,
+        eta=eta,
+        epsilon=epsilon,
+    )
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -91,7 +114,13 @@ def group_cmd(
     data = g.to_dict()
     data["image"] = str(image_path)
     data["shape"] = list(img.shape)
-    data["parameters"] = {"sigma": sigma, "eps": eps, "eta": eta, "epsilon": epsilon}
+    data["parameters"] = {
+        "sigma": sigma,
+        "sigma_grad": sigma_grad,
+        "eps": eps,
+        "eta": eta,
+        "epsilon": epsilon,
+    }
     with atomic_write(out / "curves.json") as tmp:
         tmp.write_text(json.dumps(data, indent=1))
     import matplotlib.pyplot as plt

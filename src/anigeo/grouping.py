@@ -393,10 +393,10 @@ def group(
     points,
     *,
     metric="anisotropic",
-    sigma: float = 2.0,
-    sigma_grad: float | None = None,
+    sigma: float = 1.5,
+    sigma_grad: float | None = 1.5,
     eps: float = 0.05,
-    eta: float = 0.05,
+    eta: float = 0.005,
     epsilon: float = 0.05,
     iso_kind: str = "gradient",
     spacing: float = 1.0,
@@ -416,10 +416,13 @@ def group(
     metric : {"anisotropic", "isotropic", "euclidean"} or Metric
         See the module docstring. A :class:`Metric` must have the image's shape.
     sigma : float
-        Width of the Gaussian pooling the structure tensor (eq. 8), pixels.
+        Width of the Gaussian pooling the structure tensor (eq. 8), pixels;
+        also the pooling of the isotropic baseline's gradient cost.
     sigma_grad : float, optional
-        Pre-smoothing of the image before its gradient, pixels (the design
-        module's default when omitted).
+        Pre-smoothing of the image before its gradient, pixels (None: the
+        design module's default). The defaults of ``sigma``, ``sigma_grad``
+        and ``eta`` were tuned on :mod:`anigeo.scenes` (dashes of 10 px, gaps
+        of 8 px, strokes of about 2 px); ``eps`` is the paper's.
     eps : float
         Confidence threshold: ``Ω_α = {α(T) > 1 - eps}`` (paper: 0.05).
     eta : float
