@@ -14,11 +14,16 @@ from .design import (
 )
 from .domain import Domain
 from .fast_marching import Propagation, fast_marching
+from .geodesic import geodesic, path_length
 from .grouping import Curve, Grouping, fragment_endpoints, group
 from .meshing import Mesh, mesh, mesh_quality
 from .metric import Metric, TensorField
+from .sampling import farthest_point_sampling
+from .voronoi import VoronoiDiagram, voronoi_diagram
 
 __all__ = ["Metric", "TensorField", "Propagation", "fast_marching"]
+__all__ += ["VoronoiDiagram", "voronoi_diagram", "geodesic", "path_length"]  # paper §2
+__all__ += ["farthest_point_sampling"]
 __all__ += ["group", "Grouping", "Curve", "fragment_endpoints"]  # grouping (paper §3)
 __all__ += ["Domain", "Mesh", "mesh", "mesh_quality"]  # meshing (paper §4)
 __all__ += [  # metric design (paper §3)

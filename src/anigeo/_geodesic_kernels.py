@@ -1,0 +1,189 @@
+"""Numba kernel of geodesic extraction: integrate the unit flow back to a seed (eq. 5)."""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True, inline="always")
+def _flow_at(x0, x1, flow, lab, target, n0, n1, si, sj):
+    """Bilinear flow at ``(x0, x1)`` from the target cell's pixels only, normalised.
+
+    Pixels of other cells are left out (their weights renormalised away), so
+    that the path is pulled toward the target seed even on the interface.
+    Returns ``(0, 0)`` when no pixel of the 2x2 stencil is in the cell, or the
+    interpolated flow vanishes (at the seed); the caller then aims at the seed.
+    """
+    i0 = int(np.floor(x0))
+    j0 = int(np.floor(x1))
+    i0 = min(max(i0, 0), n0 - 2) if n0 > 1 else 0
+    j0 = min(max(j0, 0), n1 - 2) if n1 > 1 else 0
+    fi = x0 - i0
+    fj = x1 - j0
+    v0 = 0.0
+    v1 = 0.0
+    wsum = 0.0
+    for di in range(2):
+        ii = i0 + di
+        if ii >= n0:
+            continue
+        wi = fi if di == 1 else 1.0 - fi
+        for dj in range(2):
+            jj = j0 + dj
+            if jj >= n1:
+                continue
+            wj = fj if dj == 1 else 1.0 - fj
+            if lab[ii, jj] != target:
+                continue
+            w = wi * wj
+            f0 = flow[ii, jj, 0]
+            f1 = flow[ii, jj, 1]
+            if f0 == 0.0 and f1 == 0.0:
+                continue  # seed pixel: no direction there
+            v0 += w * f0
+            v1 += w * f1
+            wsum += w
+    nrm = np.sqrt(v0 * v0 + v1 * v1)
+    if wsum <= 0.0 or nrm < 1e-12:
+        d0 = si - x0
+        d1 = sj - x1
+        nd = np.sqrt(d0 * d0 + d1 * d1)
+        if nd == 0.0:
+            return 0.0, 0.0
+        return d0 / nd, d1 / nd
+    return v0 / nrm, v1 / nrm
+
+
+@njit(cache=True)
+def descent_field(lab, dist, h00, h01, h11, out):
+    """Unit direction of ``-H⁻¹∇U`` per pixel, ``∇U`` by differences inside the cell.
+
+    Central differences where both neighbours along an axis carry the pixel's
+    label (second order on smooth parts of ``U``), one-sided with the one that
+    does, zero along an axis with neither. Differences never mix two cells, so
+    the field is the gradient of the pixel's own seed distance up to the
+    interface. Zero where ``U`` is not finite or the gradient vanishes.
+    """
+    n0 = lab.shape[0]
+    n1 = lab.shape[1]
+    for i in range(n0):
+        for j in range(n1):
+            out[i, j, 0] = 0.0
+            out[i, j, 1] = 0.0
+            a = lab[i, j]
+            u = dist[i, j]
+            if a < 0 or not np.isfinite(u):
+                continue
+            g0 = 0.0
+            okm = i > 0 and lab[i - 1, j] == a and np.isfinite(dist[i - 1, j])
+            okp = i < n0 - 1 and lab[i + 1, j] == a and np.isfinite(dist[i + 1, j])
+            if okm and okp:
+                g0 = 0.5 * (dist[i + 1, j] - dist[i - 1, j])
+            elif okm:
+                g0 = u - dist[i - 1, j]
+            elif okp:
+                g0 = dist[i + 1, j] - u
+            g1 = 0.0
+            okm = j > 0 and lab[i, j - 1] == a and np.isfinite(dist[i, j - 1])
+            okp = j < n1 - 1 and lab[i, j + 1] == a and np.isfinite(dist[i, j + 1])
+            if okm and okp:
+                g1 = 0.5 * (dist[i, j + 1] - dist[i, j - 1])
+            elif okm:
+                g1 = u - dist[i, j - 1]
+            elif okp:
+                g1 = dist[i, j + 1] - u
+            det = h00[i, j] * h11[i, j] - h01[i, j] * h01[i, j]
+            v0 = -(h11[i, j] * g0 - h01[i, j] * g1) / det
+            v1 = -(-h01[i, j] * g0 + h00[i, j] * g1) / det
+            nrm = np.sqrt(v0 * v0 + v1 * v1)
+            if nrm > 0.0:
+                out[i, j, 0] = v0 / nrm
+                out[i, j, 1] = v1 / nrm
+
+
+@njit(cache=True)
+def trace(flow, lab, target, si, sj, x0, x1, step, stop, max_steps, out):
+    """Trace ``γ' = flow(γ)`` from ``(x0, x1)`` to the seed ``(si, sj)`` of cell ``target``.
+
+    Midpoint (RK2) steps of ``step`` pixels with the masked bilinear flow.
+    Within ``stop`` pixels of the seed, where the distance is the exact local
+    one ``|x - s|_H(s)`` and the geodesic a straight line, the path goes
+    straight to the seed (the last point is the seed itself). The
+    step count is capped by ``max_steps`` (set from the length ``U`` allows),
+    so the loop always ends.
+
+    Parameters
+    ----------
+    flow : float64 (n0, n1, 2)
+        Unit flow field (direction of ``-H⁻¹∇U``).
+    lab : int32 (n0, n1)
+        Labels; only pixels equal to ``target`` are interpolated.
+    out : float64 (max_steps + 2, 2)
+        Receives the polyline.
+
+    Returns
+    -------
+    (count, reached) : number of points written and whether the seed was reached.
+    """
+    n0 = lab.shape[0]
+    n1 = lab.shape[1]
+    out[0, 0] = x0
+    out[0, 1] = x1
+    m = 1
+    for _ in range(max_steps):
+        d0 = si - x0
+        d1 = sj - x1
+        r = np.sqrt(d0 * d0 + d1 * d1)
+        if r <= stop:
+            break
+        h = min(step, r)
+        a0, a1 = _flow_at(x0, x1, flow, lab, target, n0, n1, si, sj)
+        y0 = min(max(x0 + 0.5 * h * a0, 0.0), n0 - 1.0)
+        y1 = min(max(x1 + 0.5 * h * a1, 0.0), n1 - 1.0)
+        b0, b1 = _flow_at(y0, y1, flow, lab, target, n0, n1, si, sj)
+        if b0 == 0.0 and b1 == 0.0:
+            b0, b1 = a0, a1
+        x0 = min(max(x0 + h * b0, 0.0), n0 - 1.0)
+        x1 = min(max(x1 + h * b1, 0.0), n1 - 1.0)
+        out[m, 0] = x0
+        out[m, 1] = x1
+        m += 1
+    d0 = si - x0
+    d1 = sj - x1
+    reached = np.sqrt(d0 * d0 + d1 * d1) <= stop
+    out[m, 0] = si
+    out[m, 1] = sj
+    m += 1
+    return m, reached
+
+
+@njit(cache=True)
+def polyline_length(path, h00, h01, h11, spacing):
+    """Metric length ``Σ h sqrt(dᵀ H(mid) d)`` of a polyline, ``H`` bilinear at midpoints."""
+    n0 = h00.shape[0]
+    n1 = h00.shape[1]
+    total = 0.0
+    for s in range(path.shape[0] - 1):
+        d0 = path[s + 1, 0] - path[s, 0]
+        d1 = path[s + 1, 1] - path[s, 1]
+        c0 = 0.5 * (path[s + 1, 0] + path[s, 0])
+        c1 = 0.5 * (path[s + 1, 1] + path[s, 1])
+        i0 = min(max(int(np.floor(c0)), 0), max(n0 - 2, 0))
+        j0 = min(max(int(np.floor(c1)), 0), max(n1 - 2, 0))
+        fi = min(max(c0 - i0, 0.0), 1.0)
+        fj = min(max(c1 - j0, 0.0), 1.0)
+        a = 0.0
+        b = 0.0
+        c = 0.0
+        for di in range(2):
+            ii = min(i0 + di, n0 - 1)
+            wi = fi if di == 1 else 1.0 - fi
+            for dj in range(2):
+                jj = min(j0 + dj, n1 - 1)
+                w = wi * (fj if dj == 1 else 1.0 - fj)
+                a += w * h00[ii, jj]
+                b += w * h01[ii, jj]
+                c += w * h11[ii, jj]
+        total += np.sqrt(max(a * d0 * d0 + 2.0 * b * d0 * d1 + c * d1 * d1, 0.0))
+    return total * spacing

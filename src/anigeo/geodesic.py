@@ -1,0 +1,199 @@
+"""Geodesic curves by descent of the distance map (paper eq. 5, DESIGN §5).
+
+From a point ``x``, ``γ' = -H⁻¹∇U / |H⁻¹∇U|`` is integrated with ``∇U`` from
+differences of the distance map taken inside each cell (:func:`descent_field`;
+the propagation's upwind flow is quantised to the stencil directions and bends
+paths by more than a pixel), interpolated bilinearly from the pixels of the
+target seed's cell only, with midpoint steps of at most half a pixel. Within
+``SEED_RADIUS`` pixels of the seed, where fast marching uses the exact local
+distance, the geodesic is the straight segment to the seed; the path ends
+exactly at the seed. The number of steps is bounded by the Euclidean length a curve of
+metric length ``U(x)`` can have, so it never loops.
+"""
+
+from __future__ import annotations
+
+import warnings
+import weakref
+
+import numpy as np
+
+from . import _geodesic_kernels as K
+from .metric import Metric
+
+__all__ = ["geodesic", "descent_field", "path_length"]
+
+_LAMBDA_MIN: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _lambda_min(metric: Metric) -> float:
+    """Smallest eigenvalue of ``H`` over the grid (cached per metric)."""
+    v = _LAMBDA_MIN.get(metric)
+    if v is None:
+        a, b, c = metric.h00, metric.h01, metric.h11
+        lam = 0.5 * (a + c) - np.sqrt(0.25 * (a - c) ** 2 + b * b)
+        v = float(max(lam.min(), 1e-300))
+        _LAMBDA_MIN[metric] = v
+    return v
+
+
+def descent_field(prop) -> np.ndarray:
+    """Unit field of ``-H⁻¹∇U`` per pixel, shape (n0, n1, 2), for :func:`geodesic`.
+
+    ``∇U`` comes from central differences of ``prop.distance`` between pixels
+    of the same cell (one-sided at the cell's border), so it is the gradient of
+    that cell's own seed distance. Zero at unreached pixels.
+    """
+    m = prop.metric
+    out = np.empty(prop.shape + (2,))
+    K.descent_field(
+        np.ascontiguousarray(prop.labels),
+        np.ascontiguousarray(prop.distance),
+        np.ascontiguousarray(m.h00),
+        np.ascontiguousarray(m.h01),
+        np.ascontiguousarray(m.h11),
+        out,
+    )
+    return out
+
+
+def geodesic(prop, point, *, seed: int | None = None, flow=None, step: float = 0.5) -> np.ndarray:
+    """Geodesic from ``point`` to its closest seed (or to ``seed``), as a polyline.
+
+    Parameters
+    ----------
+    prop : Propagation
+    point : (i, j)
+        Start point in pixel units, inside the grid and the domain, at a
+        reached pixel.
+    seed : int, optional
+        Seed to descend to; the point must touch its cell (one of the pixels
+        around it carries that label). Default: the label of the nearest pixel.
+        Used for double points, which lie between two cells.
+    flow : ndarray float64, shape (n0, n1, 2), optional
+        ``descent_field(prop)``, to reuse when many paths are traced on the
+        same propagation (any unit field along ``-H⁻¹∇U`` works, e.g.
+        ``prop.flow()``).
+    step : float
+        Integration step in pixels, in ``(0, 0.5]``.
+
+    Returns
+    -------
+    ndarray float64, shape (L, 2)
+        Points ``(i, j)`` from ``point`` to the seed position (both included).
+
+    Raises
+    ------
+    ValueError
+        If the point lies outside the grid or domain, at an unreached pixel,
+        or away from the cell of ``seed``; if ``seed`` or ``step`` is invalid.
+
+    Warns
+    -----
+    RuntimeWarning
+        If the step bound was hit before the seed was reached (the path is then
+        closed by a straight segment to the seed).
+    """
+    from .fast_marching import SEED_RADIUS, check_points
+
+    pt = check_points(point, prop.shape, prop.domain, name="point")
+    if pt.shape[0] != 1:
+        raise ValueError(f"point must be a single (i, j) pair, got {pt.shape[0]} points")
+    x0, x1 = (float(v) for v in pt[0])
+    try:
+        step = float(step)
+    except (TypeError, ValueError):
+        raise TypeError(f"step must be a number, got {step!r}") from None
+    if not (0.0 < step <= 0.5):
+        raise ValueError(f"step must lie in (0, 0.5] pixel, got {step}")
+    n0, n1 = prop.shape
+    lab = prop.labels
+    dist = prop.distance
+    ni, nj = int(np.rint(x0)), int(np.rint(x1))
+    if seed is None:
+        if not np.isfinite(dist[ni, nj]) or lab[ni, nj] < 0:
+            raise ValueError(
+                f"point {(x0, x1)} is unreachable: pixel {(ni, nj)} was not reached by any seed"
+            )
+        target = int(lab[ni, nj])
+        u0 = float(dist[ni, nj])
+    else:
+        try:
+            target = int(seed)
+        except (TypeError, ValueError):
+            raise TypeError(f"seed must be a seed index, got {seed!r}") from None
+        if not 0 <= target < prop.n_seeds:
+            raise ValueError(f"seed must lie in [0, {prop.n_seeds - 1}], got {seed}")
+        i0 = min(max(int(np.floor(x0)), 0), max(n0 - 2, 0))
+        j0 = min(max(int(np.floor(x1)), 0), max(n1 - 2, 0))
+        block_l = lab[i0 : i0 + 2, j0 : j0 + 2]
+        block_u = dist[i0 : i0 + 2, j0 : j0 + 2]
+        here = block_l == target
+        if not here.any():
+            raise ValueError(
+                f"point {(x0, x1)} does not touch the cell of seed {target}: "
+                f"no pixel around it carries that label"
+            )
+        u0 = float(block_u[here].max())
+    if flow is None:
+        flow = descent_field(prop)
+    flow = np.asarray(flow, dtype=np.float64)
+    if flow.shape != (n0, n1, 2):
+        raise ValueError(f"flow has shape {flow.shape}, expected {(n0, n1, 2)}")
+    s = prop.seeds[target]
+    # A curve of metric length U is at most U / (h sqrt(λ_min)) pixels long;
+    # allow 50 % slack for the discrete descent and a few pixels near the ends.
+    lmax = u0 / (prop.spacing * np.sqrt(_lambda_min(prop.metric)))
+    max_steps = int(np.ceil((1.5 * lmax + 4.0) / step)) + 8
+    out = np.empty((max_steps + 2, 2))
+    m, reached = K.trace(
+        np.ascontiguousarray(flow),
+        np.ascontiguousarray(lab),
+        target,
+        float(s[0]),
+        float(s[1]),
+        x0,
+        x1,
+        step,
+        max(SEED_RADIUS, 0.5),
+        max_steps,
+        out,
+    )
+    if not reached:
+        warnings.warn(
+            f"geodesic from {(x0, x1)} did not reach seed {target} within {max_steps} steps; "
+            "closed with a straight segment",
+            RuntimeWarning,
+            stacklevel=2,
+        )
+    return out[:m].copy()
+
+
+def path_length(metric: Metric, path, spacing: float = 1.0) -> float:
+    """Metric length of a polyline (paper eq. 1), ``H`` interpolated bilinearly.
+
+    Parameters
+    ----------
+    metric : Metric
+    path : array_like, shape (L, 2)
+        Points ``(i, j)`` in pixel units.
+    spacing : float
+        Physical pixel size.
+
+    Returns
+    -------
+    float
+        ``Σ h sqrt(dᵀ H(midpoint) d)`` in physical units.
+    """
+    p = np.asarray(path, dtype=np.float64)
+    if p.ndim != 2 or p.shape[1] != 2:
+        raise ValueError(f"path must have shape (L, 2), got {p.shape}")
+    return float(
+        K.polyline_length(
+            np.ascontiguousarray(p),
+            np.ascontiguousarray(metric.h00),
+            np.ascontiguousarray(metric.h01),
+            np.ascontiguousarray(metric.h11),
+            float(spacing),
+        )
+    )
