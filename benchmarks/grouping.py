@@ -12,9 +12,9 @@ Scores per category and overall (micro-averaged over scenes):
 * the mean Hausdorff distance (pixels) between each true curve and the
   recovered curve holding most of its points (geodesic polylines for the
   geodesic methods, straight chains for the Euclidean one),
-* the mean time per scene (s) as a ratio to the Euclidean method would be
-  meaningless (it does no image work), so it is given in seconds for the
-  geodesic methods only, as a rough guide.
+* the mean wall time per scene (s), metric design and paths included: a
+  rough guide only (the machine is shared; the Euclidean method does no
+  image work at all).
 
 Usage::
 
@@ -36,17 +36,26 @@ METHODS = ("anisotropic", "isotropic", "euclidean")
 
 #: Parameters shared by every scene of the benchmark (documented in the report).
 #: Tuned once on scenes of seeds 100-105 (not the benchmark's seeds 0-19), see the report.
-PARAMS = {"sigma": 1.5, "sigma_grad": 1.5, "eps": 0.05, "eta": 0.005, "epsilon": 0.05}
+#: The isotropic baseline uses Cohen's intensity potential W = epsilon + 1 - f (bright
+#: curves), which scored better than the gradient cost on the tuning scenes.
+PARAMS = {
+    "sigma": 1.5,
+    "sigma_grad": 1.5,
+    "eps": 0.05,
+    "eta": 0.005,
+    "epsilon": 0.05,
+    "iso_kind": "bright",
+}
 
 
-def run(per_category: int, seed: int, params: dict, methods=METHODS, max_length=None):
+def run(per_category: int, seed: int, params: dict, methods=METHODS, stop_ratio=None):
     scenes = scene_set(per_category, seed=seed)
     rows = {m: [] for m in methods}
     for sc in scenes:
         for m in methods:
             t0 = time.perf_counter()
             kw = {} if m == "euclidean" else params
-            g = group(sc.image, sc.points, metric=m, **kw)
+            g = group(sc.image, sc.points, metric=m, stop_ratio=stop_ratio, **kw)
             dt = time.perf_counter() - t0
             s = score(sc, g.edges, [(c.indices, c.polyline) for c in g.curves])
             s.update(category=sc.category, seed=sc.seed, time=dt)
@@ -99,15 +108,24 @@ def main(argv=None) -> int:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--json", default=None, help="Write the aggregated scores here.")
     for k, v in PARAMS.items():
-        ap.add_argument(f"--{k}", type=float, default=v)
+        ap.add_argument(f"--{k}", type=type(v), default=v)
     ap.add_argument("--methods", default=",".join(METHODS))
+    ap.add_argument(
+        "--stop-ratio",
+        type=float,
+        default=None,
+        help="Optional stop rule of anigeo.group (not in the paper; default: Table 1 exactly).",
+    )
     args = ap.parse_args(argv)
     params = {k: getattr(args, k) for k in PARAMS}
     methods = tuple(args.methods.split(","))
     t0 = time.perf_counter()
-    rows = run(args.per_category, args.seed, params, methods)
+    rows = run(args.per_category, args.seed, params, methods, args.stop_ratio)
     text, agg = table(rows)
-    print(f"# grouping benchmark: {args.per_category} scenes per category, seed {args.seed}")
+    rule = "Table 1 exactly" if args.stop_ratio is None else f"stop_ratio {args.stop_ratio}"
+    print(
+        f"# grouping benchmark: {args.per_category} scenes per category, seed {args.seed}, {rule}"
+    )
     print(f"# parameters: {params}")
     print(text)
     if "anisotropic" in agg["overall"] and "isotropic" in agg["overall"]:
@@ -122,7 +140,8 @@ def main(argv=None) -> int:
         from anigeo.io import atomic_write
 
         with atomic_write(args.json) as tmp:
-            tmp.write_text(json.dumps({"params": params, "scores": agg}, indent=1))
+            payload = {"params": params, "stop_ratio": args.stop_ratio, "scores": agg}
+            tmp.write_text(json.dumps(payload, indent=1))
     return 0
 
 
