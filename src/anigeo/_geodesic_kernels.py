@@ -102,6 +102,18 @@ def descent_field(lab, dist, h00, h01, h11, out):
                 out[i, j, 1] = v1 / nrm
 
 
+@njit(cache=True, inline="always")
+def _along_border(x0, x1, b0, b1, n0, n1):
+    if (x0 <= 0.0 and b0 < 0.0) or (x0 >= n0 - 1.0 and b0 > 0.0):
+        b0 = 0.0
+    if (x1 <= 0.0 and b1 < 0.0) or (x1 >= n1 - 1.0 and b1 > 0.0):
+        b1 = 0.0
+    nrm = np.sqrt(b0 * b0 + b1 * b1)
+    if nrm > 0.0:
+        return b0 / nrm, b1 / nrm
+    return 0.0, 0.0
+
+
 @njit(cache=True)
 def trace(flow, lab, target, si, sj, x0, x1, step, stop, max_steps, out):
     """Trace ``γ' = flow(γ)`` from ``(x0, x1)`` to the seed ``(si, sj)`` of cell ``target``.
@@ -131,6 +143,8 @@ def trace(flow, lab, target, si, sj, x0, x1, step, stop, max_steps, out):
     out[0, 0] = x0
     out[0, 1] = x1
     m = 1
+    p0 = np.inf  # previous position
+    p1 = np.inf
     for _ in range(max_steps):
         d0 = si - x0
         d1 = sj - x1
@@ -144,8 +158,22 @@ def trace(flow, lab, target, si, sj, x0, x1, step, stop, max_steps, out):
         b0, b1 = _flow_at(y0, y1, flow, lab, target, n0, n1, si, sj)
         if b0 == 0.0 and b1 == 0.0:
             b0, b1 = a0, a1
-        x0 = min(max(x0 + h * b0, 0.0), n0 - 1.0)
-        x1 = min(max(x1 + h * b1, 0.0), n1 - 1.0)
+        # On the grid border a geodesic runs along it: drop the outward part.
+        b0, b1 = _along_border(x0, x1, b0, b1, n0, n1)
+        z0 = min(max(x0 + h * b0, 0.0), n0 - 1.0)
+        z1 = min(max(x1 + h * b1, 0.0), n1 - 1.0)
+        stalled = (z0 - x0) ** 2 + (z1 - x1) ** 2 < (0.25 * h) ** 2
+        back = (z0 - p0) ** 2 + (z1 - p1) ** 2 < (0.5 * h) ** 2
+        if stalled or back:
+            # Stalled or stepping back where it came from (the field points out
+            # of the grid, or flips between two pixels at a ridge of the
+            # discrete U): step toward the seed, so that every step makes progress.
+            z0 = x0 + h * d0 / r
+            z1 = x1 + h * d1 / r
+        p0 = x0
+        p1 = x1
+        x0 = z0
+        x1 = z1
         out[m, 0] = x0
         out[m, 1] = x1
         m += 1

@@ -67,8 +67,8 @@ def geodesic(prop, point, *, seed: int | None = None, flow=None, step: float = 0
         Start point in pixel units, inside the grid and the domain, at a
         reached pixel.
     seed : int, optional
-        Seed to descend to; the point must touch its cell (one of the pixels
-        around it carries that label). Default: the label of the nearest pixel.
+        Seed to descend to; the point must touch its cell (a pixel within one
+        pixel of it along both axes carries that label). Default: the label of the nearest pixel.
         Used for double points, which lie between two cells.
     flow : ndarray float64, shape (n0, n1, 2), optional
         ``descent_field(prop)``, to reuse when many paths are traced on the
@@ -124,11 +124,13 @@ def geodesic(prop, point, *, seed: int | None = None, flow=None, step: float = 0
             raise TypeError(f"seed must be a seed index, got {seed!r}") from None
         if not 0 <= target < prop.n_seeds:
             raise ValueError(f"seed must lie in [0, {prop.n_seeds - 1}], got {seed}")
-        i0 = min(max(int(np.floor(x0)), 0), max(n0 - 2, 0))
-        j0 = min(max(int(np.floor(x1)), 0), max(n1 - 2, 0))
-        block_l = lab[i0 : i0 + 2, j0 : j0 + 2]
-        block_u = dist[i0 : i0 + 2, j0 : j0 + 2]
-        here = block_l == target
+        # The pixels within one pixel of the point along each axis: a double
+        # point sits on the segment between two pixels, possibly at one end.
+        i0, i1 = max(int(np.ceil(x0 - 1.0)), 0), min(int(np.floor(x0 + 1.0)), n0 - 1)
+        j0, j1 = max(int(np.ceil(x1 - 1.0)), 0), min(int(np.floor(x1 + 1.0)), n1 - 1)
+        block_l = lab[i0 : i1 + 1, j0 : j1 + 1]
+        block_u = dist[i0 : i1 + 1, j0 : j1 + 1]
+        here = (block_l == target) & np.isfinite(block_u)
         if not here.any():
             raise ValueError(
                 f"point {(x0, x1)} does not touch the cell of seed {target}: "

@@ -1,5 +1,6 @@
 """Pictures of anigeo results with matplotlib (PNG files for the CLI and the demo)."""
 
+from .graphs import delaunay_graph
 from .grouping import grouping_overlay
 from .maps import boundaries, distance, save_figure
 from .mesh import mesh
@@ -8,3 +9,4 @@ from .tensors import tensors
 __all__ = ["distance", "boundaries", "save_figure", "mesh"]
 __all__ += ["tensors"]
 __all__ += ["grouping_overlay"]
+__all__ += ["delaunay_graph"]

@@ -1,0 +1,115 @@
+"""``anigeo voronoi``: geodesic Voronoi diagram and Delaunay graph of seeds (paper §2)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import click
+
+from ._cli_core import gather_seeds, load_metric_input
+from .io import atomic_write, load_image
+
+
+@click.command("voronoi")
+@click.argument("input_path", metavar="INPUT", type=click.Path())
+@click.option("--seeds", "seeds_file", type=click.Path(), help="CSV file of i,j seed points.")
+@click.option(
+    "--sample",
+    "sample",
+    type=int,
+    default=None,
+    help="Place this many seeds by farthest point sampling instead.",
+)
+@click.option(
+    "--candidates",
+    type=click.Choice(["pixel", "vertex"]),
+    default="pixel",
+    show_default=True,
+    help="--sample: farthest pixel, or farthest Voronoi vertex.",
+)
+@click.option(
+    "--out",
+    "out",
+    default="anigeo-voronoi",
+    show_default=True,
+    type=click.Path(),
+    help="Output folder: voronoi.png, voronoi.json.",
+)
+@click.option(
+    "--epsilon", default=0.01, show_default=True, help="For an image input: W = epsilon + f."
+)
+@click.option("--invert", is_flag=True, help="For an image input: W = epsilon + 1 - f.")
+@click.option("--spacing", default=1.0, show_default=True, help="Physical size of a pixel.")
+@click.option(
+    "--domain",
+    "domain_path",
+    type=click.Path(),
+    help="Mask image (nonzero = inside) restricting the propagation.",
+)
+@click.option("--straight", is_flag=True, help="Draw Delaunay edges as straight segments.")
+def voronoi_cmd(
+    input_path, seeds_file, sample, candidates, out, epsilon, invert, spacing, domain_path, straight
+):
+    """Voronoi cells and Delaunay graph (edges drawn as geodesics) of seeds.
+
+    INPUT is a gray image (isotropic metric W = epsilon + f) or a metric .npz.
+    Seeds come from --seeds FILE (CSV, columns i,j) or --sample N.
+    """
+    from .fast_marching import fast_marching
+    from .plot import save_figure
+    from .plot.graphs import delaunay_graph
+    from .sampling import farthest_point_sampling
+
+    if (seeds_file is None) == (sample is None):
+        raise ValueError("give exactly one of --seeds FILE or --sample N")
+    if sample is not None and sample < 1:
+        raise ValueError(f"--sample must be >= 1, got {sample}")
+    metric = load_metric_input(input_path, epsilon, invert)
+    domain = None
+    if domain_path:
+        domain = load_image(domain_path, as_gray=True) > 0.5
+        if domain.shape != metric.shape:
+            raise ValueError(f"--domain has shape {domain.shape}, the metric {metric.shape}")
+    if sample is not None:
+        prop = farthest_point_sampling(
+            metric, sample, domain=domain, spacing=spacing, candidates=candidates, progress=True
+        )
+    else:
+        seeds = gather_seeds((), seeds_file)
+        prop = fast_marching(metric, seeds, domain=domain, spacing=spacing)
+    d = prop.voronoi()
+    out = Path(out)
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 7 * metric.shape[0] / max(metric.shape[1], 1) + 0.3))
+    delaunay_graph(
+        d,
+        ax,
+        geodesic=not straight,
+        title=f"{d.n_seeds} seeds, {len(d.edges)} Delaunay edges, {len(d.triangles)} triangles",
+    )
+    save_figure(fig, out / "voronoi.png")
+    doc = {
+        "shape": list(metric.shape),
+        "spacing": float(spacing),
+        "seeds": d.seeds.tolist(),
+        "edges": d.edges.tolist(),
+        "edge_lengths": d.edge_lengths.tolist(),
+        "double_points": d.double_points.tolist(),
+        "triangles": d.triangles.tolist(),
+        "vertices": d.vertices.tolist(),
+        "vertex_distances": d.vertex_distances.tolist(),
+        "isolated_seeds": d.isolated_seeds().tolist(),
+        "overlapping_triangles": d.overlapping_triangles().tolist(),
+        "planar_triangulation": bool(d.is_planar_triangulation()),
+    }
+    with atomic_write(out / "voronoi.json") as tmp:
+        tmp.write_text(json.dumps(doc, indent=1))
+    click.echo(
+        f"wrote {out}/voronoi.png, voronoi.json ({d.n_seeds} seeds, {len(d.edges)} edges, "
+        f"{len(d.triangles)} triangles, planar={d.is_planar_triangulation()})"
+    )
+
+
+COMMANDS = [voronoi_cmd]

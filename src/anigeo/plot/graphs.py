@@ -1,0 +1,88 @@
+"""Voronoi cells with the Delaunay graph drawn as geodesic curves (paper Figs. 3, 4)."""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.collections import LineCollection  # noqa: E402
+
+from .maps import boundaries  # noqa: E402
+
+
+def cell_colors(n: int, seed: int = 0) -> np.ndarray:
+    """``n`` pastel RGB colours in a fixed random order, shape (n, 3)."""
+    rng = np.random.default_rng(seed)
+    hsv = np.stack([rng.permutation(n) / max(n, 1), np.full(n, 0.35), np.full(n, 0.95)], -1)
+    return matplotlib.colors.hsv_to_rgb(hsv) if n else np.empty((0, 3))
+
+
+def delaunay_graph(
+    diagram,
+    ax=None,
+    *,
+    labels=None,
+    geodesic: bool = True,
+    show_cells: bool = True,
+    show_vertices: bool = False,
+    edge_color: str = "k",
+    linewidth: float = 0.8,
+    title: str | None = None,
+):
+    """Draw Voronoi cells and the Delaunay graph of a :class:`~anigeo.VoronoiDiagram`.
+
+    Parameters
+    ----------
+    diagram : VoronoiDiagram
+        From ``prop.voronoi()``; with ``geodesic=True`` the propagation must not
+        have changed since (edges are traced with :meth:`VoronoiDiagram.edge_path`).
+    ax : matplotlib Axes, optional
+    labels : int ndarray, shape (n0, n1), optional
+        Label map to colour (default: the diagram's propagation's labels).
+    geodesic : bool
+        Edges as their geometric realizations (two geodesics through the
+        double point); False draws straight segments.
+    show_cells : bool
+        Colour the cells and draw their boundaries.
+    show_vertices : bool
+        Mark the Voronoi vertices.
+    edge_color, linewidth : matplotlib styles of the edges.
+    title : str, optional
+
+    Returns
+    -------
+    matplotlib Axes
+    """
+    n0, n1 = diagram.shape
+    if ax is None:
+        _, ax = plt.subplots(figsize=(5, 5 * n0 / max(n1, 1) + 0.3))
+    if show_cells:
+        lab = np.asarray(diagram._prop.labels if labels is None else labels)
+        rgb = np.ones(lab.shape + (3,))
+        cols = cell_colors(diagram.n_seeds)
+        inside = lab >= 0
+        rgb[inside] = cols[lab[inside]]
+        rgb[boundaries(lab)] = 0.45
+        ax.imshow(rgb, interpolation="nearest")
+    segs = []
+    for i, j in diagram.edges:
+        if geodesic:
+            path = diagram.edge_path(int(i), int(j))
+        else:
+            path = diagram.seeds[[i, j]]
+        segs.append(path[:, ::-1])  # (i, j) -> (x, y) = (j, i)
+    ax.add_collection(LineCollection(segs, colors=edge_color, linewidths=linewidth))
+    s = diagram.seeds
+    ax.plot(s[:, 1], s[:, 0], "o", ms=3, mfc="red", mec="k", mew=0.5)
+    if show_vertices and diagram.vertices.shape[0]:
+        v = diagram.vertices
+        ax.plot(v[:, 1], v[:, 0], "s", ms=2, mfc="none", mec="b", mew=0.6)
+    ax.set_xlim(-0.5, n1 - 0.5)
+    ax.set_ylim(n0 - 0.5, -0.5)
+    ax.set_xticks([])
+    ax.set_yticks([])
+    if title:
+        ax.set_title(title, fontsize=9)
+    return ax
