@@ -319,3 +319,47 @@ def test_incremental_many_insertions():
         inc = prop.voronoi()
     _assert_same(inc, voronoi_diagram(prop.copy()))
     assert inc.n_seeds == 41
+
+
+# --------------------------------------------------------------------------- CLI and demo
+def test_cli_voronoi(tmp_path, capsys):
+    import json
+
+    from anigeo.cli import main
+    from anigeo.io import save_metric
+
+    n = 64
+    save_metric(tmp_path / "m.npz", _metric(n, 1))
+    out = tmp_path / "out"
+    assert main(["voronoi", str(tmp_path / "m.npz"), "--sample", "12", "--out", str(out)]) == 0
+    doc = json.loads((out / "voronoi.json").read_text())
+    assert len(doc["seeds"]) == 12 and len(doc["edges"]) == len(doc["edge_lengths"]) > 0
+    assert (out / "voronoi.png").stat().st_size > 0
+    (tmp_path / "s.csv").write_text("10,10\n50,20\n30,55\n")
+    assert (
+        main(
+            [
+                "voronoi",
+                str(tmp_path / "m.npz"),
+                "--seeds",
+                str(tmp_path / "s.csv"),
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
+    assert json.loads((out / "voronoi.json").read_text())["triangles"] != []
+    (tmp_path / "bad.csv").write_text("100,10\n")
+    capsys.readouterr()
+    assert main(["voronoi", str(tmp_path / "m.npz"), "--seeds", str(tmp_path / "bad.csv")]) == 2
+    assert "outside the grid" in capsys.readouterr().err
+    assert main(["voronoi", str(tmp_path / "m.npz")]) == 2
+
+
+def test_demo_quick(tmp_path):
+    from anigeo.demos.fig_03_voronoi import FIGURES
+
+    for _name, fn in FIGURES:
+        for p in fn(tmp_path, True):
+            assert p.stat().st_size > 0
