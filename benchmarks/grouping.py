@@ -55,10 +55,15 @@ def run(per_category: int, seed: int, params: dict, methods=METHODS, stop_ratio=
         for m in methods:
             t0 = time.perf_counter()
             kw = {} if m == "euclidean" else params
-            g = group(sc.image, sc.points, metric=m, stop_ratio=stop_ratio, **kw)
+            try:
+                g = group(sc.image, sc.points, metric=m, stop_ratio=stop_ratio, **kw)
+                edges, curves, err = g.edges, [(c.indices, c.polyline) for c in g.curves], 0
+            except ValueError:
+                # e.g. an empty confidence region: the method returns nothing here.
+                edges, curves, err = [], [], 1
             dt = time.perf_counter() - t0
-            s = score(sc, g.edges, [(c.indices, c.polyline) for c in g.curves])
-            s.update(category=sc.category, seed=sc.seed, time=dt)
+            s = score(sc, edges, curves)
+            s.update(category=sc.category, seed=sc.seed, time=dt, error=err)
             rows[m].append(s)
     return rows
 
@@ -78,6 +83,7 @@ def aggregate(rows: list[dict]) -> dict:
         "exact": float(np.mean([x["exact"] for x in rows])),
         "hausdorff": float(np.mean([x["hausdorff"] for x in rows])),
         "time": float(np.mean([x["time"] for x in rows])),
+        "errors": int(sum(x["error"] for x in rows)),
     }
 
 
@@ -86,8 +92,8 @@ def table(rows: dict) -> tuple[str, dict]:
     cats = [c for c in CATEGORIES if any(r["category"] == c for r in rows[methods[0]])]
     out = {}
     lines = [
-        "| category | method | P | R | F1 | exact | Hausdorff px | s/scene |",
-        "|---|---|---|---|---|---|---|---|",
+        "| category | method | P | R | F1 | exact | Hausdorff px | s/scene | failed |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for cat in [*cats, "overall"]:
         out[cat] = {}
@@ -97,7 +103,7 @@ def table(rows: dict) -> tuple[str, dict]:
             out[cat][m] = a
             lines.append(
                 f"| {cat} | {m} | {a['precision']:.3f} | {a['recall']:.3f} | {a['f1']:.3f} | "
-                f"{a['exact']:.2f} | {a['hausdorff']:.1f} | {a['time']:.2f} |"
+                f"{a['exact']:.2f} | {a['hausdorff']:.1f} | {a['time']:.2f} | {a['errors']} |"
             )
     return "\n".join(lines), out
 
