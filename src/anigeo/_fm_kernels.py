@@ -337,12 +337,71 @@ def _root(m0, w0, m1, w1, m2, w2):
     return val, kbest
 
 
+@njit(cache=True, error_model="numpy")
+def _solve_per_label(yi, yj, n0, n1, vdist, labels, state, offsets, yo, weights, yw, la, lb, lc):
+    """Smallest single-label update of ``y`` among the labels ``la, lb, lc``.
+
+    Each candidate seed's front is solved with the neighbours that carry its
+    label only, from their per-label distances ``vdist``. Returns ``(V, label)``;
+    ties go to the smaller label so that the
+    result does not depend on the order of the updates. Called only where
+    fronts meet, so passing arrays (reference counting) costs little.
+    """
+    best_val = np.inf
+    best_lab = la
+    for t in range(3):
+        lab = la if t == 0 else (lb if t == 1 else lc)
+        if lab < 0 or (t >= 1 and lab == la) or (t == 2 and lab == lb):
+            continue
+        m0 = np.inf
+        m1 = np.inf
+        m2 = np.inf
+        w0 = 0.0
+        w1 = 0.0
+        w2 = 0.0
+        for k in range(3):
+            w = weights[yw, k]
+            if w == 0.0:
+                continue
+            best = np.inf
+            for s in range(2):
+                sgn = 2 * s - 1
+                qi = yi + sgn * offsets[yo, k, 0]
+                qj = yj + sgn * offsets[yo, k, 1]
+                if qi < 0 or qi >= n0 or qj < 0 or qj >= n1:
+                    continue
+                q = qi * n1 + qj
+                if (state[q] & STATUS) != ACCEPTED or labels[q] != lab:
+                    continue
+                if vdist[q] < best:
+                    best = vdist[q]
+            if best == np.inf:
+                continue
+            if best < m0:
+                m2, w2 = m1, w1
+                m1, w1 = m0, w0
+                m0, w0 = best, w
+            elif best < m1:
+                m2, w2 = m1, w1
+                m1, w1 = best, w
+            else:
+                m2, w2 = best, w
+        if w0 == 0.0:
+            continue
+        val, _ = _root(m0, w0, m1, w1, m2, w2)
+        if val < best_val or (val == best_val and lab < best_lab):
+            best_val = val
+            best_lab = lab
+    return best_val, best_lab
+
+
 # --------------------------------------------------------------------------- march
 @njit(cache=True, error_model="numpy")
 def march(
     n0,
     n1,
     dist,
+    vdist,
     labels,
     state,
     pos,
@@ -362,6 +421,7 @@ def march(
     log_on,
     log_idx,
     log_dist,
+    log_v,
     log_lab,
     log_state,
     nlog,
@@ -397,11 +457,13 @@ def march(
         if log_on and not (state[p] & LOGGED):
             log_idx[nlog] = p
             log_dist[nlog] = dist[p]
+            log_v[nlog] = vdist[p]
             log_lab[nlog] = labels[p]
             log_state[nlog] = state[p]
             nlog += 1
             state[p] |= LOGGED
         dist[p] = v
+        vdist[p] = v
         labels[p] = start_lab[s]
         state[p] = (state[p] & ~STATUS) | TRIAL
         if pos[p] >= 0:
@@ -515,10 +577,46 @@ def march(
                 else:
                     m2, w2, q2 = best, w, bq
             cand = np.inf
-            lab_q = -1
+            vcand = np.inf
+            lab = -1
             if q0 >= 0:
                 cand, kb = _root(m0, w0, m1, w1, m2, w2)
-                lab_q = q0 if kb == 0 else (q1 if kb == 1 else q2)
+                lab = labels[q0]
+                vcand = cand
+                a1 = q1 >= 0 and m1 < cand
+                a2 = q2 >= 0 and m2 < cand
+                if (
+                    (a1 and labels[q1] != lab)
+                    or (a2 and labels[q2] != lab)
+                    or vdist[q0] != dist[q0]
+                    or (a1 and vdist[q1] != dist[q1])
+                    or (a2 and vdist[q2] != dist[q2])
+                ):
+                    # Fronts of several seeds meet here (or did upwind). The value U
+                    # stays the monotone mixed update, but the label comes from
+                    # solving each seed's front alone with the per-label distances V
+                    # of its own neighbours: V = min_l V_l picks the first front to
+                    # arrive. Labelling by the dominant term of the mixed update
+                    # lets a label cross a Voronoi edge and drift along the
+                    # characteristics that run nearly parallel to it.
+                    vcand, lab = _solve_per_label(
+                        yi,
+                        yj,
+                        n0,
+                        n1,
+                        vdist,
+                        labels,
+                        state,
+                        offsets,
+                        yo,
+                        weights,
+                        yw,
+                        labels[q0],
+                        labels[q1] if q1 >= 0 else -1,
+                        labels[q2] if q2 >= 0 else -1,
+                    )
+                    if vcand < cand:
+                        vcand = cand
             if state[y] & FALLBACK:
                 # Short 8-neighbour edges where the long stencil leaves the domain:
                 # U(q) + |y - q|_H(y) bounds the distance from above, so the minimum
@@ -548,24 +646,30 @@ def march(
                     )
                     if c8 < cand:
                         cand = c8
-                        lab_q = q
+                        vcand = c8
+                        lab = labels[q]
             old = dist[y]
             # The relative margin keeps round-off from re-opening unchanged pixels.
-            if cand < old * (1.0 - 1e-13):
+            # A pixel also changes when only its per-label distance drops: a new
+            # front may win its label without lowering the mixed value U.
+            if cand < old * (1.0 - 1e-13) or vcand < vdist[y] * (1.0 - 1e-13):
                 if log_on and not (state[y] & LOGGED):
                     log_idx[nlog] = y
                     log_dist[nlog] = old
+                    log_v[nlog] = vdist[y]
                     log_lab[nlog] = labels[y]
                     log_state[nlog] = state[y]
                     nlog += 1
                     state[y] |= LOGGED
-                dist[y] = cand
-                labels[y] = labels[lab_q]
+                key = min(cand, old)
+                dist[y] = key
+                vdist[y] = max(vcand, key)
+                labels[y] = lab
                 state[y] = (state[y] & ~STATUS) | TRIAL
                 if pos[y] >= 0:
-                    _sift_up(hk, hv, pos, pos[y], cand, y)
+                    _sift_up(hk, hv, pos, pos[y], key, y)
                 else:
-                    _sift_up(hk, hv, pos, hsize, cand, y)
+                    _sift_up(hk, hv, pos, hsize, key, y)
                     hsize += 1
     return DONE, hsize, nlog, npop
 
@@ -578,11 +682,12 @@ def clear_logged(state, log_idx, nlog):
 
 
 @njit(cache=True)
-def restore(dist, labels, state, log_idx, log_dist, log_lab, log_state):
+def restore(dist, vdist, labels, state, log_idx, log_dist, log_v, log_lab, log_state):
     """Undo a logged march: put back each logged pixel's previous values."""
     for t in range(log_idx.shape[0] - 1, -1, -1):
         p = log_idx[t]
         dist[p] = log_dist[t]
+        vdist[p] = log_v[t]
         labels[p] = log_lab[t]
         state[p] = log_state[t]
 

@@ -232,6 +232,9 @@ class Propagation:
         self._stencil = stencil
         n = metric.shape[0] * metric.shape[1]
         self._dist = np.full(n, np.inf)
+        # Per-label distances: equal to _dist except near Voronoi edges, where each
+        # seed's own front is kept apart to decide the labels.
+        self._vdist = np.full(n, np.inf)
         self._lab = np.full(n, -1, dtype=np.int32)
         self._state = stencil.state0.copy()
         self._pos = np.full(n, -1, dtype=np.int32)
@@ -313,7 +316,17 @@ class Propagation:
         """Independent copy (the stencil is shared, it is read-only)."""
         new = Propagation.__new__(Propagation)
         new.__dict__.update(self.__dict__)
-        for name in ("_dist", "_lab", "_state", "_pos", "_hk", "_hv", "_seeds", "_seed_h"):
+        for name in (
+            "_dist",
+            "_vdist",
+            "_lab",
+            "_state",
+            "_pos",
+            "_hk",
+            "_hv",
+            "_seeds",
+            "_seed_h",
+        ):
             setattr(new, name, getattr(self, name).copy())
         new._history = list(self._history)
         return new
@@ -379,7 +392,7 @@ class Propagation:
         if self._hk.shape[0] < n_extra + 64:
             self._grow_heap(n_extra + 64)
         cap = max(256, 2 * n_extra)
-        li, ld = np.empty(cap, np.int64), np.empty(cap)
+        li, ld, lv = np.empty(cap, np.int64), np.empty(cap), np.empty(cap)
         ll, ls = np.empty(cap, np.int32), np.empty(cap, np.uint8)
         hsize, nlog = 0, 0
         radius = float(self.factoring)
@@ -387,6 +400,7 @@ class Propagation:
             code, hsize, nlog, _ = K.march(
                 *self.shape,
                 self._dist,
+                self._vdist,
                 self._lab,
                 self._state,
                 self._pos,
@@ -406,6 +420,7 @@ class Propagation:
                 log,
                 li,
                 ld,
+                lv,
                 ll,
                 ls,
                 nlog,
@@ -420,7 +435,7 @@ class Propagation:
                 self._grow_heap(2 * self._hk.shape[0])
             elif code == K.LOG_FULL:
                 m = 2 * li.shape[0]
-                li, ld = np.resize(li, m), np.resize(ld, m)
+                li, ld, lv = np.resize(li, m), np.resize(ld, m), np.resize(lv, m)
                 ll, ls = np.resize(ll, m), np.resize(ls, m)
             else:
                 break
@@ -429,7 +444,7 @@ class Propagation:
         if not log:
             return None
         K.clear_logged(self._state, li, nlog)
-        return li[:nlog].copy(), ld[:nlog].copy(), ll[:nlog].copy(), ls[:nlog].copy()
+        return tuple(a[:nlog].copy() for a in (li, ld, lv, ll, ls))
 
     def _grow_heap(self, cap: int) -> None:
         # Entries past the live size are garbage, so only the buffers grow.
@@ -473,8 +488,10 @@ class Propagation:
             # Factorised single-seed values are not the fixed point of the plain
             # scheme that several seeds use: redo the first seed plainly (once,
             # O(grid)), keeping the factorised state for undo.
-            snapshot = (self._dist.copy(), self._lab.copy(), self._state.copy(), self.factoring)
+            snapshot = tuple(a.copy() for a in (self._dist, self._vdist, self._lab, self._state))
+            snapshot += (self.factoring,)
             self._dist.fill(np.inf)
+            self._vdist.fill(np.inf)
             self._lab.fill(-1)
             self._state[:] = self._stencil.state0
             self.factoring = 0.0
@@ -504,14 +521,14 @@ class Propagation:
         if not self._history:
             raise RuntimeError("nothing to undo: no add_seed(keep_undo=True) since the last march")
         entry = self._history.pop()
-        li, ld, ll, ls = entry[:4]
-        K.restore(self._dist, self._lab, self._state, li, ld, ll, ls)
+        li, ld, lv, ll, ls = entry[:5]
+        K.restore(self._dist, self._vdist, self._lab, self._state, li, ld, lv, ll, ls)
         self._seeds = self._seeds[:-1].copy()
         self._seed_h = self._seed_h[:-1].copy()
         self._last_changed = li
-        if len(entry) == 5:  # back to the factorised single-seed state
-            d, lab, st, self.factoring = entry[4]
-            self._dist[:], self._lab[:], self._state[:] = d, lab, st
+        if len(entry) == 6:  # back to the factorised single-seed state
+            d, v, lab, st, self.factoring = entry[5]
+            self._dist[:], self._vdist[:], self._lab[:], self._state[:] = d, v, lab, st
             self._last_changed = np.arange(self._dist.shape[0])
 
 
