@@ -217,6 +217,11 @@ def test_fragment_endpoints_finds_dash_ends():
     dist = np.linalg.norm(ends[:, None] - expected[None], axis=2).min(axis=0)
     assert dist.max() < 3.0
     assert fragment_endpoints(np.zeros((20, 20)) + 0.5, threshold=0.9).shape == (0, 2)
+    # The polarity-free variant: end points of the confident, strong tensor region.
+    conf = fragment_endpoints(img, source="confidence")
+    near = np.concatenate(d1 + d2)
+    assert conf.shape[0] >= 4
+    assert np.linalg.norm(conf[:, None] - near[None], axis=2).min(axis=1).max() < 5.0
     with pytest.raises(ValueError, match="source"):
         fragment_endpoints(img, source="edges")
 

@@ -604,7 +604,12 @@ def fragment_endpoints(
     else:
         raise ValueError(f"source must be 'image' or 'confidence', got {source!r}")
     if min_size > 1:
-        mask = skimage.morphology.remove_small_objects(mask, min_size=int(min_size))
+        # By hand rather than remove_small_objects, whose keyword changed in skimage 0.26.
+        lab, _ = ndimage.label(mask, structure=np.ones((3, 3)))
+        sizes = np.bincount(lab.ravel())
+        keep = sizes >= int(min_size)
+        keep[0] = False
+        mask = keep[lab]
     skel = skimage.morphology.skeletonize(mask)
     nb = ndimage.convolve(skel.astype(np.int32), np.ones((3, 3), np.int32), mode="constant") - 1
     ends = skel & (nb <= 1)
