@@ -203,6 +203,8 @@ def test_bad_metric_and_parameters():
         group(img, pts, eta=0.0)
     with pytest.raises(ValueError, match="image must be a 2-D"):
         group(np.zeros((4, 4, 3)), pts)
+    with pytest.raises(ValueError, match="sigma must be a positive number"):
+        group(img, pts, sigma="wide")
     with pytest.raises(ValueError, match="stop_ratio"):
         group(img, pts, metric="euclidean", stop_ratio=-1)
 

@@ -308,6 +308,10 @@ def check_grouping_points(points, shape) -> np.ndarray:
     return pts
 
 
+def _is_number(v) -> bool:
+    return isinstance(v, (int, float, np.integer, np.floating)) and bool(np.isfinite(v))
+
+
 def _check_image(image) -> np.ndarray:
     try:
         img = np.asarray(image, dtype=np.float64)
@@ -466,12 +470,14 @@ def group(
         method, H = metric, None
     else:
         raise ValueError(f"metric must be one of {METHODS} or an anigeo.Metric, got {metric!r}")
-    for name, v in (("sigma", sigma), ("eta", eta), ("epsilon", epsilon)):
-        if not (np.isfinite(v) and v > 0):
+    for name, v in (("sigma", sigma), ("eta", eta), ("epsilon", epsilon), ("spacing", spacing)):
+        if not (_is_number(v) and v > 0):
             raise ValueError(f"{name} must be a positive number, got {v!r}")
-    if not (0 < eps < 1):
+    if not (_is_number(eps) and 0 < eps < 1):
         raise ValueError(f"eps must lie in (0, 1), got {eps!r}")
-    if stop_ratio is not None and not (np.isfinite(stop_ratio) and stop_ratio > 0):
+    if sigma_grad is not None and not (_is_number(sigma_grad) and sigma_grad >= 0):
+        raise ValueError(f"sigma_grad must be a number >= 0 or None, got {sigma_grad!r}")
+    if stop_ratio is not None and not (_is_number(stop_ratio) and stop_ratio > 0):
         raise ValueError(f"stop_ratio must be a positive number or None, got {stop_ratio!r}")
 
     prop = None
