@@ -55,9 +55,7 @@ def test_fast_marching_straight(name):
         _deviation(geodesic(prop, x, flow=flow), x, s)
         for x in _points(np.random.default_rng(1), n, 25, s)
     ]
-    assert max(devs) < 3.0  # a broken descent is off by far more
-    if max(devs) >= 1.0:
-        pytest.xfail(f"fast-marching gradient error: max deviation {max(devs):.2f} px")
+    assert max(devs) < 1.0, f"max deviation {max(devs):.2f} px"
 
 
 def _varying(n, kind):

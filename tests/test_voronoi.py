@@ -138,21 +138,15 @@ def test_exact_maps_triangles_ccw_and_planar():
 # --------------------------------------------------------------------------- with fast marching
 @pytest.mark.parametrize("name", list(METRICS))
 def test_fast_marching_delaunay_matches_scipy(name):
-    """Issue 3: constant metric, 30 seeds >= 8 px apart on 513², vs scipy after H^1/2.
-
-    Fails while the fast-marching labels stray from the nearest seed (tongues
-    of a cell several pixels deep across the true bisector, up to ~10 px of
-    distance): the extraction itself is exact on exact maps (test above).
-    """
+    """Issue 3: constant metric, 30 seeds >= 8 px apart on 513², vs scipy after H^1/2."""
     H = METRICS[name]
     seeds = seeds_apart(np.random.default_rng(0), 30, N, 8)
     d = fast_marching(Metric.constant(H, (N, N)), seeds).voronoi()
     n_ref, missing, extra = delaunay_agreement(d, seeds, H, N)
-    if missing or extra:
-        pytest.xfail(
-            f"fast-marching labels: {len(missing)} of {n_ref} eligible triangles missing, "
-            f"{len(extra)} extra"
-        )
+    assert n_ref >= 30
+    assert not missing and not extra, (
+        f"{len(missing)} of {n_ref} eligible triangles missing, {len(extra)} extra"
+    )
 
 
 @pytest.mark.parametrize("name", list(METRICS))
@@ -163,13 +157,7 @@ def test_fast_marching_edge_lengths(name):
     d = fast_marching(Metric.constant(H, (N, N)), seeds).voronoi()
     errs = gabriel_errors(d, seeds, H)
     assert errs.size >= 30
-    # Loose guard that always holds: a broken extraction is off by far more.
-    assert np.median(np.abs(errs)) < 0.05
-    if np.abs(errs).max() >= 0.02:
-        pytest.xfail(
-            f"fast-marching accuracy: max |error| {np.abs(errs).max():.3f}, "
-            f"median {np.median(errs):+.3f} (first-order scheme overestimates)"
-        )
+    assert np.abs(errs).max() < 0.02, f"max |error| {np.abs(errs).max():.3f}"
 
 
 def test_domain_boundary_cells_and_double_points():

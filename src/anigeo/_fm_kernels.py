@@ -694,31 +694,51 @@ def restore(dist, vdist, labels, state, log_idx, log_dist, log_v, log_lab, log_s
 
 # --------------------------------------------------------------------------- seeds
 @njit(cache=True)
-def seed_pixels(si, sj, radius, n0, n1, inside, a, b, d, spacing):
-    """Pixels within ``radius`` px of the seed ``(si, sj)`` with the exact local distance.
+def seed_pixels(si, sj, radius, tol, n0, n1, inside, h00, h01, h11, spacing):
+    """Pixels near the seed ``(si, sj)`` with the exact local distance.
 
-    The local distance is ``h sqrt((x - s)ᵀ H (x - s))`` with ``H = [[a, b], [b, d]]``
-    the tensor at the pixel nearest to the seed, which is always included.
+    The local distance is ``h sqrt((x - s)ᵀ H (x - s))`` with ``H`` the tensor at
+    the pixel nearest to the seed, which is always included. The ball has
+    radius ``radius`` pixels, shrunk to stay clear of any pixel outside the
+    domain (a wall must not be crossed in a straight line) and of any pixel
+    whose tensor differs from ``H`` by more than ``tol`` (relative Frobenius
+    norm), so that the frozen metric is only trusted where it holds.
     """
     ci = min(max(int(np.floor(si + 0.5)), 0), n0 - 1)
     cj = min(max(int(np.floor(sj + 0.5)), 0), n1 - 1)
     c = ci * n1 + cj
+    a, b, d = h00[c], h01[c], h11[c]
+    hn = np.sqrt(a * a + 2.0 * b * b + d * d)
     r = int(np.ceil(radius)) + 1
+    r2 = radius * radius
+    for i in range(ci - r, ci + r + 1):
+        for j in range(cj - r, cj + r + 1):
+            di = i - si
+            dj = j - sj
+            e2 = di * di + dj * dj
+            if e2 >= r2:
+                continue
+            bad = i < 0 or i >= n0 or j < 0 or j >= n1
+            if not bad:
+                p = i * n1 + j
+                if not inside[p]:
+                    bad = True
+                else:
+                    x0 = h00[p] - a
+                    x1 = h01[p] - b
+                    x2 = h11[p] - d
+                    bad = np.sqrt(x0 * x0 + 2.0 * x1 * x1 + x2 * x2) > tol * hn
+            if bad and not (i < 0 or i >= n0 or j < 0 or j >= n1):
+                r2 = e2  # the grid's own edge does not shrink the ball
     cnt = 0
     pix = np.empty((2 * r + 1) * (2 * r + 1), dtype=np.int64)
     val = np.empty((2 * r + 1) * (2 * r + 1))
-    for i in range(ci - r, ci + r + 1):
-        if i < 0 or i >= n0:
-            continue
-        for j in range(cj - r, cj + r + 1):
-            if j < 0 or j >= n1:
-                continue
+    for i in range(max(ci - r, 0), min(ci + r + 1, n0)):
+        for j in range(max(cj - r, 0), min(cj + r + 1, n1)):
             p = i * n1 + j
-            if not inside[p]:
-                continue
             di = i - si
             dj = j - sj
-            if di * di + dj * dj > radius * radius and p != c:
+            if p != c and (di * di + dj * dj >= r2 or not inside[p]):
                 continue
             pix[cnt] = p
             val[cnt] = spacing * np.sqrt(max(a * di * di + 2.0 * b * di * dj + d * dj * dj, 0.0))

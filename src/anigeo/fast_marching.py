@@ -21,8 +21,14 @@ from .metric import Metric
 __all__ = ["fast_marching", "Propagation", "Stencil", "SEED_RADIUS", "FACTORING_FRACTION"]
 
 #: Pixels within this many pixels of a seed get the exact local distance
-#: ``sqrt((x - s)ᵀ H(s) (x - s))`` instead of the marched one.
-SEED_RADIUS = 2.0
+#: ``sqrt((x - s)ᵀ H(s) (x - s))`` of the metric frozen at the seed, as their
+#: starting value; the ball shrinks to avoid pixels outside the domain and
+#: pixels whose tensor differs from H(s) by more than :data:`SEED_METRIC_TOL`.
+SEED_RADIUS = 12.0
+
+#: Relative change of the tensor (Frobenius norm) beyond which the frozen
+#: metric of a seed is not trusted for its starting values.
+SEED_METRIC_TOL = 0.05
 
 #: Default radius of the source factorisation, as a fraction of the grid's
 #: larger side: fixed in physical size, so the error still falls at first order
@@ -359,11 +365,12 @@ class Propagation:
                 float(si),
                 float(sj),
                 SEED_RADIUS,
+                SEED_METRIC_TOL,
                 *self.shape,
                 inside,
-                H[0, 0],
-                H[0, 1],
-                H[1, 1],
+                m.h00.ravel(),
+                m.h01.ravel(),
+                m.h11.ravel(),
                 self.spacing,
             )
             pix.append(p)
