@@ -49,6 +49,13 @@ from .io import atomic_write, load_image, load_metric, read_points_csv
     type=float,
     help="--auto: threshold of the smoothed image (default: Otsu).",
 )
+@click.option(
+    "--stop-ratio",
+    default=None,
+    type=float,
+    help="Not in the paper: stop at edges longer than this times the median kept edge "
+    "(leaves far-apart free ends open). Default: Table 1 exactly.",
+)
 @click.option("--invert", is_flag=True, help="--auto: fragments are dark on a bright background.")
 def group_cmd(
     image_path,
@@ -62,6 +69,7 @@ def group_cmd(
     eta,
     epsilon,
     threshold,
+    stop_ratio,
     invert,
 ):
     """Link points into non-crossing open or closed curves along the image's fragments.
@@ -105,6 +113,7 @@ def group_cmd(
         eps=eps,
         eta=eta,
         epsilon=epsilon,
+        stop_ratio=stop_ratio,
     )
 
     out = Path(out)
@@ -120,6 +129,7 @@ def group_cmd(
         "eps": eps,
         "eta": eta,
         "epsilon": epsilon,
+        "stop_ratio": stop_ratio,
     }
     with atomic_write(out / "curves.json") as tmp:
         tmp.write_text(json.dumps(data, indent=1))
