@@ -702,7 +702,8 @@ def seed_pixels(si, sj, radius, tol, n0, n1, inside, h00, h01, h11, spacing):
     radius ``radius`` pixels, shrunk to stay clear of any pixel outside the
     domain (a wall must not be crossed in a straight line) and of any pixel
     whose tensor differs from ``H`` by more than ``tol`` (relative Frobenius
-    norm), so that the frozen metric is only trusted where it holds.
+    norm), so that the frozen metric is only trusted where it holds, but never
+    below 1.5 px.
     """
     ci = min(max(int(np.floor(si + 0.5)), 0), n0 - 1)
     cj = min(max(int(np.floor(sj + 0.5)), 0), n1 - 1)
@@ -729,7 +730,10 @@ def seed_pixels(si, sj, radius, tol, n0, n1, inside, h00, h01, h11, spacing):
                     x2 = h11[p] - d
                     bad = np.sqrt(x0 * x0 + 2.0 * x1 * x1 + x2 * x2) > tol * hn
             if bad and not (i < 0 or i >= n0 or j < 0 or j >= n1):
-                r2 = e2  # the grid's own edge does not shrink the ball
+                # The grid's own edge does not shrink the ball, and the 8 nearest
+                # pixels always keep the frozen value, far better than a first
+                # march step from a point.
+                r2 = max(e2, 2.25)
     cnt = 0
     pix = np.empty((2 * r + 1) * (2 * r + 1), dtype=np.int64)
     val = np.empty((2 * r + 1) * (2 * r + 1))

@@ -90,8 +90,9 @@ class TensorField:
             a.flags.writeable = False
 
     def _check(self, h00, h01, h11, name):
-        tol = 1e-12 * (np.abs(h00) + np.abs(h11))
-        bad = (h00 < -tol) | (h11 < -tol) | (h00 * h11 - h01 * h01 < -tol * tol - 1e-300)
+        tr = np.abs(h00) + np.abs(h11)
+        # Rank-one tensors v vᵀ have a determinant of rounding size ~1e-16 tr².
+        bad = (h00 < -1e-12 * tr) | (h11 < -1e-12 * tr) | (h00 * h11 - h01 * h01 < -1e-12 * tr * tr)
         if bad.any():
             idx = _index_str(np.flatnonzero(bad)[0], bad.shape)
             raise ValueError(f"{name} is not positive semi-definite at pixel {idx}")
