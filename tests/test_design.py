@@ -69,7 +69,7 @@ def _field(h00, h01, h11):
     return TensorField(np.stack([h00, h01, h11], axis=-1))
 
 
-@pytest.mark.parametrize("solver", ["direct", "rs", "sa"])
+@pytest.mark.parametrize("solver", ["direct", "rs", "sa", "mg", "mgcg"])
 def test_constant_on_region_completes_to_constant(solver):
     rng = np.random.default_rng(0)
     n = 96
@@ -82,7 +82,7 @@ def test_constant_on_region_completes_to_constant(solver):
     assert err < 1e-8
 
 
-@pytest.mark.parametrize("solver", ["direct", "rs"])
+@pytest.mark.parametrize("solver", ["direct", "rs", "mg", "mgcg"])
 def test_linear_profile_between_bands_and_flat_beyond(solver):
     # Dirichlet bands at columns 20 and 60; Neumann elsewhere: the exact
     # solution is linear between the bands and constant outside them.
@@ -99,13 +99,99 @@ def test_linear_profile_between_bands_and_flat_beyond(solver):
     assert np.abs(Td.h11[:, -1] - 5.0).max() < 1e-6 and np.abs(Td.h11[:, 0] - 1.0).max() < 1e-6
 
 
-def test_central_constant_region_stays_constant_to_the_border():
+@pytest.mark.parametrize("solver", ["rs", "mgcg"])
+def test_central_constant_region_stays_constant_to_the_border(solver):
     n = 80
     region = np.zeros((n, n), bool)
     region[30:50, 30:50] = True
     one = np.ones((n, n))
-    Td = complete_tensor_field(_field(2 * one, 0.5 * one, one), region, solver="rs")
+    Td = complete_tensor_field(_field(2 * one, 0.5 * one, one), region, solver=solver)
     np.testing.assert_allclose(Td.components(), np.broadcast_to([2.0, 0.5, 1.0], (n, n, 3)))
+
+
+def _direct_completion(region, values):
+    """Reference: the Laplace system assembled by hand and solved by ``spsolve``."""
+    import scipy.sparse as sp
+    from scipy.sparse.linalg import spsolve
+
+    n0, n1 = region.shape
+    idx = -np.ones((n0, n1), dtype=np.int64)
+    unk = np.argwhere(~region)
+    idx[~region] = np.arange(len(unk))
+    rows, cols, vals = [], [], []
+    rhs = np.zeros((len(unk), values.shape[-1]))
+    for r, (i, j) in enumerate(unk):
+        deg = 0
+        for a, b in ((i - 1, j), (i + 1, j), (i, j - 1), (i, j + 1)):
+            if not (0 <= a < n0 and 0 <= b < n1):
+                continue  # Neumann: the border pixel has fewer neighbours
+            deg += 1
+            if region[a, b]:
+                rhs[r] += values[a, b]
+            else:
+                rows.append(r), cols.append(idx[a, b]), vals.append(-1.0)
+        rows.append(r), cols.append(r), vals.append(float(deg))
+    A = sp.csc_matrix((vals, (rows, cols)), shape=(len(unk),) * 2)
+    out = values.copy()
+    out[~region] = spsolve(A, rhs).reshape(len(unk), -1)
+    return out
+
+
+@pytest.mark.parametrize("solver", ["mgcg", "mg", "rs"])
+@pytest.mark.parametrize("shape", [(64, 64), (97, 128), (128, 75)])
+def test_iterative_solvers_match_a_direct_solve(solver, shape):
+    # Random Dirichlet pixels, a curve touching the top border and a block in a
+    # corner; odd and even sizes exercise the multigrid's coarsening at the border.
+    rng = np.random.default_rng(shape[0] * shape[1])
+    n0, n1 = shape
+    region = rng.random(shape) < 0.01
+    ii, jj = np.mgrid[0:n0, 0:n1]
+    region |= np.abs(jj - 0.4 * n1 - 0.2 * (ii - 10) ** 2 / n0) < 1.0  # parabola from the top
+    region[-6:, -4:] = True  # corner block
+    a = rng.random(shape) + 1.0
+    c = rng.random(shape) + 1.0
+    h01 = 0.5 * np.sqrt(a * c) * np.cos(3 * ii / n0)
+    T = _field(a, h01, c)
+    exact = _direct_completion(region, T.components())
+    Td, info = complete_tensor_field(T, region, solver=solver, tol=1e-8, return_info=True)
+    span = exact.max(axis=(0, 1)) - exact.min(axis=(0, 1))
+    err = np.abs(Td.components() - exact).max(axis=(0, 1)) / span
+    assert err.max() < 1e-6, (err, info)
+    assert max(info["residuals"]) <= 1e-8
+    # Neumann: the normal difference at the free part of the border is small
+    # compared to the field's variation (no pull toward the border).
+    free = ~region[:, 0] & ~region[:, 1]
+    assert np.abs(Td.h00[free, 0] - Td.h00[free, 1]).max() < 0.2 * span[0]
+
+
+def test_multigrid_default_tolerance_error_bound():
+    # tol=1e-6 (default): max error within a few 1e-6 of the variation, and
+    # the reported residual is the recomputed one.
+    rng = np.random.default_rng(7)
+    n = 120
+    region = rng.random((n, n)) < 0.005
+    region[0, :] = False
+    region[:, 60] = True
+    T = _field(rng.random((n, n)) + 1, np.zeros((n, n)), rng.random((n, n)) + 1)
+    exact = _direct_completion(region, T.components())
+    Td, info = complete_tensor_field(T, region, return_info=True)
+    assert info["solver"] == "mgcg" and info["levels"] >= 3
+    assert max(info["residuals"]) <= 1e-6
+    err = np.abs(Td.components() - exact).max() / np.ptp(exact[..., [0, 2]])
+    assert err < 1e-5
+
+
+@pytest.mark.parametrize("shape", [(2, 2), (2, 9), (1000, 3), (5, 7)])
+def test_multigrid_thin_and_tiny_grids(shape):
+    region = np.zeros(shape, bool)
+    region[0, 0] = region[-1, -1] = True
+    v = np.zeros(shape)
+    v[0, 0], v[-1, -1] = 1.0, 3.0
+    T = _field(v, 0 * v, v)
+    exact = _direct_completion(region, T.components())
+    for solver in ("mgcg", "mg"):
+        Td = complete_tensor_field(T, region, solver=solver, tol=1e-10)
+        np.testing.assert_allclose(Td.components(), exact, atol=1e-8)
 
 
 def test_completion_bad_inputs_and_full_region():
