@@ -442,8 +442,11 @@ def complete_tensor_field(
         component. Each component is solved for its deviation from the mean
         Dirichlet value, so a field constant on the region is reproduced
         exactly and ``tol`` is relative to the field's variation, not to its
-        offset. The default 1e-6 gives errors of about 1e-6 of that variation
-        against a direct solve (``tests/test_design.py``).
+        offset. The default 1e-6 gives errors of a few 1e-6 of that variation
+        with ``"mgcg"`` and ``"rs"`` (measured at 1024² against a 1e-12 solve;
+        about 3e-7 on the 64²-128² tests against ``spsolve``). ``"mg"`` stops at
+        the same residual with a larger error in the smooth modes (3e-4 at
+        1024²): give it a tol 100 times smaller.
     maxiter : int
         Iteration cap of the iterative solvers (CG iterations or V-cycles).
     return_info : bool
