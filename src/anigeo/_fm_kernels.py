@@ -99,7 +99,7 @@ def build_stencils(h00, h01, h11, spacing, offsets, weights, status):
         Grid step ``h``; the weights are ``ρ_k / h²`` so that the update solves
         ``Σ w_k (U - m_k)_+² = 1``.
     offsets : int8 (n, 3, 2), out
-    weights : float64 (n, 3), out
+    weights : float32 (n, 3), out
     status : int8 (n,), out
         0 where the decomposition succeeded; 1 if the reduction did not end or
         an offset is longer than 127; 2 if ``Σ ρ_k v_k v_kᵀ`` misses ``D`` by
@@ -337,7 +337,7 @@ def _root(m0, w0, m1, w1, m2, w2):
     return val, kbest
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def _solve_per_label(yi, yj, n0, n1, vdist, labels, state, offsets, yo, weights, yw, la, lb, lc):
     """Smallest single-label update of ``y`` among the labels ``la, lb, lc``.
 
@@ -585,20 +585,14 @@ def march(
                 vcand = cand
                 a1 = q1 >= 0 and m1 < cand
                 a2 = q2 >= 0 and m2 < cand
-                if (
-                    (a1 and labels[q1] != lab)
-                    or (a2 and labels[q2] != lab)
-                    or vdist[q0] != dist[q0]
-                    or (a1 and vdist[q1] != dist[q1])
-                    or (a2 and vdist[q2] != dist[q2])
-                ):
-                    # Fronts of several seeds meet here (or did upwind). The value U
-                    # stays the monotone mixed update, but the label comes from
-                    # solving each seed's front alone with the per-label distances V
-                    # of its own neighbours: V = min_l V_l picks the first front to
-                    # arrive. Labelling by the dominant term of the mixed update
-                    # lets a label cross a Voronoi edge and drift along the
-                    # characteristics that run nearly parallel to it.
+                if (a1 and labels[q1] != lab) or (a2 and labels[q2] != lab):
+                    # Fronts of several seeds meet here. The value U stays the
+                    # monotone mixed update, but the label comes from solving each
+                    # seed's front alone with the per-label distances V of its own
+                    # neighbours: V = min_l V_l picks the first front to arrive.
+                    # Labelling by the dominant term of the mixed update lets a
+                    # label cross a Voronoi edge and drift along characteristics
+                    # that run nearly parallel to it.
                     vcand, lab = _solve_per_label(
                         yi,
                         yj,
@@ -615,8 +609,26 @@ def march(
                         labels[q1] if q1 >= 0 else -1,
                         labels[q2] if q2 >= 0 else -1,
                     )
-                    if vcand < cand:
-                        vcand = cand
+                elif factor_r2 == 0.0 and (
+                    vdist[q0] != m0
+                    or (q1 >= 0 and vdist[q1] != m1)
+                    or (q2 >= 0 and vdist[q2] != m2)
+                ):
+                    # Downstream of a Voronoi edge V and U part: one front, so the
+                    # same neighbours with their V values (sorted again).
+                    v0 = vdist[q0]
+                    v1 = vdist[q1] if q1 >= 0 else np.inf
+                    v2 = vdist[q2] if q2 >= 0 else np.inf
+                    u0, u1, u2 = w0, w1, w2
+                    if v1 < v0:
+                        v0, v1, u0, u1 = v1, v0, u1, u0
+                    if v2 < v1:
+                        v1, v2, u1, u2 = v2, v1, u2, u1
+                        if v1 < v0:
+                            v0, v1, u0, u1 = v1, v0, u1, u0
+                    vcand, _ = _root(v0, u0, v1, u1, v2, u2)
+                if vcand < cand:
+                    vcand = cand
             if state[y] & FALLBACK:
                 # Short 8-neighbour edges where the long stencil leaves the domain:
                 # U(q) + |y - q|_H(y) bounds the distance from above, so the minimum

@@ -110,14 +110,14 @@ class Stencil:
     Built once per (metric, domain, spacing) and shared by every propagation on
     them. When all pixels share the same offsets (isotropic and constant
     metrics) a single stencil is stored and the reverse table is that stencil;
-    otherwise 30 bytes per pixel for the stencils and about 4 + 2·6 bytes per
+    otherwise 18 bytes per pixel for the stencils and about 4 + 2·6 bytes per
     pixel for the reverse table.
     """
 
     shape: tuple[int, int]
     spacing: float
     offsets: np.ndarray  # int8 (n or 1, 3, 2)
-    weights: np.ndarray  # float64 (n or 1, 3), rho_k / h^2
+    weights: np.ndarray  # float32 (n or 1, 3), rho_k / h^2
     state0: np.ndarray  # uint8 (n,), FAR / OUTSIDE, FALLBACK and NEARFB bits
     rptr: np.ndarray  # int32 (n + 1,), or (1,) when shared
     rent: np.ndarray  # int8 (nnz, 2); the 6 common entries when shared
@@ -136,7 +136,9 @@ class Stencil:
         n0, n1 = metric.shape
         n = n0 * n1
         offsets = np.empty((n, 3, 2), dtype=np.int8)
-        weights = np.empty((n, 3), dtype=np.float64)
+        # float32 weights: a 6e-8 relative change of the metric, far below the
+        # scheme's error, for 12 bytes per pixel less.
+        weights = np.empty((n, 3), dtype=np.float32)
         status = np.empty(n, dtype=np.int8)
         K.build_stencils(
             metric.h00.ravel(),

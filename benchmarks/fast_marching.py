@@ -1,0 +1,167 @@
+"""Fast marching benchmark: anigeo against scikit-fmm, and the costs that matter.
+
+Prints one table; every figure comes from this run:
+
+- isotropic unit speed, one seed at the centre, vs ``skfmm.distance`` at 512²,
+  1024², 2048² (time ratio; anigeo's time includes building its stencil);
+- the rotating field ``θ(i, j) = π j / (n - 1)``, κ = 10, same sizes, in ns per
+  pixel with the stencil construction included;
+- 100 local insertions (``add_seed``) vs full recomputations at 1024²;
+- peak extra memory per pixel of a 2048² rotating-field run (fresh process);
+- wall time of a second ``anigeo distance`` process on a 512² image (numba's
+  cache makes the compiled kernels load instead of compile).
+
+Run: ``python benchmarks/fast_marching.py [--sizes 512,1024,2048] [--full-runs 20]``.
+Times are the best of ``--repeat`` runs of process CPU time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+import anigeo
+from anigeo import Metric, fast_marching
+
+FM = sys.modules["anigeo.fast_marching"]
+
+
+def best_time(fn, repeat):
+    best = np.inf
+    for _ in range(repeat):
+        FM.clear_stencil_cache()
+        t = time.process_time()
+        fn()
+        best = min(best, time.process_time() - t)
+    return best
+
+
+def rotating(n, kappa=10.0):
+    theta = np.broadcast_to(np.pi * np.arange(n) / (n - 1), (n, n))
+    return Metric.from_eigen(theta, kappa**2, 1.0)
+
+
+def isotropic_rows(sizes, repeat):
+    import skfmm
+
+    rows = []
+    for n in sizes:
+        c = n // 2
+        m = Metric.isotropic(np.ones((n, n)))
+        phi = np.ones((n, n))
+        phi[c, c] = -1.0
+        ta = best_time(lambda m=m, c=c: fast_marching(m, [c, c], factoring=0), repeat)
+        ts = best_time(lambda phi=phi: skfmm.distance(phi), repeat)
+        rows.append((f"isotropic {n}²", f"{ta:.3f} s", f"skfmm {ts:.3f} s", f"{ta / ts:.2f}"))
+    return rows
+
+
+def rotating_rows(sizes, repeat):
+    rows = []
+    for n in sizes:
+        m = rotating(n)
+        t = best_time(lambda m=m, n=n: fast_marching(m, [n / 2, n / 2], factoring=0), repeat)
+        rows.append((f"rotating κ=10 {n}²", f"{t:.3f} s", f"{t / n / n * 1e9:.0f} ns/px", ""))
+    return rows
+
+
+def insertion_rows(n, full_runs):
+    rng = np.random.default_rng(0)
+    m = rotating(n)
+    base = rng.uniform(0, n - 1, (50, 2))
+    new = rng.uniform(0, n - 1, (100, 2))
+    p = fast_marching(m, base)
+    t = time.process_time()
+    changed = sum(p.add_seed(s, keep_undo=False) for s in new)
+    t_local = time.process_time() - t
+    seeds = np.vstack([base, new])
+    t = time.process_time()
+    for k in range(full_runs):
+        fast_marching(m, seeds[: 50 + 1 + k * (100 // full_runs)])  # stencil cached, as in use
+    t_full = (time.process_time() - t) / full_runs * 100
+    return [
+        (
+            f"100 insertions {n}²",
+            f"{t_local:.3f} s",
+            f"100 full {t_full:.2f} s",
+            f"{t_full / t_local:.1f}x cheaper",
+        ),
+        ("  pixels changed per insertion", f"{changed / 100:.0f}", f"of {n * n}", ""),
+    ]
+
+
+MEM_SCRIPT = r"""
+import sys, numpy as np
+import anigeo
+from anigeo import Metric, fast_marching
+n = int(sys.argv[1])
+fast_marching(Metric.isotropic(np.ones((64, 64))), [3, 3])  # load the kernels
+fast_marching(Metric.from_eigen(np.zeros((64, 64)), 100.0, 1.0), [[3, 3], [40, 40]])
+theta = np.broadcast_to(np.pi * np.arange(n) / (n - 1), (n, n))
+m = Metric.from_eigen(theta, 100.0, 1.0)
+def status(key):
+    with open("/proc/self/status") as f:
+        return next(int(line.split()[1]) * 1024 for line in f if line.startswith(key))
+open("/proc/self/clear_refs", "w").write("5")  # reset the peak RSS to the current RSS
+base = status("VmRSS:")
+p = fast_marching(m, [n / 2, n / 2])
+print((status("VmHWM:") - base) / (n * n))
+"""
+
+
+def memory_row(n):
+    out = subprocess.run(
+        [sys.executable, "-c", MEM_SCRIPT, str(n)], capture_output=True, text=True, check=True
+    )
+    per_px = float(out.stdout.strip().splitlines()[-1])
+    return [(f"peak extra memory {n}²", f"{per_px:.0f} B/px", "(outputs included)", "")]
+
+
+def cli_row():
+    import skimage.io
+
+    with tempfile.TemporaryDirectory() as tmp:
+        img = Path(tmp) / "img.png"
+        rng = np.random.default_rng(0)
+        skimage.io.imsave(img, (rng.random((512, 512)) * 255).astype(np.uint8))
+        cmd = [sys.executable, "-m", "anigeo.cli", "distance", str(img), "--seed", "256,256"]
+        cmd += ["--out", str(Path(tmp) / "o")]
+        env = dict(os.environ)
+        subprocess.run(cmd, check=True, capture_output=True, env=env)  # fills the cache
+        t = time.perf_counter()
+        subprocess.run(cmd, check=True, capture_output=True, env=env)
+        wall = time.perf_counter() - t
+    return [("second `anigeo distance` 512²", f"{wall:.2f} s wall", "(target < 3 s)", "")]
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--sizes", default="512,1024,2048")
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--full-runs", type=int, default=20)
+    args = ap.parse_args(argv)
+    sizes = [int(s) for s in args.sizes.split(",")]
+    fast_marching(rotating(64), [[3, 3], [40, 40]])  # compile or load the kernels
+    rows = [("case", "anigeo", "peer / detail", "ratio")]
+    rows += isotropic_rows(sizes, args.repeat)
+    rows += rotating_rows(sizes, args.repeat)
+    rows += insertion_rows(1024, args.full_runs)
+    rows += memory_row(max(sizes))
+    rows += cli_row()
+    widths = [max(len(r[k]) for r in rows) for k in range(4)]
+    print(f"anigeo {anigeo.__version__}, numpy {np.__version__}, {os.cpu_count()} cores")
+    for k, r in enumerate(rows):
+        print("  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)))
+        if k == 0:
+            print("  ".join("-" * w for w in widths))
+
+
+if __name__ == "__main__":
+    main()
