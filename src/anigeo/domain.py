@@ -404,27 +404,34 @@ def _interior_probe(ring: np.ndarray) -> np.ndarray:
     return mid + sgn * 1e-6 * nrm
 
 
-def _segments_cross(p1, p2, q1, q2) -> bool:
-    def orient(a, b, c):
-        return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
-
-    d1, d2 = orient(q1, q2, p1), orient(q1, q2, p2)
-    d3, d4 = orient(p1, p2, q1), orient(p1, p2, q2)
-    return (d1 * d2 < 0) and (d3 * d4 < 0)
-
-
 def _check_simple(rings: list[np.ndarray]) -> None:
-    """Reject self-intersecting or mutually crossing rings (proper crossings)."""
-    segs = []
-    for r, a in enumerate(rings):
-        for k in range(len(a)):
-            segs.append((r, k, a[k], a[(k + 1) % len(a)]))
-    if len(segs) > 4000:
-        return  # large inputs: trust the caller (the O(E²) test would dominate)
-    for x in range(len(segs)):
-        r1, k1, p1, p2 = segs[x]
-        for y in range(x + 1, len(segs)):
-            r2, k2, q1, q2 = segs[y]
-            if _segments_cross(p1, p2, q1, q2):
-                what = "crosses itself" if r1 == r2 else f"crosses rings[{r2}]"
-                raise ValueError(f"rings[{r1}] {what} (edge {k1} and edge {k2})")
+    """Reject self-intersecting or mutually crossing rings (proper crossings).
+
+    Vectorised over blocks of segments: O(E²) work but no Python loop per pair.
+    """
+    p1 = np.concatenate([np.asarray(a, np.float64) for a in rings])
+    p2 = np.concatenate([np.roll(np.asarray(a, np.float64), -1, axis=0) for a in rings])
+    ring = np.concatenate([np.full(len(a), r) for r, a in enumerate(rings)])
+    edge = np.concatenate([np.arange(len(a)) for a in rings])
+    if len(p1) > 20000:
+        return  # very large inputs: trust the caller (the O(E²) test would dominate)
+
+    def orient(a, b, c):
+        return (b[..., 0] - a[..., 0]) * (c[..., 1] - a[..., 1]) - (b[..., 1] - a[..., 1]) * (
+            c[..., 0] - a[..., 0]
+        )
+
+    n = len(p1)
+    for lo in range(0, n, 256):
+        sl = slice(lo, min(lo + 256, n))
+        a1, a2 = p1[sl][:, None], p2[sl][:, None]
+        d1, d2 = orient(p1[None], p2[None], a1), orient(p1[None], p2[None], a2)
+        d3, d4 = orient(a1, a2, p1[None]), orient(a1, a2, p2[None])
+        hit = (d1 * d2 < 0) & (d3 * d4 < 0)
+        hit &= np.arange(n)[None] > np.arange(sl.start, sl.stop)[:, None]
+        if hit.any():
+            x, y = np.argwhere(hit)[0]
+            x += lo
+            r1, r2 = int(ring[x]), int(ring[y])
+            what = "crosses itself" if r1 == r2 else f"crosses rings[{r2}]"
+            raise ValueError(f"rings[{r1}] {what} (edge {edge[x]} and edge {edge[y]})")
