@@ -171,3 +171,49 @@ def test_mesh_class_roundtrip_props():
     assert m.boundary_edges.shape == (4, 2)
     assert m.on_boundary.all()
     assert m.edges().shape == (5, 2)
+
+
+def test_time_limit_stops_with_warning_and_valid_mesh():
+    dom = unit_square(81)
+    metric = Metric.constant(np.eye(2) * 900, dom.shape)
+    with pytest.warns(RuntimeWarning, match="time_limit"):
+        m = mesh(dom, metric, size="unit", time_limit=0.05)
+    m.check()
+    assert m.stats["stop"] == "time_limit"
+    with pytest.raises(ValueError, match="time_limit"):
+        mesh(dom, metric, size="unit", time_limit=-1)
+
+
+def test_repair_is_metric_cdt_and_valid():
+    # Cells of about 3 pixels: the grid Voronoi misses vertices, the raw complex is
+    # invalid and the constrained Delaunay triangulation in the metric replaces it.
+    import skimage.data
+
+    mask = ~skimage.data.horse()[::5, ::5].astype(bool)
+    dom = Domain.from_mask(mask)
+    metric = Metric.constant(np.eye(2) / 9, mask.shape)
+    m = mesh(dom, metric, size="unit")
+    m.check()
+    if not m.stats["raw_valid"]:
+        assert m.stats["repair"] == "metric_cdt"
+        assert m.stats["repaired_triangles"] < m.n_triangles
+
+
+def test_metric_cdt_constant_metric_is_metric_delaunay():
+    from scipy.spatial import Delaunay
+
+    from anigeo._mesh_cdt import metric_cdt
+    from anigeo.meshing import _in_loops
+
+    rng = np.random.default_rng(3)
+    box = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)]
+    P = np.vstack([box, rng.uniform(0.05, 0.95, (60, 2))])
+    loops = [np.arange(4)]
+    M = np.array([[9.0, 2.0], [2.0, 1.0]])
+    H = np.tile([M[0, 0], M[0, 1], M[1, 1]], (len(P), 1))
+    T, info = metric_cdt(P, loops, H, lambda q: _in_loops(q, P, loops), MeshError)
+    check_triangulation(P, T, loops)
+    assert not info["flip_cap_reached"]
+    # the Delaunay triangulation of the points mapped by sqrt(M) (a convex domain)
+    ref = Delaunay(P @ np.linalg.cholesky(M)).simplices
+    assert {tuple(sorted(t)) for t in T.tolist()} == {tuple(sorted(t)) for t in ref.tolist()}

@@ -19,11 +19,19 @@ marches only:
 
 The output uses straight edges and is checked to be a valid triangulation of
 the polygon of boundary seeds (DESIGN §8, :meth:`Mesh.check`). When the raw
-geodesic Delaunay complex is not valid (the grid Voronoi can miss a vertex, or
-the point set stays too sparse near a feature), the invalid part is replaced
-by an advancing-front triangulation of the uncovered region that picks, for
-each front edge, the apex of best metric quality; ``Mesh.stats`` records how
-many triangles came from this repair.
+geodesic Delaunay complex is not valid (the grid Voronoi can miss a vertex
+where cells are only a few pixels wide), the seeds are triangulated instead by
+a constrained Delaunay triangulation in the local metric
+(:mod:`anigeo._mesh_cdt`); ``Mesh.stats`` says so (``repair``) and counts the
+triangles that differ from the raw complex (``repaired_triangles``).
+
+Every loop is bounded: the refinement by ``max_points`` and ``time_limit``
+(both stop with a ``RuntimeWarning`` and a valid mesh of the current seeds),
+the repair by flip counts. Note on ``size="unit"``: refinement stops when every
+Voronoi vertex is within ``U* = 1/√3`` of its seeds, so the seeds end up at
+least about ``U*`` apart and Delaunay edges range over ``[U*, 2U*]`` (mean
+about 0.75, not 1): such meshes hold about 1.7-1.9 times the ideal count
+``∫ sqrt(det M) / (√3/4)``.
 """
 
 from __future__ import annotations
@@ -44,6 +52,13 @@ __all__ = ["Mesh", "MeshError", "mesh", "mesh_quality", "check_triangulation"]
 
 #: Target circumradius of a unit equilateral triangle: U* for ``size="unit"``.
 UNIT_RADIUS = 1.0 / math.sqrt(3.0)
+
+#: Largest number of insertions made from one Voronoi diagram (independent
+#: far-apart triangles; see ``_Mesher._refine_step``).
+BATCH = 64
+
+#: Default wall-clock budget of the refinement, seconds (``mesh(time_limit=...)``).
+TIME_LIMIT = 600.0
 
 
 class MeshError(ValueError):
@@ -403,7 +418,11 @@ class _Curve:
 
 
 class _Mesher:
-    def __init__(self, domain: Domain, metric: Metric, rho, radius, max_points, progress):
+    def __init__(
+        self, domain: Domain, metric: Metric, rho, radius, max_points, progress, time_limit=None
+    ):
+        self.t0 = time.perf_counter()
+        self.time_limit = time_limit
         self.dom = domain
         self.metric = metric
         self.h = domain.spacing
@@ -435,7 +454,12 @@ class _Mesher:
         self.samp_pix = self._pixel_of(self.samp_pts)
         self.samp_a = np.zeros(len(self.samp_pts), dtype=np.int64)
         self.samp_b = np.zeros(len(self.samp_pts), dtype=np.int64)
+        self.samp_mask = np.zeros(domain.mask.size, dtype=bool)
+        self.samp_mask[self.samp_pix] = True
+        self._pts = np.zeros((max_points + 16, 2))  # self.points as an array
+        self._buckets: dict = {}  # pixel (floor i, floor j) -> point indices
         self.rejected: set = set()
+        self.batch = BATCH
         self.bar = None
 
     # ------------------------------------------------------------- geometry
@@ -481,6 +505,10 @@ class _Mesher:
         idx = len(self.points)
         self.prop.add_seed(self._fm_point(np.asarray(p, float)), keep_undo=trial)
         self.points.append(np.asarray(p, float))
+        if idx >= len(self._pts):
+            self._pts = np.vstack([self._pts, np.zeros_like(self._pts)])
+        self._pts[idx] = p
+        self._bucket_add(idx, p)
         self.is_bnd.append(boundary)
         if boundary:
             cv = self.curves[curve]
@@ -521,8 +549,12 @@ class _Mesher:
                 info.append((k, float(s)))
         fm_pts = np.array([self._fm_point(p) for p in pts])
         self.prop = fast_marching(self.metric, fm_pts, domain=self.dom.mask, spacing=self.h)
+        if len(pts) > len(self._pts):
+            self._pts = np.zeros((len(pts) + 16, 2))
         for idx, (p, (k, s)) in enumerate(zip(pts, info, strict=True)):
             self.points.append(p)
+            self._pts[idx] = p
+            self._bucket_add(idx, p)
             self.is_bnd.append(True)
             cv = self.curves[k]
             pos = int(np.searchsorted(cv.params, s))
@@ -597,7 +629,8 @@ class _Mesher:
             splits = self._encroached(lab)
             done = 0
             for ci, s in splits:
-                if self._full():
+                if self._full() or self._out_of_time():
+                    self.stats["boundary_splits"] += done
                     return total + done
                 cv = self.curves[ci]
                 if any(abs(s - q) < 1e-6 for q in cv.params):
@@ -613,29 +646,47 @@ class _Mesher:
     def _full(self) -> bool:
         return len(self.points) >= self.max_points
 
+    def _out_of_time(self) -> bool:
+        return self.time_limit is not None and time.perf_counter() - self.t0 > self.time_limit
+
+    def _too_close(self, p: np.ndarray) -> bool:
+        """Whether a point lies within 0.75 px of ``p`` (pixel buckets of the points)."""
+        i0, j0 = int(math.floor(p[0])), int(math.floor(p[1]))
+        for di in (-1, 0, 1):
+            for dj in (-1, 0, 1):
+                for k in self._buckets.get((i0 + di, j0 + dj), ()):
+                    q = self._pts[k]
+                    if math.hypot(q[0] - p[0], q[1] - p[1]) < 0.75:
+                        return True
+        return False
+
+    def _bucket_add(self, idx: int, p) -> None:
+        self._buckets.setdefault((int(math.floor(p[0])), int(math.floor(p[1]))), []).append(idx)
+
+    def _bucket_pop(self, idx: int, p) -> None:
+        self._buckets[(int(math.floor(p[0])), int(math.floor(p[1])))].remove(idx)
+
     def _try_interior(self, p: np.ndarray, key) -> bool:
         """Trial insertion of an interior point; split sub-curves instead if it encroaches.
 
         Returns True when something was inserted (the point or boundary splits).
         """
-        if not self.dom.contains(p * self.h):
-            self.rejected.add(key)
-            self.stats["rejected_degenerate"] += 1
-            return False
-        P = np.asarray(self.points)
-        if np.min(np.hypot(*(P - p).T)) < 0.75:
+        if not self.dom.contains(p * self.h) or self._too_close(p):
             self.rejected.add(key)
             self.stats["rejected_degenerate"] += 1
             return False
         idx = len(self.points)
         self._new_seed(p, False, trial=True)
+        # Only pixels the march changed can have joined the new cell.
+        ch = self.prop.changed_pixels()
+        ch = ch[self.samp_mask[ch]]
+        if ch.size == 0 or not (self.prop.labels.ravel()[ch] == idx).any():
+            return True
         lab = self.prop.labels.ravel()[self.samp_pix]
         splits = self._encroached(lab, by=idx)
-        if not (lab == idx).any():
-            return True
         # The candidate's cell reaches the boundary: revert it, split instead.
         self.prop.undo()
-        self.points.pop()
+        self._bucket_pop(idx, self.points.pop())
         self.is_bnd.pop()
         self.stats["rejected_encroaching"] += 1
         done = 0
@@ -671,30 +722,73 @@ class _Mesher:
         return U / np.maximum(dmin, 1e-300)
 
     def _refine_step(self, vor) -> bool:
-        """Insert the worst Voronoi vertex (Table 2 step 4); False when all bounds hold."""
+        """Insert the worst Voronoi vertices (Table 2 step 4); False when all bounds hold.
+
+        Vertices are taken by decreasing ``ρ`` (while some ``ρ > ρ*``), else by
+        decreasing ``U`` (while some ``U > U*``). One diagram serves a batch of
+        insertions: a vertex is skipped when one of its seeds is a seed or a
+        Delaunay neighbour of a seed of a vertex already tried from this
+        diagram, so the batch is an independent set of far-apart triangles,
+        each still the worst of its neighbourhood.
+        """
         V = np.asarray(vor.vertices, dtype=np.float64)
         if len(V) == 0:
             return False
         U = np.asarray(vor.vertex_distances, dtype=np.float64)
         T = np.asarray(vor.triangles, dtype=np.int64)
-        score = np.full(len(V), -np.inf)
+
+        def pending(bad, score):
+            # bad vertices by decreasing score, without those already rejected
+            idx = np.flatnonzero(bad)
+            idx = idx[np.argsort(-score[idx], kind="stable")]
+            out = []
+            for v in idx.tolist():
+                key = (tuple(sorted(T[v].tolist())), round(V[v, 0], 1), round(V[v, 1], 1))
+                if key not in self.rejected:
+                    out.append((v, key))
+            return out
+
+        cand = []
         if self.rho is not None:
             rho = self._rho(vor, T, U)
-            bad = np.isfinite(rho) & (rho > self.rho)
-            score = np.where(bad, rho, score)
-        if not np.isfinite(score).any() and self.radius is not None:
-            score = np.where(U > self.radius, U, score)
-        order = np.argsort(-score, kind="stable")
-        for v in order:
-            if not np.isfinite(score[v]):
-                return False
-            key = (tuple(sorted(T[v].tolist())), round(V[v, 0], 1), round(V[v, 1], 1))
-            if key in self.rejected:
+            cand = pending(np.isfinite(rho) & (rho > self.rho), rho)
+        if not cand and self.radius is not None:
+            cand = pending(U > self.radius, U)
+        if not cand:
+            return False
+        ptr, nbr = self._adjacency(vor)
+        locked = np.zeros(vor.n_seeds, dtype=bool)
+        done = tried = 0
+        for v, key in cand:
+            tri = T[v]
+            if locked[tri].any():
                 continue
-            if self._try_interior(V[v], key):
+            if self._full() or self._out_of_time():
+                break
+            tried += 1
+            ok = self._try_interior(V[v], key)
+            for s in tri.tolist():
+                locked[nbr[ptr[s] : ptr[s + 1]]] = True
+            locked[tri] = True
+            if ok:
                 self.stats["inserted_vertices"] += 1
-                return True
-        return False
+                done += 1
+                if done >= self.batch:
+                    break
+        # A rejected trial is progress too (its key joins ``rejected``, and the
+        # diagram has finitely many vertices): go on until nothing is left to try.
+        return tried > 0
+
+    @staticmethod
+    def _adjacency(vor):
+        """CSR neighbour lists ``(ptr, nbr)`` of the Delaunay edges."""
+        e = np.asarray(vor.edges, dtype=np.int64).reshape(-1, 2)
+        both = np.concatenate([e, e[:, ::-1]])
+        order = np.argsort(both[:, 0], kind="stable")
+        both = both[order]
+        ptr = np.zeros(vor.n_seeds + 1, dtype=np.int64)
+        np.cumsum(np.bincount(both[:, 0], minlength=vor.n_seeds), out=ptr[1:])
+        return ptr, both[:, 1]
 
     def _fix_isolated(self, vor) -> bool:
         iso = np.asarray(vor.isolated_seeds(), dtype=np.int64)
@@ -746,6 +840,9 @@ class _Mesher:
                 if self._full():
                     self.stats["stop"] = "max_points"
                     break
+                if self._out_of_time():
+                    self.stats["stop"] = "time_limit"
+                    break
                 if self._enforce_boundary():
                     continue
                 vor = self.prop.voronoi()
@@ -755,6 +852,11 @@ class _Mesher:
                     continue
                 if self._fix_overlaps(vor):
                     continue
+                # nothing left to do, unless a step stopped early on a budget
+                if self._full():
+                    self.stats["stop"] = "max_points"
+                elif self._out_of_time():
+                    self.stats["stop"] = "time_limit"
                 break
         finally:
             if self.bar is not None:
@@ -763,6 +865,13 @@ class _Mesher:
             warnings.warn(
                 f"mesh: stopped at max_points={self.max_points} before the bounds were met; "
                 "the mesh is valid but coarser than asked",
+                RuntimeWarning,
+                stacklevel=3,
+            )
+        elif self.stats["stop"] == "time_limit":
+            warnings.warn(
+                f"mesh: stopped at time_limit={self.time_limit:g} s before the bounds were met "
+                f"({len(self.points)} points); the mesh is valid but coarser than asked",
                 RuntimeWarning,
                 stacklevel=3,
             )
@@ -795,236 +904,74 @@ def _in_loops(points: np.ndarray, P: np.ndarray, loops) -> np.ndarray:
     return inside
 
 
-def _select_consistent(P, T, loops, sampler) -> np.ndarray:
-    """Keep a conforming subset of triangles: inside the polygon, no directed edge twice,
-    no crossing edges; better metric quality first."""
-    if len(T) == 0:
-        return T
-    cen = P[T].mean(axis=1)
-    T = T[_in_loops(cen, P, loops)]
-    if len(T) == 0:
-        return T
-    T = T[~_crosses_boundary(P, T, loops)]
-    if len(T) == 0:
-        return T
-    n = len(P)
-    bnd = np.concatenate([np.stack([lp, np.roll(lp, -1)], axis=1) for lp in loops])
-    bkey = set((bnd[:, 1] * n + bnd[:, 0]).tolist())  # reversed boundary edges never allowed
-    _, _, q = _tri_measures(P, T, sampler)
-    order = np.argsort(-q, kind="stable")
-    used: set = set()
-    kept = []
-    from scipy.spatial import cKDTree
+def _assemble(P: np.ndarray, vor, loops, sampler, stats):
+    """Final triangles: the raw geodesic Delaunay complex if valid, else the metric CDT.
 
-    for t in order:
-        a, b, c = (int(v) for v in T[t])
-        des = (a * n + b, b * n + c, c * n + a)
-        if any(k in used or k in bkey for k in des):
-            continue
-        kept.append(t)
-        used.update(des)
-    kept = np.array(sorted(kept), dtype=np.int64)
-    T = T[kept]
-    # Remove triangles whose edges properly cross another kept triangle's edges
-    # (non-adjacent overlaps), worst quality first.
-    edges = np.unique(
-        np.sort(np.concatenate([T[:, [0, 1]], T[:, [1, 2]], T[:, [2, 0]]]), 1), axis=0
-    )
-    mid = P[edges].mean(axis=1)
-    half = np.hypot(*(P[edges[:, 0]] - P[edges[:, 1]]).T) / 2
-    tree = cKDTree(mid)
-    rmax = float(half.max()) * 2 if len(half) else 0.0
-    bad_edges = set()
-    for e, (m, r) in enumerate(zip(mid, half, strict=True)):
-        for f in tree.query_ball_point(m, r + rmax):
-            if f <= e:
-                continue
-            if _proper_cross(P, edges[e], edges[f]):
-                bad_edges.add(e)
-                bad_edges.add(f)
-    if bad_edges:
-        bad_keys = {tuple(edges[e]) for e in bad_edges}
-        keep = []
-        for t in T:
-            es = {tuple(sorted((int(t[x]), int(t[y])))) for x, y in ((0, 1), (1, 2), (2, 0))}
-            keep.append(not (es & bad_keys))
-        T = T[np.array(keep, dtype=bool)]
-    return T
-
-
-def _crosses_boundary(P, T, loops) -> np.ndarray:
-    """Whether a triangle edge properly crosses a boundary segment, shape (M,) bool.
-
-    A triangle whose centroid is inside may still stick out through a concave
-    part of the boundary; its reversed edge would then face the outside.
+    Returns ``(points, triangles, loops)``; the repair drops interior seeds that
+    lie outside the polygon of boundary seeds (between a boundary chord and the
+    curve), which no triangulation of that polygon can use.
     """
-    seg = np.concatenate([np.stack([lp, np.roll(lp, -1)], axis=1) for lp in loops])
-    q1, q2 = P[seg[:, 0]], P[seg[:, 1]]
-    out = np.zeros(len(T), dtype=bool)
-    for x, y in ((0, 1), (1, 2), (2, 0)):
-        a, b = T[:, x], T[:, y]
-        for lo in range(0, len(T), 256):
-            sl = slice(lo, lo + 256)
-            p1, p2 = P[a[sl]][:, None, :], P[b[sl]][:, None, :]
-            d1 = _orient3(q1[None], q2[None], p1)
-            d2 = _orient3(q1[None], q2[None], p2)
-            d3 = _orient3(p1, p2, q1[None])
-            d4 = _orient3(p1, p2, q2[None])
-            shared = (a[sl][:, None] == seg[None, :, 0]) | (a[sl][:, None] == seg[None, :, 1])
-            shared |= (b[sl][:, None] == seg[None, :, 0]) | (b[sl][:, None] == seg[None, :, 1])
-            hit = (d1 * d2 < 0) & (d3 * d4 < 0) & ~shared
-            out[sl] |= hit.any(axis=1)
-    return out
-
-
-def _orient3(p1, p2, q):
-    return (p2[..., 0] - p1[..., 0]) * (q[..., 1] - p1[..., 1]) - (p2[..., 1] - p1[..., 1]) * (
-        q[..., 0] - p1[..., 0]
-    )
-
-
-def _proper_cross(P, e, f) -> bool:
-    if len({int(e[0]), int(e[1]), int(f[0]), int(f[1])}) < 4:
-        return False
-    p1, p2, q1, q2 = P[e[0]], P[e[1]], P[f[0]], P[f[1]]
-
-    def o(a, b, c):
-        return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
-
-    return (o(q1, q2, p1) * o(q1, q2, p2) < 0) and (o(p1, p2, q1) * o(p1, p2, q2) < 0)
-
-
-def _advancing_front(P, T, loops, sampler, budget_s: float = 60.0) -> np.ndarray:
-    """Triangulate the part of the polygon not covered by ``T``; returns the new triangles.
-
-    The front is the set of directed edges with the uncovered region on their
-    left: uncovered boundary edges, and reversed triangle edges without twin.
-    For the smallest front edge ``(a, b)`` the apex ``c`` of best metric quality
-    is chosen among front vertices and unused points such that the triangle is
-    counter-clockwise, contains no other candidate and its new edges cross no
-    front edge.
-    """
-    n = len(P)
-    directed = set()
-    for a, b, c in T.tolist():
-        directed.update(((a, b), (b, c), (c, a)))
-    bnd = set()
-    for lp in loops:
-        lp = [int(v) for v in lp]
-        bnd.update(zip(lp, lp[1:] + lp[:1], strict=True))
-    front = {e for e in bnd if e not in directed}
-    for a, b in directed:
-        if (b, a) not in directed and (a, b) not in bnd:
-            front.add((b, a))
-    used = np.zeros(n, dtype=bool)
-    if len(T):
-        used[T.ravel()] = True
-    for lp in loops:
-        used[np.asarray(lp)] = True
-    free = set(np.flatnonzero(~used).tolist())
-    new = []
-    t0 = time.perf_counter()
-    scale = float(np.ptp(P, axis=0).max()) if n else 1.0
-    eps = 1e-12 * scale * scale
-    while front:
-        if time.perf_counter() - t0 > budget_s:
-            raise MeshError("mesh repair did not finish in time")
-        a, b = min(front)
-        fr = np.array(sorted(front), dtype=np.int64)
-        cand = np.array(sorted(set(fr.ravel().tolist()) | free), dtype=np.int64)
-        cand = cand[(cand != a) & (cand != b)]
-        pa, pb = P[a], P[b]
-        pc = P[cand]
-        orient = (pb[0] - pa[0]) * (pc[:, 1] - pa[1]) - (pb[1] - pa[1]) * (pc[:, 0] - pa[0])
-        cand = cand[orient > eps]
-        if len(cand) == 0:
-            raise MeshError(f"mesh repair is stuck at front edge {(a, b)}")
-        Tc = np.column_stack([np.full(len(cand), a), np.full(len(cand), b), cand])
-        _, _, q = _tri_measures(P, Tc, sampler)
-        others = np.array(sorted(set(fr.ravel().tolist()) | free), dtype=np.int64)
-        chosen = None
-        for ci in np.argsort(-q, kind="stable"):
-            c = int(cand[ci])
-            if _tri_ok(P, a, b, c, others, fr, eps):
-                chosen = c
-                break
-        if chosen is None:
-            raise MeshError(f"mesh repair found no apex for front edge {(a, b)}")
-        c = chosen
-        new.append((a, b, c))
-        front.discard((a, b))
-        for u, v in ((b, c), (c, a)):
-            if (u, v) in front:
-                front.discard((u, v))
-            else:
-                front.add((v, u))
-        free.discard(c)
-    return np.array(new, dtype=np.int64).reshape(-1, 3)
-
-
-def _tri_ok(P, a, b, c, others, fr, eps) -> bool:
-    pa, pb, pc = P[a], P[b], P[c]
-    o = others[(others != a) & (others != b) & (others != c)]
-    if len(o):
-        q = P[o]
-
-        def side(p1, p2):
-            return (p2[0] - p1[0]) * (q[:, 1] - p1[1]) - (p2[1] - p1[1]) * (q[:, 0] - p1[0])
-
-        s1, s2, s3 = side(pa, pb), side(pb, pc), side(pc, pa)
-        if np.any((s1 >= -eps) & (s2 >= -eps) & (s3 >= -eps)):
-            return False
-    if len(fr) == 0:
-        return True
-    f1, f2 = P[fr[:, 0]], P[fr[:, 1]]
-    for u, v in ((b, c), (c, a)):
-        pu, pv = P[u], P[v]
-        touch = (fr[:, 0] == u) | (fr[:, 1] == u) | (fr[:, 0] == v) | (fr[:, 1] == v)
-
-        d1 = _o(f1, f2, pu)
-        d2 = _o(f1, f2, pv)
-        d3 = _o2(pu, pv, f1)
-        d4 = _o2(pu, pv, f2)
-        cross = (d1 * d2 < 0) & (d3 * d4 < 0) & ~touch
-        if cross.any():
-            return False
-    return True
-
-
-def _o(f1, f2, p):
-    return (f2[:, 0] - f1[:, 0]) * (p[1] - f1[:, 1]) - (f2[:, 1] - f1[:, 1]) * (p[0] - f1[:, 0])
-
-
-def _o2(p1, p2, q):
-    return (p2[0] - p1[0]) * (q[:, 1] - p1[1]) - (p2[1] - p1[1]) * (q[:, 0] - p1[0])
-
-
-def _assemble(P: np.ndarray, vor, loops, sampler, stats) -> np.ndarray:
     T = _raw_triangles(P, vor)
     stats["raw_triangles"] = int(len(T))
+    stats["repair"] = None
+    stats["repaired_triangles"] = 0
+    stats["dropped_points"] = 0
     try:
         check_triangulation(P, T, loops)
-        stats["repaired_triangles"] = 0
         stats["raw_valid"] = True
-        return T
+        return P, T, loops
     except MeshError as exc:
         stats["raw_valid"] = False
         stats["raw_error"] = str(exc)
-    keep = _select_consistent(P, T, loops, sampler)
-    try:
-        fill = _advancing_front(P, keep, loops, sampler)
-        out = np.vstack([keep, fill]) if len(fill) else keep
-        check_triangulation(P, out, loops)
-        stats["repaired_triangles"] = int(len(fill))
-        stats["dropped_triangles"] = int(len(T) - len(keep))
-        return out
-    except MeshError:
-        # Last resort: rebuild everything from the points with the same front.
-        fill = _advancing_front(P, np.empty((0, 3), np.int64), loops, sampler)
-        check_triangulation(P, fill, loops)
-        stats["repaired_triangles"] = int(len(fill))
-        stats["dropped_triangles"] = int(len(T))
-        return fill
+    from ._mesh_cdt import metric_cdt
+
+    n = len(P)
+    on_b = np.zeros(n, dtype=bool)
+    for lp in loops:
+        on_b[np.asarray(lp)] = True
+    keep = on_b | (_in_loops(P, P, loops) & (_chord_distance(P, loops) > 1e-9 * _span(P)))
+    if not keep.all():
+        new = np.cumsum(keep) - 1
+        P = P[keep]
+        loops = [new[np.asarray(lp)] for lp in loops]
+        stats["dropped_points"] = int(n - keep.sum())
+        T = T[keep[T].all(axis=1)]
+        T = new[T] if len(T) else T
+    h00, h01, h11 = sampler(P)
+    H = np.stack([h00, h01, h11], axis=1)
+    T2, info = metric_cdt(P, loops, H, lambda q: _in_loops(q, P, loops), MeshError)
+    check_triangulation(P, T2, loops)
+    raw = set(map(tuple, np.sort(T, axis=1).tolist())) if len(T) else set()
+    kept = sum(tuple(t) in raw for t in np.sort(T2, axis=1).tolist())
+    stats["repair"] = "metric_cdt"
+    stats["repaired_triangles"] = int(len(T2) - kept)
+    stats.update(info)
+    return P, T2, loops
+
+
+def _span(P: np.ndarray) -> float:
+    return max(float(np.ptp(P, axis=0).max()), 1e-300)
+
+
+def _chord_distance(P: np.ndarray, loops) -> np.ndarray:
+    """Euclidean distance from each point to the nearest boundary chord, shape (N,)."""
+    seg = np.concatenate([np.stack([lp, np.roll(lp, -1)], axis=1) for lp in loops])
+    a, b = P[seg[:, 0]], P[seg[:, 1]]
+    ab = b - a
+    ll = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
+    out = np.full(len(P), np.inf)
+    for lo in range(0, len(P), 512):
+        p = P[lo : lo + 512][:, None, :]
+        t = np.clip(np.einsum("pij,ij->pi", p - a[None], ab) / ll, 0, 1)
+        d = p - (a[None] + t[..., None] * ab[None])
+        dd = np.sqrt(np.einsum("pij,pij->pi", d, d))
+        # a seed's distance to its own chords is 0: ignore chords it ends
+        own = (np.arange(lo, lo + p.shape[0])[:, None] == seg[None, :, 0]) | (
+            np.arange(lo, lo + p.shape[0])[:, None] == seg[None, :, 1]
+        )
+        dd[own] = np.inf
+        out[lo : lo + p.shape[0]] = dd.min(axis=1)
+    return out
 
 
 # ============================================================================ public entry
@@ -1036,6 +983,7 @@ def mesh(
     max_radius: float | None = None,
     size=None,
     max_points: int = 20000,
+    time_limit: float | None = TIME_LIMIT,
     progress: bool = False,
     curved_edges: bool = False,
 ) -> Mesh:
@@ -1062,6 +1010,10 @@ def mesh(
     max_points : int
         Hard cap on the number of points; reaching it stops the refinement with
         a ``RuntimeWarning`` (the result is still a valid mesh).
+    time_limit : float or None
+        Wall-clock budget of the refinement in seconds (None: no limit). When
+        it runs out the refinement stops with a ``RuntimeWarning`` and the
+        current seeds are triangulated (``stats["stop"] == "time_limit"``).
     progress : bool
         Show a tqdm progress bar (points inserted).
     curved_edges : bool
@@ -1108,7 +1060,11 @@ def mesh(
         rho = math.sqrt(2.0)
     if int(max_points) < 3:
         raise ValueError(f"max_points must be >= 3, got {max_points!r}")
-    m = _Mesher(domain, metric, rho, radius, int(max_points), progress)
+    if time_limit is not None:
+        time_limit = float(time_limit)
+        if not time_limit > 0:
+            raise ValueError(f"time_limit must be > 0 seconds or None, got {time_limit!r}")
+    m = _Mesher(domain, metric, rho, radius, int(max_points), progress, time_limit)
     if not hasattr(m, "prop") and not hasattr(_propagation_class(), "voronoi"):
         raise RuntimeError("anigeo.mesh needs Propagation.voronoi() (anigeo.voronoi, issue 3)")
     vor = m.run()
@@ -1116,7 +1072,7 @@ def mesh(
     P = np.asarray(m.points) * h
     loops = m.loops()
     sampler = _metric_sampler(metric, h)
-    T = _assemble(P, vor, loops, sampler, m.stats)
+    P, T, loops = _assemble(P, vor, loops, sampler, m.stats)
     m.stats["n_points"] = int(len(P))
     m.stats["n_triangles"] = int(len(T))
     m.stats["seconds"] = time.perf_counter() - t0
