@@ -103,9 +103,12 @@ def parse_size(text):
 @click.option("--spacing", default=1.0, show_default=True, help="Physical size of a pixel.")
 @click.option("--max-points", default=20000, show_default=True, help="Cap on the points.")
 @click.option(
+    "--time-limit", default=600.0, show_default=True, help="Refinement budget in seconds."
+)
+@click.option(
     "--out", "out", required=True, type=click.Path(), help="Mesh file (.vtk .vtu .msh .obj ...)."
 )
-def mesh_cmd(domain_path, metric_spec, rho, size, spacing, max_points, out):
+def mesh_cmd(domain_path, metric_spec, rho, size, spacing, max_points, time_limit, out):
     """Anisotropic triangle mesh of DOMAIN (mask image or polygon JSON).
 
     Writes the mesh (format from --out's extension, image the same way up) and
@@ -129,7 +132,15 @@ def mesh_cmd(domain_path, metric_spec, rho, size, spacing, max_points, out):
     metric = build_metric(metric_spec, domain, domain.spacing)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        m = run_mesh(domain, metric, rho=rho, size=size, max_points=max_points, progress=True)
+        m = run_mesh(
+            domain,
+            metric,
+            rho=rho,
+            size=size,
+            max_points=max_points,
+            time_limit=time_limit,
+            progress=True,
+        )
     m.write(out)
     import matplotlib.pyplot as plt
 

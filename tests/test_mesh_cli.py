@@ -1,0 +1,86 @@
+"""`anigeo mesh` (mesh file + PNG, one-line errors, nothing half-written) and the quick
+meshing demo figures (Figs. 7-9)."""
+
+import json
+
+import meshio
+import numpy as np
+import pytest
+import skimage.io
+
+from anigeo.cli import main
+
+
+@pytest.fixture
+def ring_png(tmp_path):
+    ii, jj = np.mgrid[0:40, 0:50]
+    r2 = (ii - 20) ** 2 + (jj - 25) ** 2
+    img = ((r2 < 17**2) & (r2 > 6**2)).astype(np.uint8) * 255
+    path = tmp_path / "ring.png"
+    skimage.io.imsave(path, img, check_contrast=False)
+    return path
+
+
+def test_mesh_cli_mask_writes_mesh_and_png(tmp_path, ring_png, capsys):
+    out = tmp_path / "ring.vtk"
+    args = ["mesh", str(ring_png), "--size", "unit", "--spacing", "0.25", "--out", str(out)]
+    assert main(args) == 0
+    m = meshio.read(out)
+    tri = m.cells_dict["triangle"]
+    assert len(tri) > 20 and m.points.shape[1] == 3
+    # the image's way up: x = j h, y = (n0 - 1 - i) h, triangles counter-clockwise
+    p = m.points[:, :2]
+    a, b, c = p[tri[:, 0]], p[tri[:, 1]], p[tri[:, 2]]
+    cross = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+    assert (cross > 0).all()
+    png = out.with_suffix(".png")
+    assert png.stat().st_size > 1000
+    assert "wrote" in capsys.readouterr().out
+
+
+def test_mesh_cli_polygon_json(tmp_path, capsys):
+    dom = {"shape": [41, 41], "spacing": 0.025, "rings": [[[0, 0], [0, 1], [1, 1], [1, 0]]]}
+    path = tmp_path / "square.json"
+    path.write_text(json.dumps(dom))
+    out = tmp_path / "square.msh"
+    assert main(["mesh", str(path), "--rho", "1.5", "--out", str(out)]) == 0
+    m = meshio.read(out)
+    assert len(m.cells_dict["triangle"]) >= 2
+    assert out.with_suffix(".png").exists()
+
+
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (["mesh", "missing.png"], "does not exist"),
+        (["mesh", "{img}", "--metric", "bogus"], "--metric must be"),
+        (["mesh", "{img}", "--size", "big"], "--size must be"),
+        (["mesh", "{img}", "--size", "-1"], "--size must be"),
+        (["mesh", "{img}", "--rho", "0.2"], "rho must be"),
+        (["mesh", "{img}", "--time-limit", "0"], "time_limit"),
+        (["mesh", "{json}"], "'shape' and 'rings'"),
+        (["mesh", "{img}", "--out-ext", ".xyz"], "unknown mesh file extension"),
+    ],
+)
+def test_mesh_cli_errors_one_line_exit_2(tmp_path, ring_png, capsys, args, needle):
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps({"rings": []}))
+    ext = ".vtk"
+    if "--out-ext" in args:
+        ext = args[args.index("--out-ext") + 1]
+        args = args[: args.index("--out-ext")]
+    out = tmp_path / "o" / f"mesh{ext}"
+    out.parent.mkdir()
+    args = [a.replace("{img}", str(ring_png)).replace("{json}", str(bad)) for a in args]
+    assert main(args + ["--spacing", "0.25", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and err.startswith("anigeo: error:"), err
+    assert needle in err
+    assert not any(out.parent.iterdir())  # no partial mesh or picture
+
+
+@pytest.mark.parametrize("fig", ["fig07", "fig08", "fig09"])
+def test_demo_quick_meshing_figures(tmp_path, fig):
+    assert main(["demo", "--quick", "--only", fig, "--out", str(tmp_path)]) == 0
+    pngs = list(tmp_path.glob(f"{fig}*.png"))
+    assert len(pngs) == 1 and pngs[0].stat().st_size > 5000
