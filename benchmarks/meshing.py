@@ -160,6 +160,37 @@ def run_gmsh(case: str):
     return xy[used], remap[tri], secs
 
 
+def sharp_corner_min_angle(case: str, P: np.ndarray, T: np.ndarray, limit: float = 20.0):
+    """Smallest metric angle over triangles not incident to a square corner sharper than
+    ``limit`` degrees in the metric (the issue's exemption), and the sharp corners' angles."""
+    sq = np.array([(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)])
+    keep = np.ones(len(T), dtype=bool)
+    sharp = []
+    for k, c in enumerate(sq):
+        u, v = sq[(k + 1) % 4] - c, sq[(k - 1) % 4] - c
+        mxx, mxy, myy = (float(a[0]) for a in metric_xy(case, c[:1], c[1:]))
+        ip = mxx * u[0] * v[0] + mxy * (u[0] * v[1] + u[1] * v[0]) + myy * u[1] * v[1]
+        nu = math.sqrt(mxx * u[0] ** 2 + 2 * mxy * u[0] * u[1] + myy * u[1] ** 2)
+        nv = math.sqrt(mxx * v[0] ** 2 + 2 * mxy * v[0] * v[1] + myy * v[1] ** 2)
+        ang = math.degrees(math.acos(max(-1.0, min(1.0, ip / (nu * nv)))))
+        if ang < limit:
+            sharp.append(round(ang, 1))
+            d = np.hypot(P[:, 0] - c[0], P[:, 1] - c[1])
+            vid = int(np.argmin(d))
+            if d[vid] < 1e-9:
+                keep &= ~(T == vid).any(axis=1)
+    _, ang, _ = _measures(P[:, :2], T[keep], case)
+    return float(ang.min(axis=1).min()), sharp
+
+
+def _measures(P, T, case):
+    from anigeo.meshing import _metric_sampler, _tri_measures
+
+    return _tri_measures(
+        np.asarray(P, float), np.asarray(T, np.int64), _metric_sampler(sampler_xy(case), 1.0)
+    )
+
+
 # ------------------------------------------------------------------ report
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
@@ -179,10 +210,13 @@ def main(argv=None):
         G, GT, tg = run_gmsh(case)
         qa = mesh_quality((P, T), sampler_xy(case))
         qg = mesh_quality((G, GT), sampler_xy(case))
+        qa["angle_min_x"], sharp = sharp_corner_min_angle(case, P, T)
+        qg["angle_min_x"], _ = sharp_corner_min_angle(case, G, GT)
+        st["sharp_corners"] = sharp
         rows.append((case, ideal, qa, qg, ta, tg, st))
     hdr = (
         f"{'case':4} {'mesher':7} {'tris':>6} {'/ideal':>6} {'Qmean':>6} {'Qmin':>5} "
-        f"{'ang p5':>6} {'ang min':>7} {'ang mean':>8} {'len in':>6} {'len mean':>8} "
+        f"{'ang p5':>6} {'ang min':>7} {'min*':>5} {'ang mean':>8} {'len in':>6} {'len mean':>8} "
         f"{'len std':>7} {'sec':>6}"
     )
     print(f"grid n={args.n}, rho*={args.rho}, size={args.size}")
@@ -192,23 +226,28 @@ def main(argv=None):
             print(
                 f"{case:4} {name:7} {q['n_triangles']:6d} {q['n_triangles'] / ideal:6.2f} "
                 f"{q['q_mean']:6.3f} {q['q_min']:5.2f} {q['angle_p5']:6.1f} {q['angle_min']:7.1f} "
+                f"{q['angle_min_x']:5.1f} "
                 f"{q['angle_mean']:8.1f} {q['edge_in_range']:6.2f} {q['edge_mean']:8.3f} "
                 f"{q['edge_std']:7.3f} {t:6.2f}"
             )
         print(
             f"{case:4} ideal {ideal:.0f} triangles; time ratio anigeo/gmsh = {ta / tg:.1f}; "
-            f"raw complex valid: {st['raw_valid']}, repaired triangles: "
-            f"{st['repaired_triangles']}, stop: {st['stop']}"
+            f"raw complex valid: {st['raw_valid']}, repair: {st['repair']} "
+            f"({st['repaired_triangles']} triangles), stop: {st['stop']}, "
+            f"input corners sharper than 20° in the metric: {st['sharp_corners'] or 'none'}"
         )
     print(
-        "\ntargets (anigeo): mean Q >= 0.90, angle p5 >= 30, angle min >= 20, <= 1.3 ideal, "
+        "\nmin* = min angle without the triangles at input corners sharper than 20° (issue 6)\n"
+        "targets (anigeo): mean Q >= 0.90, angle p5 >= 30, min* >= 20, <= 1.3 ideal, "
         "time <= 3x gmsh"
     )
+    n_rep = sum(st["repair"] is not None for *_, st in rows)
+    print(f"  repair needed on {n_rep} of {len(rows)} cases")
     for case, ideal, qa, _qg, ta, tg, _ in rows:
         checks = {
             "Q": qa["q_mean"] >= 0.90,
             "p5": qa["angle_p5"] >= 30,
-            "min": qa["angle_min"] >= 20,
+            "min": qa["angle_min_x"] >= 20,
             "count": qa["n_triangles"] <= 1.3 * ideal,
             "time": ta <= 3 * tg,
         }
