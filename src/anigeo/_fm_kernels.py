@@ -529,6 +529,8 @@ def march(
             q2 = -1
             yo = y * ostride
             yw = y * wstride
+            # Without the FALLBACK bit the whole stencil lies in the grid.
+            inner = not (sy & FALLBACK)
             for k in range(3):
                 w = weights[yw, k]
                 if w == 0.0:
@@ -539,7 +541,7 @@ def march(
                     sgn = 2 * s - 1
                     qi = yi + sgn * offsets[yo, k, 0]
                     qj = yj + sgn * offsets[yo, k, 1]
-                    if qi < 0 or qi >= n0 or qj < 0 or qj >= n1:
+                    if not inner and (qi < 0 or qi >= n0 or qj < 0 or qj >= n1):
                         continue
                     q = qi * n1 + qj
                     if (state[q] & STATUS) != ACCEPTED:
