@@ -19,6 +19,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .fast_marching import check_spacing
+
 __all__ = ["Domain", "BoundaryCurve", "signed_area"]
 
 
@@ -145,7 +147,7 @@ class Domain:
         from skimage.measure import find_contours
 
         m = _check_mask(mask)
-        h = _check_spacing(spacing)
+        h = check_spacing(spacing)
         padded = np.pad(m, 1).astype(np.float64)
         curves = []
         for c in find_contours(padded, 0.5):
@@ -195,7 +197,7 @@ class Domain:
         """
         from skimage.draw import polygon as draw_polygon
 
-        h = _check_spacing(spacing)
+        h = check_spacing(spacing)
         try:
             n0, n1 = (int(v) for v in shape)
         except (TypeError, ValueError):
@@ -316,16 +318,6 @@ class Domain:
 
 
 # ---------------------------------------------------------------------- helpers
-def _check_spacing(spacing) -> float:
-    try:
-        h = float(spacing)
-    except (TypeError, ValueError):
-        raise TypeError(f"spacing must be a positive number, got {spacing!r}") from None
-    if not np.isfinite(h) or h <= 0:
-        raise ValueError(f"spacing must be a positive finite number, got {spacing!r}")
-    return h
-
-
 def _check_mask(mask) -> np.ndarray:
     m = np.asarray(mask)
     if m.dtype != bool:

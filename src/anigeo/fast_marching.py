@@ -43,7 +43,8 @@ def _check_metric(metric) -> Metric:
     return metric
 
 
-def _check_spacing(spacing) -> float:
+def check_spacing(spacing) -> float:
+    """Validate a physical grid step: a positive finite number."""
     try:
         h = float(spacing)
     except (TypeError, ValueError):
@@ -596,7 +597,7 @@ def fast_marching(
         argument and the first offending entry.
     """
     metric = _check_metric(metric)
-    h = _check_spacing(spacing)
+    h = check_spacing(spacing)
     dom = check_domain(domain, metric.shape)
     pts = check_points(seeds, metric.shape, dom)
     if factoring is None:
