@@ -9,7 +9,7 @@ wall time of the call), the iterations per component and the largest final
 relative residual ``|b - A x| / |b|`` (recomputed from the solution). Run::
 
     python benchmarks/completion.py            # mgcg, mg, rs, sa at 1024² and 2048²
-    python benchmarks/completion.py --direct   # also scipy's SuperLU at 1024² (slow)
+    python benchmarks/completion.py --direct   # also SuperLU at 1024² (> 15 min here)
 
 Solvers (see :func:`anigeo.complete_tensor_field`): ``mgcg`` numba geometric
 multigrid V-cycle as CG preconditioner (the default), ``mg`` the same

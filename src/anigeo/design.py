@@ -430,8 +430,8 @@ def complete_tensor_field(
         ``"mgcg"``: conjugate gradients preconditioned by one V-cycle of a
         geometric multigrid (numba; Galerkin coarse grids, bilinear
         prolongation, Gauss-Seidel smoothing, the three components in one
-        pass), the fastest measured (about 0.7 s at 1024², 3 s at 2048², see
-        ``benchmarks/completion.py``); ``"mg"``: the same V-cycles as the
+        pass), the fastest measured (about 1 s at 1024², 4 s at 2048² on 2 shared
+        cores, see ``benchmarks/completion.py``); ``"mg"``: the same V-cycles as the
         iteration itself (no CG); ``"rs"``: pyamg Ruge-Stüben AMG as a CG
         preconditioner, one hierarchy for the three components; ``"sa"``:
         pyamg smoothed aggregation; ``"direct"``: scipy's sparse LU (SuperLU),
