@@ -8,6 +8,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..fast_marching import fast_marching
+from ..geodesic import geodesic
 from ..metric import Metric
 from ..plot import distance as plot_distance
 from ..plot import save_figure
@@ -70,13 +71,22 @@ def fig4_decreasing_anisotropy(out: Path, quick: bool) -> list[Path]:
     seeds = _random_seeds(n, 20, rng)
     alphas = (0.95, 0.8, 0.5, 0.0)
     fig, axes = plt.subplots(2, 4, figsize=(15, 7.8))
+    # Fig. 2: geodesics from points on the boundary to the seed
+    t = np.linspace(0, 1, 7)[:-1]
+    ends = np.concatenate(
+        [np.stack([t, 0 * t], 1), np.stack([0 * t + 1, t], 1), np.stack([1 - t, 0 * t + 1], 1)]
+        + [np.stack([0 * t, 1 - t], 1)]
+    ) * (n - 1)
     for col, alpha in enumerate(alphas):
         metric = circular_field(n, alpha)
         p1 = fast_marching(metric, [0.3 * n, 0.5 * n])
         plot_distance(p1, axes[0, col], levels=15, title=f"alpha = {alpha}")
+        for e in ends:
+            g = geodesic(p1, e)
+            axes[0, col].plot(g[:, 1], g[:, 0], "r-", lw=0.8)
         p2 = fast_marching(metric, seeds)
         plot_distance(p2, axes[1, col], title=f"Voronoi, alpha = {alpha}")
-    fig.suptitle("Figs. 2 and 4 - circular tensor field with decreasing anisotropy")
+    fig.suptitle("Figs. 2 and 4 - distance, geodesics and Voronoi cells with decreasing anisotropy")
     return [save_figure(fig, out / "fig4_anisotropy.png")]
 
 
