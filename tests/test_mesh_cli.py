@@ -33,7 +33,7 @@ def test_mesh_cli_mask_writes_mesh_and_png(tmp_path, ring_png, capsys):
     a, b, c = p[tri[:, 0]], p[tri[:, 1]], p[tri[:, 2]]
     cross = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
     assert (cross > 0).all()
-    png = out.with_suffix(".png")
+    png = out.with_name(out.name + ".png")
     assert png.stat().st_size > 1000
     assert "wrote" in capsys.readouterr().out
 
@@ -46,7 +46,7 @@ def test_mesh_cli_polygon_json(tmp_path, capsys):
     assert main(["mesh", str(path), "--rho", "1.5", "--out", str(out)]) == 0
     m = meshio.read(out)
     assert len(m.cells_dict["triangle"]) >= 2
-    assert out.with_suffix(".png").exists()
+    assert out.with_name(out.name + ".png").exists()
 
 
 @pytest.mark.parametrize(
@@ -84,3 +84,18 @@ def test_demo_quick_meshing_figures(tmp_path, fig):
     assert main(["demo", "--quick", "--only", fig, "--out", str(tmp_path)]) == 0
     pngs = list(tmp_path.glob(f"{fig}*.png"))
     assert len(pngs) == 1 and pngs[0].stat().st_size > 5000
+
+
+def test_mesh_cli_never_overwrites_its_input(tmp_path, ring_png, capsys):
+    """`--out ring.vtk` once wrote its picture onto the input mask ring.png."""
+    before = ring_png.read_bytes()
+    out = ring_png.with_suffix(".vtk")
+    args = ["mesh", str(ring_png), "--size", "unit", "--spacing", "0.25", "--out", str(out)]
+    assert main(args) == 0
+    assert ring_png.read_bytes() == before
+    # an input whose name is the picture's name of --out is refused before any work
+    clash = tmp_path / "m.vtk.png"
+    clash.write_bytes(before)
+    assert main(["mesh", str(clash), "--out", str(tmp_path / "m.vtk")]) == 2
+    assert "would overwrite the input" in capsys.readouterr().err
+    assert clash.read_bytes() == before and not (tmp_path / "m.vtk").exists()

@@ -112,7 +112,7 @@ def mesh_cmd(domain_path, metric_spec, rho, size, spacing, max_points, time_limi
     """Anisotropic triangle mesh of DOMAIN (mask image or polygon JSON).
 
     Writes the mesh (format from --out's extension, image the same way up) and
-    a PNG picture beside it.
+    a PNG picture beside it, named after it (mesh.vtk -> mesh.vtk.png).
     """
     import warnings
 
@@ -128,6 +128,10 @@ def mesh_cmd(domain_path, metric_spec, rho, size, spacing, max_points, time_limi
     from .meshing import _meshio_format
 
     _meshio_format(out)  # fail on a bad extension before the work
+    png_path = out.with_name(out.name + ".png")
+    src = Path(domain_path).resolve()
+    if src in (out.resolve(), png_path.resolve()):
+        raise ValueError(f"--out {str(out)!r} would overwrite the input {domain_path!r}")
     domain = load_domain(domain_path, spacing)
     metric = build_metric(metric_spec, domain, domain.spacing)
     with warnings.catch_warnings(record=True) as caught:
@@ -148,7 +152,7 @@ def mesh_cmd(domain_path, metric_spec, rho, size, spacing, max_points, time_limi
     plot_mesh(
         m, ax, background=domain.mask, title=f"{m.n_points} points, {m.n_triangles} triangles"
     )
-    png = save_figure(fig, out.with_suffix(".png"))
+    png = save_figure(fig, png_path)
     q = mesh_quality(m, metric)
     for w in caught:
         click.echo(f"warning: {w.message}", err=True)
