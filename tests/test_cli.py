@@ -97,3 +97,11 @@ def test_demo_quick_fast_marching_figures(tmp_path):
     assert main(["demo", "--quick", "--only", "fig4_anisotropy", "--out", str(tmp_path)]) == 0
     for name in ("fig1_metrics.png", "fig4_anisotropy.png"):
         assert (tmp_path / name).stat().st_size > 10_000
+
+
+def test_distance_never_overwrites_its_input(tmp_path, gray_png, capsys):
+    img = tmp_path / "distance.png"
+    img.write_bytes(gray_png.read_bytes())
+    assert main(["distance", str(img), "--seed", "1,1", "--out", str(tmp_path)]) == 2
+    assert "would overwrite the input" in capsys.readouterr().err
+    assert img.read_bytes() == gray_png.read_bytes()

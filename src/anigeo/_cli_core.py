@@ -8,7 +8,7 @@ import click
 import numpy as np
 
 from .fast_marching import fast_marching
-from .io import load_image, load_metric, parse_point, read_points_csv, save_array
+from .io import load_image, load_metric, parse_point, read_points_csv, refuse_overwrite, save_array
 from .metric import Metric
 
 
@@ -71,6 +71,9 @@ def distance_cmd(input_path, seed, seeds_file, out, epsilon, invert, spacing, do
     from .plot import distance as plot_distance
     from .plot import save_figure
 
+    out = Path(out)
+    outputs = [out / "distance.npy", out / "labels.npy", out / "distance.png"]
+    refuse_overwrite([input_path, seeds_file, domain_path], outputs)
     metric = load_metric_input(input_path, epsilon, invert)
     seeds = gather_seeds(seed, seeds_file)
     domain = None
@@ -79,7 +82,6 @@ def distance_cmd(input_path, seed, seeds_file, out, epsilon, invert, spacing, do
         if domain.shape != metric.shape:
             raise ValueError(f"--domain has shape {domain.shape}, the metric {metric.shape}")
     prop = fast_marching(metric, seeds, domain=domain, spacing=spacing)
-    out = Path(out)
     save_array(out / "distance.npy", prop.distance)
     save_array(out / "labels.npy", prop.labels)
     import matplotlib.pyplot as plt

@@ -8,7 +8,7 @@ from pathlib import Path
 import click
 import numpy as np
 
-from .io import atomic_write, load_image, load_metric, read_points_csv
+from .io import atomic_write, load_image, load_metric, read_points_csv, refuse_overwrite
 
 
 @click.command("group")
@@ -84,6 +84,10 @@ def group_cmd(
 
     if bool(points_file) == bool(auto):
         raise ValueError("give exactly one of --points FILE or --auto")
+    refuse_overwrite(
+        [image_path, points_file, metric if metric.lower().endswith(".npz") else None],
+        [Path(out) / name for name in ("curves.svg", "curves.json", "overlay.png")],
+    )
     img = load_image(image_path, as_gray=True)
     if auto:
         pts = fragment_endpoints(img, threshold=threshold, invert=invert)

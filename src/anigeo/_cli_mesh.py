@@ -8,7 +8,7 @@ from pathlib import Path
 import click
 import numpy as np
 
-from .io import load_image, load_metric
+from .io import load_image, load_metric, refuse_overwrite
 from .metric import Metric
 
 
@@ -129,9 +129,7 @@ def mesh_cmd(domain_path, metric_spec, rho, size, spacing, max_points, time_limi
 
     _meshio_format(out)  # fail on a bad extension before the work
     png_path = out.with_name(out.name + ".png")
-    src = Path(domain_path).resolve()
-    if src in (out.resolve(), png_path.resolve()):
-        raise ValueError(f"--out {str(out)!r} would overwrite the input {domain_path!r}")
+    refuse_overwrite([domain_path, metric_spec.split(":", 1)[-1]], [out, png_path])
     domain = load_domain(domain_path, spacing)
     metric = build_metric(metric_spec, domain, domain.spacing)
     with warnings.catch_warnings(record=True) as caught:

@@ -8,7 +8,7 @@ from pathlib import Path
 import click
 
 from ._cli_core import gather_seeds, load_metric_input
-from .io import atomic_write, load_image
+from .io import atomic_write, load_image, refuse_overwrite
 
 
 @click.command("voronoi")
@@ -65,6 +65,10 @@ def voronoi_cmd(
         raise ValueError("give exactly one of --seeds FILE or --sample N")
     if sample is not None and sample < 1:
         raise ValueError(f"--sample must be >= 1, got {sample}")
+    refuse_overwrite(
+        [input_path, seeds_file, domain_path],
+        [Path(out) / "voronoi.png", Path(out) / "voronoi.json"],
+    )
     metric = load_metric_input(input_path, epsilon, invert)
     domain = None
     if domain_path:

@@ -25,6 +25,7 @@ __all__ = [
     "read_points_csv",
     "parse_point",
     "save_array",
+    "refuse_overwrite",
 ]
 
 
@@ -176,3 +177,13 @@ def save_array(path, array) -> None:
     """Write an array as ``.npy`` atomically."""
     with atomic_write(path, suffix=".npy") as tmp:
         np.save(tmp, np.asarray(array))
+
+
+def refuse_overwrite(inputs, outputs) -> None:
+    """Raise ValueError if an output path is one of the input files."""
+    ins = {Path(p).resolve(): p for p in inputs if p}
+    for o in outputs:
+        if Path(o).resolve() in ins:
+            raise ValueError(
+                f"output {str(o)!r} would overwrite the input {ins[Path(o).resolve()]!r}"
+            )
