@@ -217,3 +217,39 @@ def test_metric_cdt_constant_metric_is_metric_delaunay():
     # the Delaunay triangulation of the points mapped by sqrt(M) (a convex domain)
     ref = Delaunay(P @ np.linalg.cholesky(M)).simplices
     assert {tuple(sorted(t)) for t in T.tolist()} == {tuple(sorted(t)) for t in ref.tolist()}
+
+
+def _square_metrics(n=201):
+    ii, jj = np.mgrid[0:n, 0:n] / (n - 1)
+    lam1 = 1 / (0.02 + 0.2 * jj) ** 2
+    return {
+        "graded": Metric.from_eigen(np.pi / 2 * ii, lam1, lam1 / 9),
+        "constant 30°": Metric.from_eigen(np.pi / 6, 1 / 0.05**2, 1 / 0.15**2, (n, n)),
+    }
+
+
+@pytest.mark.parametrize("name", ["graded", "constant 30°"])
+def test_rho_refinement_checks_every_output_triangle(name):
+    # Issue 6: with the graded field, Table 2's geodesic ρ alone stopped at 10
+    # points, a fan from one corner with 3 of 8 triangles below θ_min (min 18°
+    # for ρ* = 1.2): geodesically round triangles that are straight-edge slivers.
+    from anigeo.meshing import _metric_sampler, _tri_measures, straight_rho
+
+    dom = unit_square(201)
+    metric = _square_metrics()[name]
+    counts = []
+    for rho in (1.5, 1.2):
+        m = mesh(dom, metric, rho=rho, max_points=3000)
+        m.check()
+        assert m.stats["stop"] == "converged"
+        sampler = _metric_sampler(metric, m.spacing)
+        _, ang, _ = _tri_measures(m.points, m.triangles, sampler)
+        theta = math.degrees(math.asin(1 / (2 * rho)))
+        assert np.mean(ang.min(axis=1) < theta) <= 0.02
+        # the square's corners are not sharper than θ_min in these metrics: none exempt
+        assert straight_rho(m.points, m.triangles, sampler).max() <= rho * (1 + 1e-6)
+        counts.append(m.n_points)
+    if name == "graded":
+        assert counts[1] > counts[0]
+    else:  # four metric-good triangles already meet ρ* = 1.2 (min angle about 41°)
+        assert counts[1] >= counts[0]

@@ -57,6 +57,14 @@ UNIT_RADIUS = 1.0 / math.sqrt(3.0)
 #: far-apart triangles; see ``_Mesher._refine_step``).
 BATCH = 64
 
+#: Radius of the zone about an input corner sharper than θ_min where the
+#: straight-edge test is waived, as a fraction of the corner's shorter input edge.
+CORNER_ZONE = 0.125
+
+#: Triangles whose shortest edge is below this many pixels are beyond what the
+#: grid Voronoi resolves: the straight-edge test is waived for them.
+GRID_EDGE = 3.0
+
 #: Default wall-clock budget of the refinement, seconds (``mesh(time_limit=...)``).
 TIME_LIMIT = 600.0
 
@@ -356,6 +364,55 @@ def _tri_measures(P: np.ndarray, T: np.ndarray, sampler):
     return lens, ang, q
 
 
+def straight_rho(P: np.ndarray, T: np.ndarray, sampler) -> np.ndarray:
+    """Straight-edge circumradius-to-shortest-edge ratio of triangles in the centroid metric.
+
+    With ``M`` the metric at the centroid (as in :func:`mesh_quality`), the
+    triangle's circumradius ``R = l0 l1 l2 / (4 sqrt(det M) area)`` and its
+    shortest metric edge ``l_min`` give ``R / l_min = 1 / (2 sin θ_min)``,
+    ``θ_min`` its smallest metric angle; so ``straight_rho <= ρ*`` is the angle
+    bound ``θ_min >= arcsin(1 / (2ρ*))``.
+
+    Parameters
+    ----------
+    P : ndarray, shape (N, 2)
+        Points (any consistent unit: the ratio is scale-free).
+    T : ndarray int, shape (M, 3)
+    sampler : callable
+        ``points (n, 2) -> (h00, h01, h11)``, as from ``_metric_sampler``.
+
+    Returns
+    -------
+    ndarray float64, shape (M,)
+        ``inf`` for degenerate triangles.
+    """
+    if len(T) == 0:
+        return np.zeros(0)
+    lens, _, _ = _tri_measures(P, T, sampler)
+    a, b, c = P[T[:, 0]], P[T[:, 1]], P[T[:, 2]]
+    area = 0.5 * np.abs((b - a)[:, 0] * (c - a)[:, 1] - (b - a)[:, 1] * (c - a)[:, 0])
+    h00, h01, h11 = sampler((a + b + c) / 3.0)
+    area_m = np.sqrt(np.maximum(h00 * h11 - h01 * h01, 0)) * area
+    lmin = lens.min(axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r = lens.prod(axis=1) / (4.0 * area_m) / lmin
+    return np.where(np.isfinite(r) & (area_m > 0) & (lmin > 0), r, np.inf)
+
+
+def _metric_circumcenter(tri: np.ndarray, h00: float, h01: float, h11: float) -> np.ndarray:
+    """Circumcentre of the triangle ``tri`` (3, 2) in the constant metric ``(h00, h01, h11)``."""
+    a = tri[0]
+    u, v = tri[1] - a, tri[2] - a
+    M = np.array([[h00, h01], [h01, h11]])
+    # x = a + w with (w - u)ᵀ M (w - u) = wᵀ M w = (w - v)ᵀ M (w - v): 2 uᵀ M w = uᵀ M u, same for v
+    A = 2.0 * np.array([u @ M, v @ M])
+    rhs = np.array([u @ M @ u, v @ M @ v])
+    try:
+        return a + np.linalg.solve(A, rhs)
+    except np.linalg.LinAlgError:
+        return tri.mean(axis=0)
+
+
 def mesh_quality(mesh, metric) -> dict:
     """Quality of a mesh measured in a metric (DESIGN §8).
 
@@ -437,8 +494,17 @@ class _Mesher:
             "overlap_fixes": 0,
             "rejected_encroaching": 0,
             "rejected_degenerate": 0,
+            "output_checks": 0,
+            "output_insertions": 0,
             "stop": "converged",
         }
+        self.sampler = _metric_sampler(metric, 1.0)  # pixel coordinates
+        self.corner_angles: dict[int, float] = {}  # corner seed -> metric interior angle, deg
+        # Straight-edge checks start once Table 2's geodesic loop has converged; the
+        # sharp corners' zones (radius in pixels) are frozen then.
+        self.straight = False
+        self.corner_zones: dict[int, float] = {}
+        self.corner_edges: dict[int, float] = {}  # corner seed -> shorter input edge, px
         self.points: list[np.ndarray] = []  # exact mesh positions, pixel units
         self.is_bnd: list[bool] = []
         self.curves = []
@@ -551,6 +617,18 @@ class _Mesher:
         self.prop = fast_marching(self.metric, fm_pts, domain=self.dom.mask, spacing=self.h)
         if len(pts) > len(self._pts):
             self._pts = np.zeros((len(pts) + 16, 2))
+        for idx, (k, s) in enumerate(info):
+            c = self.curves[k].curve
+            if len(c.corners):
+                self.corner_angles[idx] = self._corner_angle(c, float(s))
+                k = int(np.argmin(np.abs(c.vertex_params - float(s))))
+                pts = c.points
+                self.corner_edges[idx] = float(
+                    min(
+                        np.hypot(*(pts[k] - pts[k - 1])),
+                        np.hypot(*(pts[(k + 1) % len(pts)] - pts[k])),
+                    )
+                )
         for idx, (p, (k, s)) in enumerate(zip(pts, info, strict=True)):
             self.points.append(p)
             self._pts[idx] = p
@@ -562,6 +640,25 @@ class _Mesher:
             cv.seeds.insert(pos, idx)
         for k in range(len(self.curves)):
             self._refresh_curve(k)
+
+    def _corner_angle(self, curve, s: float) -> float:
+        """Interior angle (degrees) of the domain at the curve vertex of arc length ``s``.
+
+        Measured in the metric at the vertex; reflex corners give more than 180°.
+        """
+        k = int(np.argmin(np.abs(curve.vertex_params - s)))
+        pts = curve.points
+        p, q, r = pts[k - 1], pts[k], pts[(k + 1) % len(pts)]
+        u, v = r - q, p - q
+        h00, h01, h11 = (float(x[0]) for x in self.sampler(q[None]))
+
+        def ip(x, y):
+            return h00 * x[0] * y[0] + h01 * (x[0] * y[1] + x[1] * y[0]) + h11 * x[1] * y[1]
+
+        cosv = ip(u, v) / max(math.sqrt(ip(u, u) * ip(v, v)), 1e-300)
+        ang = math.degrees(math.acos(max(-1.0, min(1.0, cosv))))
+        turn = (q - p)[0] * (r - q)[1] - (q - p)[1] * (r - q)[0]  # > 0: convex (left turn)
+        return ang if turn > 0 else 360.0 - ang
 
     # ------------------------------------------------------------- boundary
     def _sub_curve_split(self, k_samples: np.ndarray, owner_sample: int):
@@ -750,7 +847,13 @@ class _Mesher:
 
         cand = []
         if self.rho is not None:
+            # Table 2's geodesic ρ, and the straight-edge ratio of the same triangle
+            # (what the output shows): where the metric varies over a triangle, a
+            # geodesically round triangle can be a straight-edge sliver.
             rho = self._rho(vor, T, U)
+            rs = straight_rho(self._pts, T, self.sampler)
+            use = np.isfinite(rs) & ~self._exempt(T) & self.straight
+            rho = np.where(use, np.maximum(rho, rs), rho)
             cand = pending(np.isfinite(rho) & (rho > self.rho), rho)
         if not cand and self.radius is not None:
             cand = pending(U > self.radius, U)
@@ -852,6 +955,11 @@ class _Mesher:
                     continue
                 if self._fix_overlaps(vor):
                     continue
+                if self.rho is not None and not self.straight:
+                    self._start_straight_checks()
+                    continue
+                if self._refine_output(vor):
+                    continue
                 # nothing left to do, unless a step stopped early on a budget
                 if self._full():
                     self.stats["stop"] = "max_points"
@@ -861,6 +969,16 @@ class _Mesher:
         finally:
             if self.bar is not None:
                 self.bar.close()
+        vor = self.prop.voronoi()
+        if self.rho is not None:
+            # What the output keeps above ρ*: exempt triangles (sharp input corners,
+            # below the grid's resolution), and any other only if a budget stopped
+            # the loop or no point could be placed in it ("stalled").
+            _, _, bad, ex = self.output_slivers(vor)
+            self.stats["slivers"] = int(bad.sum())
+            self.stats["slivers_exempt"] = int((bad & ex).sum())
+            if self.stats["stop"] == "converged" and (bad & ~ex).any():
+                self.stats["stop"] = "stalled"
         if self.stats["stop"] == "max_points":
             warnings.warn(
                 f"mesh: stopped at max_points={self.max_points} before the bounds were met; "
@@ -875,7 +993,124 @@ class _Mesher:
                 RuntimeWarning,
                 stacklevel=3,
             )
-        return self.prop.voronoi()
+        elif self.stats["stop"] == "stalled":
+            warnings.warn(
+                f"mesh: {self.stats['slivers'] - self.stats['slivers_exempt']} triangle(s) "
+                "above rho* could not be refined (no admissible point); the mesh is valid",
+                RuntimeWarning,
+                stacklevel=3,
+            )
+        return vor
+
+    def _sharp_corners(self) -> list[int]:
+        """Corner seeds whose metric interior angle is below ``θ_min = arcsin(1 / (2ρ*))``."""
+        if self.rho is None:
+            return []
+        theta = math.degrees(math.asin(min(1.0, 1.0 / (2.0 * self.rho))))
+        return [idx for idx, ang in self.corner_angles.items() if ang < theta]
+
+    def _start_straight_checks(self) -> None:
+        """Second phase: also hold every triangle's straight-edge ratio to ``ρ*``.
+
+        Each sharp corner's zone is the disk reaching its nearest boundary seed
+        as Table 2's loop left it, or ``CORNER_ZONE`` times its shorter input edge
+        if that is larger: refining the wedge of a corner sharper than
+        ``θ_min`` cannot meet the bound and would cascade toward the corner
+        (Ruppert's small-input-angle problem), so triangles touching the zone are
+        exempt from the straight-edge test (their geodesic ρ is still tested).
+        """
+        self.straight = True
+        P = self._pts[: len(self.points)]
+        bnd = np.flatnonzero(np.asarray(self.is_bnd))
+        for idx in self._sharp_corners():
+            others = bnd[bnd != idx]
+            d = np.hypot(*(P[others] - P[idx]).T) if others.size else np.array([0.0])
+            self.corner_zones[idx] = max(float(d.min()), CORNER_ZONE * self.corner_edges[idx])
+
+    def _grid_limited(self, T: np.ndarray) -> np.ndarray:
+        """Triangles with an edge shorter than ``GRID_EDGE`` pixels (below grid resolution)."""
+        X = self._pts[T]
+        e = np.hypot(*(X - X[:, [1, 2, 0]]).transpose(2, 0, 1))
+        return e.min(axis=1) < GRID_EDGE
+
+    def _exempt(self, T: np.ndarray) -> np.ndarray:
+        """Triangles at an input corner sharper than ``θ_min`` (they cannot meet ρ*).
+
+        That is, incident to such a corner or with a vertex in its zone
+        (:meth:`_start_straight_checks`); also triangles below the grid's
+        resolution (:meth:`_grid_limited`), where the pixel grid cannot place
+        a better point.
+        """
+        out = self._grid_limited(T)
+        P = self._pts
+        for idx in self._sharp_corners():
+            out |= (T == idx).any(axis=1)
+            r = self.corner_zones.get(idx)
+            if r:
+                d = np.hypot(P[T][..., 0] - P[idx, 0], P[T][..., 1] - P[idx, 1])
+                out |= (d <= r).any(axis=1)
+        return out
+
+    def output_slivers(self, vor):
+        """The triangles the output would have, and which of them break ρ*.
+
+        Returns ``(points (N, 2) pixels, triangles (M, 3), bad (M,) bool, exempt (M,) bool)``:
+        the triangles of :func:`_assemble` (raw complex or repair), ``bad`` where the
+        straight-edge ratio exceeds ``ρ*``.
+        """
+        P = np.asarray(self._pts[: len(self.points)], dtype=np.float64)
+        scratch: dict = {}
+        P2, T, _ = _assemble(P, vor, self.loops(), self.sampler, scratch)
+        if len(P2) != len(P):  # the repair dropped points: map back by position
+            lookup = {tuple(q): k for k, q in enumerate(P.tolist())}
+            T = np.array([[lookup[tuple(P2[v].tolist())] for v in t] for t in T], np.int64)
+        if self.rho is None:
+            z = np.zeros(len(T), dtype=bool)
+            return P, T, z, z
+        bad = straight_rho(P, T, self.sampler) > self.rho * (1 + 1e-9)
+        return P, T, bad, self._exempt(T)
+
+    def _refine_output(self, vor) -> bool:
+        """Insert a point in each output sliver left once Table 2's loop is done.
+
+        The geodesic loop tests the triangles of the raw complex; the output may
+        instead come from the repair (:mod:`anigeo._mesh_cdt`), whose triangles
+        are tested here with their straight-edge metric ratio. A sliver gets its
+        metric circumcentre (else its centroid) by trial insertion, so boundary
+        sub-curves it would encroach are split instead. Returns True when
+        something was inserted.
+        """
+        if self.rho is None:
+            return False
+        self.stats["output_checks"] += 1
+        P, T, bad, exempt = self.output_slivers(vor)
+        todo = np.flatnonzero(bad & ~exempt)
+        if todo.size == 0:
+            return False
+        rs = straight_rho(P, T[todo], self.sampler)
+        todo = todo[np.argsort(-rs, kind="stable")]
+        done = 0
+        used = set()
+        for t in todo.tolist():
+            tri = T[t]
+            if used.intersection(tri.tolist()):
+                continue
+            if self._full() or self._out_of_time():
+                break
+            X = P[tri]
+            h00, h01, h11 = (float(x[0]) for x in self.sampler(X.mean(axis=0)[None]))
+            for kind, q in (("cc", _metric_circumcenter(X, h00, h01, h11)), ("g", X.mean(0))):
+                key = ("out", kind, tuple(sorted(tri.tolist())))
+                if key in self.rejected:
+                    continue
+                if self._try_interior(np.asarray(q, float), key):
+                    done += 1
+                    used.update(tri.tolist())
+                    break
+            if done >= self.batch:
+                break
+        self.stats["output_insertions"] += done
+        return done > 0
 
     def loops(self) -> list[np.ndarray]:
         return [np.asarray(cv.seeds, dtype=np.int64) for cv in self.curves]
