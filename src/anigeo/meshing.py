@@ -622,11 +622,11 @@ class _Mesher:
             if len(c.corners):
                 self.corner_angles[idx] = self._corner_angle(c, float(s))
                 k = int(np.argmin(np.abs(c.vertex_params - float(s))))
-                pts = c.points
+                cp = c.points
                 self.corner_edges[idx] = float(
                     min(
-                        np.hypot(*(pts[k] - pts[k - 1])),
-                        np.hypot(*(pts[(k + 1) % len(pts)] - pts[k])),
+                        np.hypot(*(cp[k] - cp[k - 1])),
+                        np.hypot(*(cp[(k + 1) % len(cp)] - cp[k])),
                     )
                 )
         for idx, (p, (k, s)) in enumerate(zip(pts, info, strict=True)):
