@@ -15,7 +15,18 @@ marches only:
    ``U*``) is tried: ``add_seed`` then, if its cell reaches the boundary,
    ``undo`` and split the sub-curves it would encroach instead;
 4. *final pass* — adjacent triangles that overlap get one of their Voronoi
-   vertices inserted, and the loop resumes.
+   vertices inserted, and the loop resumes;
+5. *straight-edge checks* (with ``ρ*``) — once the geodesic loop converges,
+   each triangle's straight-edge circumradius-to-shortest-edge ratio in its
+   centroid metric (:func:`straight_rho`, ``1 / (2 sin θ_min)``) is held to
+   ``ρ*`` too, first on the geodesic Delaunay triangles, then on the assembled
+   output (raw complex or repair), whose slivers get their metric circumcentre
+   (else centroid) by trial insertion. Where the metric varies across a
+   triangle, a geodesically round triangle can be a straight-edge sliver.
+   Exempt: triangles at input corners sharper than ``θ_min`` (within
+   ``CORNER_ZONE`` of the shorter input edge) and with an edge below
+   ``GRID_EDGE`` pixels; ``stats`` counts them (``slivers``,
+   ``slivers_exempt``) and ``stop == "stalled"`` if any other sliver is left.
 
 The output uses straight edges and is checked to be a valid triangulation of
 the polygon of boundary seeds (DESIGN §8, :meth:`Mesh.check`). When the raw
