@@ -24,10 +24,14 @@ def fig7_rho(out: Path, quick: bool) -> list[Path]:
     n = 61 if quick else 201
     dom = _square(n)
     ii, jj = np.mgrid[0:n, 0:n] / (n - 1)
-    # A field that varies: fine and stretched near the left side, coarse on the right.
-    lam1 = 1 / (0.02 + 0.2 * jj) ** 2
-    metric = Metric.from_eigen(np.pi / 2 * ii, lam1, lam1 / 9)
-    rhos = (3.0, 2.0, 1.5, 1.2) if not quick else (3.0, 1.5)
+    # A field graded about the centre, stretched 3:1 along the circles: the
+    # quality bound alone makes the mesh grade toward the centre, with more
+    # points as rho* decreases (a uniform field is met by the corners alone).
+    r = np.hypot(ii - 0.5, jj - 0.5)
+    metric = Metric.from_eigen(
+        np.arctan2(jj - 0.5, ii - 0.5), 1 / (0.01 + 0.4 * r) ** 2, 1 / (0.03 + 1.2 * r) ** 2
+    )
+    rhos = (2.0, 1.5, 1.35, 1.2) if not quick else (2.0, 1.2)
     fig, axes = plt.subplots(1, len(rhos), figsize=(3.2 * len(rhos), 3.4))
     for ax, r in zip(np.atleast_1d(axes), rhos, strict=True):
         m = mesh(dom, metric, rho=r, max_points=3000)
