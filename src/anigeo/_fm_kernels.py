@@ -7,7 +7,8 @@ Per-pixel state (uint8): the low 3 bits hold the status; bit 3 (FALLBACK)
 marks a pixel whose Selling stencil leaves the grid or the domain, which also
 gets the 8-neighbour fallback update; bit 5 (NEARFB) marks the 8-neighbours of
 such pixels, which must update them when accepted; bit 4 (LOGGED) marks a pixel
-already logged in the current run, so that each change is logged once.
+already logged in the current run, so that each change is logged once; bit 6
+(VDIFF) marks a pixel whose per-label distance V differs from U.
 
 Stencils are stored per pixel, or once for the whole grid when every pixel has
 the same offsets (isotropic and constant metrics): ``ostride`` / ``wstride``
@@ -27,6 +28,7 @@ STATUS = 7
 FALLBACK = 8
 LOGGED = 16
 NEARFB = 32
+VDIFF = 64  # the per-label distance V differs from U (downstream of a Voronoi edge)
 
 # march() return codes
 DONE = 0
@@ -465,7 +467,7 @@ def march(
         dist[p] = v
         vdist[p] = v
         labels[p] = start_lab[s]
-        state[p] = (state[p] & ~STATUS) | TRIAL
+        state[p] = (state[p] & ~STATUS & ~VDIFF) | TRIAL
         if pos[p] >= 0:
             _sift_up(hk, hv, pos, pos[p], v, p)
         else:
@@ -531,6 +533,7 @@ def march(
             yw = y * wstride
             # Without the FALLBACK bit the whole stencil lies in the grid.
             inner = not (sy & FALLBACK)
+            vdiff = 0
             for k in range(3):
                 w = weights[yw, k]
                 if w == 0.0:
@@ -544,8 +547,10 @@ def march(
                     if not inner and (qi < 0 or qi >= n0 or qj < 0 or qj >= n1):
                         continue
                     q = qi * n1 + qj
-                    if (state[q] & STATUS) != ACCEPTED:
+                    sq = state[q]
+                    if (sq & STATUS) != ACCEPTED:
                         continue
+                    vdiff |= sq & VDIFF
                     uq = dist[q]
                     if factor_r2 > 0.0:
                         lq = labels[q]
@@ -611,11 +616,7 @@ def march(
                         labels[q1] if q1 >= 0 else -1,
                         labels[q2] if q2 >= 0 else -1,
                     )
-                elif factor_r2 == 0.0 and (
-                    vdist[q0] != m0
-                    or (q1 >= 0 and vdist[q1] != m1)
-                    or (q2 >= 0 and vdist[q2] != m2)
-                ):
+                elif factor_r2 == 0.0 and vdiff:
                     # Downstream of a Voronoi edge V and U part: one front, so the
                     # same neighbours with their V values (sorted again).
                     v0 = vdist[q0]
@@ -679,7 +680,11 @@ def march(
                 dist[y] = key
                 vdist[y] = max(vcand, key)
                 labels[y] = lab
-                state[y] = (state[y] & ~STATUS) | TRIAL
+                # The VDIFF bit saves reading V of every neighbour in the update.
+                if vdist[y] != key:
+                    state[y] = (state[y] & ~STATUS) | TRIAL | VDIFF
+                else:
+                    state[y] = (state[y] & ~STATUS & ~VDIFF) | TRIAL
                 if pos[y] >= 0:
                     _sift_up(hk, hv, pos, pos[y], key, y)
                 else:
