@@ -36,6 +36,45 @@ def gather_seeds(seed: tuple[str, ...], seeds_file: str | None) -> np.ndarray:
     return np.array(pts, dtype=float)
 
 
+def metric_input_options(fn):
+    """Options of the commands that read a metric: --epsilon, --invert, --spacing, --domain."""
+    for opt in reversed(
+        [
+            click.option(
+                "--epsilon",
+                default=0.01,
+                show_default=True,
+                help="For an image input: W = epsilon + gray level.",
+            ),
+            click.option(
+                "--invert", is_flag=True, help="For an image input: W = epsilon + 1 - gray level."
+            ),
+            click.option(
+                "--spacing", default=1.0, show_default=True, help="Physical size of a pixel."
+            ),
+            click.option(
+                "--domain",
+                "domain_path",
+                type=click.Path(),
+                help="Mask image (nonzero = inside) restricting the propagation.",
+            ),
+        ]
+    ):
+        fn = opt(fn)
+    return fn
+
+
+def load_metric_and_domain(path: str, epsilon: float, invert: bool, domain_path: str | None):
+    """The metric of ``path`` and the optional mask of ``domain_path`` (nonzero = inside)."""
+    metric = load_metric_input(path, epsilon, invert)
+    domain = None
+    if domain_path:
+        domain = load_image(domain_path, as_gray=True) > 0.5
+        if domain.shape != metric.shape:
+            raise ValueError(f"--domain has shape {domain.shape}, the metric {metric.shape}")
+    return metric, domain
+
+
 @click.command("distance")
 @click.argument("input_path", metavar="INPUT", type=click.Path())
 @click.option("--seed", "seed", multiple=True, metavar="I,J", help="Seed point (repeatable).")
@@ -48,20 +87,7 @@ def gather_seeds(seed: tuple[str, ...], seeds_file: str | None) -> np.ndarray:
     type=click.Path(),
     help="Output folder: distance.npy, labels.npy, distance.png.",
 )
-@click.option(
-    "--epsilon",
-    default=0.01,
-    show_default=True,
-    help="For an image input: W = epsilon + gray level.",
-)
-@click.option("--invert", is_flag=True, help="For an image input: W = epsilon + 1 - gray level.")
-@click.option("--spacing", default=1.0, show_default=True, help="Physical size of a pixel.")
-@click.option(
-    "--domain",
-    "domain_path",
-    type=click.Path(),
-    help="Mask image (nonzero = inside) restricting the propagation.",
-)
+@metric_input_options
 def distance_cmd(input_path, seed, seeds_file, out, epsilon, invert, spacing, domain_path):
     """Geodesic distance map and Voronoi labels from seeds.
 
@@ -74,13 +100,8 @@ def distance_cmd(input_path, seed, seeds_file, out, epsilon, invert, spacing, do
     out = Path(out)
     outputs = [out / "distance.npy", out / "labels.npy", out / "distance.png"]
     refuse_overwrite([input_path, seeds_file, domain_path], outputs)
-    metric = load_metric_input(input_path, epsilon, invert)
+    metric, domain = load_metric_and_domain(input_path, epsilon, invert, domain_path)
     seeds = gather_seeds(seed, seeds_file)
-    domain = None
-    if domain_path:
-        domain = load_image(domain_path, as_gray=True) > 0.5
-        if domain.shape != metric.shape:
-            raise ValueError(f"--domain has shape {domain.shape}, the metric {metric.shape}")
     prop = fast_marching(metric, seeds, domain=domain, spacing=spacing)
     save_array(out / "distance.npy", prop.distance)
     save_array(out / "labels.npy", prop.labels)

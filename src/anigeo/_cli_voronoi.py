@@ -7,8 +7,8 @@ from pathlib import Path
 
 import click
 
-from ._cli_core import gather_seeds, load_metric_input
-from .io import atomic_write, load_image, refuse_overwrite
+from ._cli_core import gather_seeds, load_metric_and_domain, metric_input_options
+from .io import atomic_write, refuse_overwrite
 
 
 @click.command("voronoi")
@@ -36,17 +36,7 @@ from .io import atomic_write, load_image, refuse_overwrite
     type=click.Path(),
     help="Output folder: voronoi.png, voronoi.json.",
 )
-@click.option(
-    "--epsilon", default=0.01, show_default=True, help="For an image input: W = epsilon + f."
-)
-@click.option("--invert", is_flag=True, help="For an image input: W = epsilon + 1 - f.")
-@click.option("--spacing", default=1.0, show_default=True, help="Physical size of a pixel.")
-@click.option(
-    "--domain",
-    "domain_path",
-    type=click.Path(),
-    help="Mask image (nonzero = inside) restricting the propagation.",
-)
+@metric_input_options
 @click.option("--straight", is_flag=True, help="Draw Delaunay edges as straight segments.")
 def voronoi_cmd(
     input_path, seeds_file, sample, candidates, out, epsilon, invert, spacing, domain_path, straight
@@ -69,12 +59,7 @@ def voronoi_cmd(
         [input_path, seeds_file, domain_path],
         [Path(out) / "voronoi.png", Path(out) / "voronoi.json"],
     )
-    metric = load_metric_input(input_path, epsilon, invert)
-    domain = None
-    if domain_path:
-        domain = load_image(domain_path, as_gray=True) > 0.5
-        if domain.shape != metric.shape:
-            raise ValueError(f"--domain has shape {domain.shape}, the metric {metric.shape}")
+    metric, domain = load_metric_and_domain(input_path, epsilon, invert, domain_path)
     if sample is not None:
         prop = farthest_point_sampling(
             metric, sample, domain=domain, spacing=spacing, candidates=candidates, progress=True
