@@ -36,17 +36,30 @@ NCOMP = 3
 
 
 @njit(cache=True, inline="always")
+def _coarse_pair(f, nc):
+    """Coarse neighbours ``(a, b)`` of fine index ``f`` and the weight of ``a``.
+
+    Even fine points sit on a coarse point; odd ones halfway between two, except
+    past the last coarse point, where the nearest one is copied (this keeps
+    constants exact and gives the reflecting border).
+    """
+    if f % 2 == 0:
+        return f // 2, f // 2, 1.0
+    a = (f - 1) // 2
+    if a + 1 >= nc:
+        return a, a, 1.0
+    return a, a + 1, 0.5
+
+
+@njit(cache=True, inline="always")
 def _pw(f, c, n, nc):
     """Weight of coarse point ``c`` in the 1-D prolongation to fine point ``f``."""
     if f < 0 or f >= n:
         return 0.0
-    if f % 2 == 0:
-        return 1.0 if f == 2 * c else 0.0
-    a = (f - 1) // 2
-    b = a + 1
-    if b >= nc:
-        return 1.0 if c == a else 0.0
-    return 0.5 if (c == a or c == b) else 0.0
+    a, b, wa = _coarse_pair(f, nc)
+    if c == a:
+        return wa if a != b else 1.0
+    return 1.0 - wa if c == b else 0.0
 
 
 @njit(cache=True, inline="always")
@@ -244,18 +257,11 @@ def _parents(n, nc):
     c = np.zeros((n, 2), dtype=np.int64)
     w = np.zeros((n, 2))
     for f in range(n):
-        if f % 2 == 0:
-            c[f, 0] = c[f, 1] = f // 2
-            w[f, 0] = 1.0
-        else:
-            a = (f - 1) // 2
-            c[f, 0] = a
-            if a + 1 >= nc:
-                c[f, 1] = a
-                w[f, 0] = 1.0
-            else:
-                c[f, 1] = a + 1
-                w[f, 0] = w[f, 1] = 0.5
+        a, b, wa = _coarse_pair(f, nc)
+        c[f, 0] = a
+        c[f, 1] = b
+        w[f, 0] = wa
+        w[f, 1] = 1.0 - wa
     return c, w
 
 
@@ -478,34 +484,12 @@ def prolong_add(xc, x, active):
     n0, n1 = x.shape[0], x.shape[1]
     nc0, nc1 = xc.shape[0], xc.shape[1]
     for f0 in range(n0):
-        if f0 % 2 == 0:
-            a0 = f0 // 2
-            b0 = a0
-            wa0 = 1.0
-        else:
-            a0 = (f0 - 1) // 2
-            b0 = a0 + 1
-            if b0 >= nc0:
-                b0 = a0
-                wa0 = 1.0
-            else:
-                wa0 = 0.5
+        a0, b0, wa0 = _coarse_pair(f0, nc0)
         wb0 = 1.0 - wa0
         for f1 in range(n1):
             if not active[f0, f1]:
                 continue
-            if f1 % 2 == 0:
-                a1 = f1 // 2
-                b1 = a1
-                wa1 = 1.0
-            else:
-                a1 = (f1 - 1) // 2
-                b1 = a1 + 1
-                if b1 >= nc1:
-                    b1 = a1
-                    wa1 = 1.0
-                else:
-                    wa1 = 0.5
+            a1, b1, wa1 = _coarse_pair(f1, nc1)
             wb1 = 1.0 - wa1
             for k in range(NCOMP):
                 x[f0, f1, k] += wa0 * (wa1 * xc[a0, a1, k] + wb1 * xc[a0, b1, k]) + wb0 * (

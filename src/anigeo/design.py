@@ -23,6 +23,7 @@ import time
 import numpy as np
 from scipy import ndimage
 
+from ._validate import as_bool_mask
 from .metric import Metric, TensorField
 
 __all__ = [
@@ -73,14 +74,7 @@ def _as_image(image, name: str = "image", *, channels: bool = True) -> np.ndarra
 
 
 def _as_mask(mask, name: str = "mask") -> np.ndarray:
-    m = np.asarray(mask)
-    if m.dtype != bool:
-        if np.issubdtype(m.dtype, np.integer) and m.size and np.isin(m, (0, 1)).all():
-            m = m.astype(bool)
-        else:
-            raise TypeError(f"{name} must be a boolean array, got dtype {m.dtype}")
-    if m.ndim != 2:
-        raise ValueError(f"{name} must be 2-D, got shape {m.shape}")
+    m = as_bool_mask(mask, name)
     if m.shape[0] < 2 or m.shape[1] < 2:
         raise ValueError(f"{name} must be at least 2x2 pixels, got shape {m.shape}")
     return m

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ._validate import as_bool_mask
 from .fast_marching import check_spacing
 
 __all__ = ["Domain", "BoundaryCurve", "signed_area"]
@@ -319,17 +320,10 @@ class Domain:
 
 # ---------------------------------------------------------------------- helpers
 def _check_mask(mask) -> np.ndarray:
-    m = np.asarray(mask)
-    if m.dtype != bool:
-        if np.issubdtype(m.dtype, np.integer) and m.size and np.isin(m, (0, 1)).all():
-            m = m.astype(bool)
-        else:
-            raise TypeError(f"mask must be boolean (or 0/1 integers), got dtype {m.dtype}")
-    if m.ndim != 2:
-        raise ValueError(f"mask must be 2-D, got shape {m.shape}")
+    m = as_bool_mask(mask, "mask")
     if not m.any():
         raise ValueError("mask is empty (no True pixel)")
-    return np.ascontiguousarray(m)
+    return m
 
 
 def _dedupe_ring(pts: np.ndarray, drop_collinear: bool = True) -> np.ndarray:

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _fm_kernels as K
+from ._validate import as_bool_mask
 from .metric import Metric
 
 __all__ = ["fast_marching", "Propagation", "Stencil", "SEED_RADIUS", "FACTORING_FRACTION"]
@@ -37,7 +38,8 @@ FACTORING_FRACTION = 0.125
 
 
 # --------------------------------------------------------------------------- validation
-def _check_metric(metric) -> Metric:
+def check_metric(metric) -> Metric:
+    """The argument itself if it is a :class:`Metric`; TypeError otherwise."""
     if not isinstance(metric, Metric):
         raise TypeError(f"metric must be an anigeo.Metric, got {type(metric).__name__}")
     return metric
@@ -59,16 +61,12 @@ def check_domain(domain, shape) -> np.ndarray | None:
     if domain is None:
         return None
     d = np.asarray(domain)
-    if d.dtype != bool:
-        if np.issubdtype(d.dtype, np.integer) and d.size and np.isin(d, (0, 1)).all():
-            d = d.astype(bool)
-        else:
-            raise TypeError(f"domain must be a boolean mask, got dtype {d.dtype}")
     if d.shape != tuple(shape):
         raise ValueError(f"domain has shape {d.shape}, expected the grid shape {tuple(shape)}")
+    d = as_bool_mask(d, "domain")
     if not d.any():
         raise ValueError("domain is empty (no True pixel)")
-    return np.ascontiguousarray(d)
+    return d
 
 
 def check_points(points, shape, domain=None, name: str = "seeds") -> np.ndarray:
@@ -596,7 +594,7 @@ def fast_marching(
         For a bad metric, seeds, domain or spacing; the message names the
         argument and the first offending entry.
     """
-    metric = _check_metric(metric)
+    metric = check_metric(metric)
     h = check_spacing(spacing)
     dom = check_domain(domain, metric.shape)
     pts = check_points(seeds, metric.shape, dom)

@@ -16,7 +16,7 @@ import numbers
 import numpy as np
 
 from . import _voronoi_kernels as VK
-from .fast_marching import Propagation, check_domain, check_points, fast_marching
+from .fast_marching import Propagation, check_domain, check_metric, check_points, fast_marching
 from .metric import Metric
 
 __all__ = ["farthest_point_sampling"]
@@ -187,8 +187,7 @@ def farthest_point_sampling(
             raise TypeError(f"max_distance must be a number, got {max_distance!r}") from None
         if not np.isfinite(max_distance) or max_distance <= 0:
             raise ValueError(f"max_distance must be a positive finite number, got {max_distance}")
-    if not isinstance(metric, Metric):
-        raise TypeError(f"metric must be an anigeo.Metric, got {type(metric).__name__}")
+    metric = check_metric(metric)
     dom = check_domain(domain, metric.shape)
     pts = _default_start(metric.shape, dom) if start is None else start
     pts = check_points(pts, metric.shape, dom, name="start")
