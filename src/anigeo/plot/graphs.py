@@ -9,7 +9,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
 
-from .maps import boundaries  # noqa: E402
+from .maps import boundaries, grid_axes  # noqa: E402
 
 
 def cell_colors(n: int, seed: int = 0) -> np.ndarray:
@@ -79,10 +79,4 @@ def delaunay_graph(
     if show_vertices and diagram.vertices.shape[0]:
         v = diagram.vertices
         ax.plot(v[:, 1], v[:, 0], "s", ms=2, mfc="none", mec="b", mew=0.6)
-    ax.set_xlim(-0.5, n1 - 0.5)
-    ax.set_ylim(n0 - 0.5, -0.5)
-    ax.set_xticks([])
-    ax.set_yticks([])
-    if title:
-        ax.set_title(title, fontsize=9)
-    return ax
+    return grid_axes(ax, (n0, n1), title)

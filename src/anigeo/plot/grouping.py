@@ -8,6 +8,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from .maps import grid_axes  # noqa: E402
+
 __all__ = ["grouping_overlay", "grouping_svg", "curve_colors"]
 
 
@@ -86,13 +88,7 @@ def grouping_overlay(
         iso = grouping.isolated
         if iso.size:
             ax.plot(pts[iso, 1], pts[iso, 0], "x", ms=6, color="r", mew=1.5, zorder=5)
-    ax.set_xlim(-0.5, n1 - 0.5)
-    ax.set_ylim(n0 - 0.5, -0.5)
-    ax.set_xticks([])
-    ax.set_yticks([])
-    if title:
-        ax.set_title(title, fontsize=9)
-    return ax
+    return grid_axes(ax, (n0, n1), title)
 
 
 def grouping_svg(grouping, shape, *, stroke: float = 1.2, point_radius: float = 1.5) -> str:

@@ -33,6 +33,23 @@ def boundaries(labels: np.ndarray) -> np.ndarray:
     return b
 
 
+def finish_axes(ax, title: str | None = None):
+    """No ticks, and the title in the house size; returns ``ax``."""
+    ax.set_xticks([])
+    ax.set_yticks([])
+    if title:
+        ax.set_title(title, fontsize=9)
+    return ax
+
+
+def grid_axes(ax, shape, title: str | None = None):
+    """Frame a grid of ``shape = (n0, n1)`` pixels the way up of an image; returns ``ax``."""
+    ax.set_xlim(-0.5, shape[1] - 0.5)
+    ax.set_ylim(shape[0] - 0.5, -0.5)
+    ax.set_aspect("equal")
+    return finish_axes(ax, title)
+
+
 def distance(
     prop,
     ax=None,
@@ -81,13 +98,7 @@ def distance(
     if show_seeds:
         s = prop.seeds
         ax.plot(s[:, 1], s[:, 0], "o", ms=3, mfc="red", mec="k", mew=0.5)
-    ax.set_xlim(-0.5, prop.shape[1] - 0.5)
-    ax.set_ylim(prop.shape[0] - 0.5, -0.5)
-    ax.set_xticks([])
-    ax.set_yticks([])
-    if title:
-        ax.set_title(title, fontsize=9)
-    return ax
+    return grid_axes(ax, prop.shape, title)
 
 
 def save_figure(fig, path, dpi: int = 110) -> Path:

@@ -8,6 +8,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from .maps import finish_axes  # noqa: E402
+
 
 def mesh(
     mesh,
@@ -84,8 +86,4 @@ def mesh(
     else:
         ax.invert_yaxis()
     ax.set_aspect("equal")
-    ax.set_xticks([])
-    ax.set_yticks([])
-    if title:
-        ax.set_title(title, fontsize=9)
-    return ax
+    return finish_axes(ax, title)

@@ -10,6 +10,7 @@ import numpy as np  # noqa: E402
 from matplotlib.collections import EllipseCollection  # noqa: E402
 
 from ..metric import Metric, TensorField  # noqa: E402
+from .maps import grid_axes  # noqa: E402
 
 
 def tensors(
@@ -97,11 +98,4 @@ def tensors(
         linewidths=0.7,
     )
     ax.add_collection(coll)
-    ax.set_xlim(-0.5, n1 - 0.5)
-    ax.set_ylim(n0 - 0.5, -0.5)
-    ax.set_aspect("equal")
-    ax.set_xticks([])
-    ax.set_yticks([])
-    if title:
-        ax.set_title(title, fontsize=9)
-    return ax
+    return grid_axes(ax, (n0, n1), title)
