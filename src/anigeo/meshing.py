@@ -62,7 +62,7 @@ from .metric import Metric
 __all__ = ["Mesh", "MeshError", "mesh", "mesh_quality", "check_triangulation"]
 
 #: Target circumradius of a unit equilateral triangle: U* for ``size="unit"``.
-UNIT_RADIUS = 1.0 / math.sqrt(3.0)
+UNIT_RADIUS = 0.78
 
 #: Largest number of insertions made from one Voronoi diagram (independent
 #: far-apart triangles; see ``_Mesher._refine_step``).
@@ -75,6 +75,10 @@ CORNER_ZONE = 0.125
 #: Triangles whose shortest edge is below this many pixels are beyond what the
 #: grid Voronoi resolves: the straight-edge test is waived for them.
 GRID_EDGE = 3.0
+
+#: With a size target, triangles whose metric edges are all below this fraction
+#: of it are not refined for quality (see ``_Mesher._small``).
+SMALL = 0.5
 
 #: Default wall-clock budget of the refinement, seconds (``mesh(time_limit=...)``).
 TIME_LIMIT = 600.0
@@ -487,7 +491,15 @@ class _Curve:
 
 class _Mesher:
     def __init__(
-        self, domain: Domain, metric: Metric, rho, radius, max_points, progress, time_limit=None
+        self,
+        domain: Domain,
+        metric: Metric,
+        rho,
+        radius,
+        max_points,
+        progress,
+        time_limit=None,
+        size=None,
     ):
         self.t0 = time.perf_counter()
         self.time_limit = time_limit
@@ -496,6 +508,7 @@ class _Mesher:
         self.h = domain.spacing
         self.rho = rho
         self.radius = radius
+        self.size = size
         self.max_points = max_points
         self.progress = progress
         self.stats = {
@@ -613,9 +626,16 @@ class _Mesher:
 
     def _init_seeds(self) -> None:
         pts, info = [], []
+        unit = None
+        if self.size is not None:
+            unit = [self._unit_params(cv) for cv in self.curves]
+            if sum(len(u) for u in unit) > self.max_points // 2:
+                unit = None  # leave room for the interior: start sparse, stop at max_points
         for k, cv in enumerate(self.curves):
             c = cv.curve
-            if len(c.corners):
+            if unit is not None:
+                svals = unit[k]
+            elif len(c.corners):
                 svals = c.vertex_params[c.corners]
             else:
                 # At least one seed per curve (Table 2); three make the first
@@ -630,7 +650,7 @@ class _Mesher:
             self._pts = np.zeros((len(pts) + 16, 2))
         for idx, (k, s) in enumerate(info):
             c = self.curves[k].curve
-            if len(c.corners):
+            if len(c.corners) and np.abs(c.vertex_params[c.corners] - s).min() < 1e-9:
                 self.corner_angles[idx] = self._corner_angle(c, float(s))
                 k = int(np.argmin(np.abs(c.vertex_params - float(s))))
                 cp = c.points
@@ -651,6 +671,41 @@ class _Mesher:
             cv.seeds.insert(pos, idx)
         for k in range(len(self.curves)):
             self._refresh_curve(k)
+
+    def _unit_params(self, cv: _Curve) -> np.ndarray:
+        """Arc lengths of boundary seeds ``size`` apart in the metric, corners included.
+
+        Each piece between consecutive corners (the whole curve if it has none)
+        is cut into ``max(1, round(L / size))`` parts of equal metric length
+        ``L / k`` (at least three parts on a curve without corners), so that
+        boundary edges start at the target length instead of being reached by
+        encroachment splits from a few seeds.
+        """
+        c = cv.curve
+        s = np.append(cv.s, c.length)
+        pts = np.vstack([cv.pts, cv.pts[:1]])
+        mid = 0.5 * (pts[1:] + pts[:-1])
+        e = pts[1:] - pts[:-1]
+        h00, h01, h11 = self.sampler(mid)
+        dl = np.sqrt(
+            np.maximum(h00 * e[:, 0] ** 2 + 2 * h01 * e[:, 0] * e[:, 1] + h11 * e[:, 1] ** 2, 0)
+        )
+        cum = np.concatenate([[0.0], np.cumsum(dl * self.h)])  # metric length at s
+        # twice around, so that the piece from the last corner to the first is one piece
+        s2 = np.concatenate([s, s[1:] + c.length])
+        cum2 = np.concatenate([cum, cum[1:] + cum[-1]])
+        if len(c.corners):
+            cuts = np.sort(c.vertex_params[c.corners])
+            cuts = np.append(cuts, cuts[0] + c.length)
+        else:
+            cuts = np.array([0.0, c.length])
+        out = []
+        for a, b in zip(cuts[:-1], cuts[1:], strict=True):
+            la, lb = np.interp([a, b], s2, cum2)
+            k = max(1 if len(c.corners) else 3, int(round((lb - la) / self.size)))
+            targets = la + (lb - la) * np.arange(k) / k
+            out.append(np.interp(targets, cum2, s2))
+        return np.unique(np.concatenate(out) % c.length)
 
     def _corner_angle(self, curve, s: float) -> float:
         """Interior angle (degrees) of the domain at the curve vertex of arc length ``s``.
@@ -863,8 +918,10 @@ class _Mesher:
             # geodesically round triangle can be a straight-edge sliver.
             rho = self._rho(vor, T, U)
             rs = straight_rho(self._pts, T, self.sampler)
-            use = np.isfinite(rs) & ~self._exempt(T) & self.straight
+            ex = self._exempt(T)
+            use = np.isfinite(rs) & ~ex & self.straight
             rho = np.where(use, np.maximum(rho, rs), rho)
+            rho = np.where(self._small(T), 0.0, rho)
             cand = pending(np.isfinite(rho) & (rho > self.rho), rho)
         if not cand and self.radius is not None:
             cand = pending(U > self.radius, U)
@@ -1044,6 +1101,19 @@ class _Mesher:
         e = np.hypot(*(X - X[:, [1, 2, 0]]).transpose(2, 0, 1))
         return e.min(axis=1) < GRID_EDGE
 
+    def _small(self, T: np.ndarray) -> np.ndarray:
+        """Triangles whose edges are all shorter than ``SMALL · size`` in the metric.
+
+        With a size target, such a triangle is already far finer than asked, and
+        a quality bound it still breaks comes from a metric that turns or
+        grades faster than the mesh scale (the centre of a circular field):
+        refining it would cascade to the grid's resolution without curing it.
+        """
+        if self.size is None or len(T) == 0:
+            return np.zeros(len(T), dtype=bool)
+        lens, _, _ = _tri_measures(self._pts, T, self.sampler)
+        return lens.max(axis=1) * self.h < SMALL * self.size
+
     def _exempt(self, T: np.ndarray) -> np.ndarray:
         """Triangles at an input corner sharper than ``θ_min`` (they cannot meet ρ*).
 
@@ -1052,7 +1122,7 @@ class _Mesher:
         resolution (:meth:`_grid_limited`), where the pixel grid cannot place
         a better point.
         """
-        out = self._grid_limited(T)
+        out = self._grid_limited(T) | self._small(T)
         P = self._pts
         for idx in self._sharp_corners():
             out |= (T == idx).any(axis=1)
@@ -1232,6 +1302,7 @@ def mesh(
     time_limit: float | None = TIME_LIMIT,
     progress: bool = False,
     curved_edges: bool = False,
+    smooth: int = 10,
 ) -> Mesh:
     """Anisotropic triangle mesh of a planar domain by geodesic Delaunay refinement.
 
@@ -1288,6 +1359,7 @@ def mesh(
         if not np.isfinite(rho) or rho <= 0.5:
             raise ValueError(f"rho must be a number > 0.5 (ρ* ≥ 1 recommended), got {rho!r}")
     radius = None
+    target = None
     if max_radius is not None:
         radius = float(max_radius)
         if not np.isfinite(radius) or radius <= 0:
@@ -1302,6 +1374,7 @@ def mesh(
             if not np.isfinite(s) or s <= 0:
                 raise ValueError(f"size must be a positive number or 'unit', got {size!r}")
         radius = s * UNIT_RADIUS
+        target = s
     if rho is None and radius is None:
         rho = math.sqrt(2.0)
     if int(max_points) < 3:
@@ -1310,7 +1383,7 @@ def mesh(
         time_limit = float(time_limit)
         if not time_limit > 0:
             raise ValueError(f"time_limit must be > 0 seconds or None, got {time_limit!r}")
-    m = _Mesher(domain, metric, rho, radius, int(max_points), progress, time_limit)
+    m = _Mesher(domain, metric, rho, radius, int(max_points), progress, time_limit, target)
     if not hasattr(m, "prop") and not hasattr(_propagation_class(), "voronoi"):
         raise RuntimeError("anigeo.mesh needs Propagation.voronoi() (anigeo.voronoi, issue 3)")
     vor = m.run()
@@ -1319,6 +1392,8 @@ def mesh(
     loops = m.loops()
     sampler = _metric_sampler(metric, h)
     P, T, loops = _assemble(P, vor, loops, sampler, m.stats)
+    if smooth:
+        P, T = _optimise(P, T, loops, metric, h, target or 1.0, int(smooth), m.stats)
     m.stats["n_points"] = int(len(P))
     m.stats["n_triangles"] = int(len(T))
     m.stats["seconds"] = time.perf_counter() - t0
@@ -1327,6 +1402,25 @@ def mesh(
         out.curved_edges = _curved(out, vor, h)
     out.check()
     return out
+
+
+def _optimise(P, T, loops, metric: Metric, h: float, size: float, iterations: int, stats):
+    """Quality flips and metric smoothing of the straight-edge mesh (interior points move).
+
+    Returns new ``(points, triangles)``; boundary points and boundary edges stay.
+    """
+    from ._mesh_opt_kernels import optimise
+
+    H = np.stack([metric.h00, metric.h01, metric.h11], axis=-1) * (h * h / (size * size))
+    X = np.ascontiguousarray(P / h)
+    T2 = np.ascontiguousarray(T, dtype=np.int64).copy()
+    fixed = np.zeros(len(X), dtype=bool)
+    for lp in loops:
+        fixed[np.asarray(lp)] = True
+    flips, moves = optimise(X, np.ascontiguousarray(H), T2, fixed, iterations, 0.5)
+    stats["smooth_flips"] = int(flips)
+    stats["smooth_moves"] = int(moves)
+    return X * h, T2
 
 
 def _propagation_class():

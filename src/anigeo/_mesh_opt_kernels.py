@@ -1,0 +1,245 @@
+"""Numba kernels of the mesh optimisation (quality flips and metric smoothing).
+
+Points are in pixel coordinates ``(i, j)``; the metric is the grid's, sampled
+bilinearly and scaled so that a target edge has length 1. A triangle's
+quality is ``Q = 4√3 sqrt(det M) area / Σ l²`` with ``M`` the metric at its
+centroid (the measure of :func:`anigeo.mesh_quality`). Every move keeps every
+triangle positively oriented, so a valid triangulation stays valid.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+SQRT3_4 = 4.0 * math.sqrt(3.0)
+
+
+@njit(cache=True, inline="always")
+def _metric_at(H, x, y):
+    """Bilinear ``(h00, h01, h11)`` of the grid metric ``H`` (n0, n1, 3) at pixel ``(x, y)``."""
+    n0, n1 = H.shape[0], H.shape[1]
+    x = min(max(x, 0.0), n0 - 1.0)
+    y = min(max(y, 0.0), n1 - 1.0)
+    i = min(int(x), n0 - 2) if n0 > 1 else 0
+    j = min(int(y), n1 - 2) if n1 > 1 else 0
+    fx = x - i if n0 > 1 else 0.0
+    fy = y - j if n1 > 1 else 0.0
+    i1 = i + 1 if n0 > 1 else i
+    j1 = j + 1 if n1 > 1 else j
+    w00 = (1 - fx) * (1 - fy)
+    w01 = (1 - fx) * fy
+    w10 = fx * (1 - fy)
+    w11 = fx * fy
+    a = w00 * H[i, j, 0] + w01 * H[i, j1, 0] + w10 * H[i1, j, 0] + w11 * H[i1, j1, 0]
+    b = w00 * H[i, j, 1] + w01 * H[i, j1, 1] + w10 * H[i1, j, 1] + w11 * H[i1, j1, 1]
+    c = w00 * H[i, j, 2] + w01 * H[i, j1, 2] + w10 * H[i1, j, 2] + w11 * H[i1, j1, 2]
+    return a, b, c
+
+
+@njit(cache=True)
+def _quality(H, ax, ay, bx, by, cx, cy):
+    """Metric quality Q of triangle (a, b, c); <= 0 when it is not counter-clockwise."""
+    area2 = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+    if area2 <= 0.0:
+        return area2  # a negative number: any valid triangle is better
+    m0, m1, m2 = _metric_at(H, (ax + bx + cx) / 3.0, (ay + by + cy) / 3.0)
+    det = m0 * m2 - m1 * m1
+    if det <= 0.0:
+        return 0.0
+    s = 0.0
+    ux, uy = bx - ax, by - ay
+    s += m0 * ux * ux + 2.0 * m1 * ux * uy + m2 * uy * uy
+    ux, uy = cx - bx, cy - by
+    s += m0 * ux * ux + 2.0 * m1 * ux * uy + m2 * uy * uy
+    ux, uy = ax - cx, ay - cy
+    s += m0 * ux * ux + 2.0 * m1 * ux * uy + m2 * uy * uy
+    return SQRT3_4 * math.sqrt(det) * 0.5 * area2 / s
+
+
+@njit(cache=True)
+def _tri_q(P, H, T, t):
+    a, b, c = T[t, 0], T[t, 1], T[t, 2]
+    return _quality(H, P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1])
+
+
+@njit(cache=True)
+def neighbours(T, n_points):
+    """``Nb[t, k]``: the triangle across the edge of ``t`` opposite its vertex ``k`` (-1: none)."""
+    m = T.shape[0]
+    keys = np.empty(3 * m, dtype=np.int64)
+    for t in range(m):
+        for k in range(3):
+            u, v = T[t, (k + 1) % 3], T[t, (k + 2) % 3]
+            lo, hi = min(u, v), max(u, v)
+            keys[3 * t + k] = lo * n_points + hi
+    order = np.argsort(keys)
+    Nb = -np.ones((m, 3), dtype=np.int64)
+    r = 0
+    while r < 3 * m - 1:
+        e0, e1 = order[r], order[r + 1]
+        if keys[e0] == keys[e1]:
+            Nb[e0 // 3, e0 % 3] = e1 // 3
+            Nb[e1 // 3, e1 % 3] = e0 // 3
+            r += 2
+        else:
+            r += 1
+    return Nb
+
+
+@njit(cache=True)
+def _slot(T, t, u, v):
+    """Local index of the vertex of ``t`` opposite the edge ``{u, v}`` (-1 if absent)."""
+    for k in range(3):
+        a, b = T[t, (k + 1) % 3], T[t, (k + 2) % 3]
+        if (a == u and b == v) or (a == v and b == u):
+            return k
+    return -1
+
+
+@njit(cache=True)
+def flip_pass(P, H, T, Nb, max_sweeps):
+    """Flip interior edges while the smaller Q of the two triangles grows. Returns flips."""
+    m = T.shape[0]
+    flips = 0
+    for _sweep in range(max_sweeps):
+        changed = 0
+        for t in range(m):
+            for k in range(3):
+                s = Nb[t, k]
+                if s < 0 or s < t:
+                    continue
+                w, u, v = T[t, k], T[t, (k + 1) % 3], T[t, (k + 2) % 3]
+                ks = _slot(T, s, u, v)
+                if ks < 0:
+                    continue
+                x = T[s, ks]
+                q_old = min(_tri_q(P, H, T, t), _tri_q(P, H, T, s))
+                q1 = _quality(H, P[w, 0], P[w, 1], P[u, 0], P[u, 1], P[x, 0], P[x, 1])
+                if q1 <= q_old * (1.0 + 1e-9):
+                    continue
+                q2 = _quality(H, P[x, 0], P[x, 1], P[v, 0], P[v, 1], P[w, 0], P[w, 1])
+                if min(q1, q2) <= q_old * (1.0 + 1e-9) or min(q1, q2) <= 0.0:
+                    continue
+                # outer neighbours before the flip
+                n_tv = Nb[t, (k + 2) % 3]  # across (w, u): opposite v in t
+                n_tu = Nb[t, (k + 1) % 3]  # across (v, w): opposite u in t
+                n_su = Nb[s, (ks + 2) % 3] if T[s, (ks + 2) % 3] == u else Nb[s, (ks + 1) % 3]
+                n_sv = Nb[s, (ks + 1) % 3] if T[s, (ks + 1) % 3] == v else Nb[s, (ks + 2) % 3]
+                # t' = (w, u, x), s' = (x, v, w)
+                T[t, 0], T[t, 1], T[t, 2] = w, u, x
+                T[s, 0], T[s, 1], T[s, 2] = x, v, w
+                Nb[t, 0], Nb[t, 1], Nb[t, 2] = n_sv, s, n_tv
+                Nb[s, 0], Nb[s, 1], Nb[s, 2] = n_tu, t, n_su
+                if n_sv >= 0:
+                    j = _slot(T, n_sv, u, x)
+                    Nb[n_sv, j] = t
+                if n_tu >= 0:
+                    j = _slot(T, n_tu, v, w)
+                    Nb[n_tu, j] = s
+                changed += 1
+                break  # t changed: its other edges are seen in the next sweep
+        flips += changed
+        if changed == 0:
+            break
+    return flips
+
+
+@njit(cache=True)
+def _incidence(T, n_points):
+    cnt = np.zeros(n_points + 1, dtype=np.int64)
+    for t in range(T.shape[0]):
+        for k in range(3):
+            cnt[T[t, k] + 1] += 1
+    for v in range(n_points):
+        cnt[v + 1] += cnt[v]
+    ptr = cnt.copy()
+    idx = np.empty(3 * T.shape[0], dtype=np.int64)
+    fill = cnt[:-1].copy()
+    for t in range(T.shape[0]):
+        for k in range(3):
+            v = T[t, k]
+            idx[fill[v]] = t
+            fill[v] += 1
+    return ptr, idx
+
+
+@njit(cache=True)
+def _star_q(P, H, T, ptr, idx, v, px, py):
+    """(min Q, mean Q) of the triangles around ``v`` with ``v`` moved to ``(px, py)``."""
+    qmin = 1e300
+    qsum = 0.0
+    for r in range(ptr[v], ptr[v + 1]):
+        t = idx[r]
+        a, b, c = T[t, 0], T[t, 1], T[t, 2]
+        ax, ay = (px, py) if a == v else (P[a, 0], P[a, 1])
+        bx, by = (px, py) if b == v else (P[b, 0], P[b, 1])
+        cx, cy = (px, py) if c == v else (P[c, 0], P[c, 1])
+        q = _quality(H, ax, ay, bx, by, cx, cy)
+        qmin = min(qmin, q)
+        qsum += q
+    return qmin, qsum / max(ptr[v + 1] - ptr[v], 1)
+
+
+@njit(cache=True)
+def smooth_pass(P, H, T, fixed, ptr, idx, q_floor):
+    """Move each free vertex toward the point where its edges have metric length 1.
+
+    For each edge ``(v, w)`` of the star, the point at unit metric distance from
+    ``w`` toward ``v`` is a target; ``v`` moves to their mean (steps 1, 1/2, 1/4)
+    if the star's smallest Q does not drop, or stays at least ``q_floor`` while
+    the star's mean Q grows. Returns the number of moved vertices.
+    """
+    moved = 0
+    for v in range(P.shape[0]):
+        if fixed[v] or ptr[v + 1] == ptr[v]:
+            continue
+        px, py = P[v, 0], P[v, 1]
+        tx = 0.0
+        ty = 0.0
+        cnt = 0
+        for r in range(ptr[v], ptr[v + 1]):
+            t = idx[r]
+            for k in range(3):
+                w = T[t, k]
+                if w == v:
+                    continue
+                ex, ey = px - P[w, 0], py - P[w, 1]
+                m0, m1, m2 = _metric_at(H, 0.5 * (px + P[w, 0]), 0.5 * (py + P[w, 1]))
+                ll = math.sqrt(max(m0 * ex * ex + 2.0 * m1 * ex * ey + m2 * ey * ey, 1e-300))
+                tx += P[w, 0] + ex / ll
+                ty += P[w, 1] + ey / ll
+                cnt += 1
+        tx /= cnt
+        ty /= cnt
+        qmin0, qmean0 = _star_q(P, H, T, ptr, idx, v, px, py)
+        step = 1.0
+        for _ in range(3):
+            nx, ny = px + step * (tx - px), py + step * (ty - py)
+            qmin1, qmean1 = _star_q(P, H, T, ptr, idx, v, nx, ny)
+            if qmin1 > 0.0 and (
+                qmin1 >= qmin0 or (qmin1 >= q_floor and qmean1 > qmean0 and qmin1 >= 0.8 * qmin0)
+            ):
+                P[v, 0], P[v, 1] = nx, ny
+                moved += 1
+                break
+            step *= 0.5
+    return moved
+
+
+@njit(cache=True)
+def optimise(P, H, T, fixed, iterations, q_floor):
+    """Alternate quality flips and smoothing; returns (flips, moves). Edits P and T in place."""
+    n = P.shape[0]
+    flips = 0
+    moves = 0
+    for _it in range(iterations):
+        Nb = neighbours(T, n)
+        flips += flip_pass(P, H, T, Nb, 50)
+        ptr, idx = _incidence(T, n)
+        moves += smooth_pass(P, H, T, fixed, ptr, idx, q_floor)
+    Nb = neighbours(T, n)
+    flips += flip_pass(P, H, T, Nb, 50)
+    return flips, moves
