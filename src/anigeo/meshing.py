@@ -582,12 +582,39 @@ class _Mesher:
         return np.clip(out, 0, [n0 - 1, n1 - 1])
 
     def _pixel_of(self, pts: np.ndarray) -> np.ndarray:
-        n1 = self.dom.mask.shape[1]
-        out = np.empty(len(pts), dtype=np.int64)
-        for k, p in enumerate(pts):
-            q = self._fm_point(p)
-            r = np.rint(q).astype(np.int64)
-            out[k] = r[0] * n1 + r[1]
+        """Flat index of the pixel that :meth:`_fm_point` would seed for each point."""
+        mask = self.dom.mask
+        n0, n1 = mask.shape
+        p = np.asarray(pts, dtype=np.float64).reshape(-1, 2)
+        q = np.stack([np.clip(p[:, 0], 0.0, n0 - 1.0), np.clip(p[:, 1], 0.0, n1 - 1.0)], axis=1)
+        r = np.rint(q).astype(np.int64)
+        ok = mask[r[:, 0], r[:, 1]] & (q == p).all(axis=1)
+        out = r[:, 0] * n1 + r[:, 1]
+        bad = np.flatnonzero(~ok)
+        if bad.size:
+            # nearest inside pixel centre among the 4 x 4 around (as _fm_point)
+            base = np.floor(q[bad]).astype(np.int64)
+            best = np.full(bad.size, np.inf)
+            pick = np.zeros((bad.size, 2), dtype=np.int64)
+            for di in (-1, 0, 1, 2):
+                for dj in (-1, 0, 1, 2):
+                    c = base + (di, dj)
+                    valid = (c[:, 0] >= 0) & (c[:, 0] < n0) & (c[:, 1] >= 0) & (c[:, 1] < n1)
+                    cc = np.where(valid[:, None], c, 0)
+                    valid &= mask[cc[:, 0], cc[:, 1]]
+                    dd = np.where(valid, np.hypot(*(c - p[bad]).T), np.inf)
+                    better = dd < best
+                    best[better] = dd[better]
+                    pick[better] = c[better]
+            if not np.isfinite(best).all():
+                k = int(bad[np.flatnonzero(~np.isfinite(best))[0]])
+                raise ValueError(
+                    f"boundary point {tuple(p[k])} has no domain pixel within 2 pixels"
+                )
+            f = pick + np.clip(q[bad] - pick, -0.45, 0.45)
+            f = np.stack([np.clip(f[:, 0], 0, n0 - 1), np.clip(f[:, 1], 0, n1 - 1)], axis=1)
+            rr = np.rint(f).astype(np.int64)
+            out[bad] = rr[:, 0] * n1 + rr[:, 1]
         return out
 
     # ------------------------------------------------------------- seeds
@@ -889,10 +916,9 @@ class _Mesher:
 
         Vertices are taken by decreasing ``ρ`` (while some ``ρ > ρ*``), else by
         decreasing ``U`` (while some ``U > U*``). One diagram serves a batch of
-        insertions: a vertex is skipped when one of its seeds is a seed or a
-        Delaunay neighbour of a seed of a vertex already tried from this
-        diagram, so the batch is an independent set of far-apart triangles,
-        each still the worst of its neighbourhood.
+        insertions: a vertex is skipped once an insertion of the batch has
+        lowered the distance at its pixel (its triangle is gone), so each
+        insertion is still the worst vertex of the diagram as it stands.
         """
         V = np.asarray(vor.vertices, dtype=np.float64)
         if len(V) == 0:
@@ -927,20 +953,22 @@ class _Mesher:
             cand = pending(U > self.radius, U)
         if not cand:
             return False
-        ptr, nbr = self._adjacency(vor)
-        locked = np.zeros(vor.n_seeds, dtype=bool)
+        n0, n1 = self.prop.shape
+        dist = self.prop.distance.reshape(-1)
+        vi = np.array([v for v, _ in cand], dtype=np.int64)
+        pix = np.clip(np.rint(V[vi, 0]), 0, n0 - 1).astype(np.int64) * n1 + np.clip(
+            np.rint(V[vi, 1]), 0, n1 - 1
+        ).astype(np.int64)
+        d0 = dist[pix].copy()
         done = tried = 0
-        for v, key in cand:
-            tri = T[v]
-            if locked[tri].any():
+        for r, (v, key) in enumerate(cand):
+            # An insertion of this batch reached the vertex: its triangle is gone.
+            if dist[pix[r]] < d0[r]:
                 continue
             if self._full() or self._out_of_time():
                 break
             tried += 1
             ok = self._try_interior(V[v], key)
-            for s in tri.tolist():
-                locked[nbr[ptr[s] : ptr[s + 1]]] = True
-            locked[tri] = True
             if ok:
                 self.stats["inserted_vertices"] += 1
                 done += 1
