@@ -230,8 +230,58 @@ def smooth_pass(P, H, T, fixed, ptr, idx, q_floor):
 
 
 @njit(cache=True)
+def maxmin_pass(P, H, T, fixed, ptr, idx, q_below):
+    """Pattern search on each free vertex whose star has a triangle below ``q_below``.
+
+    Eight directions, the step starting at a quarter of the shortest star edge
+    (pixels) and halving four times; the move that most raises the star's
+    smallest Q is kept. Returns the number of moved vertices.
+    """
+    moved = 0
+    for v in range(P.shape[0]):
+        if fixed[v] or ptr[v + 1] == ptr[v]:
+            continue
+        px, py = P[v, 0], P[v, 1]
+        q0, _ = _star_q(P, H, T, ptr, idx, v, px, py)
+        if q0 >= q_below:
+            continue
+        emin = 1e300
+        for r in range(ptr[v], ptr[v + 1]):
+            t = idx[r]
+            for k in range(3):
+                w = T[t, k]
+                if w != v:
+                    emin = min(emin, math.hypot(P[w, 0] - px, P[w, 1] - py))
+        step = 0.25 * emin
+        best = q0
+        bx, by = px, py
+        for _level in range(5):
+            improved = False
+            for d in range(8):
+                ang = d * (math.pi / 4.0)
+                nx, ny = bx + step * math.cos(ang), by + step * math.sin(ang)
+                q1, _ = _star_q(P, H, T, ptr, idx, v, nx, ny)
+                if q1 > best * (1.0 + 1e-6):
+                    best = q1
+                    cx, cy = nx, ny
+                    improved = True
+            if improved:
+                bx, by = cx, cy
+            else:
+                step *= 0.5
+        if best > q0:
+            P[v, 0], P[v, 1] = bx, by
+            moved += 1
+    return moved
+
+
+@njit(cache=True)
 def optimise(P, H, T, fixed, iterations, q_floor):
-    """Alternate quality flips and smoothing; returns (flips, moves). Edits P and T in place."""
+    """Alternate quality flips and smoothing; returns (flips, moves). Edits P and T in place.
+
+    Each iteration: flips, length-equalising smoothing, flips, then a max-min
+    pattern search on the vertices of triangles with Q below 0.8.
+    """
     n = P.shape[0]
     flips = 0
     moves = 0
@@ -240,6 +290,10 @@ def optimise(P, H, T, fixed, iterations, q_floor):
         flips += flip_pass(P, H, T, Nb, 50)
         ptr, idx = _incidence(T, n)
         moves += smooth_pass(P, H, T, fixed, ptr, idx, q_floor)
+        Nb = neighbours(T, n)
+        flips += flip_pass(P, H, T, Nb, 50)
+        ptr, idx = _incidence(T, n)
+        moves += maxmin_pass(P, H, T, fixed, ptr, idx, 0.8)
     Nb = neighbours(T, n)
     flips += flip_pass(P, H, T, Nb, 50)
     return flips, moves

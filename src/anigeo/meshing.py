@@ -80,6 +80,15 @@ GRID_EDGE = 3.0
 #: of it are not refined for quality (see ``_Mesher._small``).
 SMALL = 0.5
 
+STRAIGHT = True
+
+#: Input corners below this metric angle (degrees) get graded boundary seeds.
+GRADED_CORNER = 60.0
+
+#: Metric distortion over a triangle above which it is not refined for quality
+#: (see ``_Mesher._distorted``).
+DISTORTION = 4.0
+
 #: Default wall-clock budget of the refinement, seconds (``mesh(time_limit=...)``).
 TIME_LIMIT = 600.0
 
@@ -475,6 +484,35 @@ def mesh_quality(mesh, metric) -> dict:
 
 
 # ============================================================================ mesher
+def _piece_params(length: float, size: float, ga: float | None, gb: float | None) -> np.ndarray:
+    """Metric offsets of the boundary seeds on one straight piece, its start corner first.
+
+    ``length`` is the piece's metric length and ``size`` the target spacing. At
+    an end whose corner is sharp (``g = 2 sin(α/2)``, the length of a rung
+    across the wedge per unit distance from the corner) the seeds are graded
+    geometrically by ``1 + g`` up to distance ``size / g``, where rungs reach
+    the target: the wedge is then filled by well-shaped triangles between
+    rungs, not by slivers between far seeds on its two sides. In between the
+    spacing is uniform, about ``size``.
+    """
+
+    def rungs(g):
+        if g is None:
+            return np.zeros(0)
+        top = min(size / g, 0.5 * length)
+        j = int(math.floor(math.log(max(top / (0.5 * size), 1.0)) / math.log1p(g)))
+        return top / (1.0 + g) ** np.arange(min(j, 12), -1, -1)  # ascending, last = top
+
+    ra, rb = rungs(ga), rungs(gb)
+    lo = ra[-1] if ra.size else 0.0
+    hi = length - rb[-1] if rb.size else length
+    k = max(1, int(round((hi - lo) / size)))
+    mid = lo + (hi - lo) * np.arange(k + 1) / k
+    t = np.concatenate([[0.0], ra, mid, length - rb[::-1]])
+    t = t[t < length - 1e-9 * max(length, 1.0)]  # the end corner belongs to the next piece
+    return np.unique(t)
+
+
 class _Curve:
     """Boundary seeds on one curve, sorted by arc length, and the curve's samples."""
 
@@ -729,10 +767,22 @@ class _Mesher:
         out = []
         for a, b in zip(cuts[:-1], cuts[1:], strict=True):
             la, lb = np.interp([a, b], s2, cum2)
-            k = max(1 if len(c.corners) else 3, int(round((lb - la) / self.size)))
-            targets = la + (lb - la) * np.arange(k) / k
-            out.append(np.interp(targets, cum2, s2))
+            if len(c.corners):
+                ga = self._corner_grading(c, a)
+                gb = self._corner_grading(c, b % c.length)
+                t = _piece_params(lb - la, self.size, ga, gb)
+            else:
+                k = max(3, int(round((lb - la) / self.size)))
+                t = (lb - la) * np.arange(k) / k
+            out.append(np.interp(la + t, cum2, s2))
         return np.unique(np.concatenate(out) % c.length)
+
+    def _corner_grading(self, curve, s: float) -> float | None:
+        """Rung ratio ``2 sin(α/2)`` of a corner of metric angle ``α`` under 60°, else None."""
+        ang = self._corner_angle(curve, s)
+        if ang >= GRADED_CORNER:
+            return None
+        return 2.0 * math.sin(math.radians(ang) / 2.0)
 
     def _corner_angle(self, curve, s: float) -> float:
         """Interior angle (degrees) of the domain at the curve vertex of arc length ``s``.
@@ -947,7 +997,10 @@ class _Mesher:
             ex = self._exempt(T)
             use = np.isfinite(rs) & ~ex & self.straight
             rho = np.where(use, np.maximum(rho, rs), rho)
-            rho = np.where(self._small(T), 0.0, rho)
+            tiny = self._small(T) | self._distorted(T)
+            if self.size is not None:
+                tiny |= U < SMALL * self.radius
+            rho = np.where(tiny, 0.0, rho)
             cand = pending(np.isfinite(rho) & (rho > self.rho), rho)
         if not cand and self.radius is not None:
             cand = pending(U > self.radius, U)
@@ -1001,6 +1054,8 @@ class _Mesher:
             if cell.size == 0:
                 continue
             p = cell[np.argmax(dist[cell])]
+            if self.size is not None and dist[p] < SMALL * self.radius:
+                continue  # a tiny cell: left to the repair, as in _fix_overlaps
             pt = np.array(np.unravel_index(p, self.prop.shape), dtype=float)
             if ("iso", int(k)) in self.rejected:
                 continue
@@ -1017,15 +1072,30 @@ class _Mesher:
         V = np.asarray(vor.vertices, dtype=np.float64)
         U = np.asarray(vor.vertex_distances, dtype=np.float64)
         T = np.asarray(vor.triangles, dtype=np.int64)
+        # Pairs of triangles already finer than asked are left to the repair
+        # (_assemble): near a singular point of the metric (the centre of a
+        # circular field) fixing them cascades to the grid's resolution.
+        small = self._small(T)
+        pairs = pairs[~(small[pairs[:, 0]] & small[pairs[:, 1]])]
+        dist = self.prop.distance.reshape(-1)
+        n0, n1 = self.prop.shape
+        done = 0
         for a, b in pairs:
             for v in sorted((int(a), int(b)), key=lambda x: -U[x]):
                 key = ("ov", tuple(sorted(T[v].tolist())))
                 if key in self.rejected:
                     continue
+                i = min(max(int(round(V[v, 0])), 0), n0 - 1)
+                j = min(max(int(round(V[v, 1])), 0), n1 - 1)
+                if dist[i * n1 + j] < U[v] - 1e-9 * max(U[v], 1.0):
+                    break  # an insertion of this pass reached the pair
+                if self._full() or self._out_of_time():
+                    break
                 if self._try_interior(V[v], key):
                     self.stats["overlap_fixes"] += 1
-                    return True
-        return False
+                    done += 1
+                    break
+        return done > 0
 
     # ------------------------------------------------------------- main loop
     def run(self):
@@ -1051,10 +1121,10 @@ class _Mesher:
                     continue
                 if self._fix_overlaps(vor):
                     continue
-                if self.rho is not None and not self.straight:
+                if STRAIGHT and self.rho is not None and not self.straight:
                     self._start_straight_checks()
                     continue
-                if self._refine_output(vor):
+                if STRAIGHT and self._refine_output(vor):
                     continue
                 # nothing left to do, unless a step stopped early on a budget
                 if self._full():
@@ -1142,6 +1212,34 @@ class _Mesher:
         lens, _, _ = _tri_measures(self._pts, T, self.sampler)
         return lens.max(axis=1) * self.h < SMALL * self.size
 
+    def _distorted(self, T: np.ndarray) -> np.ndarray:
+        """Triangles over which the metric changes by more than ``DISTORTION``.
+
+        For two vertex metrics ``A`` and ``B`` the distortion is the largest
+        eigenvalue of ``A⁻¹B`` or ``B⁻¹A`` (the squared ratio of the lengths they
+        give one vector, at its worst). Above ``DISTORTION`` no straight-edge
+        triangle is well shaped in both, so a quality bound cannot be met by
+        refining: near a singular point of the metric (the centre of a circular
+        field) the distortion does not fall with the triangle's size, and
+        refinement would cascade to the grid's resolution.
+        """
+        if len(T) == 0:
+            return np.zeros(0, dtype=bool)
+        h00, h01, h11 = self.sampler(self._pts[T].reshape(-1, 2))
+        h00, h01, h11 = (x.reshape(-1, 3) for x in (h00, h01, h11))
+        det = np.maximum(h00 * h11 - h01 * h01, 1e-300)
+        worst = np.zeros(len(T))
+        for x, y in ((0, 1), (1, 2), (2, 0)):
+            # tr(A⁻¹B) and det(B)/det(A) give the two eigenvalues of A⁻¹B
+            tr = (h11[:, x] * h00[:, y] - 2 * h01[:, x] * h01[:, y] + h00[:, x] * h11[:, y]) / det[
+                :, x
+            ]
+            dr = det[:, y] / det[:, x]
+            disc = np.sqrt(np.maximum(tr * tr / 4 - dr, 0))
+            lmax, lmin = tr / 2 + disc, np.maximum(tr / 2 - disc, 1e-300)
+            worst = np.maximum(worst, np.maximum(lmax, 1 / lmin))
+        return worst > DISTORTION
+
     def _exempt(self, T: np.ndarray) -> np.ndarray:
         """Triangles at an input corner sharper than ``θ_min`` (they cannot meet ρ*).
 
@@ -1150,7 +1248,7 @@ class _Mesher:
         resolution (:meth:`_grid_limited`), where the pixel grid cannot place
         a better point.
         """
-        out = self._grid_limited(T) | self._small(T)
+        out = self._grid_limited(T) | self._small(T) | self._distorted(T)
         P = self._pts
         for idx in self._sharp_corners():
             out |= (T == idx).any(axis=1)
