@@ -1221,10 +1221,13 @@ class _Mesher:
         triangle is well shaped in both, so a quality bound cannot be met by
         refining: near a singular point of the metric (the centre of a circular
         field) the distortion does not fall with the triangle's size, and
-        refinement would cascade to the grid's resolution.
+        refinement would cascade to the grid's resolution. Only with a size
+        target (then every triangle is at most about the target size, where a
+        metric turning this fast cannot be followed); without one a coarse
+        triangle of a smooth field is distorted only because it is large.
         """
-        if len(T) == 0:
-            return np.zeros(0, dtype=bool)
+        if self.size is None or len(T) == 0:
+            return np.zeros(len(T), dtype=bool)
         h00, h01, h11 = self.sampler(self._pts[T].reshape(-1, 2))
         h00, h01, h11 = (x.reshape(-1, 3) for x in (h00, h01, h11))
         det = np.maximum(h00 * h11 - h01 * h01, 1e-300)
