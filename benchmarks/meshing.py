@@ -203,6 +203,8 @@ def main(argv=None):
     # Warm numba's caches so that compile/load time is not counted for either mesher.
     warm = Domain.from_polygons([[(0, 0), (0, 1), (1, 1), (1, 0)]], (41, 41), 1 / 40)
     mesh(warm, Metric.constant(np.eye(2) * 16, (41, 41)), size="unit")
+    import scipy.spatial  # noqa: F401  (the mesh repair's first import, ~0.1 s)
+
     rows = []
     for case in args.cases:
         ideal = ideal_count(case)

@@ -184,19 +184,40 @@ def _star_q(P, H, T, ptr, idx, v, px, py):
 
 
 @njit(cache=True)
-def smooth_pass(P, H, T, fixed, ptr, idx, q_floor):
-    """Move each free vertex toward the point where its edges have metric length 1.
+def _edge_len(H, ax, ay, bx, by):
+    ex, ey = ax - bx, ay - by
+    m0, m1, m2 = _metric_at(H, 0.5 * (ax + bx), 0.5 * (ay + by))
+    return math.sqrt(max(m0 * ex * ex + 2.0 * m1 * ex * ey + m2 * ey * ey, 1e-300))
 
-    For each edge ``(v, w)`` of the star, the point at unit metric distance from
-    ``w`` toward ``v`` is a target; ``v`` moves to their mean (steps 1, 1/2, 1/4)
-    if the star's smallest Q does not drop, or stays at least ``q_floor`` while
-    the star's mean Q grows. Returns the number of moved vertices.
+
+@njit(cache=True)
+def smooth_pass(P, H, T, fixed, ptr, idx, q_floor, unit):
+    """Move each free vertex toward the point where its edges have the target length.
+
+    The target is 1 (``unit``) or the mean metric length of the star's edges.
+    For each edge ``(v, w)`` of the star, the point at the target metric
+    distance from ``w`` toward ``v`` is a target; ``v`` moves to their mean
+    (steps 1, 1/2, 1/4) if the star's smallest Q does not drop, or stays at
+    least ``q_floor`` while the star's mean Q grows. Returns the number of moved
+    vertices.
     """
     moved = 0
     for v in range(P.shape[0]):
         if fixed[v] or ptr[v + 1] == ptr[v]:
             continue
         px, py = P[v, 0], P[v, 1]
+        target = 1.0
+        if not unit:
+            tot = 0.0
+            cnt = 0
+            for r in range(ptr[v], ptr[v + 1]):
+                t = idx[r]
+                for k in range(3):
+                    w = T[t, k]
+                    if w != v:
+                        tot += _edge_len(H, px, py, P[w, 0], P[w, 1])
+                        cnt += 1
+            target = tot / cnt
         tx = 0.0
         ty = 0.0
         cnt = 0
@@ -206,11 +227,9 @@ def smooth_pass(P, H, T, fixed, ptr, idx, q_floor):
                 w = T[t, k]
                 if w == v:
                     continue
-                ex, ey = px - P[w, 0], py - P[w, 1]
-                m0, m1, m2 = _metric_at(H, 0.5 * (px + P[w, 0]), 0.5 * (py + P[w, 1]))
-                ll = math.sqrt(max(m0 * ex * ex + 2.0 * m1 * ex * ey + m2 * ey * ey, 1e-300))
-                tx += P[w, 0] + ex / ll
-                ty += P[w, 1] + ey / ll
+                ll = _edge_len(H, px, py, P[w, 0], P[w, 1]) / target
+                tx += P[w, 0] + (px - P[w, 0]) / ll
+                ty += P[w, 1] + (py - P[w, 1]) / ll
                 cnt += 1
         tx /= cnt
         ty /= cnt
@@ -276,7 +295,7 @@ def maxmin_pass(P, H, T, fixed, ptr, idx, q_below):
 
 
 @njit(cache=True)
-def optimise(P, H, T, fixed, iterations, q_floor):
+def optimise(P, H, T, fixed, iterations, q_floor, unit):
     """Alternate quality flips and smoothing; returns (flips, moves). Edits P and T in place.
 
     Each iteration: flips, length-equalising smoothing, flips, then a max-min
@@ -289,7 +308,7 @@ def optimise(P, H, T, fixed, iterations, q_floor):
         Nb = neighbours(T, n)
         flips += flip_pass(P, H, T, Nb, 50)
         ptr, idx = _incidence(T, n)
-        moves += smooth_pass(P, H, T, fixed, ptr, idx, q_floor)
+        moves += smooth_pass(P, H, T, fixed, ptr, idx, q_floor, unit)
         Nb = neighbours(T, n)
         flips += flip_pass(P, H, T, Nb, 50)
         ptr, idx = _incidence(T, n)

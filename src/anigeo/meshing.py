@@ -89,6 +89,9 @@ GRADED_CORNER = 60.0
 #: (see ``_Mesher._distorted``).
 DISTORTION = 4.0
 
+#: Optimisation iterations after the refinement when a size target is given.
+SMOOTH = 10
+
 #: Default wall-clock budget of the refinement, seconds (``mesh(time_limit=...)``).
 TIME_LIMIT = 600.0
 
@@ -538,6 +541,7 @@ class _Mesher:
         progress,
         time_limit=None,
         size=None,
+        smooth=0,
     ):
         self.t0 = time.perf_counter()
         self.time_limit = time_limit
@@ -547,6 +551,7 @@ class _Mesher:
         self.rho = rho
         self.radius = radius
         self.size = size
+        self.smooth = smooth
         self.max_points = max_points
         self.progress = progress
         self.stats = {
@@ -1124,7 +1129,10 @@ class _Mesher:
                 if STRAIGHT and self.rho is not None and not self.straight:
                     self._start_straight_checks()
                     continue
-                if STRAIGHT and self._refine_output(vor):
+                # With a size target the optimiser (mesh(smooth=...)) takes the
+                # output's slivers: the output checks rerun the repair each round
+                # and added 10% points on the circular field for little gain.
+                if (not self.smooth or self.size is None) and self._refine_output(vor):
                     continue
                 # nothing left to do, unless a step stopped early on a budget
                 if self._full():
@@ -1136,10 +1144,11 @@ class _Mesher:
             if self.bar is not None:
                 self.bar.close()
         vor = self.prop.voronoi()
-        if self.rho is not None:
+        if self.rho is not None and not (self.smooth and self.size is not None):
             # What the output keeps above ρ*: exempt triangles (sharp input corners,
             # below the grid's resolution), and any other only if a budget stopped
-            # the loop or no point could be placed in it ("stalled").
+            # the loop or no point could be placed in it ("stalled"). With
+            # smoothing, mesh() counts the slivers of the optimised mesh instead.
             _, _, bad, ex = self.output_slivers(vor)
             self.stats["slivers"] = int(bad.sum())
             self.stats["slivers_exempt"] = int((bad & ex).sum())
@@ -1431,7 +1440,7 @@ def mesh(
     time_limit: float | None = TIME_LIMIT,
     progress: bool = False,
     curved_edges: bool = False,
-    smooth: int = 10,
+    smooth: int | None = None,
 ) -> Mesh:
     """Anisotropic triangle mesh of a planar domain by geodesic Delaunay refinement.
 
@@ -1512,7 +1521,13 @@ def mesh(
         time_limit = float(time_limit)
         if not time_limit > 0:
             raise ValueError(f"time_limit must be > 0 seconds or None, got {time_limit!r}")
-    m = _Mesher(domain, metric, rho, radius, int(max_points), progress, time_limit, target)
+    if smooth is None:
+        smooth = SMOOTH if target is not None else 0
+    elif isinstance(smooth, bool) or not isinstance(smooth, (int, np.integer)) or smooth < 0:
+        raise ValueError(f"smooth must be a number of iterations >= 0, got {smooth!r}")
+    m = _Mesher(
+        domain, metric, rho, radius, int(max_points), progress, time_limit, target, int(smooth)
+    )
     if not hasattr(m, "prop") and not hasattr(_propagation_class(), "voronoi"):
         raise RuntimeError("anigeo.mesh needs Propagation.voronoi() (anigeo.voronoi, issue 3)")
     vor = m.run()
@@ -1522,7 +1537,16 @@ def mesh(
     sampler = _metric_sampler(metric, h)
     P, T, loops = _assemble(P, vor, loops, sampler, m.stats)
     if smooth:
-        P, T = _optimise(P, T, loops, metric, h, target or 1.0, int(smooth), m.stats)
+        P, T = _optimise(P, T, loops, metric, h, target, int(smooth), m.stats)
+        if rho is not None and target is not None:
+            bad = straight_rho(P, T, sampler) > rho * (1 + 1e-9)
+            corners = [m.points[k] * h for k in m._sharp_corners()]
+            at = np.zeros(len(T), dtype=bool)
+            for c in corners:
+                hit = np.flatnonzero(np.hypot(*(P - c).T) < 1e-9 * max(h, 1e-300))
+                at |= np.isin(T, hit).any(axis=1)
+            m.stats["slivers"] = int(bad.sum())
+            m.stats["slivers_exempt"] = int((bad & at).sum())
     m.stats["n_points"] = int(len(P))
     m.stats["n_triangles"] = int(len(T))
     m.stats["seconds"] = time.perf_counter() - t0
@@ -1533,20 +1557,25 @@ def mesh(
     return out
 
 
-def _optimise(P, T, loops, metric: Metric, h: float, size: float, iterations: int, stats):
+def _optimise(P, T, loops, metric: Metric, h: float, size, iterations: int, stats):
     """Quality flips and metric smoothing of the straight-edge mesh (interior points move).
 
+    ``size`` is the target metric edge length, or None: each vertex then
+    evens out its star's edges about their mean length instead.
     Returns new ``(points, triangles)``; boundary points and boundary edges stay.
     """
     from ._mesh_opt_kernels import optimise
 
-    H = np.stack([metric.h00, metric.h01, metric.h11], axis=-1) * (h * h / (size * size))
+    scale = 1.0 if size is None else 1.0 / (size * size)
+    H = np.stack([metric.h00, metric.h01, metric.h11], axis=-1) * (h * h * scale)
     X = np.ascontiguousarray(P / h)
     T2 = np.ascontiguousarray(T, dtype=np.int64).copy()
     fixed = np.zeros(len(X), dtype=bool)
     for lp in loops:
         fixed[np.asarray(lp)] = True
-    flips, moves = optimise(X, np.ascontiguousarray(H), T2, fixed, iterations, 0.5)
+    flips, moves = optimise(
+        X, np.ascontiguousarray(H), T2, fixed, iterations, 0.5, size is not None
+    )
     stats["smooth_flips"] = int(flips)
     stats["smooth_moves"] = int(moves)
     return X * h, T2
