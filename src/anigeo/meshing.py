@@ -510,10 +510,11 @@ def _piece_params(length: float, size: float, ga: float | None, gb: float | None
     lo = ra[-1] if ra.size else 0.0
     hi = length - rb[-1] if rb.size else length
     k = max(1, int(round((hi - lo) / size)))
-    mid = lo + (hi - lo) * np.arange(k + 1) / k
-    t = np.concatenate([[0.0], ra, mid, length - rb[::-1]])
-    t = t[t < length - 1e-9 * max(length, 1.0)]  # the end corner belongs to the next piece
-    return np.unique(t)
+    mid = lo + (hi - lo) * np.arange(1, k) / k
+    t = np.concatenate([[0.0], ra, [lo], mid, [hi], length - rb[-2::-1]])
+    t = np.sort(t[t < length])  # the end corner belongs to the next piece
+    tol = 1e-9 * max(length, 1.0)
+    return t[np.concatenate([[True], np.diff(t) > tol])]
 
 
 class _Curve:

@@ -1,0 +1,195 @@
+"""Unit-size meshing: boundary seeds, graded sharp corners, counts, and the optimiser
+(quality flips and smoothing keep a valid mesh and never lower a star's quality)."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from anigeo import Metric
+from anigeo._mesh_opt_kernels import _tri_q, neighbours, optimise
+from anigeo.domain import Domain
+from anigeo.meshing import _metric_sampler, _piece_params, _tri_measures, mesh, mesh_quality
+
+
+def square(n):
+    return Domain.from_polygons([[(0, 0), (0, 1), (1, 1), (1, 0)]], (n, n), 1 / (n - 1))
+
+
+def rotated(l1, l2, deg):
+    c, s = math.cos(math.radians(deg)), math.sin(math.radians(deg))
+    R = np.array([[c, -s], [s, c]])
+    return R @ np.diag([l1, l2]) @ R.T
+
+
+def ideal(metric_H, area=1.0):
+    return math.sqrt(np.linalg.det(metric_H)) * area / (math.sqrt(3) / 4)
+
+
+# ------------------------------------------------------------------ boundary seeds
+def test_piece_params_uniform_and_graded():
+    t = _piece_params(5.3, 1.0, None, None)
+    np.testing.assert_allclose(t, np.arange(5) * 5.3 / 5)
+    g = 2 * math.sin(math.radians(13) / 2)
+    t = _piece_params(20.0, 1.0, g, None)
+    assert t[0] == 0 and np.all(np.diff(t) > 0) and t[-1] < 20
+    steps = np.diff(t)
+    # geometric by 1 + g near the corner, until the rung 2 sin(α/2) r reaches the size
+    k = int(np.argmax(t >= 1 / g - 1e-9))
+    np.testing.assert_allclose(t[2 : k + 1] / t[1:k], 1 + g, rtol=1e-9)
+    assert 0.9 <= steps[k:].mean() <= 1.1
+    # graded at both ends of a short piece: symmetric
+    t = _piece_params(3.0, 1.0, g, g)
+    np.testing.assert_allclose(np.sort(3.0 - t[1:]), t[1:], atol=1e-9)
+
+
+def test_unit_boundary_edges_have_metric_length_about_size():
+    n = 201
+    H = rotated(1 / 0.05**2, 1 / 0.2**2, 0.0)  # axis-aligned: corners stay 90°
+    metric = Metric.constant(H, (n, n))
+    for size in (1.0, 0.5):
+        m = mesh(square(n), metric, size=size)
+        be = m.boundary_edges
+        d = m.points[be[:, 1]] - m.points[be[:, 0]]
+        lens = np.sqrt(np.einsum("ki,ij,kj->k", d, H, d)) / size
+        # seeds start at spacing ``size`` (rounded per side); an encroachment split
+        # may still halve an edge
+        assert 0.9 <= np.median(lens) <= 1.1
+        assert np.mean((lens >= 0.8) & (lens <= 1.25)) >= 0.9
+        assert lens.min() >= 0.5
+
+
+# ------------------------------------------------------------------ counts and quality
+@pytest.mark.parametrize("deg", [0.0, 30.0])
+def test_unit_size_count_and_quality_constant_metric(deg):
+    n = 201
+    H = rotated(1 / 0.04**2, 1 / 0.16**2, deg)
+    metric = Metric.constant(H, (n, n))
+    m = mesh(square(n), metric, rho=1.2, size="unit")
+    m.check()
+    q = mesh_quality(m, metric)
+    count = m.n_triangles / ideal(H)
+    assert 0.8 <= count <= 1.3, count
+    assert 0.9 <= q["edge_mean"] <= 1.1
+    assert q["q_mean"] >= 0.9
+    assert q["angle_p5"] >= 30
+    # away from the two corners sharper than 20° (30° case), no angle below 20°
+    _, ang, _ = _tri_measures(m.points, m.triangles, _metric_sampler(metric, m.spacing))
+    sharp = [k for k, a in m_corner_angles(H).items() if a < 20]
+    corners = np.array([(0, 0), (0, 1), (1, 1), (1, 0)], float)[sharp]
+    at = np.zeros(m.n_triangles, bool)
+    for c in corners:
+        v = np.flatnonzero(np.hypot(*(m.points - c).T) < 1e-9)
+        at |= np.isin(m.triangles, v).any(axis=1)
+    assert ang.min(axis=1)[~at].min() >= 20
+
+
+def m_corner_angles(H):
+    sq = np.array([(0, 0), (0, 1), (1, 1), (1, 0)], float)
+    out = {}
+    for k in range(4):
+        u, v = sq[(k + 1) % 4] - sq[k], sq[k - 1] - sq[k]
+        cosv = u @ H @ v / math.sqrt((u @ H @ u) * (v @ H @ v))
+        out[k] = math.degrees(math.acos(cosv))
+    return out
+
+
+def test_circular_field_centre_does_not_cascade():
+    # The circular field of issue 6 (b) is singular at the centre; quality
+    # refinement used to pile up a quarter of all points within r < 0.1.
+    n = 201
+    h = 1 / (n - 1)
+    y, x = np.mgrid[0:n, 0:n] * h - 0.5
+    lr, lt = 1 / 0.03**2, 1 / 0.15**2
+    r2 = x * x + y * y + 1e-12
+    # (i, j) = (y, x)
+    metric = Metric(
+        np.stack(
+            [lt + (lr - lt) * y * y / r2, (lr - lt) * x * y / r2, lt + (lr - lt) * x * x / r2], -1
+        )
+    )
+    m = mesh(square(n), metric, rho=1.2, size="unit")
+    m.check()
+    total = math.sqrt(lr * lt) / (math.sqrt(3) / 4)
+    assert m.n_triangles <= 1.3 * total
+    r = np.hypot(*(m.points - 0.5).T)
+    assert (r < 0.1).sum() <= 0.1 * len(r)
+
+
+def test_smooth_zero_is_table2_and_bad_values_rejected():
+    n = 101
+    metric = Metric.constant(np.diag([400.0, 100.0]), (n, n))
+    raw = mesh(square(n), metric, size="unit", smooth=0)
+    opt = mesh(square(n), metric, size="unit")
+    assert "smooth_moves" not in raw.stats and opt.stats["smooth_moves"] > 0
+    assert raw.n_points == opt.n_points
+    assert mesh_quality(opt, metric)["q_mean"] >= mesh_quality(raw, metric)["q_mean"]
+    for bad in (-1, 1.5, "x", True):
+        with pytest.raises(ValueError, match="smooth"):
+            mesh(square(n), metric, size="unit", smooth=bad)
+
+
+# ------------------------------------------------------------------ optimiser kernels
+def _grid_mesh(k, jitter, rng):
+    """A k x k grid of points (pixels 0..10k), jittered inside, split into triangles."""
+    ii, jj = np.mgrid[0:k, 0:k] * 10.0
+    P = np.stack([ii.ravel(), jj.ravel()], 1).astype(float)
+    inner = (
+        (ii.ravel() > 0)
+        & (ii.ravel() < 10 * (k - 1))
+        & (jj.ravel() > 0)
+        & (jj.ravel() < 10 * (k - 1))
+    )
+    P[inner] += rng.uniform(-jitter, jitter, (inner.sum(), 2))
+    T = []
+    for a in range(k - 1):
+        for b in range(k - 1):
+            v = a * k + b
+            T += [[v, v + k, v + k + 1], [v, v + k + 1, v + 1]]
+    T = np.array(T, dtype=np.int64)
+    o = (P[T[:, 1], 0] - P[T[:, 0], 0]) * (P[T[:, 2], 1] - P[T[:, 0], 1]) - (
+        P[T[:, 1], 1] - P[T[:, 0], 1]
+    ) * (P[T[:, 2], 0] - P[T[:, 0], 0])
+    T = np.where((o < 0)[:, None], T[:, [0, 2, 1]], T)
+    return P, T, ~inner
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    seed=st.integers(0, 10_000),
+    l1=st.floats(0.005, 0.05),
+    l2=st.floats(0.005, 0.05),
+    deg=st.floats(0, 180),
+)
+def test_optimise_keeps_valid_mesh_and_boundary(seed, l1, l2, deg):
+    rng = np.random.default_rng(seed)
+    k = 8
+    P, T, fixed = _grid_mesh(k, 3.0, rng)
+    H = np.broadcast_to(rotated(l1, l2, deg)[[0, 0, 1], [0, 1, 1]], (10 * k, 10 * k, 3)).copy()
+    P0 = P.copy()
+    edges0 = _boundary_edges(T)
+    q0 = _qualities(P, H, T)
+    P1, T1 = P.copy(), T.copy()
+    optimise(P1, H, T1, fixed, 5, 0.5, False)
+    np.testing.assert_array_equal(P1[fixed], P0[fixed])
+    assert _boundary_edges(T1) == edges0
+    q1 = _qualities(P1, H, T1)
+    assert (q1 > 0).all()  # every triangle counter-clockwise
+    assert q1.min() >= q0.min() - 1e-12
+    # each interior edge shared by exactly two triangles, in opposite directions
+    Nb = neighbours(T1, len(P1))
+    assert (Nb >= 0).sum() == 2 * (3 * len(T1) - len(edges0)) // 2
+    # the same edge set size (Euler: flips and moves keep the counts)
+    assert len(T1) == len(T)
+
+
+def _boundary_edges(T):
+    e = np.concatenate([T[:, [0, 1]], T[:, [1, 2]], T[:, [2, 0]]])
+    s = set(map(tuple, e.tolist()))
+    return {x for x in s if (x[1], x[0]) not in s}
+
+
+def _qualities(P, H, T):
+    return np.array([_tri_q(P, H, T, t) for t in range(len(T))])
