@@ -111,7 +111,9 @@ def run_anigeo(case: str, n: int, rho: float, size):
         smooth = (1,)
     t0 = time.perf_counter()
     dom = Domain.from_polygons(rings, (n, n), h, smooth=smooth)
-    m = mesh(dom, metric, rho=rho, size=size, max_points=50000)
+    # boundary_tol=None: the disk is sampled by metric length only, as gmsh with
+    # MeshSizeFromCurvature = 0.
+    m = mesh(dom, metric, rho=rho, size=size, max_points=50000, boundary_tol=None)
     secs = time.perf_counter() - t0
     pts_xy = m.points[:, ::-1]  # (x, y) = (j, i) h
     return pts_xy, m.triangles, secs, m.stats

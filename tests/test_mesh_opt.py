@@ -193,3 +193,34 @@ def _boundary_edges(T):
 
 def _qualities(P, H, T):
     return np.array([_tri_q(P, H, T, t) for t in range(len(T))])
+
+
+# ------------------------------------------------------------------ boundary fidelity
+def test_boundary_chords_follow_a_mask_within_tolerance():
+    from anigeo.meshing import _fit_chords
+
+    n = 161
+    ii, jj = np.mgrid[0:n, 0:n]
+    disk = (ii - 80.0) ** 2 + (jj - 80.0) ** 2 <= 70.0**2
+    dom = Domain.from_mask(disk, 1.0)
+    metric = Metric.constant(np.eye(2) / 40.0**2, (n, n))  # elements of 40 px
+    for tol in (1.0, 3.0):
+        m = mesh(dom, metric, size="unit", boundary_tol=tol)
+        m.check()
+        loop = m.boundary_loops[0]
+        a, b = m.points[loop], m.points[np.roll(loop, -1)]
+        mid = 0.5 * (a + b)
+        # sagitta of each chord against the circle of radius 70 (the mask's contour)
+        sag = 70.0 - np.hypot(*(mid - 80.0).T)
+        assert sag.max() <= tol + 0.75  # the contour itself is within ~0.5 px of the circle
+    coarse = mesh(dom, metric, size="unit", boundary_tol=None)
+    assert len(coarse.boundary_loops[0]) < len(m.boundary_loops[0])
+    # the chord fit alone: a square sampled densely, seeds at two opposite corners
+    s = np.linspace(0, 4, 400, endpoint=False)
+    pts = np.stack(
+        [np.clip(s, 0, 1) - np.clip(s - 2, 0, 1), np.clip(s - 1, 0, 1) - np.clip(s - 3, 0, 1)], 1
+    )
+    out = _fit_chords(s, pts, 4.0, np.array([0.0, 2.0]), 0.01)
+    np.testing.assert_allclose(out, [0.0, 1.0, 2.0, 3.0])
+    with pytest.raises(ValueError, match="boundary_tol"):
+        mesh(dom, metric, size="unit", boundary_tol=0)

@@ -487,6 +487,35 @@ def mesh_quality(mesh, metric) -> dict:
 
 
 # ============================================================================ mesher
+def _fit_chords(
+    s: np.ndarray, pts: np.ndarray, length: float, seeds: np.ndarray, tol: float
+) -> np.ndarray:
+    """Add boundary seeds until every chord lies within ``tol`` pixels of its sub-curve.
+
+    ``s`` (m,) and ``pts`` (m, 2) sample one closed curve of arc length
+    ``length`` (pixels); ``seeds`` are the arc lengths of its seeds. Each
+    sub-curve whose farthest sample is more than ``tol`` from its chord gets
+    that sample as a seed (Douglas-Peucker), until none is left. Returns the
+    sorted arc lengths.
+    """
+    seeds = np.unique(np.asarray(seeds, dtype=np.float64) % length)
+    for _ in range(64):
+        k = len(seeds)
+        sub = (np.searchsorted(seeds, s, side="right") - 1) % k  # sub-curve of each sample
+        ends = np.stack([np.interp(seeds, s, pts[:, d], period=length) for d in (0, 1)], 1)
+        p0, u = ends[sub], ends[(sub + 1) % k] - ends[sub]
+        w = pts - p0
+        t = np.clip((w * u).sum(1) / np.maximum((u * u).sum(1), 1e-300), 0.0, 1.0)
+        dev = np.hypot(*(w - t[:, None] * u).T)
+        order = np.lexsort((dev, sub))  # by sub-curve, then deviation: the last is the worst
+        last = order[np.flatnonzero(np.append(np.diff(sub[order]) != 0, True))]
+        add = last[dev[last] > tol]
+        if add.size == 0:
+            break
+        seeds = np.unique(np.concatenate([seeds, s[add]]))
+    return seeds
+
+
 def _piece_params(length: float, size: float, ga: float | None, gb: float | None) -> np.ndarray:
     """Metric offsets of the boundary seeds on one straight piece, its start corner first.
 
@@ -543,6 +572,7 @@ class _Mesher:
         time_limit=None,
         size=None,
         smooth=0,
+        boundary_tol=None,
     ):
         self.t0 = time.perf_counter()
         self.time_limit = time_limit
@@ -553,6 +583,7 @@ class _Mesher:
         self.radius = radius
         self.size = size
         self.smooth = smooth
+        self.boundary_tol = boundary_tol
         self.max_points = max_points
         self.progress = progress
         self.stats = {
@@ -712,6 +743,8 @@ class _Mesher:
                 # At least one seed per curve (Table 2); three make the first
                 # boundary polygon non-degenerate.
                 svals = np.array([0.0, c.length / 3, 2 * c.length / 3])
+            if self.boundary_tol is not None:
+                svals = _fit_chords(cv.s, cv.pts, c.length, svals, self.boundary_tol)
             for s in svals:
                 pts.append(c.at(float(s)))
                 info.append((k, float(s)))
@@ -1442,6 +1475,7 @@ def mesh(
     progress: bool = False,
     curved_edges: bool = False,
     smooth: int | None = None,
+    boundary_tol: float | None = 1.0,
 ) -> Mesh:
     """Anisotropic triangle mesh of a planar domain by geodesic Delaunay refinement.
 
@@ -1522,12 +1556,25 @@ def mesh(
         time_limit = float(time_limit)
         if not time_limit > 0:
             raise ValueError(f"time_limit must be > 0 seconds or None, got {time_limit!r}")
+    if boundary_tol is not None:
+        boundary_tol = float(boundary_tol)
+        if not np.isfinite(boundary_tol) or boundary_tol <= 0:
+            raise ValueError(f"boundary_tol must be > 0 pixels or None, got {boundary_tol!r}")
     if smooth is None:
         smooth = SMOOTH if target is not None else 0
     elif isinstance(smooth, bool) or not isinstance(smooth, (int, np.integer)) or smooth < 0:
         raise ValueError(f"smooth must be a number of iterations >= 0, got {smooth!r}")
     m = _Mesher(
-        domain, metric, rho, radius, int(max_points), progress, time_limit, target, int(smooth)
+        domain,
+        metric,
+        rho,
+        radius,
+        int(max_points),
+        progress,
+        time_limit,
+        target,
+        int(smooth),
+        boundary_tol,
     )
     if not hasattr(m, "prop") and not hasattr(_propagation_class(), "voronoi"):
         raise RuntimeError("anigeo.mesh needs Propagation.voronoi() (anigeo.voronoi, issue 3)")
