@@ -224,3 +224,15 @@ def test_boundary_chords_follow_a_mask_within_tolerance():
     np.testing.assert_allclose(out, [0.0, 1.0, 2.0, 3.0])
     with pytest.raises(ValueError, match="boundary_tol"):
         mesh(dom, metric, size="unit", boundary_tol=0)
+
+
+def test_curved_edges_keep_the_geodesic_mesh():
+    n = 81
+    metric = Metric.constant(np.diag([400.0, 100.0]), (n, n))
+    m = mesh(square(n), metric, size="unit", curved_edges=True)
+    assert "smooth_moves" not in m.stats and m.curved_edges
+    for poly in list(m.curved_edges.values())[:20]:
+        ends = {tuple(np.round(poly[0], 6)), tuple(np.round(poly[-1], 6))}
+        assert len(ends) == 2
+    with pytest.raises(ValueError, match="smooth=0"):
+        mesh(square(n), metric, size="unit", curved_edges=True, smooth=3)

@@ -106,9 +106,34 @@ def parse_size(text):
     "--time-limit", default=600.0, show_default=True, help="Refinement budget in seconds."
 )
 @click.option(
+    "--smooth",
+    type=int,
+    default=None,
+    help="Optimisation iterations after the refinement (default 10 with --size, else 0).",
+)
+@click.option(
+    "--boundary-tol",
+    "boundary_tol",
+    type=float,
+    default=1.0,
+    show_default=True,
+    help="Largest distance of a boundary chord from its curve, pixels (0: off).",
+)
+@click.option(
     "--out", "out", required=True, type=click.Path(), help="Mesh file (.vtk .vtu .msh .obj ...)."
 )
-def mesh_cmd(domain_path, metric_spec, rho, size, spacing, max_points, time_limit, out):
+def mesh_cmd(
+    domain_path,
+    metric_spec,
+    rho,
+    size,
+    spacing,
+    max_points,
+    time_limit,
+    smooth,
+    boundary_tol,
+    out,
+):
     """Anisotropic triangle mesh of DOMAIN (mask image or polygon JSON).
 
     Writes the mesh (format from --out's extension, image the same way up) and
@@ -122,6 +147,10 @@ def mesh_cmd(domain_path, metric_spec, rho, size, spacing, max_points, time_limi
     from .plot import save_figure
 
     size = parse_size(size)
+    if smooth is not None and smooth < 0:
+        raise ValueError(f"--smooth must be >= 0 iterations, got {smooth}")
+    if not boundary_tol >= 0:
+        raise ValueError(f"--boundary-tol must be >= 0 pixels (0: off), got {boundary_tol}")
     if size is None and rho is None and metric_spec != "uniform":
         size = "unit"  # designed metrics ask for unit edges
     out = Path(out)
@@ -142,6 +171,8 @@ def mesh_cmd(domain_path, metric_spec, rho, size, spacing, max_points, time_limi
             max_points=max_points,
             time_limit=time_limit,
             progress=True,
+            smooth=smooth,
+            boundary_tol=None if boundary_tol == 0 else boundary_tol,
         )
     m.write(out)
     import matplotlib.pyplot as plt

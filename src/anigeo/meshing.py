@@ -4,6 +4,11 @@ The mesher keeps one :class:`~anigeo.fast_marching.Propagation` of the current
 point set ``S`` and its geodesic Voronoi diagram, and inserts points with local
 marches only:
 
+0. *boundary seeds* — at least one per curve (polygon corners always). With a
+   size target ``S`` every piece between corners starts with seeds ``S`` apart
+   in the metric, graded geometrically toward corners sharper than 60° in the
+   metric (``_piece_params``), and any boundary is split (Douglas-Peucker)
+   until each chord lies within ``boundary_tol`` pixels of its curve;
 1. *boundary enforcement* — a boundary sub-curve ``θ_ij`` between consecutive
    boundary seeds is encroached when a pixel of it belongs to another cell
    than ``C_i`` or ``C_j``; it is split at the point of ``θ_ij ∩ C_k`` nearest
@@ -13,20 +18,33 @@ marches only:
 3. *refinement* — the Voronoi vertex of largest ``ρ = U(V) / min(d_ij, d_jk,
    d_ki)`` above ``ρ*`` (or, once quality holds, of largest ``U`` above
    ``U*``) is tried: ``add_seed`` then, if its cell reaches the boundary,
-   ``undo`` and split the sub-curves it would encroach instead;
+   ``undo`` and split the sub-curves it would encroach instead. One diagram
+   serves a batch, each candidate still checked against the live distance;
 4. *final pass* — adjacent triangles that overlap get one of their Voronoi
    vertices inserted, and the loop resumes;
 5. *straight-edge checks* (with ``ρ*``) — once the geodesic loop converges,
    each triangle's straight-edge circumradius-to-shortest-edge ratio in its
    centroid metric (:func:`straight_rho`, ``1 / (2 sin θ_min)``) is held to
-   ``ρ*`` too, first on the geodesic Delaunay triangles, then on the assembled
-   output (raw complex or repair), whose slivers get their metric circumcentre
-   (else centroid) by trial insertion. Where the metric varies across a
-   triangle, a geodesically round triangle can be a straight-edge sliver.
-   Exempt: triangles at input corners sharper than ``θ_min`` (within
-   ``CORNER_ZONE`` of the shorter input edge) and with an edge below
-   ``GRID_EDGE`` pixels; ``stats`` counts them (``slivers``,
-   ``slivers_exempt``) and ``stop == "stalled"`` if any other sliver is left.
+   ``ρ*`` too, first on the geodesic Delaunay triangles, then (without a size
+   target, or with ``smooth=0``) on the assembled output (raw complex or
+   repair), whose slivers get their metric circumcentre (else centroid) by
+   trial insertion. Where the metric varies across a triangle, a geodesically
+   round triangle can be a straight-edge sliver. Exempt: triangles at input
+   corners sharper than ``θ_min`` (within ``CORNER_ZONE`` of the shorter input
+   edge) and with an edge below ``GRID_EDGE`` pixels; with a size target also
+   triangles whose metric edges are all below ``SMALL · S`` or over which the
+   metric distorts by more than ``DISTORTION`` (near a singular point of the
+   metric refinement cannot cure them and used to cascade to the grid);
+   ``stats`` counts them (``slivers``, ``slivers_exempt``) and ``stop ==
+   "stalled"`` if any other sliver is left;
+6. *optimisation* (``smooth`` iterations, 10 by default with a size target) —
+   on the straight-edge output, edge flips that raise the smaller metric
+   quality Q of the two triangles, smoothing that moves each interior point
+   toward where its edges have length ``S`` (kept only if its star stays
+   valid and its quality does not drop), and a max-min pattern search on the
+   points of triangles with Q < 0.8 (:mod:`anigeo._mesh_opt_kernels`). The
+   points move off the geodesic Voronoi vertices, and the triangles need no
+   longer be the geodesic Delaunay complex; boundary points stay.
 
 The output uses straight edges and is checked to be a valid triangulation of
 the polygon of boundary seeds (DESIGN §8, :meth:`Mesh.check`). When the raw
@@ -38,11 +56,16 @@ triangles that differ from the raw complex (``repaired_triangles``).
 
 Every loop is bounded: the refinement by ``max_points`` and ``time_limit``
 (both stop with a ``RuntimeWarning`` and a valid mesh of the current seeds),
-the repair by flip counts. Note on ``size="unit"``: refinement stops when every
-Voronoi vertex is within ``U* = 1/√3`` of its seeds, so the seeds end up at
-least about ``U*`` apart and Delaunay edges range over ``[U*, 2U*]`` (mean
-about 0.75, not 1): such meshes hold about 1.7-1.9 times the ideal count
-``∫ sqrt(det M) / (√3/4)``.
+the repair by flip counts.
+
+Note on ``size``: the paper's ``U* = S/√3`` (the circumradius of an
+equilateral triangle of side ``S``) stops refinement with seeds at least
+``U*`` apart, so Delaunay edges range over ``[U*, 2U*]`` with mean about
+``0.75 S`` and the mesh holds about 1.8 times the ideal count
+``∫ sqrt(det M) / (√3/4)``. ``size`` therefore sets ``U* = 0.78 S``
+(``UNIT_RADIUS``), measured to give mean edges of about ``S`` and counts of
+1.0-1.1 times the ideal on the benchmark's fields; ``max_radius`` still sets
+``U*`` directly.
 """
 
 from __future__ import annotations
@@ -1494,9 +1517,11 @@ def mesh(
         Size bound ``U*`` (metric distance units): refine until every Voronoi
         vertex is within ``U*`` of its seeds (farthest-point strategy).
     size : float or "unit", optional
-        Target metric edge length ``S``; sets ``U* = S / √3`` (``"unit"``: S = 1,
-        so edges have metric length about 1 for a metric with eigenvalues ``1/h²``).
-        Ignored when ``max_radius`` is given.
+        Target metric edge length ``S`` (``"unit"``: S = 1, so edges have metric
+        length about 1 for a metric with eigenvalues ``1/h²``). Sets ``U* = 0.78 S``
+        (mean edges about ``S``; the paper's ``S/√3`` leaves them at about
+        ``0.75 S``, see the module notes), starts the boundary with seeds ``S``
+        apart and turns on the optimisation. Ignored when ``max_radius`` is given.
     max_points : int
         Hard cap on the number of points; reaching it stops the refinement with
         a ``RuntimeWarning`` (the result is still a valid mesh).
@@ -1508,6 +1533,16 @@ def mesh(
         Show a tqdm progress bar (points inserted).
     curved_edges : bool
         Also store the geodesic realisation of each mesh edge (``Mesh.curved_edges``).
+        These exist for Table 2's own mesh only: ``smooth`` then defaults to 0,
+        and asking for both is an error.
+    smooth : int or None
+        Optimisation iterations after the refinement (quality flips, metric
+        smoothing, max-min search; interior points move, boundary points stay).
+        None: ``SMOOTH`` (10) with a size target, 0 (Table 2's output as is) otherwise.
+    boundary_tol : float or None
+        Largest distance, in pixels, of a boundary chord from its curve: the
+        initial boundary seeds are split until it holds. None: no such test
+        (boundary seeds only from corners, ``size`` and encroachment).
 
     Returns
     -------
@@ -1561,9 +1596,13 @@ def mesh(
         if not np.isfinite(boundary_tol) or boundary_tol <= 0:
             raise ValueError(f"boundary_tol must be > 0 pixels or None, got {boundary_tol!r}")
     if smooth is None:
-        smooth = SMOOTH if target is not None else 0
+        smooth = SMOOTH if target is not None and not curved_edges else 0
     elif isinstance(smooth, bool) or not isinstance(smooth, (int, np.integer)) or smooth < 0:
         raise ValueError(f"smooth must be a number of iterations >= 0, got {smooth!r}")
+    if smooth and curved_edges:
+        raise ValueError(
+            "curved_edges needs Table 2's geodesic mesh, which smoothing moves: use smooth=0"
+        )
     m = _Mesher(
         domain,
         metric,
