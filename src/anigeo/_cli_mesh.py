@@ -109,7 +109,7 @@ def parse_size(text):
     "--smooth",
     type=int,
     default=None,
-    help="Optimisation iterations after the refinement (default 10 with --size, else 0).",
+    help="Optimisation iterations after the refinement (default 8 with --size, else 0).",
 )
 @click.option(
     "--boundary-tol",

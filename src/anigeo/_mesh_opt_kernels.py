@@ -249,6 +249,49 @@ def smooth_pass(P, H, T, fixed, ptr, idx, q_floor, unit):
 
 
 @njit(cache=True)
+def maxmean_pass(P, H, T, fixed, ptr, idx):
+    """Pattern search raising each free vertex's star mean Q, its smallest Q never lower.
+
+    Same search as :func:`maxmin_pass` (eight directions, step a quarter of the
+    shortest star edge, halved five times). Returns the number of moved vertices.
+    """
+    moved = 0
+    for v in range(P.shape[0]):
+        if fixed[v] or ptr[v + 1] == ptr[v]:
+            continue
+        px, py = P[v, 0], P[v, 1]
+        qmin0, qmean0 = _star_q(P, H, T, ptr, idx, v, px, py)
+        emin = 1e300
+        for r in range(ptr[v], ptr[v + 1]):
+            t = idx[r]
+            for k in range(3):
+                w = T[t, k]
+                if w != v:
+                    emin = min(emin, math.hypot(P[w, 0] - px, P[w, 1] - py))
+        step = 0.25 * emin
+        best = qmean0
+        bx, by = px, py
+        for _level in range(5):
+            improved = False
+            for d in range(8):
+                ang = d * (math.pi / 4.0)
+                nx, ny = bx + step * math.cos(ang), by + step * math.sin(ang)
+                q1, m1 = _star_q(P, H, T, ptr, idx, v, nx, ny)
+                if q1 >= qmin0 and m1 > best * (1.0 + 1e-6):
+                    best = m1
+                    cx, cy = nx, ny
+                    improved = True
+            if improved:
+                bx, by = cx, cy
+            else:
+                step *= 0.5
+        if best > qmean0:
+            P[v, 0], P[v, 1] = bx, by
+            moved += 1
+    return moved
+
+
+@njit(cache=True)
 def maxmin_pass(P, H, T, fixed, ptr, idx, q_below):
     """Pattern search on each free vertex whose star has a triangle below ``q_below``.
 
@@ -295,11 +338,12 @@ def maxmin_pass(P, H, T, fixed, ptr, idx, q_below):
 
 
 @njit(cache=True)
-def optimise(P, H, T, fixed, iterations, q_floor, unit):
+def optimise(P, H, T, fixed, iterations, q_floor, unit, q_below=0.8):
     """Alternate quality flips and smoothing; returns (flips, moves). Edits P and T in place.
 
-    Each iteration: flips, length-equalising smoothing, flips, then a max-min
-    pattern search on the vertices of triangles with Q below 0.8.
+    Each iteration: flips, length-equalising smoothing, flips, a max-min
+    pattern search on the vertices of triangles with Q below ``q_below``, and
+    a pattern search raising each star's mean Q (its smallest never lower).
     """
     n = P.shape[0]
     flips = 0
@@ -312,7 +356,8 @@ def optimise(P, H, T, fixed, iterations, q_floor, unit):
         Nb = neighbours(T, n)
         flips += flip_pass(P, H, T, Nb, 50)
         ptr, idx = _incidence(T, n)
-        moves += maxmin_pass(P, H, T, fixed, ptr, idx, 0.8)
+        moves += maxmin_pass(P, H, T, fixed, ptr, idx, q_below)
+        moves += maxmean_pass(P, H, T, fixed, ptr, idx)
     Nb = neighbours(T, n)
     flips += flip_pass(P, H, T, Nb, 50)
     return flips, moves

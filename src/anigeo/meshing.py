@@ -37,12 +37,13 @@ marches only:
    metric refinement cannot cure them and used to cascade to the grid);
    ``stats`` counts them (``slivers``, ``slivers_exempt``) and ``stop ==
    "stalled"`` if any other sliver is left;
-6. *optimisation* (``smooth`` iterations, 10 by default with a size target) —
+6. *optimisation* (``smooth`` iterations, 8 by default with a size target) —
    on the straight-edge output, edge flips that raise the smaller metric
    quality Q of the two triangles, smoothing that moves each interior point
    toward where its edges have length ``S`` (kept only if its star stays
-   valid and its quality does not drop), and a max-min pattern search on the
-   points of triangles with Q < 0.8 (:mod:`anigeo._mesh_opt_kernels`). The
+   valid and its quality does not drop), a max-min pattern search on the
+   points of triangles with Q < ``Q_BELOW`` and one raising each star's mean Q
+   (:mod:`anigeo._mesh_opt_kernels`). The
    points move off the geodesic Voronoi vertices, and the triangles need no
    longer be the geodesic Delaunay complex; boundary points stay.
 
@@ -113,7 +114,13 @@ GRADED_CORNER = 60.0
 DISTORTION = 4.0
 
 #: Optimisation iterations after the refinement when a size target is given.
-SMOOTH = 10
+SMOOTH = 8
+
+#: Optimiser: a smoothing move may lower a star's smallest Q if it stays above
+#: ``Q_FLOOR`` (and the mean rises); stars with a Q below ``Q_BELOW`` get the
+#: max-min pattern search.
+Q_FLOOR = 0.5
+Q_BELOW = 0.9
 
 #: Default wall-clock budget of the refinement, seconds (``mesh(time_limit=...)``).
 TIME_LIMIT = 600.0
@@ -1538,7 +1545,7 @@ def mesh(
     smooth : int or None
         Optimisation iterations after the refinement (quality flips, metric
         smoothing, max-min search; interior points move, boundary points stay).
-        None: ``SMOOTH`` (10) with a size target, 0 (Table 2's output as is) otherwise.
+        None: ``SMOOTH`` (8) with a size target, 0 (Table 2's output as is) otherwise.
     boundary_tol : float or None
         Largest distance, in pixels, of a boundary chord from its curve: the
         initial boundary seeds are split until it holds. None: no such test
@@ -1661,7 +1668,7 @@ def _optimise(P, T, loops, metric: Metric, h: float, size, iterations: int, stat
     for lp in loops:
         fixed[np.asarray(lp)] = True
     flips, moves = optimise(
-        X, np.ascontiguousarray(H), T2, fixed, iterations, 0.5, size is not None
+        X, np.ascontiguousarray(H), T2, fixed, iterations, Q_FLOOR, size is not None, Q_BELOW
     )
     stats["smooth_flips"] = int(flips)
     stats["smooth_moves"] = int(moves)
