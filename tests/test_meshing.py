@@ -52,8 +52,10 @@ def test_disk_hole_unit_size():
     m.check()
     assert len(m.boundary_loops) == 2
     q = mesh_quality(m, metric)
-    assert q["q_mean"] > 0.8
-    assert 0.6 < q["edge_mean"] < 1.3
+    assert q["q_mean"] > 0.92
+    assert q["angle_min"] > 25
+    assert 0.9 < q["edge_mean"] < 1.2
+    assert q["edge_in_range"] > 0.9
 
 
 def test_two_components_anisotropic():
