@@ -93,3 +93,28 @@ def test_one_pixel_mask_is_a_tiny_diamond():
 def test_bad_polygons(rings, err):
     with pytest.raises(ValueError, match=err):
         Domain.from_polygons(rings, (10, 10))
+
+
+def test_polygon_raster_matches_skimage():
+    from skimage.draw import polygon
+
+    from anigeo._domain_kernels import toggle_polygon
+
+    rng = np.random.default_rng(7)
+    rings = [
+        np.array([[0, 0], [0, 40], [40, 40], [40, 0.0]]),
+        np.array([[3, 3], [3, 30], [17, 17], [30, 30], [30, 3.0]]),
+    ]
+    for k in range(60):
+        nv = int(rng.integers(3, 12))
+        ang = np.sort(rng.uniform(0, 2 * np.pi, nv))
+        r = rng.uniform(5, 30, nv)
+        pts = np.stack([32 + r * np.sin(ang), 32 + r * np.cos(ang)], 1)
+        rings.append(np.round(pts) if k % 2 else pts)
+    for a in rings:
+        ref = np.zeros((65, 65), bool)
+        rr, cc = polygon(a[:, 0], a[:, 1], shape=ref.shape)
+        ref[rr, cc] = True
+        got = np.zeros_like(ref)
+        toggle_polygon(np.ascontiguousarray(a), got)
+        np.testing.assert_array_equal(got, ref)

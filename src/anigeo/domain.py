@@ -185,8 +185,9 @@ class Domain:
 
         Notes
         -----
-        The marching mask holds the pixels whose centre is inside (scikit-image
-        ``draw.polygon``) plus the nearest pixel of every boundary point, so that
+        The marching mask holds the pixels whose centre is inside or on the
+        boundary (the same pixels as scikit-image's ``draw.polygon``, by a numba
+        scanline) plus the nearest pixel of every boundary point, so that
         any point of the boundary can be a seed. Every polygon vertex becomes a
         mesh point.
 
@@ -196,7 +197,7 @@ class Domain:
             A ring with fewer than 3 distinct vertices, zero area, vertices off
             the grid, self-intersecting or mutually crossing rings.
         """
-        from skimage.draw import polygon as draw_polygon
+        from ._domain_kernels import toggle_polygon
 
         h = check_spacing(spacing)
         try:
@@ -240,10 +241,7 @@ class Domain:
         _check_simple(px_rings)
         mask = np.zeros((n0, n1), dtype=bool)
         for a in px_rings:
-            rr, cc = draw_polygon(a[:, 0], a[:, 1], shape=(n0, n1))
-            inside = np.zeros_like(mask)
-            inside[rr, cc] = True
-            mask ^= inside
+            toggle_polygon(np.ascontiguousarray(a), mask)
         smooth_set = {int(k) for k in smooth}
         bad = [k for k in smooth_set if not 0 <= k < len(px_rings)]
         if bad:
