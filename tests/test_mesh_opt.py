@@ -50,7 +50,7 @@ def test_unit_boundary_edges_have_metric_length_about_size():
     H = rotated(1 / 0.05**2, 1 / 0.2**2, 0.0)  # axis-aligned: corners stay 90°
     metric = Metric.constant(H, (n, n))
     for size in (1.0, 0.5):
-        m = mesh(square(n), metric, size=size)
+        m = mesh(square(n), metric, size=size, smooth=0)  # the seeds as placed
         be = m.boundary_edges
         d = m.points[be[:, 1]] - m.points[be[:, 0]]
         lens = np.sqrt(np.einsum("ki,ij,kj->k", d, H, d)) / size
@@ -59,6 +59,14 @@ def test_unit_boundary_edges_have_metric_length_about_size():
         assert 0.9 <= np.median(lens) <= 1.1
         assert np.mean((lens >= 0.8) & (lens <= 1.25)) >= 0.9
         assert lens.min() >= 0.5
+        # the optimiser slides boundary points along the input edges, never off them
+        opt = mesh(square(n), metric, size=size)
+        b = opt.points[opt.on_boundary]
+        on_edge = (np.abs(b) < 1e-12) | (np.abs(b - 1) < 1e-12)
+        assert on_edge.any(axis=1).all()
+        assert not np.array_equal(b, m.points[m.on_boundary])  # some did slide
+        for c in [(0, 0), (0, 1), (1, 1), (1, 0)]:
+            assert (np.hypot(*(b - c).T) == 0).sum() == 1  # corners stay
 
 
 # ------------------------------------------------------------------ counts and quality
@@ -172,7 +180,8 @@ def test_optimise_keeps_valid_mesh_and_boundary(seed, l1, l2, deg):
     edges0 = _boundary_edges(T)
     q0 = _qualities(P, H, T)
     P1, T1 = P.copy(), T.copy()
-    optimise(P1, H, T1, fixed, 5, 0.5, False)
+    none = -np.ones(len(P1), dtype=np.int64)
+    optimise(P1, H, T1, fixed, none, none, 5, 0.5, False)
     np.testing.assert_array_equal(P1[fixed], P0[fixed])
     assert _boundary_edges(T1) == edges0
     q1 = _qualities(P1, H, T1)

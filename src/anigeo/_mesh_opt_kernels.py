@@ -184,6 +184,26 @@ def _star_q(P, H, T, ptr, idx, v, px, py):
 
 
 @njit(cache=True)
+def _constrain(P, prev, nxt, v, x, y):
+    """``(x, y)`` for vertex ``v``: as is inside, projected onto its input edge on the boundary.
+
+    A boundary vertex ``v`` with ``prev[v] >= 0`` lies on a straight input edge
+    between its boundary neighbours ``prev[v]`` and ``nxt[v]`` (which slide on
+    the same line); it may only slide along that line, kept within the middle
+    90% of the segment between them.
+    """
+    a = prev[v]
+    if a < 0:
+        return x, y
+    b = nxt[v]
+    ux, uy = P[b, 0] - P[a, 0], P[b, 1] - P[a, 1]
+    uu = ux * ux + uy * uy
+    t = ((x - P[a, 0]) * ux + (y - P[a, 1]) * uy) / max(uu, 1e-300)
+    t = min(max(t, 0.05), 0.95)
+    return P[a, 0] + t * ux, P[a, 1] + t * uy
+
+
+@njit(cache=True)
 def _edge_len(H, ax, ay, bx, by):
     ex, ey = ax - bx, ay - by
     m0, m1, m2 = _metric_at(H, 0.5 * (ax + bx), 0.5 * (ay + by))
@@ -191,7 +211,7 @@ def _edge_len(H, ax, ay, bx, by):
 
 
 @njit(cache=True)
-def smooth_pass(P, H, T, fixed, ptr, idx, q_floor, unit):
+def smooth_pass(P, H, T, fixed, prev, nxt, ptr, idx, q_floor, unit):
     """Move each free vertex toward the point where its edges have the target length.
 
     The target is 1 (``unit``) or the mean metric length of the star's edges.
@@ -236,7 +256,7 @@ def smooth_pass(P, H, T, fixed, ptr, idx, q_floor, unit):
         qmin0, qmean0 = _star_q(P, H, T, ptr, idx, v, px, py)
         step = 1.0
         for _ in range(3):
-            nx, ny = px + step * (tx - px), py + step * (ty - py)
+            nx, ny = _constrain(P, prev, nxt, v, px + step * (tx - px), py + step * (ty - py))
             qmin1, qmean1 = _star_q(P, H, T, ptr, idx, v, nx, ny)
             if qmin1 > 0.0 and (
                 qmin1 >= qmin0 or (qmin1 >= q_floor and qmean1 > qmean0 and qmin1 >= 0.8 * qmin0)
@@ -249,7 +269,7 @@ def smooth_pass(P, H, T, fixed, ptr, idx, q_floor, unit):
 
 
 @njit(cache=True)
-def maxmean_pass(P, H, T, fixed, ptr, idx):
+def maxmean_pass(P, H, T, fixed, prev, nxt, ptr, idx):
     """Pattern search raising each free vertex's star mean Q, its smallest Q never lower.
 
     Same search as :func:`maxmin_pass` (eight directions, step a quarter of the
@@ -275,7 +295,9 @@ def maxmean_pass(P, H, T, fixed, ptr, idx):
             improved = False
             for d in range(8):
                 ang = d * (math.pi / 4.0)
-                nx, ny = bx + step * math.cos(ang), by + step * math.sin(ang)
+                nx, ny = _constrain(
+                    P, prev, nxt, v, bx + step * math.cos(ang), by + step * math.sin(ang)
+                )
                 q1, m1 = _star_q(P, H, T, ptr, idx, v, nx, ny)
                 if q1 >= qmin0 and m1 > best * (1.0 + 1e-6):
                     best = m1
@@ -292,7 +314,7 @@ def maxmean_pass(P, H, T, fixed, ptr, idx):
 
 
 @njit(cache=True)
-def maxmin_pass(P, H, T, fixed, ptr, idx, q_below):
+def maxmin_pass(P, H, T, fixed, prev, nxt, ptr, idx, q_below):
     """Pattern search on each free vertex whose star has a triangle below ``q_below``.
 
     Eight directions, the step starting at a quarter of the shortest star edge
@@ -321,7 +343,9 @@ def maxmin_pass(P, H, T, fixed, ptr, idx, q_below):
             improved = False
             for d in range(8):
                 ang = d * (math.pi / 4.0)
-                nx, ny = bx + step * math.cos(ang), by + step * math.sin(ang)
+                nx, ny = _constrain(
+                    P, prev, nxt, v, bx + step * math.cos(ang), by + step * math.sin(ang)
+                )
                 q1, _ = _star_q(P, H, T, ptr, idx, v, nx, ny)
                 if q1 > best * (1.0 + 1e-6):
                     best = q1
@@ -338,7 +362,7 @@ def maxmin_pass(P, H, T, fixed, ptr, idx, q_below):
 
 
 @njit(cache=True)
-def optimise(P, H, T, fixed, iterations, q_floor, unit, q_below=0.8):
+def optimise(P, H, T, fixed, prev, nxt, iterations, q_floor, unit, q_below=0.8):
     """Alternate quality flips and smoothing; returns (flips, moves). Edits P and T in place.
 
     Each iteration: flips, length-equalising smoothing, flips, a max-min
@@ -352,12 +376,12 @@ def optimise(P, H, T, fixed, iterations, q_floor, unit, q_below=0.8):
         Nb = neighbours(T, n)
         flips += flip_pass(P, H, T, Nb, 50)
         ptr, idx = _incidence(T, n)
-        moves += smooth_pass(P, H, T, fixed, ptr, idx, q_floor, unit)
+        moves += smooth_pass(P, H, T, fixed, prev, nxt, ptr, idx, q_floor, unit)
         Nb = neighbours(T, n)
         flips += flip_pass(P, H, T, Nb, 50)
         ptr, idx = _incidence(T, n)
-        moves += maxmin_pass(P, H, T, fixed, ptr, idx, q_below)
-        moves += maxmean_pass(P, H, T, fixed, ptr, idx)
+        moves += maxmin_pass(P, H, T, fixed, prev, nxt, ptr, idx, q_below)
+        moves += maxmean_pass(P, H, T, fixed, prev, nxt, ptr, idx)
     Nb = neighbours(T, n)
     flips += flip_pass(P, H, T, Nb, 50)
     return flips, moves

@@ -1631,7 +1631,8 @@ def mesh(
     sampler = _metric_sampler(metric, h)
     P, T, loops = _assemble(P, vor, loops, sampler, m.stats)
     if smooth:
-        P, T = _optimise(P, T, loops, metric, h, target, int(smooth), m.stats)
+        corners = np.array([m.points[k] for k in m.corner_angles], dtype=np.float64) * h
+        P, T = _optimise(P, T, loops, metric, h, target, int(smooth), m.stats, corners)
         if rho is not None and target is not None:
             bad = straight_rho(P, T, sampler) > rho * (1 + 1e-9)
             corners = [m.points[k] * h for k in m._sharp_corners()]
@@ -1651,12 +1652,14 @@ def mesh(
     return out
 
 
-def _optimise(P, T, loops, metric: Metric, h: float, size, iterations: int, stats):
+def _optimise(P, T, loops, metric: Metric, h: float, size, iterations: int, stats, corners):
     """Quality flips and metric smoothing of the straight-edge mesh (interior points move).
 
     ``size`` is the target metric edge length, or None: each vertex then
-    evens out its star's edges about their mean length instead.
-    Returns new ``(points, triangles)``; boundary points and boundary edges stay.
+    evens out its star's edges about their mean length instead. Boundary
+    points stay, except those on a straight input edge (collinear with their
+    two boundary neighbours and not an input vertex, ``corners`` (c, 2)
+    physical): they slide along it. Returns new ``(points, triangles)``.
     """
     from ._mesh_opt_kernels import optimise
 
@@ -1664,15 +1667,43 @@ def _optimise(P, T, loops, metric: Metric, h: float, size, iterations: int, stat
     H = np.stack([metric.h00, metric.h01, metric.h11], axis=-1) * (h * h * scale)
     X = np.ascontiguousarray(P / h)
     T2 = np.ascontiguousarray(T, dtype=np.int64).copy()
-    fixed = np.zeros(len(X), dtype=bool)
+    n = len(X)
+    fixed = np.zeros(n, dtype=bool)
+    prev = -np.ones(n, dtype=np.int64)
+    nxt = -np.ones(n, dtype=np.int64)
+    is_corner = np.zeros(n, dtype=bool)
+    if len(corners):
+        d = np.hypot(*(P[:, None, :] - corners[None, :, :]).transpose(2, 0, 1))
+        is_corner = (d <= 1e-9 * max(h, 1e-300) + 1e-12 * np.abs(P).max()).any(axis=1)
     for lp in loops:
-        fixed[np.asarray(lp)] = True
+        lp = np.asarray(lp, dtype=np.int64)
+        fixed[lp] = True
+        if len(lp) < 3:
+            continue
+        a, b = np.roll(lp, 1), np.roll(lp, -1)
+        u, w = X[b] - X[a], X[lp] - X[a]
+        cross = np.abs(u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0])
+        line = (cross <= 1e-9 * (u * u).sum(axis=1)) & ~is_corner[lp]
+        prev[lp[line]] = a[line]
+        nxt[lp[line]] = b[line]
+        fixed[lp[line]] = False
     flips, moves = optimise(
-        X, np.ascontiguousarray(H), T2, fixed, iterations, Q_FLOOR, size is not None, Q_BELOW
+        X,
+        np.ascontiguousarray(H),
+        T2,
+        fixed,
+        prev,
+        nxt,
+        iterations,
+        Q_FLOOR,
+        size is not None,
+        Q_BELOW,
     )
     stats["smooth_flips"] = int(flips)
     stats["smooth_moves"] = int(moves)
-    return X * h, T2
+    out = X * h
+    out[fixed] = P[fixed]  # exactly as they were (no round trip through pixel units)
+    return out, T2
 
 
 def _propagation_class():
