@@ -122,45 +122,70 @@ def scan(
     h11,
     h,
     anchors,
-    fill,
+    full,
+    start,
+    ne,
+    nv,
     ekey,
-    ea,
-    eb,
+    ecode,
     ev,
     epi,
     epj,
     ebf,
     vkey,
-    va,
-    vb,
-    vc,
+    vcode,
     vv,
     vpi,
     vpj,
 ):
-    """Edge and vertex candidates of the given anchor pixels.
+    """Edge and vertex candidates of the given anchor pixels, in a single pass.
 
-    With ``fill=False`` only counts them (the output arrays may be empty);
-    call again with arrays of those sizes and ``fill=True``.
+    Scans ``anchors[start:]`` (with ``full``, every pixel ``start, start + 1,
+    ...`` and ``anchors`` is not read), appending the candidates after the
+    first ``ne`` edges and ``nv`` vertices of the output arrays. An anchor has
+    at most 3 edge and 2 vertex candidates: the scan stops before an anchor
+    that might not fit, so that the caller can grow the arrays and resume.
+
+    Edge codes are ``a << 32 | b`` and vertex codes ``a << 42 | b << 21 | c``
+    for the sorted labels; ``ebf`` flags edges with a boundary pixel.
 
     Returns
     -------
-    (ne, nv) : number of edge and vertex candidates.
+    (s, ne, nv) : first anchor not scanned (the anchor count when done) and the
+    number of edge and vertex candidates written so far.
     """
-    ne = 0
-    nv = 0
+    total = n0 * n1 if full else anchors.shape[0]
+    cap_e = ekey.shape[0]
+    cap_v = vkey.shape[0]
     bi = np.empty(4, np.int64)
     bj = np.empty(4, np.int64)
     bl = np.empty(4, np.int64)
     tri = np.empty(3, np.int64)
-    for s in range(anchors.shape[0]):
-        p = anchors[s]
-        i = p // n1
-        j = p - i * n1
-        if not _valid(p, lab, dist):
-            pv = False
+    # with ``full``, the row and column of anchor ``s``, stepped without a division
+    fi = start // n1
+    fj = start - fi * n1
+    for s in range(start, total):
+        if ne + 3 > cap_e or nv + 2 > cap_v:
+            return s, ne, nv
+        if full:
+            p = s
+            i = fi
+            j = fj
+            fj += 1
+            if fj == n1:
+                fj = 0
+                fi += 1
         else:
-            pv = True
+            p = anchors[s]
+            i = p // n1
+            j = p - i * n1
+        # Fast path: a 2x2 block of one label has no candidate (no edge from p,
+        # at most one distinct label in the block).
+        if i < n0 - 1 and j < n1 - 1:
+            lp = lab[p]
+            if lab[p + 1] == lp and lab[p + n1] == lp and lab[p + n1 + 1] == lp:
+                continue
+        pv = _valid(p, lab, dist)
         # -- the two 4-neighbour slots
         for d in range(2):
             qi = i + 1 - d
@@ -170,17 +195,15 @@ def scan(
             q = qi * n1 + qj
             if not _valid(q, lab, dist) or lab[q] == lab[p]:
                 continue
-            if fill:
-                _, v, ci, cj = crossing(i, j, qi, qj, n0, n1, lab, dist, h00, h01, h11, h)
-                a = lab[p]
-                b = lab[q]
-                ekey[ne] = 3 * p + d
-                ea[ne] = min(a, b)
-                eb[ne] = max(a, b)
-                ev[ne] = v
-                epi[ne] = ci
-                epj[ne] = cj
-                ebf[ne] = bnd[p] or bnd[q]
+            _, v, ci, cj = crossing(i, j, qi, qj, n0, n1, lab, dist, h00, h01, h11, h)
+            a = np.int64(lab[p])
+            b = np.int64(lab[q])
+            ekey[ne] = 3 * p + d
+            ecode[ne] = (min(a, b) << 32) | max(a, b)
+            ev[ne] = v
+            epi[ne] = ci
+            epj[ne] = cj
+            ebf[ne] = bnd[p] or bnd[q]
             ne += 1
         # -- the 2x2 block anchored here
         if i >= n0 - 1 or j >= n1 - 1:
@@ -223,17 +246,15 @@ def scan(
         da = 0 if diag == 0 else 1
         db = 2 if diag == 0 else 3
         if bl[da] >= 0 and bl[db] >= 0 and bl[da] != bl[db]:
-            if fill:
-                _, v, ci, cj = crossing(
-                    bi[da], bj[da], bi[db], bj[db], n0, n1, lab, dist, h00, h01, h11, h
-                )
-                ekey[ne] = 3 * p + 2
-                ea[ne] = min(bl[da], bl[db])
-                eb[ne] = max(bl[da], bl[db])
-                ev[ne] = v
-                epi[ne] = ci
-                epj[ne] = cj
-                ebf[ne] = bnd[bi[da] * n1 + bj[da]] or bnd[bi[db] * n1 + bj[db]]
+            _, v, ci, cj = crossing(
+                bi[da], bj[da], bi[db], bj[db], n0, n1, lab, dist, h00, h01, h11, h
+            )
+            ekey[ne] = 3 * p + 2
+            ecode[ne] = (min(bl[da], bl[db]) << 32) | max(bl[da], bl[db])
+            ev[ne] = v
+            epi[ne] = ci
+            epj[ne] = cj
+            ebf[ne] = bnd[bi[da] * n1 + bj[da]] or bnd[bi[db] * n1 + bj[db]]
             ne += 1
         # the two triangles of the split
         for t in range(2):
@@ -250,32 +271,29 @@ def scan(
             lc = bl[tri[2]]
             if la < 0 or lb < 0 or lc < 0 or la == lb or lb == lc or la == lc:
                 continue
-            if fill:
-                sv = 0.0
-                si = 0.0
-                sj = 0.0
-                for e in range(3):
-                    x = tri[e]
-                    y = tri[(e + 1) % 3]
-                    _, v, ci, cj = crossing(
-                        bi[x], bj[x], bi[y], bj[y], n0, n1, lab, dist, h00, h01, h11, h
-                    )
-                    sv += v
-                    si += ci
-                    sj += cj
-                # sorted triple
-                x0 = min(la, min(lb, lc))
-                x2 = max(la, max(lb, lc))
-                x1 = la + lb + lc - x0 - x2
-                vkey[nv] = 2 * p + t
-                va[nv] = x0
-                vb[nv] = x1
-                vc[nv] = x2
-                vv[nv] = sv / 3.0
-                vpi[nv] = si / 3.0
-                vpj[nv] = sj / 3.0
+            sv = 0.0
+            si = 0.0
+            sj = 0.0
+            for e in range(3):
+                x = tri[e]
+                y = tri[(e + 1) % 3]
+                _, v, ci, cj = crossing(
+                    bi[x], bj[x], bi[y], bj[y], n0, n1, lab, dist, h00, h01, h11, h
+                )
+                sv += v
+                si += ci
+                sj += cj
+            # sorted triple
+            x0 = min(la, min(lb, lc))
+            x2 = max(la, max(lb, lc))
+            x1 = la + lb + lc - x0 - x2
+            vkey[nv] = 2 * p + t
+            vcode[nv] = (x0 << 42) | (x1 << 21) | x2
+            vv[nv] = sv / 3.0
+            vpi[nv] = si / 3.0
+            vpj[nv] = sj / 3.0
             nv += 1
-    return ne, nv
+    return total, ne, nv
 
 
 @njit(cache=True)
@@ -290,8 +308,8 @@ def diff_pixels(lab, dist, lab0, dist0, out):
 
 
 @njit(cache=True)
-def dilate(n0, n1, pix, radius, mark, out):
-    """Pixels within Chebyshev distance ``radius`` of ``pix``, each once.
+def dilate(n0, n1, pix, lo, hi, mark, out):
+    """Pixels ``pix + [lo, hi]²`` (clipped to the grid), each once.
 
     ``mark`` (uint8, zero on entry) is reset to zero on return.
     """
@@ -300,8 +318,8 @@ def dilate(n0, n1, pix, radius, mark, out):
         p = pix[s]
         i = p // n1
         j = p - i * n1
-        for ii in range(max(i - radius, 0), min(i + radius + 1, n0)):
-            for jj in range(max(j - radius, 0), min(j + radius + 1, n1)):
+        for ii in range(max(i + lo, 0), min(i + hi + 1, n0)):
+            for jj in range(max(j + lo, 0), min(j + hi + 1, n1)):
                 r = ii * n1 + jj
                 if mark[r] == 0:
                     mark[r] = 1

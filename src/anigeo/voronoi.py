@@ -31,8 +31,10 @@ __all__ = ["VoronoiDiagram", "voronoi_diagram"]
 # An incremental update that changes more than this share of the grid is
 # replaced by a scan from scratch (cheaper at that point).
 _REBUILD_SHARE = 0.125
-# Anchors whose 4x4 window (anchor + [-1, 2]²) contains a changed pixel.
-_DILATION = 2
+# Anchors whose 4x4 window (anchor + [-1, 2]²) contains a changed pixel:
+# changed pixel + [-2, 1]².
+_WINDOW_LO = -2
+_WINDOW_HI = 1
 _SHIFT_PAIR = np.int64(32)
 _SHIFT_TRI = np.int64(21)
 _MASK_TRI = np.int64((1 << 21) - 1)
@@ -218,41 +220,92 @@ def _flat_distance(prop) -> np.ndarray:
     return prop.distance.reshape(-1)
 
 
-def _scan(prop, geo, anchors):
-    n0, n1 = prop.shape
-    args = (
-        n0,
-        n1,
-        _flat_labels(prop),
-        _flat_distance(prop),
-        geo.bnd,
-        geo.h00,
-        geo.h01,
-        geo.h11,
-        float(prop.spacing),
-        anchors,
-    )
-    e0 = np.empty(0, np.int64)
-    e1 = np.empty(0)
-    eb = np.empty(0, bool)
-    ne, nv = K.scan(*args, False, e0, e0, e0, e1, e1, e1, eb, e0, e0, e0, e0, e1, e1, e1)
-    ekey = np.empty(ne, np.int64)
-    ea = np.empty(ne, np.int64)
-    eb_ = np.empty(ne, np.int64)
-    ev = np.empty(ne)
-    epi = np.empty(ne)
-    epj = np.empty(ne)
-    ebf = np.empty(ne, bool)
-    vkey = np.empty(nv, np.int64)
-    va = np.empty(nv, np.int64)
-    vb = np.empty(nv, np.int64)
-    vc = np.empty(nv, np.int64)
-    vv = np.empty(nv)
-    vpi = np.empty(nv)
-    vpj = np.empty(nv)
-    K.scan(*args, True, ekey, ea, eb_, ev, epi, epj, ebf, vkey, va, vb, vc, vv, vpi, vpj)
-    edges = (ekey, _pair_code(ea, eb_), ev, epi, epj, ebf)
-    verts = (vkey, _tri_code(va, vb, vc), vv, vpi, vpj)
+class _Scan:
+    """Output arrays of :func:`~anigeo._voronoi_kernels.scan`, kept and grown across scans."""
+
+    def __init__(self, cap_e: int = 4096, cap_v: int = 1024):
+        self._alloc(cap_e, cap_v)
+
+    def _alloc(self, cap_e, cap_v):
+        self.ekey = np.empty(cap_e, np.int64)
+        self.ecode = np.empty(cap_e, np.int64)
+        self.ev = np.empty(cap_e)
+        self.epi = np.empty(cap_e)
+        self.epj = np.empty(cap_e)
+        self.ebf = np.empty(cap_e, bool)
+        self.vkey = np.empty(cap_v, np.int64)
+        self.vcode = np.empty(cap_v, np.int64)
+        self.vv = np.empty(cap_v)
+        self.vpi = np.empty(cap_v)
+        self.vpj = np.empty(cap_v)
+
+    def _grow(self, ne, nv):
+        old = (self.ekey, self.ecode, self.ev, self.epi, self.epj, self.ebf)
+        oldv = (self.vkey, self.vcode, self.vv, self.vpi, self.vpj)
+        cap_e, cap_v = self.ekey.shape[0], self.vkey.shape[0]
+        if ne + 3 > cap_e:
+            cap_e *= 2
+        if nv + 2 > cap_v:
+            cap_v *= 2
+        self._alloc(cap_e, cap_v)
+        for dst, src in zip(
+            (self.ekey, self.ecode, self.ev, self.epi, self.epj, self.ebf), old, strict=True
+        ):
+            dst[:ne] = src[:ne]
+        for dst, src in zip(
+            (self.vkey, self.vcode, self.vv, self.vpi, self.vpj), oldv, strict=True
+        ):
+            dst[:nv] = src[:nv]
+
+    def run(self, prop, geo, anchors, full: bool):
+        """Scan the anchors (every pixel with ``full``); returns the candidate counts."""
+        n0, n1 = prop.shape
+        args = (
+            n0,
+            n1,
+            _flat_labels(prop),
+            _flat_distance(prop),
+            geo.bnd,
+            geo.h00,
+            geo.h01,
+            geo.h11,
+            float(prop.spacing),
+            anchors,
+            full,
+        )
+        total = n0 * n1 if full else anchors.shape[0]
+        s, ne, nv = 0, 0, 0
+        while True:
+            s, ne, nv = K.scan(
+                *args,
+                s,
+                ne,
+                nv,
+                self.ekey,
+                self.ecode,
+                self.ev,
+                self.epi,
+                self.epj,
+                self.ebf,
+                self.vkey,
+                self.vcode,
+                self.vv,
+                self.vpi,
+                self.vpj,
+            )
+            if s == total:
+                return ne, nv
+            self._grow(ne, nv)
+
+
+_NO_ANCHORS = np.empty(0, np.int64)
+
+
+def _scan(prop, geo, anchors, buf: _Scan | None = None, full: bool = False):
+    buf = _Scan() if buf is None else buf
+    ne, nv = buf.run(prop, geo, _NO_ANCHORS if full else anchors, full)
+    edges = tuple(a[:ne] for a in (buf.ekey, buf.ecode, buf.ev, buf.epi, buf.epj, buf.ebf))
+    verts = tuple(a[:nv] for a in (buf.vkey, buf.vcode, buf.vv, buf.vpi, buf.vpj))
     return edges, verts
 
 
@@ -282,6 +335,7 @@ class _Cache:
         self.shape = prop.shape
         n = prop.shape[0] * prop.shape[1]
         self.mark = np.zeros(n, np.uint8)
+        self.buf = _Scan()
         self.rebuild(prop)
 
     def matches(self, prop) -> bool:
@@ -299,7 +353,7 @@ class _Cache:
         self.lab = lab.copy()
         self.dist = dist.copy()
         (ekey, ecode, ev, epi, epj, ebf), (vkey, vcode, vv, vpi, vpj) = _scan(
-            prop, self.geo, np.arange(n, dtype=np.int64)
+            prop, self.geo, None, self.buf, full=True
         )
         self.edges = _Store(3 * n, ekey, ecode, ev, epi, epj)
         self.bedges = _Store(3 * n, ekey[ebf], ecode[ebf], ev[ebf], epi[ebf], epj[ebf])
@@ -333,11 +387,11 @@ class _Cache:
             np.add.at(self.bcount, new[new >= 0], 1)
         self.lab[changed] = lab[changed]
         self.dist[changed] = dist[changed]
-        buf = np.empty(changed.size * (2 * _DILATION + 1) ** 2, np.int64)
-        m = K.dilate(n0, n1, changed, _DILATION, self.mark, buf)
+        buf = np.empty(changed.size * (_WINDOW_HI - _WINDOW_LO + 1) ** 2, np.int64)
+        m = K.dilate(n0, n1, changed, _WINDOW_LO, _WINDOW_HI, self.mark, buf)
         anchors = np.sort(buf[:m])
         (ekey, ecode, ev, epi, epj, ebf), (vkey, vcode, vv, vpi, vpj) = _scan(
-            prop, self.geo, anchors
+            prop, self.geo, anchors, self.buf
         )
         eslots = (3 * anchors[:, None] + np.arange(3)).ravel()
         vslots = (2 * anchors[:, None] + np.arange(2)).ravel()
