@@ -311,6 +311,95 @@ def test_incremental_many_insertions():
     assert inc.n_seeds == 41
 
 
+@pytest.mark.parametrize("share", [0.0, np.inf])
+def test_incremental_paths_equal_scratch(monkeypatch, share):
+    """Random add_seed/undo runs, the diagram always updated incrementally (or always
+    rebuilt), equal an extraction from scratch after every call, bit for bit."""
+    import anigeo.voronoi as V
+
+    monkeypatch.setattr(V, "_REBUILD_SHARE", share)
+    n = 80
+    ii, jj = np.mgrid[0:n, 0:n]
+    dom = (ii - 40) ** 2 + (jj - 40) ** 2 < 38**2
+    rng = np.random.default_rng(11)
+    for metric, domain in ((_metric(n, 1), None), (_metric(n, 0), dom)):
+        prop = fast_marching(metric, [[40.0, 40.0], [20.5, 50.2]], domain=domain)
+        for _ in range(30):
+            for _ in range(rng.integers(0, 4)):
+                p = rng.uniform(0, n - 1, 2)
+                if domain is None or domain[int(round(p[0])), int(round(p[1]))]:
+                    prop.add_seed(p, keep_undo=rng.uniform() < 0.8)
+            for _ in range(rng.integers(0, 3)):
+                if prop.can_undo and rng.uniform() < 0.4:
+                    prop.undo()
+            _assert_same(prop.voronoi(), voronoi_diagram(prop.copy()))
+
+
+def _reference_best(cands):
+    """Best candidate per code as the aggregation rule says: smallest value (NaN
+    last), ties to the smallest key; codes ascending."""
+    if not cands:
+        e = np.empty(0)
+        return np.empty(0, np.int64), e, np.empty((0, 2))
+    key = np.array(list(cands), np.int64)
+    code = np.array([cands[k][0] for k in key.tolist()], np.int64)
+    val = np.array([cands[k][1] for k in key.tolist()])
+    pos = np.array([cands[k][2:] for k in key.tolist()])
+    order = np.lexsort((key, val, code))
+    first = np.ones(order.size, bool)
+    first[1:] = code[order][1:] != code[order][:-1]
+    best = order[first]
+    return code[best], val[best], pos[best]
+
+
+def test_store_matches_reference():
+    """The candidate store under random replacements, resets and masks (hash table
+    growth and deletions, free-list reuse, ties and NaN values)."""
+    from anigeo.voronoi import _Store
+
+    rng = np.random.default_rng(5)
+    n_anchors, per = 400, 3
+    st = _Store(per * n_anchors)
+    ref: dict[int, tuple] = {}
+    n_codes = 600
+    codes_pool = (rng.integers(0, 5000, n_codes) << 32) | rng.integers(0, 5000, n_codes)
+    for step in range(400):
+        if step % 97 == 0:
+            st.reset()
+            ref.clear()
+            anchors = np.arange(n_anchors, dtype=np.int64)
+            removal = np.empty(0, np.int64)
+        else:
+            anchors = rng.choice(n_anchors, rng.integers(1, 60), replace=False).astype(np.int64)
+            removal = anchors
+        slots = (per * anchors[:, None] + np.arange(per)).ravel()
+        key = rng.permutation(slots[rng.uniform(size=slots.size) < 0.6])
+        m = key.size
+        # few distinct codes per step so that groups share candidates; values with ties
+        code = codes_pool[rng.integers(0, rng.integers(1, n_codes), m)]
+        val = rng.choice([0.5, 1.0, 1.0, 2.0, np.nan], m) + rng.integers(0, 2, m)
+        pi, pj = rng.uniform(0, 9, m), rng.uniform(0, 9, m)
+        mask = None if rng.uniform() < 0.5 else rng.uniform(size=m) < 0.7
+        # pad the inputs: only the first m are read
+        pad = lambda a: np.concatenate([a, a[:3]])  # noqa: E731
+        st.update(
+            removal, per, pad(key), pad(code), pad(val), pad(pi), pad(pj), m,
+            None if mask is None else pad(mask),
+        )  # fmt: skip
+        for s in slots.tolist():
+            ref.pop(s, None)
+        for t in range(m):
+            if mask is None or mask[t]:
+                ref[int(key[t])] = (int(code[t]), val[t], pi[t], pj[t])
+        rc, rv, rp = _reference_best(ref)
+        sc, sv, sp = st.best()
+        assert np.array_equal(sc, rc)
+        assert np.array_equal(sv, rv, equal_nan=True)
+        assert np.array_equal(sp, rp)
+        assert st.n_alive == len(ref)
+        assert np.array_equal(st.best_code, rc)
+
+
 # --------------------------------------------------------------------------- CLI and demo
 def test_cli_voronoi(tmp_path, capsys):
     import json

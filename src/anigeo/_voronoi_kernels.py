@@ -374,3 +374,362 @@ def touched_blocks(n1, pix, bs, nb1, mark, out):
     for s in range(m):
         mark[out[s]] = 0
     return m
+
+
+# --------------------------------------------------------------------------- candidate stores
+# A store holds the candidates of one kind (edges, boundary edges or vertices)
+# and the best candidate of each group (seed pair or triple, by its code): the
+# smallest value, ties to the smallest slot key (NaN values last, as a sort
+# would put them). Everything is in a few arrays, so that updates run here:
+#
+# - candidates ``ci`` (int64, shape (cap, 4): columns KEY, GID, NXT, PRV) and
+#   ``cf`` (float64, (cap, 3): VAL, PI, PJ), a row per candidate so that a
+#   candidate is one cache line; each group's members form a doubly-linked list through
+#   NXT/PRV; a free candidate has GID -1 and NXT links the free list;
+# - ``slot`` (int32): candidate of each slot key, or -1;
+# - groups ``grp`` (int64, rows G_CODE, G_HEAD, G_BEST, G_COUNT, G_MARK); a
+#   free group's G_HEAD links the free list of group ids;
+# - ``htab`` (int64, rows code / group id): open addressing with linear
+#   probing, code -1 for an empty entry, at most half full;
+# - ``meta`` (int64): counters below;
+# - ``order``: the group ids sorted by code (what ``best()`` lists).
+KEY = 0
+GID = 1
+NXT = 2
+PRV = 3
+VAL = 0
+PI = 1
+PJ = 2
+G_CODE = 0
+G_HEAD = 1
+G_BEST = 2
+G_COUNT = 3
+G_MARK = 4
+M_ALIVE = 0  # live candidates
+M_FREE = 1  # head of the free list of candidates, or -1
+M_TOP = 2  # candidate ids in use or freed are below this
+M_GROUPS = 3  # live groups
+M_GFREE = 4  # head of the free list of group ids, or -1
+M_GTOP = 5  # group ids in use or freed are below this
+N_META = 6
+# group marks during an update
+_CLEAN = 0
+_DIRTY = 1  # its best candidate was removed: recompute from its list
+_NEW = 2  # created by this update
+_DEAD = 3  # emptied by this update
+
+_FIB = np.uint64(0x9E3779B97F4A7C15)
+
+
+@njit(cache=True, inline="always")
+def _hash(code, shift):
+    return np.int64((np.uint64(code) * _FIB) >> np.uint64(shift))
+
+
+@njit(cache=True)
+def _hash_shift(cap):
+    bits = 0
+    while (1 << bits) < cap:
+        bits += 1
+    return 64 - bits
+
+
+@njit(cache=True)
+def _hash_find(htab, code, shift):
+    """Entry holding ``code``, or ``-1 - e`` with ``e`` the empty entry where it would go."""
+    mask = htab.shape[1] - 1
+    e = _hash(code, shift)
+    while True:
+        k = htab[0, e]
+        if k == code:
+            return e
+        if k < 0:
+            return -1 - e
+        e = (e + 1) & mask
+
+
+@njit(cache=True)
+def _hash_delete(htab, e, shift):
+    """Empty entry ``e``, shifting back the entries of its probe run (no tombstones)."""
+    mask = htab.shape[1] - 1
+    i = e
+    j = e
+    while True:
+        j = (j + 1) & mask
+        k = htab[0, j]
+        if k < 0:
+            break
+        home = _hash(k, shift)
+        # the entry at j may move to i unless its home lies cyclically in (i, j]
+        if i <= j:
+            move = home <= i or home > j
+        else:
+            move = home <= i and home > j
+        if move:
+            htab[0, i] = k
+            htab[1, i] = htab[1, j]
+            i = j
+    htab[0, i] = -1
+
+
+@njit(cache=True)
+def _hash_resize(htab, cap):
+    new = np.full((2, cap), -1, np.int64)
+    shift = _hash_shift(cap)
+    for e in range(htab.shape[1]):
+        k = htab[0, e]
+        if k >= 0:
+            f = -1 - _hash_find(new, k, shift)
+            new[0, f] = k
+            new[1, f] = htab[1, e]
+    return new
+
+
+@njit(cache=True, inline="always")
+def _better(v, k, bv, bk):
+    """Whether (value v, key k) comes before (bv, bk): smaller value, NaN last, then key."""
+    if v < bv:
+        return True
+    if v == bv:
+        return k < bk
+    if bv != bv:  # bv is NaN
+        return v == v or k < bk
+    return False
+
+
+@njit(cache=True)
+def store_reset(ci, slot, htab, meta):
+    """Empty the store, in time proportional to its size (not to the slot count)."""
+    for c in range(meta[M_TOP]):
+        if ci[c, GID] >= 0:
+            slot[ci[c, KEY]] = -1
+    htab[0, :] = -1
+    meta[:] = 0
+    meta[M_FREE] = -1
+    meta[M_GFREE] = -1
+
+
+@njit(cache=True)
+def store_update(
+    anchors,
+    per,
+    ckey,
+    ccode,
+    cval,
+    cpi,
+    cpj,
+    cmask,
+    use_mask,
+    m,
+    ci,
+    cf,
+    slot,
+    grp,
+    htab,
+    meta,
+    order,
+):
+    """Replace the candidates of ``anchors`` by the new ones; keep each group's best.
+
+    Drops the candidates of slots ``per * a + d`` (``d < per``) of every anchor
+    ``a``, then adds ``ckey[t], ccode[t], ...`` for ``t < m`` (only where
+    ``cmask`` with ``use_mask``), whose keys must be among those slots. Only
+    the groups that lost their best candidate are scanned again. ``ci`` and
+    ``cf`` must have room for the live candidates plus the new ones; ``grp``
+    and ``htab`` grow here when needed.
+
+    Returns
+    -------
+    (grp, htab, order) : possibly new arrays; ``order`` lists the live group
+    ids by increasing code.
+    """
+    shift = _hash_shift(htab.shape[1])
+    # -- 1. drop the old candidates
+    dirty = np.empty(meta[M_GROUPS], np.int64)
+    nd = 0
+    for s in range(anchors.shape[0]):
+        base = per * anchors[s]
+        for d in range(per):
+            c = slot[base + d]
+            if c < 0:
+                continue
+            slot[base + d] = -1
+            g = ci[c, GID]
+            nx = ci[c, NXT]
+            pv = ci[c, PRV]
+            if pv >= 0:
+                ci[pv, NXT] = nx
+            else:
+                grp[G_HEAD, g] = nx
+            if nx >= 0:
+                ci[nx, PRV] = pv
+            grp[G_COUNT, g] -= 1
+            if grp[G_BEST, g] == c and grp[G_MARK, g] == _CLEAN:
+                grp[G_MARK, g] = _DIRTY
+                dirty[nd] = g
+                nd += 1
+            ci[c, GID] = -1
+            ci[c, NXT] = meta[M_FREE]
+            meta[M_FREE] = c
+            meta[M_ALIVE] -= 1
+    # -- 2. add the new ones
+    fresh = np.empty(m, np.int64)
+    nf = 0
+    for t in range(m):
+        if use_mask and not cmask[t]:
+            continue
+        code = ccode[t]
+        key = ckey[t]
+        if slot[key] >= 0:
+            raise ValueError("store_update: a new candidate's slot is taken")
+        e = _hash_find(htab, code, shift)
+        if e >= 0:
+            g = htab[1, e]
+        else:
+            if 2 * (meta[M_GROUPS] + 1) > htab.shape[1]:
+                htab = _hash_resize(htab, 2 * htab.shape[1])
+                shift = _hash_shift(htab.shape[1])
+                e = _hash_find(htab, code, shift)
+            g = meta[M_GFREE]
+            if g >= 0:
+                meta[M_GFREE] = grp[G_HEAD, g]
+            else:
+                g = meta[M_GTOP]
+                if g == grp.shape[1]:
+                    new = np.empty((grp.shape[0], 2 * g + 16), np.int64)
+                    new[:, :g] = grp
+                    grp = new
+                meta[M_GTOP] = g + 1
+            htab[0, -1 - e] = code
+            htab[1, -1 - e] = g
+            grp[G_CODE, g] = code
+            grp[G_HEAD, g] = -1
+            grp[G_BEST, g] = -1
+            grp[G_COUNT, g] = 0
+            grp[G_MARK, g] = _NEW
+            meta[M_GROUPS] += 1
+            fresh[nf] = g
+            nf += 1
+        c = meta[M_FREE]
+        if c >= 0:
+            meta[M_FREE] = ci[c, NXT]
+        else:
+            c = meta[M_TOP]
+            meta[M_TOP] = c + 1
+        hd = grp[G_HEAD, g]
+        ci[c, KEY] = key
+        ci[c, GID] = g
+        ci[c, NXT] = hd
+        ci[c, PRV] = -1
+        if hd >= 0:
+            ci[hd, PRV] = c
+        grp[G_HEAD, g] = c
+        grp[G_COUNT, g] += 1
+        v = cval[t]
+        cf[c, VAL] = v
+        cf[c, PI] = cpi[t]
+        cf[c, PJ] = cpj[t]
+        slot[key] = c
+        meta[M_ALIVE] += 1
+        if grp[G_MARK, g] != _DIRTY:
+            b = grp[G_BEST, g]
+            if b < 0 or _better(v, key, cf[b, VAL], ci[b, KEY]):
+                grp[G_BEST, g] = c
+    # -- 3. groups that lost their best: drop them if empty, else rescan them
+    ndead = 0
+    for x in range(nd):
+        g = dirty[x]
+        if grp[G_COUNT, g] == 0:
+            _hash_delete(htab, _hash_find(htab, grp[G_CODE, g], shift), shift)
+            grp[G_MARK, g] = _DEAD
+            grp[G_BEST, g] = -1
+            meta[M_GROUPS] -= 1
+            ndead += 1
+            continue
+        c = grp[G_HEAD, g]
+        b = c
+        while c >= 0:
+            if _better(cf[c, VAL], ci[c, KEY], cf[b, VAL], ci[b, KEY]):
+                b = c
+            c = ci[c, NXT]
+        grp[G_BEST, g] = b
+        grp[G_MARK, g] = _CLEAN
+    # -- 4. groups created or dropped: merge them into the order by code
+    if nf or ndead:
+        fc = np.empty(nf, np.int64)
+        for x in range(nf):
+            fc[x] = grp[G_CODE, fresh[x]]
+        fo = np.argsort(fc)
+        out = np.empty(meta[M_GROUPS], np.int64)
+        a = 0
+        f = 0
+        w = 0
+        na = order.shape[0]
+        while True:
+            while a < na and grp[G_MARK, order[a]] == _DEAD:
+                a += 1
+            if a < na and f < nf:
+                if grp[G_CODE, order[a]] < fc[fo[f]]:
+                    out[w] = order[a]
+                    a += 1
+                else:
+                    out[w] = fresh[fo[f]]
+                    f += 1
+            elif a < na:
+                out[w] = order[a]
+                a += 1
+            elif f < nf:
+                out[w] = fresh[fo[f]]
+                f += 1
+            else:
+                break
+            w += 1
+        order = out
+        for x in range(nf):
+            grp[G_MARK, fresh[x]] = _CLEAN
+        for x in range(nd):
+            g = dirty[x]
+            if grp[G_MARK, g] == _DEAD:
+                grp[G_MARK, g] = _CLEAN
+                grp[G_HEAD, g] = meta[M_GFREE]
+                meta[M_GFREE] = g
+    return grp, htab, order
+
+
+@njit(cache=True)
+def store_best(grp, order, best_code, best_idx):
+    """Code and best candidate of each group, in ``order``."""
+    for x in range(order.shape[0]):
+        g = order[x]
+        best_code[x] = grp[G_CODE, g]
+        best_idx[x] = grp[G_BEST, g]
+
+
+@njit(cache=True)
+def apply_changes(changed, lab, dist, lab0, dist0, bnd, bcount):
+    """Copy the changed pixels into the snapshot ``(lab0, dist0)``; keep per-label boundary counts.
+
+    ``bcount`` must have an entry for every label of ``lab`` and ``lab0`` at the
+    changed boundary pixels.
+    """
+    for s in range(changed.shape[0]):
+        p = changed[s]
+        if bnd[p]:
+            a = lab0[p]
+            b = lab[p]
+            if a >= 0:
+                bcount[a] -= 1
+            if b >= 0:
+                bcount[b] += 1
+        lab0[p] = lab[p]
+        dist0[p] = dist[p]
+
+
+@njit(cache=True)
+def max_label(pix, lab, lab0):
+    """Largest label of ``lab`` and ``lab0`` at ``pix`` (-1 when none)."""
+    top = -1
+    for s in range(pix.shape[0]):
+        p = pix[s]
+        top = max(top, lab[p], lab0[p])
+    return top

@@ -41,6 +41,8 @@ _MASK_TRI = np.int64((1 << 21) - 1)
 
 
 # --------------------------------------------------------------------------- codes
+# Edge codes ``a << 32 | b`` and vertex codes ``a << 42 | b << 21 | c`` of sorted
+# labels, as the scan kernel writes them.
 def _pair_code(a, b):
     return (np.asarray(a, np.int64) << _SHIFT_PAIR) | np.asarray(b, np.int64)
 
@@ -48,11 +50,6 @@ def _pair_code(a, b):
 def _pair_decode(code):
     code = np.asarray(code, np.int64)
     return np.stack([code >> _SHIFT_PAIR, code & np.int64(0xFFFFFFFF)], axis=-1)
-
-
-def _tri_code(a, b, c):
-    a, b, c = (np.asarray(v, np.int64) for v in (a, b, c))
-    return (a << (2 * _SHIFT_TRI)) | (b << _SHIFT_TRI) | c
 
 
 def _tri_decode(code):
@@ -63,150 +60,119 @@ def _tri_decode(code):
 
 
 # --------------------------------------------------------------------------- candidate store
+_NO_MASK = np.empty(0, bool)
+
+
 class _Store:
     """Candidates of one kind, keyed by slot, with the best candidate of each group.
 
     A group is a seed pair (edges, boundary edges) or a seed triple (vertices);
     its best candidate is the one with the smallest distance, ties to the
-    smallest slot key. Members of each group are kept as Python sets, built
-    on the first incremental update only, so a scan from scratch stays
-    vectorised.
+    smallest slot key. The bookkeeping (per-group linked lists of candidates,
+    a hash table from group code to group id, free lists) lives in arrays that
+    the kernels of :mod:`anigeo._voronoi_kernels` update; this class checks
+    sizes and grows the candidate arrays.
     """
 
-    def __init__(self, n_slots: int, key, code, val, pi, pj):
+    def __init__(self, n_slots: int):
         self.n_slots = n_slots
-        self._load(key, code, val, pi, pj)
+        self.slot = np.full(n_slots, -1, np.int32)
+        self.ci = np.empty((16, 4), np.int64)
+        self.cf = np.empty((16, 3))
+        self.grp = np.empty((5, 16), np.int64)
+        self.htab = np.full((2, 32), -1, np.int64)
+        self.meta = np.zeros(K.N_META, np.int64)
+        self.meta[K.M_FREE] = -1
+        self.meta[K.M_GFREE] = -1
+        self.order = np.empty(0, np.int64)
+        self._best = None
 
-    def _load(self, key, code, val, pi, pj):
-        m = key.shape[0]
-        cap = max(16, int(m * 1.25))
-        self.key = np.empty(cap, np.int64)
-        self.code = np.empty(cap, np.int64)
-        self.val = np.empty(cap)
-        self.pi = np.empty(cap)
-        self.pj = np.empty(cap)
-        self.alive = np.zeros(cap, bool)
-        self.size = m
-        self.n_alive = m
-        for dst, src in ((self.key, key), (self.code, code), (self.val, val)):
-            dst[:m] = src
-        self.pi[:m] = pi
-        self.pj[:m] = pj
-        self.alive[:m] = True
-        self.slot = np.full(self.n_slots, -1, np.int64)
-        self.slot[key] = np.arange(m)
-        self.members: dict[int, set[int]] | None = None
-        idx = np.arange(m)
-        if m:
-            order = np.lexsort((key, val, code))
-            c = code[order]
-            first = np.ones(m, bool)
-            first[1:] = c[1:] != c[:-1]
-            best = idx[order][first]
-        else:
-            best = idx
-        self.best_code = code[best].copy()
-        self.best_idx = best.copy()
+    # candidate fields, indexed by candidate id (best_idx)
+    @property
+    def val(self) -> np.ndarray:
+        return self.cf[:, K.VAL]
 
-    def _grow(self, need: int):
-        cap = self.key.shape[0]
-        if need <= cap:
-            return
-        new = max(need, 2 * cap)
-        for name in ("key", "code", "val", "pi", "pj", "alive"):
-            old = getattr(self, name)
-            arr = np.zeros(new, old.dtype) if name == "alive" else np.empty(new, old.dtype)
-            arr[: self.size] = old[: self.size]
-            setattr(self, name, arr)
+    @property
+    def pi(self) -> np.ndarray:
+        return self.cf[:, K.PI]
 
-    def _build_members(self):
-        live = np.flatnonzero(self.alive[: self.size])
-        order = live[np.argsort(self.code[live], kind="stable")]
-        c = self.code[order]
-        cuts = np.flatnonzero(c[1:] != c[:-1]) + 1
-        starts = np.concatenate([[0], cuts]) if order.size else np.empty(0, np.int64)
-        ends = np.concatenate([cuts, [order.size]]) if order.size else np.empty(0, np.int64)
-        lst = order.tolist()
-        self.members = {
-            int(c[s]): set(lst[s:e]) for s, e in zip(starts.tolist(), ends.tolist(), strict=True)
-        }
+    @property
+    def pj(self) -> np.ndarray:
+        return self.cf[:, K.PJ]
 
-    def update(self, slots, key, code, val, pi, pj):
-        """Drop the candidates of ``slots`` and add the new ones (a subset of those slots)."""
-        if self.members is None:
-            self._build_members()
-        old = self.slot[slots]
-        old = old[old >= 0]
-        self.slot[self.key[old]] = -1
-        self.alive[old] = False
-        m = key.shape[0]
-        self._grow(self.size + m)
-        new = np.arange(self.size, self.size + m)
-        self.key[new] = key
-        self.code[new] = code
-        self.val[new] = val
-        self.pi[new] = pi
-        self.pj[new] = pj
-        self.alive[new] = True
-        self.slot[key] = new
-        self.size += m
-        self.n_alive += m - old.size
-        # Regroup the touched groups and recompute their best candidate.
-        codes = np.concatenate([self.code[old], code])
-        ids = np.concatenate([old, new])
-        sign = np.concatenate([np.zeros(old.size, bool), np.ones(m, bool)])
-        if codes.size == 0:
-            return
-        order = np.argsort(codes, kind="stable")
-        codes, ids, sign = codes[order], ids[order], sign[order]
-        cuts = np.flatnonzero(codes[1:] != codes[:-1]) + 1
-        starts = np.concatenate([[0], cuts]).tolist()
-        ends = np.concatenate([cuts, [codes.size]]).tolist()
-        members = self.members
-        dirty = np.empty(len(starts), np.int64)
-        new_code, new_best = [], []
-        for g, (s, e) in enumerate(zip(starts, ends, strict=True)):
-            c = int(codes[s])
-            dirty[g] = c
-            grp = members.get(c)
-            if grp is None:
-                grp = members[c] = set()
-            gi = ids[s:e]
-            gs = sign[s:e]
-            grp.difference_update(gi[~gs].tolist())
-            grp.update(gi[gs].tolist())
-            if not grp:
-                del members[c]
-                continue
-            mem = np.fromiter(grp, np.int64, len(grp))
-            k = mem[np.lexsort((self.key[mem], self.val[mem]))[0]]
-            new_code.append(c)
-            new_best.append(k)
-        keep = ~np.isin(self.best_code, dirty)
-        bc = np.concatenate([self.best_code[keep], np.array(new_code, np.int64)])
-        bi = np.concatenate([self.best_idx[keep], np.array(new_best, np.int64)])
-        order = np.argsort(bc, kind="stable")
-        self.best_code = bc[order]
-        self.best_idx = bi[order]
-        if self.size > 4 * self.n_alive + 4096:
-            self._compact()
+    @property
+    def n_alive(self) -> int:
+        return int(self.meta[K.M_ALIVE])
 
-    def _compact(self):
-        live = np.flatnonzero(self.alive[: self.size])
-        self._load(
-            self.key[live].copy(),
-            self.code[live].copy(),
-            self.val[live].copy(),
-            self.pi[live].copy(),
-            self.pj[live].copy(),
+    def reset(self):
+        """Drop every candidate."""
+        K.store_reset(self.ci, self.slot, self.htab, self.meta)
+        self.order = np.empty(0, np.int64)
+        self._best = None
+
+    def update(self, anchors, per: int, key, code, val, pi, pj, m: int, mask=None):
+        """Drop the candidates of the anchors' slots and add ``key[:m], ...`` (where ``mask``).
+
+        Slots of anchor ``a`` are ``per * a + d``, ``d < per``; the new keys
+        must be among them.
+        """
+        n_new = m if mask is None else int(np.count_nonzero(mask[:m]))
+        need = self.n_alive + n_new
+        cap = self.ci.shape[0]
+        if need > cap:
+            top = int(self.meta[K.M_TOP])
+            new = max(need, 2 * cap)
+            ci = np.empty((new, 4), np.int64)
+            cf = np.empty((new, 3))
+            ci[:top] = self.ci[:top]
+            cf[:top] = self.cf[:top]
+            self.ci, self.cf = ci, cf
+        self.grp, self.htab, self.order = K.store_update(
+            anchors,
+            per,
+            key,
+            code,
+            val,
+            pi,
+            pj,
+            _NO_MASK if mask is None else mask,
+            mask is not None,
+            m,
+            self.ci,
+            self.cf,
+            self.slot,
+            self.grp,
+            self.htab,
+            self.meta,
+            self.order,
         )
+        self._best = None
+
+    def _best_arrays(self):
+        if self._best is None:
+            g = self.order.shape[0]
+            code = np.empty(g, np.int64)
+            idx = np.empty(g, np.int64)
+            K.store_best(self.grp, self.order, code, idx)
+            self._best = (code, idx)
+        return self._best
+
+    @property
+    def best_code(self) -> np.ndarray:
+        """Code of each group, ascending."""
+        return self._best_arrays()[0]
+
+    @property
+    def best_idx(self) -> np.ndarray:
+        """Candidate id of each group's best candidate, in :attr:`best_code` order."""
+        return self._best_arrays()[1]
 
     def best(self):
         """``(codes, values, positions (G, 2))`` of the best candidate of each group."""
-        b = self.best_idx
+        code, b = self._best_arrays()
         return (
-            self.best_code.copy(),
-            self.val[b].copy(),
+            code.copy(),
+            self.val[b],
             np.stack([self.pi[b], self.pj[b]], axis=-1),
         )
 
@@ -301,14 +267,6 @@ class _Scan:
 _NO_ANCHORS = np.empty(0, np.int64)
 
 
-def _scan(prop, geo, anchors, buf: _Scan | None = None, full: bool = False):
-    buf = _Scan() if buf is None else buf
-    ne, nv = buf.run(prop, geo, _NO_ANCHORS if full else anchors, full)
-    edges = tuple(a[:ne] for a in (buf.ekey, buf.ecode, buf.ev, buf.epi, buf.epj, buf.ebf))
-    verts = tuple(a[:nv] for a in (buf.vkey, buf.vcode, buf.vv, buf.vpi, buf.vpj))
-    return edges, verts
-
-
 class _Geometry:
     """Per-(metric, domain) arrays the scan reads: flat tensors and boundary pixels."""
 
@@ -336,6 +294,9 @@ class _Cache:
         n = prop.shape[0] * prop.shape[1]
         self.mark = np.zeros(n, np.uint8)
         self.buf = _Scan()
+        self.edges = _Store(3 * n)
+        self.bedges = _Store(3 * n)
+        self.verts = _Store(2 * n)
         self.rebuild(prop)
 
     def matches(self, prop) -> bool:
@@ -347,19 +308,23 @@ class _Cache:
         )
 
     def rebuild(self, prop):
-        n = self.shape[0] * self.shape[1]
         lab = _flat_labels(prop)
-        dist = _flat_distance(prop)
         self.lab = lab.copy()
-        self.dist = dist.copy()
-        (ekey, ecode, ev, epi, epj, ebf), (vkey, vcode, vv, vpi, vpj) = _scan(
-            prop, self.geo, None, self.buf, full=True
-        )
-        self.edges = _Store(3 * n, ekey, ecode, ev, epi, epj)
-        self.bedges = _Store(3 * n, ekey[ebf], ecode[ebf], ev[ebf], epi[ebf], epj[ebf])
-        self.verts = _Store(2 * n, vkey, vcode, vv, vpi, vpj)
+        self.dist = _flat_distance(prop).copy()
+        buf = self.buf
+        ne, nv = buf.run(prop, self.geo, _NO_ANCHORS, full=True)
+        for st in (self.edges, self.bedges, self.verts):
+            st.reset()
+        self._insert(_NO_ANCHORS, ne, nv)
         on = self.geo.bnd & (lab >= 0)
         self.bcount = np.bincount(lab[on], minlength=prop.n_seeds).astype(np.int64)
+
+    def _insert(self, anchors, ne, nv):
+        b = self.buf
+        e = (b.ekey, b.ecode, b.ev, b.epi, b.epj)
+        self.edges.update(anchors, 3, *e, ne)
+        self.bedges.update(anchors, 3, *e, ne, mask=b.ebf)
+        self.verts.update(anchors, 2, b.vkey, b.vcode, b.vv, b.vpi, b.vpj, nv)
 
     def update(self, prop, changed: np.ndarray):
         """Bring the cache up to date given the pixels that changed since the snapshot."""
@@ -371,33 +336,19 @@ class _Cache:
             self.rebuild(prop)
             return
         lab = _flat_labels(prop)
-        dist = _flat_distance(prop)
-        # boundary pixel counts per label
-        on = self.geo.bnd[changed]
-        if on.any():
-            px = changed[on]
-            old = self.lab[px]
-            new = lab[px]
-            top = max(int(new.max(initial=-1)), int(old.max(initial=-1))) + 1
-            if self.bcount.size < top:
-                self.bcount = np.concatenate(
-                    [self.bcount, np.zeros(top - self.bcount.size, np.int64)]
-                )
-            np.subtract.at(self.bcount, old[old >= 0], 1)
-            np.add.at(self.bcount, new[new >= 0], 1)
-        self.lab[changed] = lab[changed]
-        self.dist[changed] = dist[changed]
+        top = K.max_label(changed, lab, self.lab) + 1
+        if self.bcount.size < top:
+            self.bcount = np.concatenate([self.bcount, np.zeros(top - self.bcount.size, np.int64)])
+        K.apply_changes(
+            changed, lab, _flat_distance(prop), self.lab, self.dist, self.geo.bnd, self.bcount
+        )
         buf = np.empty(changed.size * (_WINDOW_HI - _WINDOW_LO + 1) ** 2, np.int64)
         m = K.dilate(n0, n1, changed, _WINDOW_LO, _WINDOW_HI, self.mark, buf)
-        anchors = np.sort(buf[:m])
-        (ekey, ecode, ev, epi, epj, ebf), (vkey, vcode, vv, vpi, vpj) = _scan(
-            prop, self.geo, anchors, self.buf
-        )
-        eslots = (3 * anchors[:, None] + np.arange(3)).ravel()
-        vslots = (2 * anchors[:, None] + np.arange(2)).ravel()
-        self.edges.update(eslots, ekey, ecode, ev, epi, epj)
-        self.bedges.update(eslots, ekey[ebf], ecode[ebf], ev[ebf], epi[ebf], epj[ebf])
-        self.verts.update(vslots, vkey, vcode, vv, vpi, vpj)
+        # (in any order: the result does not depend on it, and sorting costs
+        # more than it saves)
+        anchors = buf[:m]
+        ne, nv = self.buf.run(prop, self.geo, anchors, full=False)
+        self._insert(anchors, ne, nv)
 
     def sync(self, prop, changed: np.ndarray | None = None):
         """Update from the propagation; ``changed`` if the caller knows the changed pixels."""
