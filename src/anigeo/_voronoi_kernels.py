@@ -60,6 +60,17 @@ def _step_len(p, di, dj, h00, h01, h11, h):
     return h * np.sqrt(max(q, 0.0))
 
 
+@njit(cache=True, inline="always")
+def _row(p, n1, inv):
+    """``p // n1`` for ``p >= 0`` through a float product (an integer division is slow)."""
+    i = np.int64(p * inv)
+    if i * n1 > p:
+        i -= 1
+    elif (i + 1) * n1 <= p:
+        i += 1
+    return i
+
+
 @njit(cache=True)
 def crossing(pi, pj, qi, qj, n0, n1, lab, dist, h00, h01, h11, h):
     """Point of the segment ``p → q`` where the distances to the two labels meet.
@@ -87,20 +98,20 @@ def crossing(pi, pj, qi, qj, n0, n1, lab, dist, h00, h01, h11, h):
     up = dist[p]
     uq = dist[q]
     sp = 0.5 * (_step_len(p, di, dj, h00, h01, h11, h) + _step_len(q, di, dj, h00, h01, h11, h))
-    sa = sp
+    # (written as selects rather than branches: these conditions are data
+    # dependent and mispredicted often)
     mi = pi - di
     mj = pj - dj
-    if 0 <= mi < n0 and 0 <= mj < n1:
-        m = mi * n1 + mj
-        if lab[m] == a and np.isfinite(dist[m]):
-            sa = up - dist[m]
-    sb = sp
+    inb = (mi >= 0) & (mi < n0) & (mj >= 0) & (mj < n1)
+    m = mi * n1 + mj if inb else p
+    dm = dist[m]
+    sa = up - dm if inb & (lab[m] == a) & np.isfinite(dm) else sp
     ri = qi + di
     rj = qj + dj
-    if 0 <= ri < n0 and 0 <= rj < n1:
-        r = ri * n1 + rj
-        if lab[r] == b and np.isfinite(dist[r]):
-            sb = uq - dist[r]
+    inb = (ri >= 0) & (ri < n0) & (rj >= 0) & (rj < n1)
+    r = ri * n1 + rj if inb else q
+    dr = dist[r]
+    sb = uq - dr if inb & (lab[r] == b) & np.isfinite(dr) else sp
     lo = _SLOPE_FLOOR * sp
     sa = min(max(sa, lo), sp)
     sb = min(max(sb, lo), sp)
@@ -164,6 +175,7 @@ def scan(
     # with ``full``, the row and column of anchor ``s``, stepped without a division
     fi = start // n1
     fj = start - fi * n1
+    inv = 1.0 / n1
     for s in range(start, total):
         if ne + 3 > cap_e or nv + 2 > cap_v:
             return s, ne, nv
@@ -177,7 +189,7 @@ def scan(
                 fi += 1
         else:
             p = anchors[s]
-            i = p // n1
+            i = _row(p, n1, inv)
             j = p - i * n1
         # Fast path: a 2x2 block of one label has no candidate (no edge from p,
         # at most one distinct label in the block).
@@ -314,9 +326,10 @@ def dilate(n0, n1, pix, lo, hi, mark, out):
     ``mark`` (uint8, zero on entry) is reset to zero on return.
     """
     m = 0
+    inv = 1.0 / n1
     for s in range(pix.shape[0]):
         p = pix[s]
-        i = p // n1
+        i = _row(p, n1, inv)
         j = p - i * n1
         for ii in range(max(i + lo, 0), min(i + hi + 1, n0)):
             for jj in range(max(j + lo, 0), min(j + hi + 1, n1)):
@@ -387,9 +400,9 @@ def touched_blocks(n1, pix, bs, nb1, mark, out):
 #   candidate is one cache line; each group's members form a doubly-linked list through
 #   NXT/PRV; a free candidate has GID -1 and NXT links the free list;
 # - ``slot`` (int32): candidate of each slot key, or -1;
-# - groups ``grp`` (int64, rows G_CODE, G_HEAD, G_BEST, G_COUNT, G_MARK); a
-#   free group's G_HEAD links the free list of group ids;
-# - ``htab`` (int64, rows code / group id): open addressing with linear
+# - groups ``grp`` (int64, (gcap, 5): G_CODE, G_HEAD, G_BEST, G_COUNT, G_MARK);
+#   a free group's G_HEAD links the free list of group ids;
+# - ``htab`` (int64, (hcap, 2): code, group id): open addressing with linear
 #   probing, code -1 for an empty entry, at most half full;
 # - ``meta`` (int64): counters below;
 # - ``order``: the group ids sorted by code (what ``best()`` lists).
@@ -437,10 +450,10 @@ def _hash_shift(cap):
 @njit(cache=True)
 def _hash_find(htab, code, shift):
     """Entry holding ``code``, or ``-1 - e`` with ``e`` the empty entry where it would go."""
-    mask = htab.shape[1] - 1
+    mask = htab.shape[0] - 1
     e = _hash(code, shift)
     while True:
-        k = htab[0, e]
+        k = htab[e, 0]
         if k == code:
             return e
         if k < 0:
@@ -451,12 +464,12 @@ def _hash_find(htab, code, shift):
 @njit(cache=True)
 def _hash_delete(htab, e, shift):
     """Empty entry ``e``, shifting back the entries of its probe run (no tombstones)."""
-    mask = htab.shape[1] - 1
+    mask = htab.shape[0] - 1
     i = e
     j = e
     while True:
         j = (j + 1) & mask
-        k = htab[0, j]
+        k = htab[j, 0]
         if k < 0:
             break
         home = _hash(k, shift)
@@ -466,22 +479,22 @@ def _hash_delete(htab, e, shift):
         else:
             move = home <= i and home > j
         if move:
-            htab[0, i] = k
-            htab[1, i] = htab[1, j]
+            htab[i, 0] = k
+            htab[i, 1] = htab[j, 1]
             i = j
-    htab[0, i] = -1
+    htab[i, 0] = -1
 
 
 @njit(cache=True)
 def _hash_resize(htab, cap):
-    new = np.full((2, cap), -1, np.int64)
+    new = np.full((cap, 2), -1, np.int64)
     shift = _hash_shift(cap)
-    for e in range(htab.shape[1]):
-        k = htab[0, e]
+    for e in range(htab.shape[0]):
+        k = htab[e, 0]
         if k >= 0:
             f = -1 - _hash_find(new, k, shift)
-            new[0, f] = k
-            new[1, f] = htab[1, e]
+            new[f, 0] = k
+            new[f, 1] = htab[e, 1]
     return new
 
 
@@ -503,7 +516,7 @@ def store_reset(ci, slot, htab, meta):
     for c in range(meta[M_TOP]):
         if ci[c, GID] >= 0:
             slot[ci[c, KEY]] = -1
-    htab[0, :] = -1
+    htab[:, 0] = -1
     meta[:] = 0
     meta[M_FREE] = -1
     meta[M_GFREE] = -1
@@ -543,7 +556,7 @@ def store_update(
     (grp, htab, order) : possibly new arrays; ``order`` lists the live group
     ids by increasing code.
     """
-    shift = _hash_shift(htab.shape[1])
+    shift = _hash_shift(htab.shape[0])
     # -- 1. drop the old candidates
     dirty = np.empty(meta[M_GROUPS], np.int64)
     nd = 0
@@ -560,12 +573,12 @@ def store_update(
             if pv >= 0:
                 ci[pv, NXT] = nx
             else:
-                grp[G_HEAD, g] = nx
+                grp[g, G_HEAD] = nx
             if nx >= 0:
                 ci[nx, PRV] = pv
-            grp[G_COUNT, g] -= 1
-            if grp[G_BEST, g] == c and grp[G_MARK, g] == _CLEAN:
-                grp[G_MARK, g] = _DIRTY
+            grp[g, G_COUNT] -= 1
+            if grp[g, G_BEST] == c and grp[g, G_MARK] == _CLEAN:
+                grp[g, G_MARK] = _DIRTY
                 dirty[nd] = g
                 nd += 1
             ci[c, GID] = -1
@@ -584,29 +597,29 @@ def store_update(
             raise ValueError("store_update: a new candidate's slot is taken")
         e = _hash_find(htab, code, shift)
         if e >= 0:
-            g = htab[1, e]
+            g = htab[e, 1]
         else:
-            if 2 * (meta[M_GROUPS] + 1) > htab.shape[1]:
-                htab = _hash_resize(htab, 2 * htab.shape[1])
-                shift = _hash_shift(htab.shape[1])
+            if 2 * (meta[M_GROUPS] + 1) > htab.shape[0]:
+                htab = _hash_resize(htab, 2 * htab.shape[0])
+                shift = _hash_shift(htab.shape[0])
                 e = _hash_find(htab, code, shift)
             g = meta[M_GFREE]
             if g >= 0:
-                meta[M_GFREE] = grp[G_HEAD, g]
+                meta[M_GFREE] = grp[g, G_HEAD]
             else:
                 g = meta[M_GTOP]
-                if g == grp.shape[1]:
-                    new = np.empty((grp.shape[0], 2 * g + 16), np.int64)
-                    new[:, :g] = grp
+                if g == grp.shape[0]:
+                    new = np.empty((2 * g + 16, grp.shape[1]), np.int64)
+                    new[:g] = grp
                     grp = new
                 meta[M_GTOP] = g + 1
-            htab[0, -1 - e] = code
-            htab[1, -1 - e] = g
-            grp[G_CODE, g] = code
-            grp[G_HEAD, g] = -1
-            grp[G_BEST, g] = -1
-            grp[G_COUNT, g] = 0
-            grp[G_MARK, g] = _NEW
+            htab[-1 - e, 0] = code
+            htab[-1 - e, 1] = g
+            grp[g, G_CODE] = code
+            grp[g, G_HEAD] = -1
+            grp[g, G_BEST] = -1
+            grp[g, G_COUNT] = 0
+            grp[g, G_MARK] = _NEW
             meta[M_GROUPS] += 1
             fresh[nf] = g
             nf += 1
@@ -616,49 +629,49 @@ def store_update(
         else:
             c = meta[M_TOP]
             meta[M_TOP] = c + 1
-        hd = grp[G_HEAD, g]
+        hd = grp[g, G_HEAD]
         ci[c, KEY] = key
         ci[c, GID] = g
         ci[c, NXT] = hd
         ci[c, PRV] = -1
         if hd >= 0:
             ci[hd, PRV] = c
-        grp[G_HEAD, g] = c
-        grp[G_COUNT, g] += 1
+        grp[g, G_HEAD] = c
+        grp[g, G_COUNT] += 1
         v = cval[t]
         cf[c, VAL] = v
         cf[c, PI] = cpi[t]
         cf[c, PJ] = cpj[t]
         slot[key] = c
         meta[M_ALIVE] += 1
-        if grp[G_MARK, g] != _DIRTY:
-            b = grp[G_BEST, g]
+        if grp[g, G_MARK] != _DIRTY:
+            b = grp[g, G_BEST]
             if b < 0 or _better(v, key, cf[b, VAL], ci[b, KEY]):
-                grp[G_BEST, g] = c
+                grp[g, G_BEST] = c
     # -- 3. groups that lost their best: drop them if empty, else rescan them
     ndead = 0
     for x in range(nd):
         g = dirty[x]
-        if grp[G_COUNT, g] == 0:
-            _hash_delete(htab, _hash_find(htab, grp[G_CODE, g], shift), shift)
-            grp[G_MARK, g] = _DEAD
-            grp[G_BEST, g] = -1
+        if grp[g, G_COUNT] == 0:
+            _hash_delete(htab, _hash_find(htab, grp[g, G_CODE], shift), shift)
+            grp[g, G_MARK] = _DEAD
+            grp[g, G_BEST] = -1
             meta[M_GROUPS] -= 1
             ndead += 1
             continue
-        c = grp[G_HEAD, g]
+        c = grp[g, G_HEAD]
         b = c
         while c >= 0:
             if _better(cf[c, VAL], ci[c, KEY], cf[b, VAL], ci[b, KEY]):
                 b = c
             c = ci[c, NXT]
-        grp[G_BEST, g] = b
-        grp[G_MARK, g] = _CLEAN
+        grp[g, G_BEST] = b
+        grp[g, G_MARK] = _CLEAN
     # -- 4. groups created or dropped: merge them into the order by code
     if nf or ndead:
         fc = np.empty(nf, np.int64)
         for x in range(nf):
-            fc[x] = grp[G_CODE, fresh[x]]
+            fc[x] = grp[fresh[x], G_CODE]
         fo = np.argsort(fc)
         out = np.empty(meta[M_GROUPS], np.int64)
         a = 0
@@ -666,10 +679,10 @@ def store_update(
         w = 0
         na = order.shape[0]
         while True:
-            while a < na and grp[G_MARK, order[a]] == _DEAD:
+            while a < na and grp[order[a], G_MARK] == _DEAD:
                 a += 1
             if a < na and f < nf:
-                if grp[G_CODE, order[a]] < fc[fo[f]]:
+                if grp[order[a], G_CODE] < fc[fo[f]]:
                     out[w] = order[a]
                     a += 1
                 else:
@@ -686,12 +699,12 @@ def store_update(
             w += 1
         order = out
         for x in range(nf):
-            grp[G_MARK, fresh[x]] = _CLEAN
+            grp[fresh[x], G_MARK] = _CLEAN
         for x in range(nd):
             g = dirty[x]
-            if grp[G_MARK, g] == _DEAD:
-                grp[G_MARK, g] = _CLEAN
-                grp[G_HEAD, g] = meta[M_GFREE]
+            if grp[g, G_MARK] == _DEAD:
+                grp[g, G_MARK] = _CLEAN
+                grp[g, G_HEAD] = meta[M_GFREE]
                 meta[M_GFREE] = g
     return grp, htab, order
 
@@ -701,8 +714,8 @@ def store_best(grp, order, best_code, best_idx):
     """Code and best candidate of each group, in ``order``."""
     for x in range(order.shape[0]):
         g = order[x]
-        best_code[x] = grp[G_CODE, g]
-        best_idx[x] = grp[G_BEST, g]
+        best_code[x] = grp[g, G_CODE]
+        best_idx[x] = grp[g, G_BEST]
 
 
 @njit(cache=True)

@@ -29,8 +29,12 @@ from . import _voronoi_kernels as K
 __all__ = ["VoronoiDiagram", "voronoi_diagram"]
 
 # An incremental update that changes more than this share of the grid is
-# replaced by a scan from scratch (cheaper at that point).
-_REBUILD_SHARE = 0.125
+# replaced by a scan from scratch (cheaper at that point). A changed pixel
+# costs about 6-8 times a pixel of the full scan (16 window anchors each,
+# candidate-dense new cells, removals), so the break-even is near 0.2 with
+# dense seeds and 0.3-0.4 with sparse ones (401² and 1024², constant and
+# mesher fields).
+_REBUILD_SHARE = 0.25
 # Anchors whose 4x4 window (anchor + [-1, 2]²) contains a changed pixel:
 # changed pixel + [-2, 1]².
 _WINDOW_LO = -2
@@ -79,8 +83,8 @@ class _Store:
         self.slot = np.full(n_slots, -1, np.int32)
         self.ci = np.empty((16, 4), np.int64)
         self.cf = np.empty((16, 3))
-        self.grp = np.empty((5, 16), np.int64)
-        self.htab = np.full((2, 32), -1, np.int64)
+        self.grp = np.empty((16, 5), np.int64)
+        self.htab = np.full((32, 2), -1, np.int64)
         self.meta = np.zeros(K.N_META, np.int64)
         self.meta[K.M_FREE] = -1
         self.meta[K.M_GFREE] = -1
