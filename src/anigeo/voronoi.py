@@ -209,14 +209,16 @@ class _Scan:
         self.vpi = np.empty(cap_v)
         self.vpj = np.empty(cap_v)
 
-    def _grow(self, ne, nv):
+    def _grow(self, ne, nv, done, total):
         old = (self.ekey, self.ecode, self.ev, self.epi, self.epj, self.ebf)
         oldv = (self.vkey, self.vcode, self.vv, self.vpi, self.vpj)
         cap_e, cap_v = self.ekey.shape[0], self.vkey.shape[0]
+        # at least double, or to the count extrapolated from the anchors done
+        scale = 1.25 * total / max(done, 1)
         if ne + 3 > cap_e:
-            cap_e *= 2
+            cap_e = max(2 * cap_e, min(int(scale * ne), 3 * total) + 3)
         if nv + 2 > cap_v:
-            cap_v *= 2
+            cap_v = max(2 * cap_v, min(int(scale * nv), 2 * total) + 2)
         self._alloc(cap_e, cap_v)
         for dst, src in zip(
             (self.ekey, self.ecode, self.ev, self.epi, self.epj, self.ebf), old, strict=True
@@ -265,7 +267,7 @@ class _Scan:
             )
             if s == total:
                 return ne, nv
-            self._grow(ne, nv)
+            self._grow(ne, nv, s, total)
 
 
 _NO_ANCHORS = np.empty(0, np.int64)
