@@ -13,11 +13,12 @@ The diagram is read off the label map of a :class:`~anigeo.Propagation`:
 
 Extraction is incremental: the propagation keeps a cache of every candidate
 (edge or vertex) with its slot, and after ``add_seed`` / ``undo`` only the
-anchors within two pixels of the changed pixels are scanned again. Each
-candidate depends only on a 4x4 pixel window and the aggregation rule (smallest
+anchors whose 4x4 window holds a changed pixel are scanned again. Each
+candidate depends only on that window and the aggregation rule (smallest
 distance, ties to the smallest slot) does not depend on the order of
 insertion, so the incremental diagram equals the one extracted from scratch,
-bit for bit.
+bit for bit. The per-group bookkeeping (members, best candidate) runs in
+numba kernels, see :class:`_Store`.
 """
 
 from __future__ import annotations
