@@ -31,7 +31,7 @@ def fig7_rho(out: Path, quick: bool) -> list[Path]:
     metric = Metric.from_eigen(
         np.arctan2(jj - 0.5, ii - 0.5), 1 / (0.01 + 0.4 * r) ** 2, 1 / (0.03 + 1.2 * r) ** 2
     )
-    rhos = (2.0, 1.5, 1.35, 1.2) if not quick else (2.0, 1.2)
+    rhos = (2.0, 1.6, 1.4, 1.2) if not quick else (2.0, 1.2)
     fig, axes = plt.subplots(1, len(rhos), figsize=(3.2 * len(rhos), 3.4))
     for ax, r in zip(np.atleast_1d(axes), rhos, strict=True):
         m = mesh(dom, metric, rho=r, max_points=3000)
