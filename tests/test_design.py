@@ -353,3 +353,14 @@ def test_hemisphere_geodesic_distance_from_the_top(hemisphere):
     inside = (r > 0) & (r < 0.8 * R_HEMI)
     rel = np.abs(U[inside] - exact[inside]) / exact[inside]
     assert rel.max() < 0.01
+
+
+def test_medial_axis_metric_is_reproducible():
+    # skimage's medial_axis breaks ties at random without a seed; the horse gave
+    # a different metric (and mesh) on every run.
+    import skimage.data
+
+    mask = ~skimage.data.horse()[::2, ::2].astype(bool)
+    a, b = medial_axis_metric(mask), medial_axis_metric(mask)
+    for x, y in ((a.h00, b.h00), (a.h01, b.h01), (a.h11, b.h11)):
+        np.testing.assert_array_equal(x, y)

@@ -806,7 +806,9 @@ def medial_axis_metric(
     hmin = _positive(min_size, "min_size")
     # A False frame makes the grid border part of the boundary.
     padded = np.pad(m, 1, constant_values=False)
-    skel, dist = medial_axis(padded, return_distance=True)
+    # skimage breaks ties at random unless given a seed: fix it, so that the metric
+    # (and every mesh built on it) is the same from run to run.
+    skel, dist = medial_axis(padded, return_distance=True, rng=0)
     skel, dist = skel[1:-1, 1:-1], dist[1:-1, 1:-1]
     if not skel.any():  # a one-pixel-wide domain: the domain is its own axis
         skel = m.copy()

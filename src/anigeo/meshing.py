@@ -997,6 +997,8 @@ class _Mesher:
         self.prop.undo()
         self._bucket_pop(idx, self.points.pop())
         self.is_bnd.pop()
+        if self.bar is not None:
+            self.bar.update(-1)  # the bar counts points kept, not trials
         self.stats["rejected_encroaching"] += 1
         done = 0
         for ci, s in splits:
