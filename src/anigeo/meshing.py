@@ -104,8 +104,6 @@ GRID_EDGE = 3.0
 #: of it are not refined for quality (see ``_Mesher._small``).
 SMALL = 0.5
 
-STRAIGHT = True
-
 #: Input corners below this metric angle (degrees) get graded boundary seeds.
 GRADED_CORNER = 60.0
 
@@ -612,7 +610,8 @@ class _Mesher:
         self.rho = rho
         self.radius = radius
         self.size = size
-        self.smooth = smooth
+        # With a size target and smoothing, the optimiser replaces the output checks.
+        self.output_checks = not (smooth and size is not None)
         self.boundary_tol = boundary_tol
         self.max_points = max_points
         self.progress = progress
@@ -658,46 +657,24 @@ class _Mesher:
         self.bar = None
 
     # ------------------------------------------------------------- geometry
-    def _fm_point(self, p: np.ndarray) -> np.ndarray:
-        """A marchable stand-in for ``p``: same point if its nearest pixel is in the mask.
+    def _fm_points(self, pts: np.ndarray) -> np.ndarray:
+        """Marchable stand-ins (k, 2) for ``pts``: the same point if its nearest pixel is inside.
 
         Boundary points of a mask lie halfway between an inside and an outside
         pixel; the fast marching takes the nearest pixel as the seed's home, so
-        the seed is nudged (by at most half a pixel) toward the nearest inside
-        pixel centre. The mesh keeps the exact point.
+        such a seed is nudged (by at most half a pixel) toward the nearest
+        inside pixel centre among the 4 x 4 around it. The mesh keeps the exact
+        point.
         """
-        mask = self.dom.mask
-        n0, n1 = mask.shape
-        q = np.array([min(max(p[0], 0.0), n0 - 1.0), min(max(p[1], 0.0), n1 - 1.0)])
-        r = np.rint(q).astype(np.int64)
-        if mask[r[0], r[1]] and np.hypot(*(q - p)) == 0:
-            return q
-        best, bd = None, np.inf
-        base = np.floor(q).astype(np.int64)
-        for di in (-1, 0, 1, 2):
-            for dj in (-1, 0, 1, 2):
-                c = base + (di, dj)
-                if 0 <= c[0] < n0 and 0 <= c[1] < n1 and mask[c[0], c[1]]:
-                    dd = np.hypot(*(c - p))
-                    if dd < bd:
-                        best, bd = c, dd
-        if best is None:
-            raise ValueError(f"boundary point {tuple(p)} has no domain pixel within 2 pixels")
-        out = best + np.clip(q - best, -0.45, 0.45)
-        return np.clip(out, 0, [n0 - 1, n1 - 1])
-
-    def _pixel_of(self, pts: np.ndarray) -> np.ndarray:
-        """Flat index of the pixel that :meth:`_fm_point` would seed for each point."""
         mask = self.dom.mask
         n0, n1 = mask.shape
         p = np.asarray(pts, dtype=np.float64).reshape(-1, 2)
         q = np.stack([np.clip(p[:, 0], 0.0, n0 - 1.0), np.clip(p[:, 1], 0.0, n1 - 1.0)], axis=1)
         r = np.rint(q).astype(np.int64)
         ok = mask[r[:, 0], r[:, 1]] & (q == p).all(axis=1)
-        out = r[:, 0] * n1 + r[:, 1]
+        out = q.copy()
         bad = np.flatnonzero(~ok)
         if bad.size:
-            # nearest inside pixel centre among the 4 x 4 around (as _fm_point)
             base = np.floor(q[bad]).astype(np.int64)
             best = np.full(bad.size, np.inf)
             pick = np.zeros((bad.size, 2), dtype=np.int64)
@@ -717,15 +694,18 @@ class _Mesher:
                     f"boundary point {tuple(p[k])} has no domain pixel within 2 pixels"
                 )
             f = pick + np.clip(q[bad] - pick, -0.45, 0.45)
-            f = np.stack([np.clip(f[:, 0], 0, n0 - 1), np.clip(f[:, 1], 0, n1 - 1)], axis=1)
-            rr = np.rint(f).astype(np.int64)
-            out[bad] = rr[:, 0] * n1 + rr[:, 1]
+            out[bad] = np.stack([np.clip(f[:, 0], 0, n0 - 1), np.clip(f[:, 1], 0, n1 - 1)], axis=1)
         return out
+
+    def _pixel_of(self, pts: np.ndarray) -> np.ndarray:
+        """Flat index of the pixel :meth:`_fm_points` seeds for each point."""
+        r = np.rint(self._fm_points(pts)).astype(np.int64)
+        return r[:, 0] * self.dom.mask.shape[1] + r[:, 1]
 
     # ------------------------------------------------------------- seeds
     def _new_seed(self, p, boundary: bool, curve=None, s=None, trial=False) -> int:
         idx = len(self.points)
-        self.prop.add_seed(self._fm_point(np.asarray(p, float)), keep_undo=trial)
+        self.prop.add_seed(self._fm_points(p)[0], keep_undo=trial)
         self.points.append(np.asarray(p, float))
         if idx >= len(self._pts):
             self._pts = np.vstack([self._pts, np.zeros_like(self._pts)])
@@ -778,7 +758,7 @@ class _Mesher:
             for s in svals:
                 pts.append(c.at(float(s)))
                 info.append((k, float(s)))
-        fm_pts = np.array([self._fm_point(p) for p in pts])
+        fm_pts = self._fm_points(np.array(pts))
         self.prop = fast_marching(self.metric, fm_pts, domain=self.dom.mask, spacing=self.h)
         if len(pts) > len(self._pts):
             self._pts = np.zeros((len(pts) + 16, 2))
@@ -1065,10 +1045,9 @@ class _Mesher:
             # geodesically round triangle can be a straight-edge sliver.
             rho = self._rho(vor, T, U)
             rs = straight_rho(self._pts, T, self.sampler)
-            ex = self._exempt(T)
-            use = np.isfinite(rs) & ~ex & self.straight
-            rho = np.where(use, np.maximum(rho, rs), rho)
             tiny = self._small(T) | self._distorted(T)
+            use = np.isfinite(rs) & ~self._exempt(T, tiny) & self.straight
+            rho = np.where(use, np.maximum(rho, rs), rho)
             if self.size is not None:
                 tiny |= U < SMALL * self.radius
             rho = np.where(tiny, 0.0, rho)
@@ -1101,17 +1080,6 @@ class _Mesher:
         # A rejected trial is progress too (its key joins ``rejected``, and the
         # diagram has finitely many vertices): go on until nothing is left to try.
         return tried > 0
-
-    @staticmethod
-    def _adjacency(vor):
-        """CSR neighbour lists ``(ptr, nbr)`` of the Delaunay edges."""
-        e = np.asarray(vor.edges, dtype=np.int64).reshape(-1, 2)
-        both = np.concatenate([e, e[:, ::-1]])
-        order = np.argsort(both[:, 0], kind="stable")
-        both = both[order]
-        ptr = np.zeros(vor.n_seeds + 1, dtype=np.int64)
-        np.cumsum(np.bincount(both[:, 0], minlength=vor.n_seeds), out=ptr[1:])
-        return ptr, both[:, 1]
 
     def _fix_isolated(self, vor) -> bool:
         iso = np.asarray(vor.isolated_seeds(), dtype=np.int64)
@@ -1192,13 +1160,13 @@ class _Mesher:
                     continue
                 if self._fix_overlaps(vor):
                     continue
-                if STRAIGHT and self.rho is not None and not self.straight:
+                if self.rho is not None and not self.straight:
                     self._start_straight_checks()
                     continue
                 # With a size target the optimiser (mesh(smooth=...)) takes the
                 # output's slivers: the output checks rerun the repair each round
                 # and added 10% points on the circular field for little gain.
-                if (not self.smooth or self.size is None) and self._refine_output(vor):
+                if self.output_checks and self._refine_output(vor):
                     continue
                 # nothing left to do, unless a step stopped early on a budget
                 if self._full():
@@ -1210,7 +1178,7 @@ class _Mesher:
             if self.bar is not None:
                 self.bar.close()
         vor = self.prop.voronoi()
-        if self.rho is not None and not (self.smooth and self.size is not None):
+        if self.rho is not None and self.output_checks:
             # What the output keeps above ρ*: exempt triangles (sharp input corners,
             # below the grid's resolution), and any other only if a budget stopped
             # the loop or no point could be placed in it ("stalled"). With
@@ -1318,15 +1286,18 @@ class _Mesher:
             worst = np.maximum(worst, np.maximum(lmax, 1 / lmin))
         return worst > DISTORTION
 
-    def _exempt(self, T: np.ndarray) -> np.ndarray:
+    def _exempt(self, T: np.ndarray, unresolved: np.ndarray | None = None) -> np.ndarray:
         """Triangles at an input corner sharper than ``θ_min`` (they cannot meet ρ*).
 
         That is, incident to such a corner or with a vertex in its zone
         (:meth:`_start_straight_checks`); also triangles below the grid's
         resolution (:meth:`_grid_limited`), where the pixel grid cannot place
-        a better point.
+        a better point; and ``unresolved`` ones (:meth:`_small` or
+        :meth:`_distorted`, computed here unless the caller has them).
         """
-        out = self._grid_limited(T) | self._small(T) | self._distorted(T)
+        if unresolved is None:
+            unresolved = self._small(T) | self._distorted(T)
+        out = self._grid_limited(T) | unresolved
         P = self._pts
         for idx in self._sharp_corners():
             out |= (T == idx).any(axis=1)
