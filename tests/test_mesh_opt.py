@@ -181,7 +181,7 @@ def test_optimise_keeps_valid_mesh_and_boundary(seed, l1, l2, deg):
     q0 = _qualities(P, H, T)
     P1, T1 = P.copy(), T.copy()
     none = -np.ones(len(P1), dtype=np.int64)
-    optimise(P1, H, T1, fixed, none, none, 5, 0.5, False)
+    optimise(P1, H, T1, fixed, none, none, 5, 0.5, False, 0.8)
     np.testing.assert_array_equal(P1[fixed], P0[fixed])
     assert _boundary_edges(T1) == edges0
     q1 = _qualities(P1, H, T1)

@@ -269,100 +269,87 @@ def smooth_pass(P, H, T, fixed, prev, nxt, ptr, idx, q_floor, unit):
 
 
 @njit(cache=True)
+def _pattern_search(P, H, T, prev, nxt, ptr, idx, v, use_mean):
+    """Best position of vertex ``v`` by a pattern search on its star's quality.
+
+    Eight directions, the step starting at a quarter of the shortest star edge
+    (pixels) and halved when no direction improves, five levels. The
+    objective is the star's smallest Q, or (``use_mean``) its mean Q with the
+    smallest Q never below its current value. Returns ``(x, y, moved)``.
+    """
+    px, py = P[v, 0], P[v, 1]
+    qmin0, qmean0 = _star_q(P, H, T, ptr, idx, v, px, py)
+    start = qmean0 if use_mean else qmin0
+    emin = 1e300
+    for r in range(ptr[v], ptr[v + 1]):
+        t = idx[r]
+        for k in range(3):
+            w = T[t, k]
+            if w != v:
+                emin = min(emin, math.hypot(P[w, 0] - px, P[w, 1] - py))
+    step = 0.25 * emin
+    best = start
+    bx, by = px, py
+    cx, cy = px, py
+    for _level in range(5):
+        improved = False
+        for d in range(8):
+            ang = d * (math.pi / 4.0)
+            nx, ny = _constrain(
+                P, prev, nxt, v, bx + step * math.cos(ang), by + step * math.sin(ang)
+            )
+            q1, m1 = _star_q(P, H, T, ptr, idx, v, nx, ny)
+            score = m1 if use_mean else q1
+            if (not use_mean or q1 >= qmin0) and score > best * (1.0 + 1e-6):
+                best = score
+                cx, cy = nx, ny
+                improved = True
+        if improved:
+            bx, by = cx, cy
+        else:
+            step *= 0.5
+    return bx, by, best > start
+
+
+@njit(cache=True)
 def maxmean_pass(P, H, T, fixed, prev, nxt, ptr, idx):
     """Pattern search raising each free vertex's star mean Q, its smallest Q never lower.
 
-    Same search as :func:`maxmin_pass` (eight directions, step a quarter of the
-    shortest star edge, halved five times). Returns the number of moved vertices.
+    Returns the number of moved vertices.
     """
     moved = 0
     for v in range(P.shape[0]):
         if fixed[v] or ptr[v + 1] == ptr[v]:
             continue
-        px, py = P[v, 0], P[v, 1]
-        qmin0, qmean0 = _star_q(P, H, T, ptr, idx, v, px, py)
-        emin = 1e300
-        for r in range(ptr[v], ptr[v + 1]):
-            t = idx[r]
-            for k in range(3):
-                w = T[t, k]
-                if w != v:
-                    emin = min(emin, math.hypot(P[w, 0] - px, P[w, 1] - py))
-        step = 0.25 * emin
-        best = qmean0
-        bx, by = px, py
-        for _level in range(5):
-            improved = False
-            for d in range(8):
-                ang = d * (math.pi / 4.0)
-                nx, ny = _constrain(
-                    P, prev, nxt, v, bx + step * math.cos(ang), by + step * math.sin(ang)
-                )
-                q1, m1 = _star_q(P, H, T, ptr, idx, v, nx, ny)
-                if q1 >= qmin0 and m1 > best * (1.0 + 1e-6):
-                    best = m1
-                    cx, cy = nx, ny
-                    improved = True
-            if improved:
-                bx, by = cx, cy
-            else:
-                step *= 0.5
-        if best > qmean0:
-            P[v, 0], P[v, 1] = bx, by
+        x, y, ok = _pattern_search(P, H, T, prev, nxt, ptr, idx, v, True)
+        if ok:
+            P[v, 0], P[v, 1] = x, y
             moved += 1
     return moved
 
 
 @njit(cache=True)
 def maxmin_pass(P, H, T, fixed, prev, nxt, ptr, idx, q_below):
-    """Pattern search on each free vertex whose star has a triangle below ``q_below``.
+    """Pattern search raising the smallest Q of each free star that has one below ``q_below``.
 
-    Eight directions, the step starting at a quarter of the shortest star edge
-    (pixels) and halving four times; the move that most raises the star's
-    smallest Q is kept. Returns the number of moved vertices.
+    Returns the number of moved vertices.
     """
     moved = 0
     for v in range(P.shape[0]):
         if fixed[v] or ptr[v + 1] == ptr[v]:
             continue
-        px, py = P[v, 0], P[v, 1]
-        q0, _ = _star_q(P, H, T, ptr, idx, v, px, py)
+        q0, _ = _star_q(P, H, T, ptr, idx, v, P[v, 0], P[v, 1])
         if q0 >= q_below:
             continue
-        emin = 1e300
-        for r in range(ptr[v], ptr[v + 1]):
-            t = idx[r]
-            for k in range(3):
-                w = T[t, k]
-                if w != v:
-                    emin = min(emin, math.hypot(P[w, 0] - px, P[w, 1] - py))
-        step = 0.25 * emin
-        best = q0
-        bx, by = px, py
-        for _level in range(5):
-            improved = False
-            for d in range(8):
-                ang = d * (math.pi / 4.0)
-                nx, ny = _constrain(
-                    P, prev, nxt, v, bx + step * math.cos(ang), by + step * math.sin(ang)
-                )
-                q1, _ = _star_q(P, H, T, ptr, idx, v, nx, ny)
-                if q1 > best * (1.0 + 1e-6):
-                    best = q1
-                    cx, cy = nx, ny
-                    improved = True
-            if improved:
-                bx, by = cx, cy
-            else:
-                step *= 0.5
-        if best > q0:
-            P[v, 0], P[v, 1] = bx, by
+        x, y, ok = _pattern_search(P, H, T, prev, nxt, ptr, idx, v, False)
+        if ok:
+            P[v, 0], P[v, 1] = x, y
             moved += 1
     return moved
 
 
 @njit(cache=True)
-def optimise(P, H, T, fixed, prev, nxt, iterations, q_floor, unit, q_below=0.8):
+def optimise(P, H, T, fixed, prev, nxt, iterations, q_floor, unit, q_below):
     """Alternate quality flips and smoothing; returns (flips, moves). Edits P and T in place.
 
     Each iteration: flips, length-equalising smoothing, flips, a max-min
