@@ -44,17 +44,7 @@ class _FarthestPixel:
         self.mark = np.zeros(nb, np.uint8)
         self.buf = np.empty(nb, np.int64)
         self.prop = prop
-        VK.block_max(
-            n0,
-            n1,
-            self._distance(),
-            self.inside,
-            _BLOCK,
-            self.nb1,
-            np.arange(nb),
-            self.bmax,
-            self.barg,
-        )
+        self._refresh(np.arange(nb))
 
     def _distance(self) -> np.ndarray:
         # Unreached pixels are inf already; pixels outside the domain are skipped.
@@ -63,18 +53,15 @@ class _FarthestPixel:
     def update(self, changed: np.ndarray):
         if changed.size == 0:
             return
-        n0, n1 = self.prop.shape
+        n1 = self.prop.shape[1]
         m = VK.touched_blocks(n1, changed, _BLOCK, self.nb1, self.mark, self.buf)
+        self._refresh(self.buf[:m])
+
+    def _refresh(self, blocks: np.ndarray):
+        """Recompute the maximum and its pixel for the given blocks."""
+        n0, n1 = self.prop.shape
         VK.block_max(
-            n0,
-            n1,
-            self._distance(),
-            self.inside,
-            _BLOCK,
-            self.nb1,
-            self.buf[:m],
-            self.bmax,
-            self.barg,
+            n0, n1, self._distance(), self.inside, _BLOCK, self.nb1, blocks, self.bmax, self.barg
         )
 
     def best(self) -> tuple[float, tuple[int, int]]:
