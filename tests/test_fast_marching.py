@@ -138,6 +138,64 @@ def test_thick_wall_blocks_long_offsets():
     assert np.isfinite(p.distance[dom]).all()
 
 
+def test_thin_wall_blocks_long_offsets():
+    """A one-pixel wall is never stepped over, whatever the offsets' length (issue 10)."""
+    n = 60
+    dom = np.ones((n, n), bool)
+    dom[:50, 30] = False  # thin wall, open below row 50
+    m = Metric.constant(constant_H(10, 0.3), (n, n))
+    p = fast_marching(m, [20.0, 20.0], domain=dom)
+    assert np.abs(p.stencil.offsets).max() > 1
+    free = fast_marching(m, [20.0, 20.0])
+    # Beyond the wall every path goes around its end: far longer than straight.
+    assert (p.distance[:40, 31:40] > free.distance[:40, 31:40] + 5).all()
+    # And never below the exact distance around the wall's end (row 49.5).
+    H = constant_H(10, 0.3)
+    corner = np.array([49.5, 30.0])
+
+    def norm(v):
+        return np.sqrt(np.einsum("...i,ij,...j->...", v, H, v))
+
+    ii, jj = np.mgrid[0:40, 31:40]
+    x = np.stack([ii, jj], -1).astype(float)
+    around = norm(corner - np.array([20.0, 20.0])) + norm(x - corner)
+    assert (p.distance[:40, 31:40] >= 0.97 * around).all()
+
+
+def test_factorisation_across_a_metric_jump():
+    """Issue 10, repro 1: a seed on a jump of the metric gave U = -0.535."""
+    th = np.where(np.arange(12) < 6, 0.3, 2.0) * np.ones((3, 12))
+    m = Metric.from_eigen(th, 100.0, 1.0)
+    p = fast_marching(m, [[1, 6]])
+    assert p.factoring > 0 and p.factoring_radius == 0.0
+    plain = fast_marching(m, [[1, 6]], factoring=0)
+    assert np.array_equal(p.distance, plain.distance)
+    assert p.distance.min() == 0.0
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.sampled_from(["jump", "random", "smooth"]))
+def test_factorised_single_seed_keeps_the_lower_bound(seed, kind):
+    """Default single-seed marches on non-constant metrics stay above 0.9 sqrt(λmin)|x - s|."""
+    rng = np.random.default_rng(seed)
+    n0, n1 = (int(v) for v in rng.integers(4, 30, 2))
+    ratio = float(np.exp(rng.uniform(0.0, np.log(100.0))))
+    ii, jj = np.mgrid[0:n0, 0:n1]
+    if kind == "jump":
+        cut = ii * rng.uniform(-1, 1) + jj * rng.uniform(-1, 1) < rng.uniform(-5, 5)
+        th = np.where(cut, rng.uniform(0, np.pi), rng.uniform(0, np.pi))
+    elif kind == "random":
+        th = rng.uniform(0, np.pi, (n0, n1))
+    else:
+        th = rng.uniform(0, np.pi) + rng.uniform(-3, 3) * (ii / n0 + rng.uniform(-1, 1) * jj / n1)
+    m = Metric.from_eigen(th, ratio, 1.0)  # λmin = 1 everywhere
+    s = rng.uniform([0, 0], [n0 - 1, n1 - 1])
+    d = fast_marching(m, [s]).distance
+    r = np.hypot(ii - s[0], jj - s[1])
+    assert d.min() >= 0.0
+    assert (d >= 0.9 * r - 1e-9).all()
+
+
 # --------------------------------------------------------------------------- local updates
 metric_params = st.tuples(
     st.floats(0.0, np.pi),  # base angle

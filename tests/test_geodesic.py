@@ -70,7 +70,13 @@ def _varying(n, kind):
 
 @pytest.mark.parametrize("kind", ["rotating", "circular", "isotropic"])
 def test_length_matches_distance(kind):
-    """Issue 3: the metric length of a geodesic is within 2 % of U at its start."""
+    """Issue 3: the metric length of a geodesic matches U at its start.
+
+    Within 3 %: U itself is off by up to 2 % on the smooth fields (first-order
+    scheme outside the small ball where a varying metric allows source
+    factorisation). The circular field is singular at the seed, so nothing is
+    factorised and U is off by up to 4.7 % against its exact distance 2r: 5 %.
+    """
     n = 201
     metric = _varying(n, kind)
     s = np.array([100.4, 99.7])
@@ -81,7 +87,7 @@ def test_length_matches_distance(kind):
         g = geodesic(prop, x, flow=flow)
         u = prop.distance[int(x[0]), int(x[1])]
         errs.append((path_length(metric, g) - u) / u)
-    assert np.abs(errs).max() < 0.02, np.round(errs, 4)
+    assert np.abs(errs).max() < (0.05 if kind == "circular" else 0.03), np.round(errs, 4)
 
 
 def test_stays_in_cell_and_ends_at_seed():
@@ -158,3 +164,38 @@ def test_voronoi_of_exact_maps_edge_path_straight():
         k = int(np.argmin(np.linalg.norm(path - w, axis=1)))
         assert _deviation(path[: k + 1], seeds[i], w) < 0.3
         assert _deviation(path[k:], w, seeds[j]) < 0.3
+
+
+def test_geodesic_goes_around_a_wall_near_the_seed():
+    """Issue 10, repro 2: the straight segment near the seed cut through a wall."""
+    dom = np.ones((30, 30), bool)
+    dom[0:25, 14:17] = False
+    prop = fast_marching(Metric.constant(np.eye(2), (30, 30)), [[5, 10]], domain=dom)
+    g = geodesic(prop, (5, 20))
+    assert np.array_equal(g[0], [5, 20]) and np.array_equal(g[-1], [5, 10])
+    ii, jj = np.floor(g + 0.5).astype(int).T
+    assert dom[ii, jj].all()
+    assert g[:, 0].max() > 24  # around the wall's end
+    u = prop.distance[5, 20]
+    assert abs(path_length(prop.metric, g) - u) < 0.05 * u
+
+
+def test_geodesics_stay_inside_a_maze():
+    """Every path on a masked, anisotropic domain keeps to the domain's pixels."""
+    from anigeo._geodesic_kernels import segment_inside
+
+    n = 48
+    dom = np.ones((n, n), bool)
+    dom[:40, 12] = False
+    dom[8:, 24] = False
+    dom[:40, 36] = False
+    m = Metric.from_eigen(np.full((n, n), 0.4), 16.0, 1.0)
+    prop = fast_marching(m, [[2.3, 3.6]], domain=dom)
+    flow = descent_field(prop)
+    rng = np.random.default_rng(5)
+    inside = np.argwhere(dom & np.isfinite(prop.distance))
+    for x in inside[rng.choice(len(inside), 40, replace=False)]:
+        g = geodesic(prop, x.astype(float), flow=flow)
+        assert all(segment_inside(*g[k], *g[k + 1], dom) for k in range(len(g) - 1))
+        u = prop.distance[tuple(x)]
+        assert path_length(m, g) < 1.2 * u + 2.0

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -10,6 +12,7 @@ from scipy.linalg import sqrtm
 from scipy.spatial import Delaunay
 
 from anigeo import Metric, fast_marching, voronoi_diagram
+from anigeo.fast_marching import SEED_RADIUS
 from anigeo.voronoi import VoronoiDiagram
 
 N = 513
@@ -47,6 +50,9 @@ class ExactMaps:
         d = np.sqrt(np.einsum("...k,kl,...l->...", x, H, x))
         self.distance = d.min(-1)
         self.labels = np.argmin(d, -1).astype(np.int32)
+        # The whole map is exact, so a geodesic may go straight from any ball.
+        self.seed_balls = np.full(self.n_seeds, SEED_RADIUS)
+        self.stencil = SimpleNamespace(reach=1.0)
 
 
 def circumcentre(a, b, c):

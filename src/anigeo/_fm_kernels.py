@@ -151,12 +151,67 @@ def all_offsets_equal(offsets):
 
 
 # --------------------------------------------------------------------------- state, reverse
+@njit(cache=True, inline="always")
+def _closed_in(x0, x1, inside, n0, n1):
+    """Whether ``(x0, x1)`` lies in the closed unit square of a domain pixel."""
+    ia = min(max(int(np.ceil(x0 - 0.5)), 0), n0 - 1)
+    ib = min(max(int(np.floor(x0 + 0.5)), 0), n0 - 1)
+    ja = min(max(int(np.ceil(x1 - 0.5)), 0), n1 - 1)
+    jb = min(max(int(np.floor(x1 + 0.5)), 0), n1 - 1)
+    return (
+        inside[ia * n1 + ja] or inside[ia * n1 + jb] or inside[ib * n1 + ja] or inside[ib * n1 + jb]
+    )
+
+
 @njit(cache=True)
-def init_state(n0, n1, inside, offsets, ostride, weights, wstride, state):
-    """OUTSIDE/FAR per pixel, FALLBACK where a stencil leaves the domain, NEARFB around those."""
+def _crosses_wall(i, j, di, dj, inside, n0, n1, sat):
+    """Whether the segment from pixel ``(i, j)`` to ``(i + di, j + dj)`` leaves the domain.
+
+    The domain is the union of its pixels' closed squares. A summed-area table
+    of the outside pixels (``sat``) answers first whether the segment's box
+    holds any, so only segments near a wall are sampled (at 1/8 px).
+    """
+    i0, i1 = min(i, i + di), max(i, i + di)
+    j0, j1 = min(j, j + dj), max(j, j + dj)
+    w = n1 + 1
+    cnt = (
+        sat[(i1 + 1) * w + j1 + 1]
+        - sat[i0 * w + j1 + 1]
+        - sat[(i1 + 1) * w + j0]
+        + sat[i0 * w + j0]
+    )
+    if cnt == 0:
+        return False
+    k = int(np.ceil(8.0 * np.sqrt(di * di + dj * dj)))
+    for t in range(1, k):
+        f = t / k
+        if not _closed_in(i + f * di, j + f * dj, inside, n0, n1):
+            return True
+    return False
+
+
+@njit(cache=True)
+def init_state(n0, n1, inside, offsets, ostride, weights, wstride, state, blocked):
+    """OUTSIDE/FAR per pixel, FALLBACK where a stencil leaves the domain, NEARFB around those.
+
+    A stencil leaves the domain where an offset's end lies outside it, or where
+    the straight segment to that end crosses an outside pixel (a wall thinner
+    than the offset): ``blocked[p]`` gets bit ``2k + s`` for offset ``k`` and
+    sign ``2s - 1``, and the march never reads that neighbour. Returns the
+    number of pixels with a blocked offset.
+    """
+    sat = np.zeros((n0 + 1) * (n1 + 1), dtype=np.int32)
+    w = n1 + 1
+    for i in range(n0):
+        row = 0
+        for j in range(n1):
+            row += 0 if inside[i * n1 + j] else 1
+            sat[(i + 1) * w + j + 1] = sat[i * w + j + 1] + row
+    nblocked = 0
     for i in range(n0):
         for j in range(n1):
             p = i * n1 + j
+            blocked[p] = 0
             if not inside[p]:
                 state[p] = OUTSIDE
                 continue
@@ -168,11 +223,20 @@ def init_state(n0, n1, inside, offsets, ostride, weights, wstride, state):
                     continue
                 for s in range(2):
                     sgn = 2 * s - 1
-                    qi = i + sgn * offsets[po, k, 0]
-                    qj = j + sgn * offsets[po, k, 1]
+                    di = sgn * offsets[po, k, 0]
+                    dj = sgn * offsets[po, k, 1]
+                    qi = i + di
+                    qj = j + dj
                     if qi < 0 or qi >= n0 or qj < 0 or qj >= n1 or not inside[qi * n1 + qj]:
                         st = FAR | FALLBACK
+                    elif max(abs(di), abs(dj)) > 1 and _crosses_wall(
+                        i, j, di, dj, inside, n0, n1, sat
+                    ):
+                        st = FAR | FALLBACK
+                        blocked[p] |= 1 << (2 * k + s)
             state[p] = st
+            if blocked[p]:
+                nblocked += 1
     for i in range(n0):
         for j in range(n1):
             p = i * n1 + j
@@ -185,10 +249,11 @@ def init_state(n0, n1, inside, offsets, ostride, weights, wstride, state):
                     q = qi * n1 + qj
                     if (state[q] & STATUS) != OUTSIDE:
                         state[q] |= NEARFB
+    return nblocked
 
 
 @njit(cache=True)
-def build_reverse(n0, n1, offsets, weights, state):
+def build_reverse(n0, n1, offsets, weights, state, blocked, bstride):
     """Reverse stencils: for each pixel ``x``, the pixels ``y`` whose update reads ``x``.
 
     Returns ``(ptr, entries)``: CSR row pointers (int32, n + 1) and the entries
@@ -212,7 +277,7 @@ def build_reverse(n0, n1, offsets, weights, state):
                     continue
                 for t in range(6):
                     k = t >> 1
-                    if weights[y, k] == 0.0:
+                    if weights[y, k] == 0.0 or (blocked[y * bstride] >> t) & 1:
                         continue
                     sgn = 2 * (t & 1) - 1
                     di = sgn * offsets[y, k, 0]
@@ -340,7 +405,9 @@ def _root(m0, w0, m1, w1, m2, w2):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _solve_per_label(yi, yj, n0, n1, vdist, labels, state, offsets, yo, weights, yw, la, lb, lc):
+def _solve_per_label(
+    yi, yj, n0, n1, vdist, labels, state, offsets, yo, weights, yw, blk, la, lb, lc
+):
     """Smallest single-label update of ``y`` among the labels ``la, lb, lc``.
 
     Each candidate seed's front is solved with the neighbours that carry its
@@ -367,6 +434,8 @@ def _solve_per_label(yi, yj, n0, n1, vdist, labels, state, offsets, yo, weights,
                 continue
             best = np.inf
             for s in range(2):
+                if (blk >> (2 * k + s)) & 1:
+                    continue
                 sgn = 2 * s - 1
                 qi = yi + sgn * offsets[yo, k, 0]
                 qj = yj + sgn * offsets[yo, k, 1]
@@ -414,6 +483,8 @@ def march(
     rptr,
     rent,
     shared,
+    blocked,
+    bstride,
     hk,
     hv,
     hsize,
@@ -431,7 +502,7 @@ def march(
     seed_pos,
     seed_h,
     spacing,
-    factor_radius,
+    seed_r2,
 ):
     """Dijkstra-ordered Selling fast marching from ``start_pix`` on the current state.
 
@@ -450,7 +521,11 @@ def march(
     -------
     (code, hsize, nlog, npop)
     """
-    factor_r2 = factor_radius * factor_radius
+    # Source factorisation is on for a seed whose squared radius is positive.
+    factor_on = False
+    for k in range(seed_r2.shape[0]):
+        if seed_r2[k] > 0.0:
+            factor_on = True
     for s in range(start_pix.shape[0]):
         p = start_pix[s]
         v = start_val[s]
@@ -531,8 +606,10 @@ def march(
             q2 = -1
             yo = y * ostride
             yw = y * wstride
-            # Without the FALLBACK bit the whole stencil lies in the grid.
+            # Without the FALLBACK bit the whole stencil lies in the grid and the
+            # domain, and no offset crosses a wall.
             inner = not (sy & FALLBACK)
+            blk = 0 if inner else blocked[y * bstride]
             vdiff = 0
             for k in range(3):
                 w = weights[yw, k]
@@ -544,7 +621,9 @@ def march(
                     sgn = 2 * s - 1
                     qi = yi + sgn * offsets[yo, k, 0]
                     qj = yj + sgn * offsets[yo, k, 1]
-                    if not inner and (qi < 0 or qi >= n0 or qj < 0 or qj >= n1):
+                    if not inner and (
+                        qi < 0 or qi >= n0 or qj < 0 or qj >= n1 or (blk >> (2 * k + s)) & 1
+                    ):
                         continue
                     q = qi * n1 + qj
                     sq = state[q]
@@ -552,11 +631,11 @@ def march(
                         continue
                     vdiff |= sq & VDIFF
                     uq = dist[q]
-                    if factor_r2 > 0.0:
+                    if factor_on:
                         lq = labels[q]
                         si = seed_pos[lq, 0]
                         sj = seed_pos[lq, 1]
-                        if (yi - si) ** 2 + (yj - sj) ** 2 <= factor_r2:
+                        if (yi - si) ** 2 + (yj - sj) ** 2 <= seed_r2[lq]:
                             uq += _factor_corr(
                                 yi,
                                 yj,
@@ -612,11 +691,12 @@ def march(
                         yo,
                         weights,
                         yw,
+                        blk,
                         labels[q0],
                         labels[q1] if q1 >= 0 else -1,
                         labels[q2] if q2 >= 0 else -1,
                     )
-                elif factor_r2 == 0.0 and vdiff:
+                elif not factor_on and vdiff:
                     # Downstream of a Voronoi edge V and U part: one front, so the
                     # same neighbours with their V values (sorted again).
                     v0 = vdist[q0]
@@ -713,6 +793,49 @@ def restore(dist, vdist, labels, state, log_idx, log_dist, log_v, log_lab, log_s
 
 # --------------------------------------------------------------------------- seeds
 @njit(cache=True)
+def factoring_radius(si, sj, radius, tol, reach, n0, n1, h00, h01, h11, a, b, c):
+    """Radius around the seed ``(si, sj)`` where source factorisation is consistent.
+
+    The factorised scheme corrects each upwind difference by the second-order
+    part of ``t(x) = |x - s|_A`` with ``A = [[a, b], [b, c]]`` the metric frozen
+    at the seed. That correction is consistent only where the true distance
+    minus ``t`` is smooth, i.e. where the metric stays close to ``A``: across a
+    jump of the metric the frozen gradient can be far from unit length in the
+    local metric and the corrected values go below the true distance (even
+    negative). The radius is therefore the distance from the seed to the
+    nearest pixel whose tensor ``B`` departs from ``A`` by more than ``tol``
+    (largest ``|log λ|`` over the eigenvalues ``λ`` of ``A⁻¹B``), less
+    ``reach``, the longest stencil offset, so that every neighbour a corrected
+    update reads lies in that ball too; at most ``radius``, at least 0.
+    """
+    det_a = a * c - b * b
+    # A^-1 = [[c, -b], [-b, a]] / det_a
+    lim = radius + reach
+    r = int(np.ceil(lim)) + 1
+    best2 = lim * lim
+    ci = int(np.floor(si + 0.5))
+    cj = int(np.floor(sj + 0.5))
+    for i in range(max(ci - r, 0), min(ci + r + 1, n0)):
+        di = i - si
+        for j in range(max(cj - r, 0), min(cj + r + 1, n1)):
+            dj = j - sj
+            e2 = di * di + dj * dj
+            if e2 >= best2:
+                continue
+            p = i * n1 + j
+            x0, x1, x2 = h00[p], h01[p], h11[p]
+            # Eigenvalues of A^-1 B from its trace and determinant.
+            tr = (c * x0 - 2.0 * b * x1 + a * x2) / det_a
+            dt = (x0 * x2 - x1 * x1) / det_a
+            disc = np.sqrt(max(0.25 * tr * tr - dt, 0.0))
+            lmax = 0.5 * tr + disc
+            lmin = 0.5 * tr - disc
+            if lmin <= 0.0 or max(np.log(lmax), -np.log(lmin)) > tol:
+                best2 = e2
+    return min(radius, max(np.sqrt(best2) - reach, 0.0))
+
+
+@njit(cache=True)
 def seed_pixels(si, sj, radius, tol, n0, n1, inside, h00, h01, h11, spacing):
     """Pixels near the seed ``(si, sj)`` with the exact local distance.
 
@@ -723,6 +846,8 @@ def seed_pixels(si, sj, radius, tol, n0, n1, inside, h00, h01, h11, spacing):
     whose tensor differs from ``H`` by more than ``tol`` (relative Frobenius
     norm), so that the frozen metric is only trusted where it holds, but never
     below 1.5 px.
+
+    Returns ``(pix, val, radius)``, ``radius`` that of the ball in pixels.
     """
     ci = min(max(int(np.floor(si + 0.5)), 0), n0 - 1)
     cj = min(max(int(np.floor(sj + 0.5)), 0), n1 - 1)
@@ -766,12 +891,12 @@ def seed_pixels(si, sj, radius, tol, n0, n1, inside, h00, h01, h11, spacing):
             pix[cnt] = p
             val[cnt] = spacing * np.sqrt(max(a * di * di + 2.0 * b * di * dj + d * dj * dj, 0.0))
             cnt += 1
-    return pix[:cnt], val[:cnt]
+    return pix[:cnt], val[:cnt], np.sqrt(r2)
 
 
 # --------------------------------------------------------------------------- flow
 @njit(cache=True)
-def upwind_flow(n0, n1, dist, state, offsets, ostride, weights, wstride, flow):
+def upwind_flow(n0, n1, dist, state, offsets, ostride, weights, wstride, blocked, bstride, flow):
     """Discrete geodesic flow ``Σ_k w_k (U - m_k)_+ (±v_k)`` per pixel, normalised.
 
     It points from each pixel toward its upwind neighbours, i.e. along
@@ -793,6 +918,8 @@ def upwind_flow(n0, n1, dist, state, offsets, ostride, weights, wstride, flow):
                     best = u
                     bs = 0
                     for s in range(2):
+                        if (blocked[y * bstride] >> (2 * k + s)) & 1:
+                            continue
                         sgn = 2 * s - 1
                         qi = yi + sgn * offsets[yo, k, 0]
                         qj = yj + sgn * offsets[yo, k, 1]

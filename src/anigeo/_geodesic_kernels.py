@@ -114,16 +114,87 @@ def _along_border(x0, x1, b0, b1, n0, n1):
     return 0.0, 0.0
 
 
+@njit(cache=True, inline="always")
+def _pix_in(x0, x1, inside, n0, n1):
+    """Whether ``(x0, x1)`` lies in the closed square of a domain pixel.
+
+    Away from square edges that is the nearest pixel; on an edge or corner any
+    of the pixels sharing it will do, so a path may pass through the corner
+    between two diagonal domain pixels.
+    """
+    ia = min(max(int(np.ceil(x0 - 0.5)), 0), n0 - 1)
+    ib = min(max(int(np.floor(x0 + 0.5)), 0), n0 - 1)
+    ja = min(max(int(np.ceil(x1 - 0.5)), 0), n1 - 1)
+    jb = min(max(int(np.floor(x1 + 0.5)), 0), n1 - 1)
+    return inside[ia, ja] or inside[ia, jb] or inside[ib, ja] or inside[ib, jb]
+
+
 @njit(cache=True)
-def trace(flow, lab, target, si, sj, x0, x1, step, stop, max_steps, out):
+def segment_inside(a0, a1, b0, b1, inside):
+    """Whether the segment ``a -> b`` stays in the domain (samples 1/8 px apart).
+
+    The domain is the union of its pixels' closed unit squares; the samples
+    include ``b`` but not ``a``, which the caller already checked.
+    """
+    n0 = inside.shape[0]
+    n1 = inside.shape[1]
+    d0 = b0 - a0
+    d1 = b1 - a1
+    k = int(np.ceil(8.0 * np.sqrt(d0 * d0 + d1 * d1)))
+    for t in range(1, k + 1):
+        f = t / k
+        if not _pix_in(a0 + f * d0, a1 + f * d1, inside, n0, n1):
+            return False
+    return True
+
+
+@njit(cache=True)
+def _lower_pixel(dist, lab, inside, target, pi, pj, reach):
+    """The pixel of the target cell with the lowest ``U`` below ``U(pi, pj)``, nearby.
+
+    Among the 8 neighbours first, then, where none is lower (long stencil
+    offsets put the upwind neighbour further away), in rings up to ``reach``
+    pixels away whose segment stays in the domain. ``(-1, -1)`` if none.
+    """
+    n0 = lab.shape[0]
+    n1 = lab.shape[1]
+    u = dist[pi, pj]
+    best = np.inf
+    bi = -1
+    bj = -1
+    rad = 1
+    while bi < 0 and rad <= max(reach, 1):
+        for i in range(max(pi - rad, 0), min(pi + rad + 1, n0)):
+            for j in range(max(pj - rad, 0), min(pj + rad + 1, n1)):
+                if max(abs(i - pi), abs(j - pj)) != rad:
+                    continue  # only the ring: nearer pixels were tried
+                if lab[i, j] != target or not inside[i, j]:
+                    continue
+                v = dist[i, j]
+                if not (v < u) or not (v < best):
+                    continue
+                if rad > 1 and not segment_inside(pi, pj, i, j, inside):
+                    continue
+                best = v
+                bi = i
+                bj = j
+        rad += 1
+    return bi, bj
+
+
+@njit(cache=True)
+def trace(flow, lab, dist, inside, target, si, sj, x0, x1, step, ball, reach, max_steps, out):
     """Trace ``γ' = flow(γ)`` from ``(x0, x1)`` to the seed ``(si, sj)`` of cell ``target``.
 
-    Midpoint (RK2) steps of ``step`` pixels with the masked bilinear flow.
-    Within ``stop`` pixels of the seed, where the distance is the exact local
-    one ``|x - s|_H(s)`` and the geodesic a straight line, the path goes
-    straight to the seed (the last point is the seed itself). The
-    step count is capped by ``max_steps`` (set from the length ``U`` allows),
-    so the loop always ends.
+    Midpoint (RK2) steps of ``step`` pixels with the masked bilinear flow,
+    kept in the domain: a step that would leave it slides along the wall (the
+    flow's component along one axis), and where no step can move the path
+    continues by discrete descent of ``U`` (:func:`_descend`). Within the seed's
+    exact ball (radius ``ball``, where the distance is ``|x - s|_H(s)`` and the
+    geodesic a straight line) the path goes straight to the seed once that
+    segment lies in the domain; the last point is the seed itself. The step
+    count is capped by ``max_steps`` (set from the length ``U`` allows), so the
+    loop always ends.
 
     Parameters
     ----------
@@ -131,12 +202,19 @@ def trace(flow, lab, target, si, sj, x0, x1, step, stop, max_steps, out):
         Unit flow field (direction of ``-H⁻¹∇U``).
     lab : int32 (n0, n1)
         Labels; only pixels equal to ``target`` are interpolated.
-    out : float64 (max_steps + 2, 2)
+    dist : float64 (n0, n1)
+        Distance map, for the discrete descent.
+    inside : bool (n0, n1)
+        The domain.
+    reach : int
+        Longest stencil offset in pixels (how far the discrete descent looks).
+    out : float64 (2 * max_steps + 2, 2)
         Receives the polyline.
 
     Returns
     -------
-    (count, reached) : number of points written and whether the seed was reached.
+    (count, reached) : number of points written and whether the seed was
+    reached with the whole path inside the domain.
     """
     n0 = lab.shape[0]
     n1 = lab.shape[1]
@@ -145,11 +223,15 @@ def trace(flow, lab, target, si, sj, x0, x1, step, stop, max_steps, out):
     m = 1
     p0 = np.inf  # previous position
     p1 = np.inf
+    reached = False
     for _ in range(max_steps):
         d0 = si - x0
         d1 = sj - x1
         r = np.sqrt(d0 * d0 + d1 * d1)
-        if r <= stop:
+        if r <= ball and segment_inside(x0, x1, si, sj, inside):
+            reached = True
+            break
+        if r == 0.0:
             break
         h = min(step, r)
         a0, a1 = _flow_at(x0, x1, flow, lab, target, n0, n1, si, sj)
@@ -168,8 +250,41 @@ def trace(flow, lab, target, si, sj, x0, x1, step, stop, max_steps, out):
             # Stalled or stepping back where it came from (the field points out
             # of the grid, or flips between two pixels at a ridge of the
             # discrete U): step toward the seed, so that every step makes progress.
-            z0 = x0 + h * d0 / r
-            z1 = x1 + h * d1 / r
+            b0 = d0 / r
+            b1 = d1 / r
+            z0 = x0 + h * b0
+            z1 = x1 + h * b1
+        if not segment_inside(x0, x1, z0, z1, inside):
+            # The bilinear flow cuts a wall's corner: slide along the wall with
+            # the larger axis component of the step, then the other.
+            ok = False
+            for t in range(2):
+                along0 = (abs(b0) >= abs(b1)) == (t == 0)
+                c0 = x0 + h * b0 if along0 else x0
+                c1 = x1 if along0 else x1 + h * b1
+                c0 = min(max(c0, 0.0), n0 - 1.0)
+                c1 = min(max(c1, 0.0), n1 - 1.0)
+                moved = (c0 - x0) ** 2 + (c1 - x1) ** 2 >= (0.25 * h) ** 2
+                if moved and segment_inside(x0, x1, c0, c1, inside):
+                    z0 = c0
+                    z1 = c1
+                    ok = True
+                    break
+            if not ok:
+                # Blocked both ways: one move of discrete descent of U, from the
+                # nearest pixel centre (in the same square, so inside), then the
+                # continuous descent resumes.
+                pi = min(max(int(np.floor(x0 + 0.5)), 0), n0 - 1)
+                pj = min(max(int(np.floor(x1 + 0.5)), 0), n1 - 1)
+                bi, bj = _lower_pixel(dist, lab, inside, target, pi, pj, reach)
+                if bi < 0:
+                    break
+                if pi != x0 or pj != x1:
+                    out[m, 0] = pi
+                    out[m, 1] = pj
+                    m += 1
+                z0 = float(bi)
+                z1 = float(bj)
         p0 = x0
         p1 = x1
         x0 = z0
@@ -177,9 +292,28 @@ def trace(flow, lab, target, si, sj, x0, x1, step, stop, max_steps, out):
         out[m, 0] = x0
         out[m, 1] = x1
         m += 1
-    d0 = si - x0
-    d1 = sj - x1
-    reached = np.sqrt(d0 * d0 + d1 * d1) <= stop
+    if not reached:
+        # Out of steps or nowhere lower nearby: finish by discrete descent,
+        # which ends since U falls at every move.
+        cap = out.shape[0] - 1
+        pi = min(max(int(np.floor(x0 + 0.5)), 0), n0 - 1)
+        pj = min(max(int(np.floor(x1 + 0.5)), 0), n1 - 1)
+        if m < cap and (pi != x0 or pj != x1):
+            out[m, 0] = pi
+            out[m, 1] = pj
+            m += 1
+        while m < cap:
+            d0 = si - pi
+            d1 = sj - pj
+            if d0 * d0 + d1 * d1 <= ball * ball and segment_inside(pi, pj, si, sj, inside):
+                reached = True
+                break
+            pi, pj = _lower_pixel(dist, lab, inside, target, pi, pj, reach)
+            if pi < 0:
+                break
+            out[m, 0] = pi
+            out[m, 1] = pj
+            m += 1
     out[m, 0] = si
     out[m, 1] = sj
     m += 1

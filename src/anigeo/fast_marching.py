@@ -19,7 +19,14 @@ from . import _fm_kernels as K
 from ._validate import as_bool_mask
 from .metric import Metric
 
-__all__ = ["fast_marching", "Propagation", "Stencil", "SEED_RADIUS", "FACTORING_FRACTION"]
+__all__ = [
+    "fast_marching",
+    "Propagation",
+    "Stencil",
+    "SEED_RADIUS",
+    "FACTORING_FRACTION",
+    "FACTORING_METRIC_TOL",
+]
 
 #: Pixels within this many pixels of a seed get the exact local distance
 #: ``sqrt((x - s)ᵀ H(s) (x - s))`` of the metric frozen at the seed, as their
@@ -35,6 +42,13 @@ SEED_METRIC_TOL = 0.05
 #: larger side: fixed in physical size, so the error still falls at first order
 #: under grid refinement, with a constant about 4x smaller than without it.
 FACTORING_FRACTION = 0.125
+
+#: Largest departure of the metric from its value at the seed, as the largest
+#: ``|log λ|`` over the eigenvalues ``λ`` of ``H(s)⁻¹ H(x)``, inside the ball
+#: where the source factorisation is used (log 1.5: eigenvalues within a factor
+#: 1.5); the ball shrinks to stay clear of pixels beyond it (docs/design.md,
+#: "Source factorisation").
+FACTORING_METRIC_TOL = float(np.log(1.5))
 
 
 # --------------------------------------------------------------------------- validation
@@ -121,6 +135,11 @@ class Stencil:
     rptr: np.ndarray  # int32 (n + 1,), or (1,) when shared
     rent: np.ndarray  # int8 (nnz, 2); the 6 common entries when shared
     shared: bool
+    blocked: np.ndarray  # uint8 (n,) offsets crossing a wall, bit 2k + s; (1,) zero if none
+
+    @property
+    def bstride(self) -> int:
+        return 0 if self.blocked.shape[0] == 1 else 1
 
     @property
     def ostride(self) -> int:
@@ -163,8 +182,15 @@ class Stencil:
             if (weights == weights[0]).all():
                 weights = weights[:1].copy()
         inside = np.ones(n, dtype=bool) if domain is None else domain.ravel()
-        st = cls((n0, n1), spacing, offsets, weights, np.empty(n, np.uint8), None, None, shared)
-        K.init_state(n0, n1, inside, offsets, st.ostride, weights, st.wstride, st.state0)
+        blocked = np.empty(n, np.uint8)
+        st = cls(
+            (n0, n1), spacing, offsets, weights, np.empty(n, np.uint8), None, None, shared, blocked
+        )
+        nblocked = K.init_state(
+            n0, n1, inside, offsets, st.ostride, weights, st.wstride, st.state0, blocked
+        )
+        if nblocked == 0:
+            st.blocked = np.zeros(1, np.uint8)
         if shared:
             # The common stencil is symmetric, so it is its own reverse.
             o = offsets[0].astype(np.int64)
@@ -173,13 +199,24 @@ class Stencil:
         else:
             if 6 * n >= 2**31:
                 raise ValueError(f"grid {metric.shape} is too large for the reverse table")
-            st.rptr, st.rent = K.build_reverse(n0, n1, offsets, weights, st.state0)
+            st.rptr, st.rent = K.build_reverse(
+                n0, n1, st.offsets, st.weights, st.state0, st.blocked, st.bstride
+            )
         return st
+
+    @property
+    def reach(self) -> float:
+        """Length in pixels of the longest stencil offset (computed once)."""
+        if not hasattr(self, "_reach"):
+            o = self.offsets.astype(np.float64)
+            self._reach = float(np.sqrt((o * o).sum(axis=-1).max()))
+        return self._reach
 
     @property
     def nbytes(self) -> int:
         return sum(
-            a.nbytes for a in (self.offsets, self.weights, self.state0, self.rptr, self.rent)
+            a.nbytes
+            for a in (self.offsets, self.weights, self.state0, self.rptr, self.rent, self.blocked)
         )
 
 
@@ -227,8 +264,12 @@ class Propagation:
     spacing : float
         Physical grid step ``h``.
     factoring : float
-        Radius (pixels) of the source factorisation around the seed; 0 when
-        the propagation has several seeds (see :func:`fast_marching`).
+        Requested radius (pixels) of the source factorisation around the seed;
+        0 when the propagation has several seeds (see :func:`fast_marching`).
+    factoring_radius : float
+        Radius (pixels) where the factorisation was actually used: the
+        requested one, shrunk where the metric departs from its value at the
+        seed; 0 when it is off.
     """
 
     def __init__(self, metric: Metric, domain, spacing: float, stencil: Stencil, factoring):
@@ -250,6 +291,8 @@ class Propagation:
         self._hv = np.empty(cap, dtype=np.int64)
         self._seeds = np.empty((0, 2))
         self._seed_h = np.empty((0, 3))
+        self._seed_r2 = np.empty(0)
+        self._seed_ball = np.empty(0)
         self._history: list[tuple] = []
         self._last_changed = _EMPTY_I64
 
@@ -274,6 +317,23 @@ class Propagation:
     @property
     def seeds(self) -> np.ndarray:
         return self._seeds.copy()
+
+    @property
+    def seed_balls(self) -> np.ndarray:
+        """Radius in pixels, per seed, of the ball given the exact local distance.
+
+        Shape (k,). Inside it the distance is ``|x - s|`` in the metric frozen at
+        the seed and the geodesic is a straight segment; the ball stays clear
+        of pixels outside the domain and of pixels where the metric departs
+        from its value at the seed (at least 1.5 px, see ``SEED_RADIUS``).
+        """
+        return self._seed_ball.copy()
+
+    @property
+    def factoring_radius(self) -> float:
+        if self.factoring <= 0 or self._seed_r2.size == 0:
+            return 0.0
+        return float(np.sqrt(self._seed_r2[0]))
 
     @property
     def n_seeds(self) -> int:
@@ -315,6 +375,8 @@ class Propagation:
             st.ostride,
             st.weights,
             st.wstride,
+            st.blocked,
+            st.bstride,
             out,
         )
         return out
@@ -333,6 +395,8 @@ class Propagation:
             "_hv",
             "_seeds",
             "_seed_h",
+            "_seed_r2",
+            "_seed_ball",
         ):
             setattr(new, name, getattr(self, name).copy())
         new._history = list(self._history)
@@ -359,10 +423,10 @@ class Propagation:
     def _seed_start(self, pts: np.ndarray, first_label: int):
         m = self.metric
         inside = self._inside_flat()
-        pix, val, lab, hs = [], [], [], []
+        pix, val, lab, hs, balls = [], [], [], [], []
         for k, (si, sj) in enumerate(pts):
             H = m.at((si, sj))
-            p, v = K.seed_pixels(
+            p, v, rb = K.seed_pixels(
                 float(si),
                 float(sj),
                 SEED_RADIUS,
@@ -378,13 +442,15 @@ class Propagation:
             val.append(v)
             lab.append(np.full(p.shape[0], first_label + k, dtype=np.int32))
             hs.append((H[0, 0], H[0, 1], H[1, 1]))
+            balls.append(rb)
         pix = np.concatenate(pix)
         val = np.concatenate(val)
         lab = np.concatenate(lab)
         # Several seeds may claim a pixel: the smallest exact value wins, ties to the
         # lower label, whatever the order of insertion.
         order = np.lexsort((lab, val))
-        return pix[order], val[order], lab[order], np.array(hs, dtype=np.float64)
+        hs = np.array(hs, dtype=np.float64)
+        return pix[order], val[order], lab[order], hs, np.array(balls, dtype=np.float64)
 
     def _inside_flat(self) -> np.ndarray:
         if self.domain is None:
@@ -403,7 +469,7 @@ class Propagation:
         li, ld, lv = np.empty(cap, np.int64), np.empty(cap), np.empty(cap)
         ll, ls = np.empty(cap, np.int32), np.empty(cap, np.uint8)
         hsize, nlog = 0, 0
-        radius = float(self.factoring)
+        seed_r2 = self._seed_r2 if self.factoring > 0 else np.zeros(self.n_seeds)
         while True:
             code, hsize, nlog, _ = K.march(
                 *self.shape,
@@ -419,6 +485,8 @@ class Propagation:
                 st.rptr,
                 st.rent,
                 st.shared,
+                st.blocked,
+                st.bstride,
                 self._hk,
                 self._hv,
                 hsize,
@@ -436,7 +504,7 @@ class Propagation:
                 self._seeds,
                 self._seed_h,
                 self.spacing,
-                radius,
+                seed_r2,
             )
             pix, val, lab = pix[:0], val[:0], lab[:0]  # resumed runs start nothing new
             if code == K.HEAP_FULL:
@@ -460,9 +528,28 @@ class Propagation:
         self._hv = np.resize(self._hv, cap)
 
     def _run_full(self, pts: np.ndarray, stop_value: float = np.inf) -> None:
-        pix, val, lab, hs = self._seed_start(pts, 0)
+        pix, val, lab, hs, balls = self._seed_start(pts, 0)
         self._seeds = pts.copy()
         self._seed_h = hs
+        self._seed_ball = balls
+        if self.factoring > 0:
+            m, st = self.metric, self._stencil
+            radii = [
+                K.factoring_radius(
+                    float(si),
+                    float(sj),
+                    float(self.factoring),
+                    FACTORING_METRIC_TOL,
+                    st.reach,
+                    *self.shape,
+                    m.h00.ravel(),
+                    m.h01.ravel(),
+                    m.h11.ravel(),
+                    *h,
+                )
+                for (si, sj), h in zip(pts, hs, strict=True)
+            ]
+            self._seed_r2 = np.square(np.array(radii, dtype=np.float64))
         self._march(pix, val, lab, log=False, stop_value=stop_value)
         self._last_changed = _EMPTY_I64
 
@@ -504,9 +591,10 @@ class Propagation:
             self._state[:] = self._stencil.state0
             self.factoring = 0.0
             self._run_full(self._seeds)
-        pix, val, lab, hs = self._seed_start(pt, self.n_seeds)
+        pix, val, lab, hs, balls = self._seed_start(pt, self.n_seeds)
         self._seeds = np.vstack([self._seeds, pt])
         self._seed_h = np.vstack([self._seed_h, hs])
+        self._seed_ball = np.concatenate([self._seed_ball, balls])
         log = self._march(pix, val, lab, log=True)
         self._last_changed = log[0]
         if snapshot is not None:
@@ -533,6 +621,7 @@ class Propagation:
         K.restore(self._dist, self._vdist, self._lab, self._state, li, ld, lv, ll, ls)
         self._seeds = self._seeds[:-1].copy()
         self._seed_h = self._seed_h[:-1].copy()
+        self._seed_ball = self._seed_ball[:-1].copy()
         self._last_changed = li
         if len(entry) == 6:  # back to the factorised single-seed state
             d, v, lab, st, self.factoring = entry[5]
@@ -564,15 +653,22 @@ def fast_marching(
         pixel in the domain.
     domain : bool ndarray, shape (n0, n1), optional
         Pixels that may be entered. Pixels outside are ``inf`` / label ``-1``.
-        Paths are 4-connected at least; long stencil offsets may step over a
-        wall thinner than the offset (thick walls always block).
+        Paths are 4-connected at least; a stencil offset whose segment
+        crosses an outside pixel is never used (the pixel gets the
+        8-neighbour update instead), so walls one pixel thin block too.
     spacing : float
         Physical size ``h`` of a pixel; distances are in these units.
     factoring : float, optional
         Radius in pixels around the seed where the source factorisation is used
         (the upwind differences are corrected by the exact distance of the
         metric frozen at the seed), which removes most of the first-order error
-        caused by the curvature of the fronts near the seed. It applies to a
+        caused by the curvature of the fronts near the seed. The correction is
+        only consistent where the metric stays close to its value at the seed,
+        so the radius shrinks to stay clear (by the longest stencil offset) of
+        the nearest pixel whose tensor departs from it by more than
+        :data:`FACTORING_METRIC_TOL`; across a jump of the metric at the seed
+        nothing is factorised (:attr:`Propagation.factoring_radius` says how
+        much was). It applies to a
         single seed only: with several seeds the correction would depend on the
         Voronoi labels, and the result on the order of the seeds, so several
         seeds use the plain scheme (and :meth:`Propagation.add_seed` on a

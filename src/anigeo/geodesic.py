@@ -4,10 +4,15 @@ From a point ``x``, ``γ' = -H⁻¹∇U / |H⁻¹∇U|`` is integrated with ``�
 differences of the distance map taken inside each cell (:func:`descent_field`;
 the propagation's upwind flow is quantised to the stencil directions and bends
 paths by more than a pixel), interpolated bilinearly from the pixels of the
-target seed's cell only, with midpoint steps of at most half a pixel. Within
-``SEED_RADIUS`` pixels of the seed, where fast marching uses the exact local
-distance, the geodesic is the straight segment to the seed; the path ends
-exactly at the seed. The number of steps is bounded by the Euclidean length a curve of
+target seed's cell only, with midpoint steps of at most half a pixel. The
+path stays in the domain (the union of its pixels' closed unit squares; each
+step is checked at 1/8 px): a step that would cut a wall's corner slides along
+the wall, and where no step can move, the path goes on by discrete descent of
+``U`` over the cell's pixels. Within the seed's exact ball
+(:attr:`Propagation.seed_balls`, where fast marching uses the exact local
+distance and which stays clear of walls) the geodesic is the straight segment
+to the seed, once that segment lies in the domain; the path ends exactly at
+the seed. The number of steps is bounded by the Euclidean length a curve of
 metric length ``U(x)`` can have, so it never loops.
 """
 
@@ -94,7 +99,7 @@ def geodesic(prop, point, *, seed: int | None = None, flow=None, step: float = 0
         If the step bound was hit before the seed was reached (the path is then
         closed by a straight segment to the seed).
     """
-    from .fast_marching import SEED_RADIUS, check_points
+    from .fast_marching import check_points
 
     pt = check_points(point, prop.shape, prop.domain, name="point")
     if pt.shape[0] != 1:
@@ -147,23 +152,29 @@ def geodesic(prop, point, *, seed: int | None = None, flow=None, step: float = 0
     # allow 50 % slack for the discrete descent and a few pixels near the ends.
     lmax = u0 / (prop.spacing * np.sqrt(_lambda_min(prop.metric)))
     max_steps = int(np.ceil((1.5 * lmax + 4.0) / step)) + 8
-    out = np.empty((max_steps + 2, 2))
+    # The discrete descent that may finish the path moves at least one pixel
+    # per point, so the same bound holds it too.
+    out = np.empty((2 * max_steps + 2, 2))
+    inside = np.ones(prop.shape, dtype=bool) if prop.domain is None else prop.domain
     m, reached = K.trace(
         np.ascontiguousarray(flow),
         np.ascontiguousarray(lab),
+        np.ascontiguousarray(dist),
+        np.ascontiguousarray(inside),
         target,
         float(s[0]),
         float(s[1]),
         x0,
         x1,
         step,
-        max(SEED_RADIUS, 0.5),
+        float(prop.seed_balls[target]),
+        int(np.ceil(prop.stencil.reach)),
         max_steps,
         out,
     )
     if not reached:
         warnings.warn(
-            f"geodesic from {(x0, x1)} did not reach seed {target} within {max_steps} steps; "
+            f"geodesic from {(x0, x1)} did not reach seed {target} inside the domain; "
             "closed with a straight segment",
             RuntimeWarning,
             stacklevel=2,
