@@ -110,3 +110,52 @@ def test_bad_input():
         farthest_point_sampling(m, 1, start=[(5.0, 5.0), (20.0, 20.0)])
     with pytest.raises(TypeError, match="metric"):
         farthest_point_sampling(np.eye(2), 3)
+
+
+@pytest.mark.parametrize("cand", ["pixel", "vertex"])
+@pytest.mark.parametrize("count", [80, 144])
+def test_seeds_distinct_and_count_exact(cand, count):
+    """Issue 10: 80 vertex seeds on a 12² grid were 68 distinct; pixel mode stopped short."""
+    from scipy.spatial.distance import pdist
+
+    prop = farthest_point_sampling(Metric.constant(np.eye(2), (12, 12)), count, candidates=cand)
+    assert prop.n_seeds == count
+    near = np.rint(prop.seeds).astype(int)
+    assert len(np.unique(near, axis=0)) == count  # one seed per pixel
+    assert pdist(prop.seeds).min() >= (1.0 if cand == "pixel" else 0.5)
+
+
+def test_saturated_vertex_sampling_on_anisotropic_disk():
+    from scipy.spatial.distance import pdist
+
+    n = 40
+    ii, jj = np.mgrid[0:n, 0:n]
+    dom = (ii - 20) ** 2 + (jj - 20) ** 2 < 18**2
+    metric = Metric.from_eigen(np.pi * jj / (n - 1), 30.0, 1.0)
+    k = int(dom.sum())
+    prop = farthest_point_sampling(metric, k, domain=dom, candidates="vertex")
+    assert prop.n_seeds == k
+    near = np.rint(prop.seeds).astype(int)
+    assert dom[near[:, 0], near[:, 1]].all()
+    assert len(np.unique(near, axis=0)) == k
+    assert pdist(prop.seeds).min() >= 0.5
+
+
+def test_count_beyond_the_pixels_is_an_error():
+    m = Metric.constant(np.eye(2), (12, 12))
+    with pytest.raises(ValueError, match=r"count=145 is more than the 144 pixels"):
+        farthest_point_sampling(m, 145)
+    dom = np.zeros((12, 12), bool)
+    dom[2:5, 2:5] = True
+    with pytest.raises(ValueError, match=r"count=10 is more than the 9 pixels"):
+        farthest_point_sampling(m, 10, domain=dom, candidates="vertex")
+    assert farthest_point_sampling(m, 9, domain=dom).n_seeds == 9
+
+
+def test_start_points_must_be_apart():
+    m = Metric.constant(np.eye(2), (12, 12))
+    with pytest.raises(ValueError, match=r"start\[1\].*start\[0\].*distinct pixels"):
+        farthest_point_sampling(m, 4, start=[(3.0, 3.0), (3.0, 3.0)])
+    with pytest.raises(ValueError, match=r"start\[1\] = \(3.6, 3\) is 0.2 px"):
+        farthest_point_sampling(m, 4, start=[(3.4, 3.0), (3.6, 3.0)])
+    assert farthest_point_sampling(m, 4, start=[(3.0, 3.0), (3.0, 4.0)]).n_seeds == 4
