@@ -80,6 +80,9 @@ def test_one_pixel_mask_is_a_tiny_diamond():
     assert d.area == pytest.approx(0.5)
 
 
+_SQ = [(1, 1), (1, 8), (8, 8), (8, 1)]
+
+
 @pytest.mark.parametrize(
     "rings, err",
     [
@@ -88,6 +91,17 @@ def test_one_pixel_mask_is_a_tiny_diamond():
         ([[(0, 0), (0, 20), (5, 5)]], "outside the grid"),
         ([[(0, 0), (4, 4), (0, 7), (5, 0)]], "crosses itself"),
         ([], "empty"),
+        # issue 10: duplicate, touching and self-touching rings used to be accepted
+        ([_SQ, _SQ], r"rings\[1\] duplicates rings\[0\]"),
+        ([_SQ, _SQ[::-1]], r"rings\[1\] duplicates rings\[0\]"),
+        ([_SQ, [(8, 3), (9, 3), (9, 5), (8, 5)]], r"rings\[0\] touches rings\[1\] \(edge 2"),
+        ([_SQ, [(8, 8), (9, 8), (9, 9)]], r"rings\[0\] touches rings\[1\]"),
+        ([_SQ, [(1, 3), (3, 3), (3, 5)]], r"rings\[0\] touches rings\[1\]"),  # hole on border
+        ([_SQ, [(5, 5), (9, 5), (9, 9), (5, 9)]], r"rings\[0\] crosses rings\[1\]"),
+        ([[(0, 0), (6, 6), (0, 9), (9, 9), (6, 6), (9, 0)]], r"rings\[0\] touches itself"),
+        ([[(0, 0), (0, 6), (6, 6), (6, 3), (6, 8)]], r"rings\[0\] doubles back .* vertex 3"),
+        ([[(1, 1), (6, 6), (1, 6), (6, 1)]], r"rings\[0\] crosses itself"),  # zero-area bowtie
+        ([_SQ, [(2, 2), (np.nan, 3), (3, 3)]], r"rings\[1\] has non-finite"),
     ],
 )
 def test_bad_polygons(rings, err):
@@ -118,3 +132,20 @@ def test_polygon_raster_matches_skimage():
         got = np.zeros_like(ref)
         toggle_polygon(np.ascontiguousarray(a), got)
         np.testing.assert_array_equal(got, ref)
+
+
+def test_many_vertex_rings_checked_quickly():
+    """Thousands of vertices: the sweep keeps the simplicity test well under a second."""
+    import time
+
+    t = np.linspace(0, 2 * np.pi, 20000, endpoint=False)
+    rings = [np.stack([100 + 90 * np.cos(t), 100 + 90 * np.sin(t)], 1)]
+    rings += [np.stack([100 + r * np.cos(t[::40]), 100 + r * np.sin(t[::40])], 1) for r in (20, 40)]
+    t0 = time.perf_counter()
+    d = Domain.from_polygons(rings, (201, 201))
+    assert (d.n_components, d.n_holes) == (2, 1)
+    touching = rings + [rings[2] + np.array([0.0, 0.0])]
+    touching[3] = np.stack([100 + 40 * np.cos(t[20::40]), 100 + 40 * np.sin(t[20::40])], 1)
+    with pytest.raises(ValueError, match=r"rings\[2\] crosses rings\[3\]"):
+        Domain.from_polygons(touching, (201, 201))
+    assert time.perf_counter() - t0 < 5.0

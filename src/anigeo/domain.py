@@ -194,8 +194,11 @@ class Domain:
         Raises
         ------
         ValueError
-            A ring with fewer than 3 distinct vertices, zero area, vertices off
-            the grid, self-intersecting or mutually crossing rings.
+            A ring with fewer than 3 distinct vertices, non-finite vertices,
+            zero area or vertices off the grid; a ring that crosses or touches
+            itself or doubles back along an edge; two rings that cross, touch
+            (a shared point, within ``TOUCH_TOL`` pixels) or repeat each other.
+            The message names the ring index and the edges.
         """
         from ._domain_kernels import toggle_polygon
 
@@ -223,6 +226,12 @@ class Domain:
             if len(a) < 3:
                 raise ValueError(f"rings[{r}] needs at least 3 distinct vertices")
             if abs(signed_area(a)) < 1e-9:
+                hit = _first_contact([a])  # a bowtie's lobes can cancel: say it crosses
+                if hit is not None and hit[0] == "cross":
+                    raise ValueError(
+                        f"rings[{r}] crosses itself (edge {hit[1][1]} and edge "
+                        f"{hit[2][1]}); a ring must be simple"
+                    )
                 raise ValueError(f"rings[{r}] has zero area")
             tol = 1e-9
             off = (a[:, 0] < -tol) | (a[:, 0] > n0 - 1 + tol) | (a[:, 1] < -tol)
@@ -388,34 +397,113 @@ def _interior_probe(ring: np.ndarray) -> np.ndarray:
     return mid + sgn * 1e-6 * nrm
 
 
+#: Distance (pixels) below which two boundary segments count as touching.
+TOUCH_TOL = 1e-9
+
+#: Candidate segment pairs tested at once (bounds the memory of the test).
+_PAIR_CHUNK = 1 << 20
+
+
 def _check_simple(rings: list[np.ndarray]) -> None:
-    """Reject self-intersecting or mutually crossing rings (proper crossings).
+    """Reject rings that cross or touch themselves or each other, or repeat another.
 
-    Vectorised over blocks of segments: O(E²) work but no Python loop per pair.
+    Raises
+    ------
+    ValueError
+        Naming the ring(s) and edge(s): ``rings[r]`` doubles back, crosses or
+        touches itself, or crosses, touches or duplicates ``rings[s]``.
     """
-    p1 = np.concatenate([np.asarray(a, np.float64) for a in rings])
-    p2 = np.concatenate([np.roll(np.asarray(a, np.float64), -1, axis=0) for a in rings])
-    ring = np.concatenate([np.full(len(a), r) for r, a in enumerate(rings)])
-    edge = np.concatenate([np.arange(len(a)) for a in rings])
-    if len(p1) > 20000:
-        return  # very large inputs: trust the caller (the O(E²) test would dominate)
-
-    def orient(a, b, c):
-        return (b[..., 0] - a[..., 0]) * (c[..., 1] - a[..., 1]) - (b[..., 1] - a[..., 1]) * (
-            c[..., 0] - a[..., 0]
+    keys = {}
+    for r, a in enumerate(rings):
+        key = np.round(a[np.lexsort(a.T[::-1])], 9).tobytes()  # vertex set, any start/direction
+        if key in keys:
+            raise ValueError(f"rings[{r}] duplicates rings[{keys[key]}]; rings must be disjoint")
+        keys[key] = r
+    hit = _first_contact(rings)
+    if hit is None:
+        return
+    kind, (r1, e1), (r2, e2) = hit
+    if kind == "back":
+        raise ValueError(f"rings[{r1}] doubles back on itself at vertex {e2} (edges {e1}, {e2})")
+    if r1 == r2:
+        raise ValueError(
+            f"rings[{r1}] {kind}es itself (edge {e1} and edge {e2}); a ring must be simple"
         )
+    raise ValueError(
+        f"rings[{r1}] {kind}es rings[{r2}] (edge {e1} of rings[{r1}] and edge {e2} of "
+        f"rings[{r2}]); rings must be disjoint"
+    )
 
-    n = len(p1)
-    for lo in range(0, n, 256):
-        sl = slice(lo, min(lo + 256, n))
-        a1, a2 = p1[sl][:, None], p2[sl][:, None]
-        d1, d2 = orient(p1[None], p2[None], a1), orient(p1[None], p2[None], a2)
-        d3, d4 = orient(a1, a2, p1[None]), orient(a1, a2, p2[None])
-        hit = (d1 * d2 < 0) & (d3 * d4 < 0)
-        hit &= np.arange(n)[None] > np.arange(sl.start, sl.stop)[:, None]
-        if hit.any():
-            x, y = np.argwhere(hit)[0]
-            x += lo
-            r1, r2 = int(ring[x]), int(ring[y])
-            what = "crosses itself" if r1 == r2 else f"crosses rings[{r2}]"
-            raise ValueError(f"rings[{r1}] {what} (edge {edge[x]} and edge {edge[y]})")
+
+def _first_contact(rings: list[np.ndarray]):
+    """First pair of boundary segments that meet other than at a shared ring vertex.
+
+    Returns ``None`` or ``(kind, (ring, edge), (ring, edge))`` with kind
+    ``"cross"`` (a proper crossing), ``"touch"`` (within :data:`TOUCH_TOL`:
+    a vertex on a segment, an overlap, a shared point) or ``"back"`` (two
+    consecutive edges of a ring overlap: a spike).
+
+    A sweep along ``i`` lists the pairs whose bounding boxes overlap, which
+    are tested vectorised in chunks: about ``O(E log E + pairs)`` work, not a
+    Python loop per pair, so rings of many thousand vertices stay cheap.
+    """
+    p1 = np.concatenate(rings)
+    p2 = np.concatenate([np.roll(a, -1, axis=0) for a in rings])
+    sizes = np.array([len(a) for a in rings])
+    ring = np.repeat(np.arange(len(rings)), sizes)
+    first = np.repeat(np.cumsum(sizes) - sizes, sizes)
+    edge = np.arange(len(p1)) - first
+    nxt = first + (edge + 1) % sizes[ring]
+    tol = TOUCH_TOL
+    # Spikes: a vertex where the ring turns back along its incoming edge.
+    u, v = p2 - p1, p2[nxt] - p1[nxt]
+    cross = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
+    back = (np.abs(cross) <= tol * np.hypot(*u.T) * np.hypot(*v.T)) & (np.sum(u * v, 1) < 0)
+    if back.any():
+        k = int(np.flatnonzero(back)[0])
+        return "back", (int(ring[k]), int(edge[k])), (int(ring[k]), int(edge[nxt[k]]))
+    lo, hi = np.minimum(p1, p2) - tol, np.maximum(p1, p2) + tol
+    order = np.argsort(lo[:, 0], kind="stable")
+    end = np.searchsorted(lo[order, 0], hi[order, 0], side="right")
+    cnt = np.maximum(end - np.arange(len(order)) - 1, 0)
+    cum = np.concatenate([[0], np.cumsum(cnt)])
+    a0 = 0
+    while a0 < len(order):
+        a1 = int(np.searchsorted(cum, cum[a0] + _PAIR_CHUNK, side="right")) - 1
+        a1 = min(max(a1, a0 + 1), len(order))
+        c = cnt[a0:a1]
+        ii = np.repeat(np.arange(a0, a1), c)
+        jj = ii + 1 + np.arange(ii.size) - np.repeat(cum[a0:a1] - cum[a0], c)
+        x, y = order[ii], order[jj]
+        keep = (lo[x, 1] <= hi[y, 1]) & (lo[y, 1] <= hi[x, 1])
+        keep &= (nxt[x] != y) & (nxt[y] != x)  # consecutive edges share their vertex
+        x, y = x[keep], y[keep]
+        proper, near = _segments_meet(p1[x], p2[x], p1[y], p2[y], tol)
+        bad = np.flatnonzero(proper | near)
+        if bad.size:
+            x, y = np.minimum(x[bad], y[bad]), np.maximum(x[bad], y[bad])
+            k = int(np.lexsort((y, x))[0])
+            kind = "touch" if near[bad[k]] else "cross"
+            return kind, (int(ring[x[k]]), int(edge[x[k]])), (int(ring[y[k]]), int(edge[y[k]]))
+        a0 = a1
+    return None
+
+
+def _segments_meet(a, b, c, d, tol):
+    """Segment pairs ``ab``, ``cd`` (arrays ``(k, 2)``): proper crossing, and within ``tol``."""
+
+    def orient(p, q, r):
+        return (q[:, 0] - p[:, 0]) * (r[:, 1] - p[:, 1]) - (q[:, 1] - p[:, 1]) * (r[:, 0] - p[:, 0])
+
+    def to_segment(p, q, r):  # distance from p to segment qr
+        qr = r - q
+        t = np.sum((p - q) * qr, 1) / np.maximum(np.sum(qr * qr, 1), 1e-300)
+        f = q + np.clip(t, 0.0, 1.0)[:, None] * qr
+        return np.hypot(*(p - f).T)
+
+    proper = (orient(c, d, a) * orient(c, d, b) < 0) & (orient(a, b, c) * orient(a, b, d) < 0)
+    near = np.minimum(
+        np.minimum(to_segment(a, c, d), to_segment(b, c, d)),
+        np.minimum(to_segment(c, a, b), to_segment(d, a, b)),
+    )
+    return proper, near <= tol
