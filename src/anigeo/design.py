@@ -23,7 +23,7 @@ import time
 import numpy as np
 from scipy import ndimage
 
-from ._validate import as_bool_mask
+from ._validate import as_bool_mask, grid_spacing
 from .metric import Metric, TensorField
 
 __all__ = [
@@ -918,7 +918,7 @@ def surface_metric(z, spacing: float = 1.0) -> Metric:
         planes.
     """
     zz = _as_image(z, "z", channels=False)
-    h = _positive(spacing, "spacing")
+    h = grid_spacing(spacing)
     gi, gj = np.gradient(zz, h, edge_order=2 if min(zz.shape) >= 3 else 1)
     return Metric._from_components(1.0 + gi * gi, gi * gj, 1.0 + gj * gj, "surface metric")
 
@@ -950,7 +950,7 @@ def parametric_surface_metric(X, spacing: float = 1.0) -> Metric:
     arr = _as_image(X, "X")
     if arr.ndim != 3 or arr.shape[2] != 3:
         raise ValueError(f"X must have shape (n0, n1, 3), got {arr.shape}")
-    h = _positive(spacing, "spacing")
+    h = grid_spacing(spacing)
     order = 2 if min(arr.shape[:2]) >= 3 else 1
     xi, xj = np.gradient(arr, h, axis=(0, 1), edge_order=order)
     g00 = np.einsum("...k,...k->...", xi, xi)

@@ -19,8 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._validate import as_bool_mask
-from .fast_marching import check_spacing
+from ._validate import as_bool_mask, grid_spacing
 
 __all__ = ["Domain", "BoundaryCurve", "signed_area"]
 
@@ -148,7 +147,7 @@ class Domain:
         from skimage.measure import find_contours
 
         m = _check_mask(mask)
-        h = check_spacing(spacing)
+        h = grid_spacing(spacing)
         padded = np.pad(m, 1).astype(np.float64)
         curves = []
         for c in find_contours(padded, 0.5):
@@ -202,7 +201,7 @@ class Domain:
         """
         from ._domain_kernels import toggle_polygon
 
-        h = check_spacing(spacing)
+        h = grid_spacing(spacing)
         try:
             n0, n1 = (int(v) for v in shape)
         except (TypeError, ValueError):

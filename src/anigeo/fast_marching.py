@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _fm_kernels as K
-from ._validate import as_bool_mask
+from ._validate import as_bool_mask, grid_spacing, positive_number
 from .metric import Metric
 
 __all__ = ["fast_marching", "Propagation", "Stencil", "SEED_RADIUS", "FACTORING_FRACTION"]
@@ -46,14 +46,8 @@ def check_metric(metric) -> Metric:
 
 
 def check_spacing(spacing) -> float:
-    """Validate a physical grid step: a positive finite number."""
-    try:
-        h = float(spacing)
-    except (TypeError, ValueError):
-        raise TypeError(f"spacing must be a positive number, got {spacing!r}") from None
-    if not np.isfinite(h) or h <= 0:
-        raise ValueError(f"spacing must be a positive finite number, got {spacing!r}")
-    return h
+    """Validate a physical grid step (see :func:`anigeo._validate.grid_spacing`)."""
+    return grid_spacing(spacing)
 
 
 def check_domain(domain, shape) -> np.ndarray | None:
@@ -567,7 +561,8 @@ def fast_marching(
         Paths are 4-connected at least; long stencil offsets may step over a
         wall thinner than the offset (thick walls always block).
     spacing : float
-        Physical size ``h`` of a pixel; distances are in these units.
+        Physical size ``h`` of a pixel; distances are in these units. Within
+        ``[1e-12, 1e12]`` (``anigeo._validate.SPACING_RANGE``).
     factoring : float, optional
         Radius in pixels around the seed where the source factorisation is used
         (the upwind differences are corrected by the exact distance of the
@@ -580,7 +575,8 @@ def fast_marching(
         ``FACTORING_FRACTION * max(n0, n1)`` for one seed; 0 turns it off.
     stop_value : float, optional
         Stop the front at this distance (for pictures of the propagation);
-        pixels beyond keep ``inf`` or a tentative value.
+        pixels beyond keep ``inf`` or a tentative value. A number >= 0
+        (``inf``, like None, does not stop).
 
     Returns
     -------
@@ -608,7 +604,9 @@ def fast_marching(
         raise ValueError(f"factoring must be a radius >= 0 in pixels, got {factoring!r}")
     if factoring > 0 and pts.shape[0] > 1:
         raise ValueError("factoring applies to a single seed; pass factoring=0 with several seeds")
-    stop = np.inf if stop_value is None else float(stop_value)
+    stop = np.inf
+    if stop_value is not None:
+        stop = positive_number(stop_value, "stop_value", allow_zero=True, allow_inf=True)
     prop = Propagation(metric, dom, h, get_stencil(metric, dom, h), factoring)
     prop._run_full(pts, stop)
     return prop

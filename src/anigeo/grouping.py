@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ._validate import grid_spacing, positive_number
 from .fast_marching import fast_marching
 from .metric import Metric
 
@@ -470,9 +471,10 @@ def group(
         method, H = metric, None
     else:
         raise ValueError(f"metric must be one of {METHODS} or an anigeo.Metric, got {metric!r}")
-    for name, v in (("sigma", sigma), ("eta", eta), ("epsilon", epsilon), ("spacing", spacing)):
+    for name, v in (("sigma", sigma), ("eta", eta), ("epsilon", epsilon)):
         if not (_is_number(v) and v > 0):
             raise ValueError(f"{name} must be a positive number, got {v!r}")
+    spacing = grid_spacing(spacing)
     if not (_is_number(eps) and 0 < eps < 1):
         raise ValueError(f"eps must lie in (0, 1), got {eps!r}")
     if sigma_grad is not None and not (_is_number(sigma_grad) and sigma_grad >= 0):
@@ -576,27 +578,49 @@ def fragment_endpoints(
         Connected components of the binary map smaller than this many pixels
         are dropped as noise.
     tensor_sigma, eps : float
-        Structure tensor pooling width (pixels) and confidence threshold
-        (``source="confidence"``).
+        Structure tensor pooling width (pixels, > 0) and confidence threshold
+        (in (0, 1)) (``source="confidence"``).
 
     Returns
     -------
     ndarray float64, shape (k, 2)
         End points ``(i, j)`` in pixels, sorted by row then column. Closed
         fragments (skeletons without an end) contribute no point.
+
+    Raises
+    ------
+    TypeError, ValueError
+        For a bad image or parameter (negative ``sigma``, non-finite
+        ``threshold``, ...); the message names the argument.
     """
     import skimage.filters
     import skimage.morphology
     from scipy import ndimage
 
     img = _check_image(image)
+    if source not in ("image", "confidence"):
+        raise ValueError(f"source must be 'image' or 'confidence', got {source!r}")
+    sigma = positive_number(sigma, "sigma", allow_zero=True)
+    tensor_sigma = positive_number(tensor_sigma, "tensor_sigma")
+    eps = positive_number(eps, "eps")
+    if not eps < 1:
+        raise ValueError(f"eps must lie in (0, 1), got {eps!r}")
+    if threshold is not None:
+        try:
+            threshold = float(threshold)
+        except (TypeError, ValueError):
+            raise TypeError(f"threshold must be a number or None, got {threshold!r}") from None
+        if not np.isfinite(threshold):
+            raise ValueError(f"threshold must be finite, got {threshold!r}")
+    if isinstance(min_size, bool) or not isinstance(min_size, (int, np.integer)) or min_size < 0:
+        raise ValueError(f"min_size must be a number of pixels >= 0, got {min_size!r}")
     if source == "image":
         f = 1.0 - img if invert else img
         if sigma > 0:
             f = ndimage.gaussian_filter(f, sigma)
-        thr = skimage.filters.threshold_otsu(f) if threshold is None else float(threshold)
+        thr = skimage.filters.threshold_otsu(f) if threshold is None else threshold
         mask = f > thr
-    elif source == "confidence":
+    else:  # "confidence"
         from . import design
 
         T = design.structure_tensor(img, sigma=tensor_sigma, sigma_grad=max(sigma, 0.5))
@@ -605,10 +629,8 @@ def fragment_endpoints(
         if threshold is None:
             thr = skimage.filters.threshold_otsu(energy)
         else:
-            thr = float(threshold) * float(energy.max())
+            thr = threshold * float(energy.max())
         mask = region & (energy > thr)
-    else:
-        raise ValueError(f"source must be 'image' or 'confidence', got {source!r}")
     if min_size > 1:
         # By hand rather than remove_small_objects, whose keyword changed in skimage 0.26.
         lab, _ = ndimage.label(mask, structure=np.ones((3, 3)))

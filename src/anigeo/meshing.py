@@ -79,6 +79,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ._validate import check_mesh_size, triangle_arrays
 from .domain import Domain, signed_area
 from .fast_marching import fast_marching
 from .metric import Metric
@@ -382,8 +383,11 @@ def _metric_sampler(metric, spacing: float):
             return H[:, 0, 0], 0.5 * (H[:, 0, 1] + H[:, 1, 0]), H[:, 1, 1]
 
         return g
-    H = np.asarray(metric, dtype=np.float64)
-    if H.shape != (2, 2):
+    try:
+        H = np.asarray(metric, dtype=np.float64)
+    except (TypeError, ValueError):
+        H = None
+    if H is None or H.shape != (2, 2):
         raise TypeError("metric must be a Metric, a callable points -> (n, 2, 2), or a 2x2 array")
 
     def c(p):
@@ -482,6 +486,12 @@ def mesh_quality(mesh, metric) -> dict:
     metric : Metric (sampled at the nearest pixel, using ``mesh.spacing``),
         callable ``points (n, 2) -> (n, 2, 2)``, or a constant 2x2 array.
 
+    Raises
+    ------
+    TypeError, ValueError
+        A metric of another grid shape than the mesh's, mesh points off the
+        metric's grid, malformed points or triangles.
+
     Returns
     -------
     dict
@@ -492,12 +502,20 @@ def mesh_quality(mesh, metric) -> dict:
     """
     if isinstance(mesh, Mesh):
         P, T, h = mesh.points, mesh.triangles, mesh.spacing
+        grid = None if mesh.shape is None else tuple(mesh.shape)
+        if isinstance(metric, Metric) and grid is not None and metric.shape != grid:
+            raise ValueError(f"metric has shape {metric.shape}, the mesh's grid {grid}")
+    elif isinstance(mesh, (tuple, list)) and len(mesh) == 2:
+        P, T, h = *mesh, 1.0
     else:
-        P, T = (np.asarray(x) for x in mesh)
-        h = 1.0
-    lens, ang, q = _tri_measures(
-        np.asarray(P, float), np.asarray(T, np.int64), _metric_sampler(metric, h)
-    )
+        raise TypeError(f"mesh must be a Mesh or (points, triangles), got {type(mesh).__name__}")
+    P, T = triangle_arrays(P, T)
+    if isinstance(metric, Metric):
+        # Sampling clips to the grid: points beyond it would silently take the border's metric.
+        n = np.array(metric.shape) - 0.5
+        if ((P / h < -0.5) | (P / h > n)).any():
+            raise ValueError(f"mesh points lie outside the metric's grid {metric.shape}")
+    lens, ang, q = _tri_measures(P, T, _metric_sampler(metric, h))
     l = lens.ravel()
     amin = ang.min(axis=1)
     return {
@@ -1502,6 +1520,10 @@ def mesh(
         (mean edges about ``S``; the paper's ``S/√3`` leaves them at about
         ``0.75 S``, see the module notes), starts the boundary with seeds ``S``
         apart and turns on the optimisation. Ignored when ``max_radius`` is given.
+        An edge of length ``S`` must span at least a pixel somewhere (in the
+        metric's strongest direction), else ValueError; where it spans less the
+        edges stay at about a pixel, and a ``RuntimeWarning`` and
+        ``stats["size_unresolved"]`` (share of the domain's pixels) say so.
     max_points : int
         Hard cap on the number of points; reaching it stops the refinement with
         a ``RuntimeWarning`` (the result is still a valid mesh).
@@ -1563,6 +1585,7 @@ def mesh(
                 raise ValueError(f"size must be a positive number or 'unit', got {size!r}")
         radius = s * UNIT_RADIUS
         target = s
+        unresolved = check_mesh_size(s, metric, domain.mask, domain.spacing)
     if rho is None and radius is None:
         rho = math.sqrt(2.0)
     if int(max_points) < 3:
@@ -1595,6 +1618,15 @@ def mesh(
         int(smooth),
         boundary_tol,
     )
+    if target is not None:
+        m.stats["size_unresolved"] = unresolved
+        if unresolved > 0:
+            warnings.warn(
+                f"size={target:g} is below a pixel on {100 * unresolved:.1f}% of the domain: "
+                "edges there stay at about a pixel (stats['size_unresolved'])",
+                RuntimeWarning,
+                stacklevel=2,
+            )
     if not hasattr(m, "prop") and not hasattr(_propagation_class(), "voronoi"):
         raise RuntimeError("anigeo.mesh needs Propagation.voronoi() (anigeo.voronoi, issue 3)")
     vor = m.run()

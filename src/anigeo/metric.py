@@ -16,7 +16,7 @@ __all__ = ["TensorField", "Metric"]
 def _as_grid_shape(shape, name: str = "shape") -> tuple[int, int]:
     try:
         shp = tuple(int(s) for s in shape)
-    except TypeError as exc:
+    except (TypeError, ValueError) as exc:
         raise TypeError(f"{name} must be a pair of positive integers, got {shape!r}") from exc
     if len(shp) != 2 or min(shp) < 1:
         raise ValueError(f"{name} must be a pair of positive integers, got {shape!r}")
