@@ -9,6 +9,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
 
+from .._validate import instance, label_map  # noqa: E402
 from .maps import boundaries, grid_axes  # noqa: E402
 
 
@@ -55,6 +56,11 @@ def delaunay_graph(
     -------
     matplotlib Axes
     """
+    from ..voronoi import VoronoiDiagram
+
+    instance(diagram, VoronoiDiagram, "diagram")
+    if labels is not None:
+        labels = label_map(labels, "labels", diagram.shape)
     n0, n1 = diagram.shape
     if ax is None:
         _, ax = plt.subplots(figsize=(5, 5 * n0 / max(n1, 1) + 0.3))

@@ -8,6 +8,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from .._validate import image_like, instance  # noqa: E402
 from .maps import grid_axes  # noqa: E402
 
 __all__ = ["grouping_overlay", "grouping_svg", "curve_colors"]
@@ -58,6 +59,11 @@ def grouping_overlay(
     -------
     matplotlib Axes
     """
+    from ..grouping import Grouping
+
+    instance(grouping, Grouping, "grouping")
+    if image is not None:
+        image = image_like(image, np.shape(image)[:2], "image")
     pts = grouping.points
     if ax is None:
         _, ax = plt.subplots(figsize=(6, 6))

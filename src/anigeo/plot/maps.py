@@ -10,6 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from .._validate import image_like, instance, label_map  # noqa: E402
 from ..io import atomic_write  # noqa: E402
 
 
@@ -24,7 +25,7 @@ def boundaries(labels: np.ndarray) -> np.ndarray:
     -------
     bool ndarray, shape (n0, n1)
     """
-    lab = np.asarray(labels)
+    lab = label_map(labels)
     b = np.zeros(lab.shape, dtype=bool)
     dv = (lab[1:, :] != lab[:-1, :]) & (lab[1:, :] >= 0) & (lab[:-1, :] >= 0)
     dh = (lab[:, 1:] != lab[:, :-1]) & (lab[:, 1:] >= 0) & (lab[:, :-1] >= 0)
@@ -79,6 +80,11 @@ def distance(
     -------
     matplotlib Axes
     """
+    from ..fast_marching import Propagation
+
+    instance(prop, Propagation, "prop")
+    if background is not None:
+        background = image_like(background, prop.shape, "background")
     if ax is None:
         _, ax = plt.subplots(figsize=(5, 5 * prop.shape[0] / max(prop.shape[1], 1) + 0.3))
     d = np.array(prop.distance, dtype=float)
@@ -103,6 +109,10 @@ def distance(
 
 def save_figure(fig, path, dpi: int = 110) -> Path:
     """Save a figure to PNG atomically and close it."""
+    from matplotlib.figure import Figure
+
+    if not isinstance(fig, Figure):
+        raise TypeError(f"fig must be a matplotlib Figure, got {type(fig).__name__}")
     path = Path(path)
     with atomic_write(path) as tmp:
         fig.savefig(tmp, dpi=dpi, bbox_inches="tight", format=path.suffix.lstrip(".") or "png")

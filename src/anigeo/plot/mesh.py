@@ -8,6 +8,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from .._validate import image_like, instance  # noqa: E402
 from .maps import finish_axes  # noqa: E402
 
 
@@ -47,6 +48,16 @@ def mesh(
     -------
     matplotlib Axes
     """
+    from ..meshing import Mesh
+    from ..metric import Metric
+
+    instance(mesh, Mesh, "mesh")
+    if metric is not None:
+        instance(metric, Metric, "metric")
+    if isinstance(ellipses, bool) or not isinstance(ellipses, (int, np.integer)) or ellipses < 0:
+        raise ValueError(f"ellipses must be a number of ellipses >= 0, got {ellipses!r}")
+    if background is not None and mesh.shape is not None:
+        background = image_like(background, mesh.shape, "background")
     h = mesh.spacing
     P = mesh.points / h  # pixel units, to sit on images
     if ax is None:
