@@ -94,10 +94,16 @@ def geodesic(prop, point, *, seed: int | None = None, flow=None, step: float = 0
         If the step bound was hit before the seed was reached (the path is then
         closed by a straight segment to the seed).
     """
-    from .fast_marching import SEED_RADIUS, Propagation, check_points
+    from .fast_marching import SEED_RADIUS, check_points
 
-    if not isinstance(prop, Propagation):
-        raise TypeError(f"prop must be an anigeo.Propagation, got {type(prop).__name__}")
+    # Duck-typed like voronoi_diagram (the tests pass exact maps): name what is missing.
+    need = ("shape", "domain", "labels", "distance", "seeds", "n_seeds", "metric", "spacing")
+    missing = [a for a in need if not hasattr(prop, a)]
+    if missing:
+        raise TypeError(
+            f"prop must be an anigeo.Propagation, got {type(prop).__name__} "
+            f"(no attribute {missing[0]!r})"
+        )
     pt = check_points(point, prop.shape, prop.domain, name="point")
     if pt.shape[0] != 1:
         raise ValueError(f"point must be a single (i, j) pair, got {pt.shape[0]} points")
