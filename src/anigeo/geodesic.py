@@ -101,6 +101,14 @@ def geodesic(prop, point, *, seed: int | None = None, flow=None, step: float = 0
     """
     from .fast_marching import check_points
 
+    # Duck-typed like voronoi_diagram (the tests pass exact maps): name what is missing.
+    need = ("shape", "domain", "labels", "distance", "seeds", "n_seeds", "metric", "spacing")
+    missing = [a for a in need if not hasattr(prop, a)]
+    if missing:
+        raise TypeError(
+            f"prop must be an anigeo.Propagation, got {type(prop).__name__} "
+            f"(no attribute {missing[0]!r})"
+        )
     pt = check_points(point, prop.shape, prop.domain, name="point")
     if pt.shape[0] != 1:
         raise ValueError(f"point must be a single (i, j) pair, got {pt.shape[0]} points")
