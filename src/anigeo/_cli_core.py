@@ -8,7 +8,7 @@ import click
 import numpy as np
 
 from .fast_marching import fast_marching
-from .io import load_image, load_metric, parse_point, read_points_csv, refuse_overwrite, save_array
+from .io import OutputSet, load_image, load_metric, parse_point, read_points_csv
 from .metric import Metric
 
 
@@ -34,6 +34,17 @@ def gather_seeds(seed: tuple[str, ...], seeds_file: str | None) -> np.ndarray:
     if not pts:
         raise ValueError("give at least one seed with --seed i,j or --seeds FILE.csv")
     return np.array(pts, dtype=float)
+
+
+def overwrite_option(fn):
+    """The ``--overwrite`` / ``--force`` flag of every command that writes files."""
+    return click.option(
+        "--overwrite",
+        "--force",
+        "overwrite",
+        is_flag=True,
+        help="Replace existing output files (never the command's own inputs).",
+    )(fn)
 
 
 def metric_input_options(fn):
@@ -78,7 +89,9 @@ def load_metric_and_domain(path: str, epsilon: float, invert: bool, domain_path:
 @click.command("distance")
 @click.argument("input_path", metavar="INPUT", type=click.Path())
 @click.option("--seed", "seed", multiple=True, metavar="I,J", help="Seed point (repeatable).")
-@click.option("--seeds", "seeds_file", type=click.Path(), help="CSV file of i,j seed points.")
+@click.option(
+    "--seeds", "seeds_file", type=click.Path(), help="Points file of seeds (i,j / row,col / x,y)."
+)
 @click.option(
     "--out",
     "out",
@@ -88,7 +101,10 @@ def load_metric_and_domain(path: str, epsilon: float, invert: bool, domain_path:
     help="Output folder: distance.npy, labels.npy, distance.png.",
 )
 @metric_input_options
-def distance_cmd(input_path, seed, seeds_file, out, epsilon, invert, spacing, domain_path):
+@overwrite_option
+def distance_cmd(
+    input_path, seed, seeds_file, out, epsilon, invert, spacing, domain_path, overwrite
+):
     """Geodesic distance map and Voronoi labels from seeds.
 
     INPUT is a gray image (turned into the isotropic metric W = epsilon + f)
@@ -98,18 +114,23 @@ def distance_cmd(input_path, seed, seeds_file, out, epsilon, invert, spacing, do
     from .plot import save_figure
 
     out = Path(out)
-    outputs = [out / "distance.npy", out / "labels.npy", out / "distance.png"]
-    refuse_overwrite([input_path, seeds_file, domain_path], outputs)
-    metric, domain = load_metric_and_domain(input_path, epsilon, invert, domain_path)
-    seeds = gather_seeds(seed, seeds_file)
-    prop = fast_marching(metric, seeds, domain=domain, spacing=spacing)
-    save_array(out / "distance.npy", prop.distance)
-    save_array(out / "labels.npy", prop.labels)
-    import matplotlib.pyplot as plt
+    names = ("distance.npy", "labels.npy", "distance.png")
+    outs = OutputSet(
+        [out / n for n in names],
+        inputs=[input_path, seeds_file, domain_path],
+        overwrite=overwrite,
+    )
+    with outs:
+        metric, domain = load_metric_and_domain(input_path, epsilon, invert, domain_path)
+        seeds = gather_seeds(seed, seeds_file)
+        prop = fast_marching(metric, seeds, domain=domain, spacing=spacing)
+        np.save(outs.path(out / "distance.npy"), prop.distance)
+        np.save(outs.path(out / "labels.npy"), prop.labels)
+        import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(6, 6))
-    plot_distance(prop, ax, levels=12, title=f"geodesic distance, {prop.n_seeds} seeds")
-    save_figure(fig, out / "distance.png")
+        fig, ax = plt.subplots(figsize=(6, 6))
+        plot_distance(prop, ax, levels=12, title=f"geodesic distance, {prop.n_seeds} seeds")
+        save_figure(fig, outs.path(out / "distance.png"))
     finite = np.isfinite(prop.distance)
     click.echo(
         f"wrote {out}/distance.npy, labels.npy, distance.png "
@@ -128,8 +149,14 @@ def distance_cmd(input_path, seed, seeds_file, out, epsilon, invert, spacing, do
 )
 @click.option("--quick", is_flag=True, help="Smaller grids (a fast check that everything runs).")
 @click.option("--only", default=None, help="Only figures whose name contains this text.")
-def demo_cmd(out, quick, only):
-    """Render the paper's figures on built-in data into a folder."""
+@overwrite_option
+def demo_cmd(out, quick, only, overwrite):
+    """Render the paper's figures on built-in data into a folder.
+
+    The figures NAME.png appear together once all are rendered. If one of
+    them exists already the command refuses to start, unless --overwrite;
+    other files in the folder are never touched.
+    """
     from tqdm import tqdm
 
     from .demos import all_figures
@@ -138,10 +165,13 @@ def demo_cmd(out, quick, only):
     if not figs:
         raise ValueError(f"--only {only!r} matches no figure")
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    written = []
-    for _name, fn in tqdm(figs, desc="anigeo demo", unit="figure"):
-        written.extend(fn(out, quick))
+    # every figure function writes NAME.png (anigeo.demos); render into a hidden
+    # folder beside them so that an interrupted run adds no figure at all
+    with OutputSet([out / f"{n}.png" for n, _ in figs], overwrite=overwrite) as outs:
+        stage = outs.stage_dir(out)
+        written = []
+        for _name, fn in tqdm(figs, desc="anigeo demo", unit="figure"):
+            written.extend(out / Path(p).name for p in fn(stage, quick))
     click.echo(f"wrote {len(written)} figures into {out}/")
     for p in written:
         click.echo(f"  {p}")

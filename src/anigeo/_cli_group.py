@@ -8,12 +8,15 @@ from pathlib import Path
 import click
 import numpy as np
 
-from .io import atomic_write, load_image, load_metric, read_points_csv, refuse_overwrite
+from ._cli_core import overwrite_option
+from .io import OutputSet, load_image, load_metric, read_points_csv
 
 
 @click.command("group")
 @click.argument("image_path", metavar="IMAGE", type=click.Path())
-@click.option("--points", "points_file", type=click.Path(), help="CSV file of i,j points.")
+@click.option(
+    "--points", "points_file", type=click.Path(), help="Points file (i,j / row,col / x,y)."
+)
 @click.option(
     "--auto",
     is_flag=True,
@@ -57,6 +60,7 @@ from .io import atomic_write, load_image, load_metric, read_points_csv, refuse_o
     "(leaves far-apart free ends open). Default: Table 1 exactly.",
 )
 @click.option("--invert", is_flag=True, help="--auto: fragments are dark on a bright background.")
+@overwrite_option
 def group_cmd(
     image_path,
     points_file,
@@ -71,11 +75,12 @@ def group_cmd(
     threshold,
     stop_ratio,
     invert,
+    overwrite,
 ):
     """Link points into non-crossing open or closed curves along the image's fragments.
 
     IMAGE is a gray image of sparse, broken curves. The points come from
-    --points FILE (CSV, columns i,j in pixels) or, with --auto, from the end
+    --points FILE (columns i,j, row,col or x,y, in pixels) or, with --auto, from the end
     points of the image's fragments.
     """
     from .grouping import fragment_endpoints, group
@@ -84,70 +89,70 @@ def group_cmd(
 
     if bool(points_file) == bool(auto):
         raise ValueError("give exactly one of --points FILE or --auto")
-    refuse_overwrite(
-        [image_path, points_file, metric if metric.lower().endswith(".npz") else None],
-        [Path(out) / name for name in ("curves.svg", "curves.json", "overlay.png")],
-    )
-    img = load_image(image_path, as_gray=True)
-    if auto:
-        pts = fragment_endpoints(img, threshold=threshold, invert=invert)
-        if pts.shape[0] < 2:
-            raise ValueError(
-                f"--auto found {pts.shape[0]} fragment end point(s) in {image_path!r}; "
-                "need two (try --threshold or --invert, or give --points)"
-            )
-    else:
-        pts = read_points_csv(points_file, "--points")
-    if metric.lower().endswith(".npz"):
-        metric_arg = load_metric(metric)
-        if metric_arg.shape != img.shape:
-            raise ValueError(f"--metric has shape {metric_arg.shape}, the image {img.shape}")
-    elif metric in ("anisotropic", "isotropic", "euclidean"):
-        metric_arg = metric
-    else:
-        raise ValueError(
-            f"--metric must be anisotropic, isotropic, euclidean or a .npz file, got {metric!r}"
-        )
-    g = group(
-        img,
-        pts,
-        metric=metric_arg,
-        sigma=sigma,
-        sigma_grad=sigma_grad,
-        eps=eps,
-        eta=eta,
-        epsilon=epsilon,
-        stop_ratio=stop_ratio,
-    )
-
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    with atomic_write(out / "curves.svg") as tmp:
-        tmp.write_text(grouping_svg(g, img.shape))
-    data = g.to_dict()
-    data["image"] = str(image_path)
-    data["shape"] = list(img.shape)
-    data["parameters"] = {
-        "sigma": sigma,
-        "sigma_grad": sigma_grad,
-        "eps": eps,
-        "eta": eta,
-        "epsilon": epsilon,
-        "stop_ratio": stop_ratio,
-    }
-    with atomic_write(out / "curves.json") as tmp:
-        tmp.write_text(json.dumps(data, indent=1))
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(7, 7 * img.shape[0] / max(img.shape[1], 1)))
-    n_closed = sum(c.closed for c in g.curves)
-    grouping_overlay(
-        g,
-        ax,
-        image=img,
-        title=f"{g.method}: {len(g.curves)} curves ({n_closed} closed), {g.n_points} points",
+    is_npz = metric.lower().endswith(".npz")
+    outs = OutputSet(
+        [out / name for name in ("curves.svg", "curves.json", "overlay.png")],
+        inputs=[image_path, points_file, metric if is_npz else None],
+        overwrite=overwrite,
     )
-    save_figure(fig, out / "overlay.png")
+    with outs:
+        img = load_image(image_path, as_gray=True)
+        if auto:
+            pts = fragment_endpoints(img, threshold=threshold, invert=invert)
+            if pts.shape[0] < 2:
+                raise ValueError(
+                    f"--auto found {pts.shape[0]} fragment end point(s) in {image_path!r}; "
+                    "need two (try --threshold or --invert, or give --points)"
+                )
+        else:
+            pts = read_points_csv(points_file, "--points")
+        if is_npz:
+            metric_arg = load_metric(metric)
+            if metric_arg.shape != img.shape:
+                raise ValueError(f"--metric has shape {metric_arg.shape}, the image {img.shape}")
+        elif metric in ("anisotropic", "isotropic", "euclidean"):
+            metric_arg = metric
+        else:
+            raise ValueError(
+                f"--metric must be anisotropic, isotropic, euclidean or a .npz file, got {metric!r}"
+            )
+        g = group(
+            img,
+            pts,
+            metric=metric_arg,
+            sigma=sigma,
+            sigma_grad=sigma_grad,
+            eps=eps,
+            eta=eta,
+            epsilon=epsilon,
+            stop_ratio=stop_ratio,
+        )
+
+        outs.path(out / "curves.svg").write_text(grouping_svg(g, img.shape))
+        data = g.to_dict()
+        data["image"] = str(image_path)
+        data["shape"] = list(img.shape)
+        data["parameters"] = {
+            "sigma": sigma,
+            "sigma_grad": sigma_grad,
+            "eps": eps,
+            "eta": eta,
+            "epsilon": epsilon,
+            "stop_ratio": stop_ratio,
+        }
+        outs.path(out / "curves.json").write_text(json.dumps(data, indent=1))
+        import matplotlib.pyplot as plt
+
+        fig, ax = plt.subplots(figsize=(7, 7 * img.shape[0] / max(img.shape[1], 1)))
+        n_closed = sum(c.closed for c in g.curves)
+        grouping_overlay(
+            g,
+            ax,
+            image=img,
+            title=f"{g.method}: {len(g.curves)} curves ({n_closed} closed), {g.n_points} points",
+        )
+        save_figure(fig, outs.path(out / "overlay.png"))
     iso = int(np.asarray(g.isolated).size)
     click.echo(
         f"wrote {out}/curves.svg, curves.json, overlay.png: {len(g.curves)} curves "

@@ -8,7 +8,8 @@ from pathlib import Path
 import click
 import numpy as np
 
-from .io import load_image, load_metric, refuse_overwrite
+from ._cli_core import overwrite_option
+from .io import OutputSet, load_image, load_metric
 from .metric import Metric
 
 
@@ -122,6 +123,7 @@ def parse_size(text):
 @click.option(
     "--out", "out", required=True, type=click.Path(), help="Mesh file (.vtk .vtu .msh .obj ...)."
 )
+@overwrite_option
 def mesh_cmd(
     domain_path,
     metric_spec,
@@ -133,11 +135,13 @@ def mesh_cmd(
     smooth,
     boundary_tol,
     out,
+    overwrite,
 ):
     """Anisotropic triangle mesh of DOMAIN (mask image or polygon JSON).
 
     Writes the mesh (format from --out's extension, image the same way up) and
-    a PNG picture beside it, named after it (mesh.vtk -> mesh.vtk.png).
+    a PNG picture beside it, named after it (mesh.vtk -> mesh.vtk.png); the
+    two appear together or not at all.
     """
     import warnings
 
@@ -158,35 +162,40 @@ def mesh_cmd(
 
     _meshio_format(out)  # fail on a bad extension before the work
     png_path = out.with_name(out.name + ".png")
-    refuse_overwrite([domain_path, metric_spec.split(":", 1)[-1]], [out, png_path])
-    domain = load_domain(domain_path, spacing)
-    metric = build_metric(metric_spec, domain, domain.spacing)
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        m = run_mesh(
-            domain,
-            metric,
-            rho=rho,
-            size=size,
-            max_points=max_points,
-            time_limit=time_limit,
-            progress=True,
-            smooth=smooth,
-            boundary_tol=None if boundary_tol == 0 else boundary_tol,
-        )
-    m.write(out)
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(6, 6 * domain.shape[0] / max(domain.shape[1], 1) + 0.3))
-    plot_mesh(
-        m, ax, background=domain.mask, title=f"{m.n_points} points, {m.n_triangles} triangles"
+    outs = OutputSet(
+        [out, png_path],
+        inputs=[domain_path, metric_spec.split(":", 1)[-1]],
+        overwrite=overwrite,
     )
-    png = save_figure(fig, png_path)
-    q = mesh_quality(m, metric)
+    with outs:
+        domain = load_domain(domain_path, spacing)
+        metric = build_metric(metric_spec, domain, domain.spacing)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            m = run_mesh(
+                domain,
+                metric,
+                rho=rho,
+                size=size,
+                max_points=max_points,
+                time_limit=time_limit,
+                progress=True,
+                smooth=smooth,
+                boundary_tol=None if boundary_tol == 0 else boundary_tol,
+            )
+        m.write(outs.path(out))
+        import matplotlib.pyplot as plt
+
+        fig, ax = plt.subplots(figsize=(6, 6 * domain.shape[0] / max(domain.shape[1], 1) + 0.3))
+        plot_mesh(
+            m, ax, background=domain.mask, title=f"{m.n_points} points, {m.n_triangles} triangles"
+        )
+        save_figure(fig, outs.path(png_path))
+        q = mesh_quality(m, metric)
     for w in caught:
         click.echo(f"warning: {w.message}", err=True)
     click.echo(
-        f"wrote {out} and {png}: {m.n_points} points, {m.n_triangles} triangles, "
+        f"wrote {out} and {png_path}: {m.n_points} points, {m.n_triangles} triangles, "
         f"mean Q {q['q_mean']:.3f}, min angle {q['angle_min']:.1f}°, "
         f"repaired {m.stats['repaired_triangles']}"
     )

@@ -7,13 +7,15 @@ from pathlib import Path
 
 import click
 
-from ._cli_core import gather_seeds, load_metric_and_domain, metric_input_options
-from .io import atomic_write, refuse_overwrite
+from ._cli_core import gather_seeds, load_metric_and_domain, metric_input_options, overwrite_option
+from .io import OutputSet
 
 
 @click.command("voronoi")
 @click.argument("input_path", metavar="INPUT", type=click.Path())
-@click.option("--seeds", "seeds_file", type=click.Path(), help="CSV file of i,j seed points.")
+@click.option(
+    "--seeds", "seeds_file", type=click.Path(), help="Points file of seeds (i,j / row,col / x,y)."
+)
 @click.option(
     "--sample",
     "sample",
@@ -38,13 +40,24 @@ from .io import atomic_write, refuse_overwrite
 )
 @metric_input_options
 @click.option("--straight", is_flag=True, help="Draw Delaunay edges as straight segments.")
+@overwrite_option
 def voronoi_cmd(
-    input_path, seeds_file, sample, candidates, out, epsilon, invert, spacing, domain_path, straight
+    input_path,
+    seeds_file,
+    sample,
+    candidates,
+    out,
+    epsilon,
+    invert,
+    spacing,
+    domain_path,
+    straight,
+    overwrite,
 ):
     """Voronoi cells and Delaunay graph (edges drawn as geodesics) of seeds.
 
     INPUT is a gray image (isotropic metric W = epsilon + f) or a metric .npz.
-    Seeds come from --seeds FILE (CSV, columns i,j) or --sample N.
+    Seeds come from --seeds FILE (columns i,j, row,col or x,y) or --sample N.
     """
     from .fast_marching import fast_marching
     from .plot import save_figure
@@ -55,46 +68,47 @@ def voronoi_cmd(
         raise ValueError("give exactly one of --seeds FILE or --sample N")
     if sample is not None and sample < 1:
         raise ValueError(f"--sample must be >= 1, got {sample}")
-    refuse_overwrite(
-        [input_path, seeds_file, domain_path],
-        [Path(out) / "voronoi.png", Path(out) / "voronoi.json"],
-    )
-    metric, domain = load_metric_and_domain(input_path, epsilon, invert, domain_path)
-    if sample is not None:
-        prop = farthest_point_sampling(
-            metric, sample, domain=domain, spacing=spacing, candidates=candidates, progress=True
-        )
-    else:
-        seeds = gather_seeds((), seeds_file)
-        prop = fast_marching(metric, seeds, domain=domain, spacing=spacing)
-    d = prop.voronoi()
     out = Path(out)
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(7, 7 * metric.shape[0] / max(metric.shape[1], 1) + 0.3))
-    delaunay_graph(
-        d,
-        ax,
-        geodesic=not straight,
-        title=f"{d.n_seeds} seeds, {len(d.edges)} Delaunay edges, {len(d.triangles)} triangles",
+    outs = OutputSet(
+        [out / "voronoi.png", out / "voronoi.json"],
+        inputs=[input_path, seeds_file, domain_path],
+        overwrite=overwrite,
     )
-    save_figure(fig, out / "voronoi.png")
-    doc = {
-        "shape": list(metric.shape),
-        "spacing": float(spacing),
-        "seeds": d.seeds.tolist(),
-        "edges": d.edges.tolist(),
-        "edge_lengths": d.edge_lengths.tolist(),
-        "double_points": d.double_points.tolist(),
-        "triangles": d.triangles.tolist(),
-        "vertices": d.vertices.tolist(),
-        "vertex_distances": d.vertex_distances.tolist(),
-        "isolated_seeds": d.isolated_seeds().tolist(),
-        "overlapping_triangles": d.overlapping_triangles().tolist(),
-        "planar_triangulation": bool(d.is_planar_triangulation()),
-    }
-    with atomic_write(out / "voronoi.json") as tmp:
-        tmp.write_text(json.dumps(doc, indent=1))
+    with outs:
+        metric, domain = load_metric_and_domain(input_path, epsilon, invert, domain_path)
+        if sample is not None:
+            prop = farthest_point_sampling(
+                metric, sample, domain=domain, spacing=spacing, candidates=candidates, progress=True
+            )
+        else:
+            seeds = gather_seeds((), seeds_file)
+            prop = fast_marching(metric, seeds, domain=domain, spacing=spacing)
+        d = prop.voronoi()
+        import matplotlib.pyplot as plt
+
+        fig, ax = plt.subplots(figsize=(7, 7 * metric.shape[0] / max(metric.shape[1], 1) + 0.3))
+        delaunay_graph(
+            d,
+            ax,
+            geodesic=not straight,
+            title=f"{d.n_seeds} seeds, {len(d.edges)} Delaunay edges, {len(d.triangles)} triangles",
+        )
+        save_figure(fig, outs.path(out / "voronoi.png"))
+        doc = {
+            "shape": list(metric.shape),
+            "spacing": float(spacing),
+            "seeds": d.seeds.tolist(),
+            "edges": d.edges.tolist(),
+            "edge_lengths": d.edge_lengths.tolist(),
+            "double_points": d.double_points.tolist(),
+            "triangles": d.triangles.tolist(),
+            "vertices": d.vertices.tolist(),
+            "vertex_distances": d.vertex_distances.tolist(),
+            "isolated_seeds": d.isolated_seeds().tolist(),
+            "overlapping_triangles": d.overlapping_triangles().tolist(),
+            "planar_triangulation": bool(d.is_planar_triangulation()),
+        }
+        outs.path(out / "voronoi.json").write_text(json.dumps(doc, indent=1))
     click.echo(
         f"wrote {out}/voronoi.png, voronoi.json ({d.n_seeds} seeds, {len(d.edges)} edges, "
         f"{len(d.triangles)} triangles, planar={d.is_planar_triangulation()})"

@@ -2,18 +2,22 @@
 
 Commands live in the modules ``anigeo._cli_*`` (one per topic); each defines
 ``COMMANDS``, a list of click commands registered here. Errors in the input
-print one line on stderr and exit with status 2, never a traceback.
+print one line on stderr and exit with status 2, never a traceback (an
+unexpected internal error prints one line too and exits with status 1).
+Outputs go through :class:`anigeo.io.OutputSet`: complete or absent.
 """
 
 from __future__ import annotations
 
 import importlib
+import os
 import pkgutil
 import sys
 
 import click
 
 import anigeo
+from anigeo.io import Terminated
 
 
 class UsageFailure(Exception):
@@ -50,11 +54,26 @@ def main(argv: list[str] | None = None) -> int:
     except click.ClickException as exc:  # usage errors: bad option, missing argument
         print(f"anigeo: error: {exc.format_message()}", file=sys.stderr)
         return 2
+    except Terminated as exc:  # SIGTERM while an output set was open: it was cleaned up
+        print(f"anigeo: {exc}", file=sys.stderr)
+        return 128 + exc.signum
     except (ValueError, TypeError, UsageFailure, OSError) as exc:
-        msg = " ".join(str(exc).split())
-        print(f"anigeo: error: {msg}", file=sys.stderr)
+        print(f"anigeo: error: {_one_line(exc)}", file=sys.stderr)
         return 2
+    except Exception as exc:  # noqa: BLE001 - a bug, but still one line, not a traceback
+        if os.environ.get("ANIGEO_TRACEBACK"):
+            raise
+        print(
+            f"anigeo: error: internal error ({type(exc).__name__}): {_one_line(exc)} "
+            "(set ANIGEO_TRACEBACK=1 for the traceback)",
+            file=sys.stderr,
+        )
+        return 1
     return 0
+
+
+def _one_line(exc: BaseException) -> str:
+    return " ".join(str(exc).split())
 
 
 if __name__ == "__main__":  # pragma: no cover

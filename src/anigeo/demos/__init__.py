@@ -2,8 +2,10 @@
 
 Every module ``anigeo.demos.fig_*`` defines ``FIGURES``, a list of
 ``(name, function)`` pairs; ``function(outdir: pathlib.Path, quick: bool)``
-writes its PNG files into ``outdir`` and returns their paths. ``quick`` asks for
-smaller grids (used by the tests). Modules are run in name order.
+writes ``outdir / f"{name}.png"`` (and possibly more PNG files) and returns
+their paths. ``anigeo demo`` relies on that name to refuse existing figures
+before it starts. ``quick`` asks for smaller grids (used by the tests).
+Modules are run in name order.
 """
 
 from __future__ import annotations
