@@ -10,8 +10,8 @@ Single-file writers use :func:`atomic_write`, a one-file set.
 from __future__ import annotations
 
 import contextlib
-import csv
 import os
+import re
 import shutil
 import signal
 import tempfile
@@ -429,29 +429,103 @@ def parse_point(text: str, name: str = "--seed") -> tuple[float, float]:
         raise ValueError(f"{name} must be 'i,j' (two numbers), got {text!r}") from None
 
 
+# Accepted header names of a points file, each mapped to the (i, j) axis it holds.
+_POINT_HEADERS = (
+    {"i": 0, "j": 1},
+    {"row": 0, "col": 1},
+    {"y": 0, "x": 1},
+)
+_DELIMITERS = re.compile(r"\s*[,;]\s*|\s+")
+
+
+def _split_point_line(line: str) -> list[str]:
+    return _DELIMITERS.split(line.strip())
+
+
 def read_points_csv(path, name: str = "points") -> np.ndarray:
-    """Read ``(i, j)`` points from a CSV file: two numeric columns, optional header line."""
+    """Read ``(i, j)`` points from a text file of two columns.
+
+    Columns are separated by commas, semicolons, tabs or spaces. Blank lines
+    and lines starting with ``#`` are skipped. The first remaining line is a
+    header if it is not numeric; its names decide the columns' meaning, in
+    either order: ``i,j`` or ``row,col`` (the pair ``(i, j)``), or ``x,y``
+    (converted: ``i = y``, ``j = x``). A file without a header is read as
+    ``(i, j)`` numbers from its first line.
+
+    Parameters
+    ----------
+    path : str or Path
+    name : str
+        What the file stands for in error messages (e.g. ``"--seeds"``).
+
+    Returns
+    -------
+    ndarray float64, shape (n, 2)
+        The points as ``(i, j)`` pairs, in file order.
+
+    Raises
+    ------
+    ValueError
+        Naming the file and the line: missing or unreadable file, a header
+        other than the above, a line without exactly two columns, a value that
+        is not a finite number, or no point at all.
+    """
     path = Path(path)
+    where = f"{name} file {str(path)!r}"
     if not path.is_file():
-        raise ValueError(f"{name} file {str(path)!r} does not exist")
+        raise ValueError(f"{where} does not exist")
+    try:
+        # utf-8-sig: spreadsheet exports often start with a byte order mark
+        text = path.read_text(encoding="utf-8-sig")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ValueError(f"cannot read {where}: {exc}") from None
+    order = None  # column of i and of j; None until the first line is seen
     rows = []
-    with open(path, newline="") as fh:
-        for lineno, row in enumerate(csv.reader(fh), start=1):
-            cells = [c.strip() for c in row if c.strip() != ""]
-            if not cells or cells[0].startswith("#"):
+    for lineno, line in enumerate(text.splitlines(), start=1):
+        if not line.strip() or line.lstrip().startswith("#"):
+            continue
+        cells = _split_point_line(line)
+        if len(cells) != 2:
+            raise ValueError(
+                f"{where} line {lineno}: need two columns (i,j), got {len(cells)}: {line.strip()!r}"
+            )
+        try:
+            vals = [float(c) for c in cells]
+        except ValueError:
+            vals = None
+        if order is None:
+            order = (0, 1)
+            if vals is None:
+                order = _header_order(cells, where, lineno)
                 continue
-            try:
-                vals = [float(c) for c in cells[:2]]
-            except ValueError:
-                if lineno == 1 and not rows:
-                    continue  # header
-                raise ValueError(f"{name} file {str(path)!r} line {lineno}: not numbers") from None
-            if len(vals) != 2:
-                raise ValueError(f"{name} file {str(path)!r} line {lineno}: need two columns i,j")
-            rows.append(vals)
+        if vals is None:
+            raise ValueError(f"{where} line {lineno}: not two numbers: {line.strip()!r}")
+        if not all(np.isfinite(vals)):
+            raise ValueError(f"{where} line {lineno}: values must be finite: {line.strip()!r}")
+        rows.append((vals[order[0]], vals[order[1]]))
     if not rows:
-        raise ValueError(f"{name} file {str(path)!r} holds no point")
+        raise ValueError(f"{where} holds no point")
     return np.array(rows, dtype=np.float64)
+
+
+def _header_order(cells: list[str], where: str, lineno: int) -> tuple[int, int]:
+    """Columns of ``i`` and ``j`` named by a header line, or a ValueError."""
+    names = [c.strip("\"'").lower() for c in cells]
+    for axes in _POINT_HEADERS:
+        if set(names) == set(axes):
+            col = {axes[n]: k for k, n in enumerate(names)}
+            return col[0], col[1]
+    numeric = 0
+    for c in cells:
+        with contextlib.suppress(ValueError):
+            float(c)
+            numeric += 1
+    if numeric:
+        raise ValueError(f"{where} line {lineno}: not two numbers: {','.join(cells)!r}")
+    raise ValueError(
+        f"{where} line {lineno}: unknown header {','.join(cells)!r} "
+        "(expected i,j or row,col or x,y)"
+    )
 
 
 def save_array(path, array) -> None:
