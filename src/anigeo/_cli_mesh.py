@@ -27,8 +27,8 @@ def load_domain(path: str, spacing: float):
         raise ValueError(f"DOMAIN file {path!r} does not exist")
     if p.suffix.lower() == ".json":
         try:
-            data = json.loads(p.read_text())
-        except (OSError, json.JSONDecodeError) as exc:
+            data = json.loads(p.read_text(encoding="utf-8"))
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
             raise ValueError(f"DOMAIN {path!r} is not valid JSON: {exc}") from None
         if not isinstance(data, dict) or "rings" not in data or "shape" not in data:
             raise ValueError(f"DOMAIN {path!r} must be a JSON object with 'shape' and 'rings'")

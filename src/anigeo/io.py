@@ -357,7 +357,10 @@ def load_image(path, *, as_gray: bool = True) -> np.ndarray:
     if not path.is_file():
         raise ValueError(f"image file {str(path)!r} does not exist")
     if path.suffix.lower() == ".npy":
-        img = np.load(path, allow_pickle=False)
+        try:
+            img = np.load(path, allow_pickle=False)
+        except Exception as exc:  # noqa: BLE001 - corrupt headers raise various types
+            raise ValueError(f"cannot read image {str(path)!r}: {exc}") from None
     else:
         import skimage.io
 
@@ -398,18 +401,23 @@ def load_metric(path) -> Metric:
     if not path.is_file():
         raise ValueError(f"metric file {str(path)!r} does not exist")
     try:
-        data = np.load(path, allow_pickle=False)
+        # members are decompressed on access, so a corrupt member fails here
+        # (zlib.error, BadZipFile ...), not in np.load
+        with np.load(path, allow_pickle=False) as data:
+            keys = set(data.files)
+            if "H" in keys:
+                arrays = [data["H"]]
+            elif {"H00", "H01", "H11"} <= keys:
+                arrays = [data["H00"], data["H01"], data["H11"]]
+            else:
+                arrays = None
     except Exception as exc:  # noqa: BLE001
         raise ValueError(f"cannot read metric file {str(path)!r}: {exc}") from None
-    with data:
-        keys = set(data.files)
-        if "H" in keys:
-            return Metric(data["H"])
-        if {"H00", "H01", "H11"} <= keys:
-            return Metric(np.stack([data["H00"], data["H01"], data["H11"]], axis=-1))
-    raise ValueError(
-        f"metric file {str(path)!r} must hold 'H' or 'H00', 'H01', 'H11'; found {sorted(keys)}"
-    )
+    if arrays is None:
+        raise ValueError(
+            f"metric file {str(path)!r} must hold 'H' or 'H00', 'H01', 'H11'; found {sorted(keys)}"
+        )
+    return Metric(arrays[0] if len(arrays) == 1 else np.stack(arrays, axis=-1))
 
 
 def save_metric(path, metric: Metric) -> None:
