@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import click
@@ -34,6 +35,12 @@ def gather_seeds(seed: tuple[str, ...], seeds_file: str | None) -> np.ndarray:
     if not pts:
         raise ValueError("give at least one seed with --seed i,j or --seeds FILE.csv")
     return np.array(pts, dtype=float)
+
+
+def show_progress() -> bool:
+    """Progress bars only on a terminal: in a pipe or a log they would be noise, and an
+    error must stay the only line on stderr."""
+    return sys.stderr.isatty()
 
 
 def overwrite_option(fn):
@@ -170,7 +177,7 @@ def demo_cmd(out, quick, only, overwrite):
     with OutputSet([out / f"{n}.png" for n, _ in figs], overwrite=overwrite) as outs:
         stage = outs.stage_dir(out)
         written = []
-        for _name, fn in tqdm(figs, desc="anigeo demo", unit="figure"):
+        for _name, fn in tqdm(figs, desc="anigeo demo", unit="figure", disable=not show_progress()):
             written.extend(out / Path(p).name for p in fn(stage, quick))
     click.echo(f"wrote {len(written)} figures into {out}/")
     for p in written:

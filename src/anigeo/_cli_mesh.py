@@ -8,7 +8,7 @@ from pathlib import Path
 import click
 import numpy as np
 
-from ._cli_core import overwrite_option
+from ._cli_core import overwrite_option, show_progress
 from .io import OutputSet, load_image, load_metric
 from .metric import Metric
 
@@ -179,7 +179,7 @@ def mesh_cmd(
                 size=size,
                 max_points=max_points,
                 time_limit=time_limit,
-                progress=True,
+                progress=show_progress(),
                 smooth=smooth,
                 boundary_tol=None if boundary_tol == 0 else boundary_tol,
             )

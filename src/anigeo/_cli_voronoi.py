@@ -7,7 +7,13 @@ from pathlib import Path
 
 import click
 
-from ._cli_core import gather_seeds, load_metric_and_domain, metric_input_options, overwrite_option
+from ._cli_core import (
+    gather_seeds,
+    load_metric_and_domain,
+    metric_input_options,
+    overwrite_option,
+    show_progress,
+)
 from .io import OutputSet
 
 
@@ -78,7 +84,12 @@ def voronoi_cmd(
         metric, domain = load_metric_and_domain(input_path, epsilon, invert, domain_path)
         if sample is not None:
             prop = farthest_point_sampling(
-                metric, sample, domain=domain, spacing=spacing, candidates=candidates, progress=True
+                metric,
+                sample,
+                domain=domain,
+                spacing=spacing,
+                candidates=candidates,
+                progress=show_progress(),
             )
         else:
             seeds = gather_seeds((), seeds_file)
