@@ -220,8 +220,9 @@ class OutputSet:
                     old.unlink()
             self._ensure_dir(final.parent)
             sfx = final.suffix if suffix is None else suffix
+            # the whole name, so that a leftover (after SIGKILL) tells whose it is
             fd, tmp = tempfile.mkstemp(
-                prefix=f".{final.stem}.", suffix=f".part{sfx}", dir=final.parent
+                prefix=f".{final.name}.", suffix=f".part{sfx}", dir=final.parent
             )
             os.close(fd)
             self._temps[key] = Path(tmp)
