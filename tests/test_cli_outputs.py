@@ -114,6 +114,18 @@ def test_output_set_signal_unwinds_through_cleanup(tmp_path, sig, exc):
     assert signal.getsignal(sig) is before
 
 
+def test_output_set_leaves_an_ignored_signal_ignored(tmp_path):
+    before = signal.signal(signal.SIGTERM, signal.SIG_IGN)  # as under nohup
+    try:
+        with OutputSet([tmp_path / "a.txt"]) as outs:
+            assert signal.getsignal(signal.SIGTERM) is signal.SIG_IGN
+            outs.path(tmp_path / "a.txt").write_text("a")
+        assert signal.getsignal(signal.SIGTERM) is signal.SIG_IGN
+    finally:
+        signal.signal(signal.SIGTERM, before)
+    assert (tmp_path / "a.txt").read_text() == "a"
+
+
 def test_output_set_stage_dir_refuses_an_existing_undeclared_file(tmp_path):
     (tmp_path / "extra.png").write_text("old")
     with pytest.raises(ValueError, match=r"extra\.png' already exists"):

@@ -139,12 +139,15 @@ class OutputSet:
     def __enter__(self) -> OutputSet:
         if self.signals and threading.current_thread() is threading.main_thread():
             for sig in (signal.SIGINT, signal.SIGTERM):
-                self._old_handlers[sig] = signal.signal(sig, self._on_signal)
+                # an ignored signal (nohup, a background job) stays ignored
+                if signal.getsignal(sig) is not signal.SIG_IGN:
+                    self._old_handlers[sig] = signal.signal(sig, self._on_signal)
         return self
 
     def _restore_handlers(self) -> None:
         for sig, old in self._old_handlers.items():
-            signal.signal(sig, old)
+            # None: a handler set outside Python, which cannot be reinstalled
+            signal.signal(sig, signal.SIG_DFL if old is None else old)
         self._old_handlers.clear()
 
     @contextlib.contextmanager
