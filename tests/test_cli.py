@@ -70,7 +70,7 @@ def test_errors_are_one_line_exit_2(tmp_path, gray_png, capsys, args, needle):
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and err.startswith("anigeo: error:")
     assert needle in err
-    assert not out.exists() or not any(out.iterdir())  # nothing half-written
+    assert not out.exists()  # nothing half-written, not even the folder
 
 
 def test_script_entry_point_has_no_traceback(tmp_path):
