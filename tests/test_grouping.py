@@ -248,7 +248,8 @@ def test_cli_group_writes_outputs(tmp_path, parallel_lines):
     assert all(len(c["polyline"]) >= 2 for c in data["curves"])
     assert (out / "curves.svg").read_text().startswith("<?xml")
     assert (out / "overlay.png").stat().st_size > 1000
-    assert main(["group", str(im_path), "--auto", "--metric", "euclidean", "--out", str(out)]) == 0
+    args = ["group", str(im_path), "--auto", "--metric", "euclidean", "--out", str(out)]
+    assert main([*args, "--overwrite"]) == 0
     assert not list(out.glob(".*part*")), "no temporary file left behind"
 
 

@@ -424,6 +424,7 @@ def test_cli_voronoi(tmp_path, capsys):
                 str(tmp_path / "s.csv"),
                 "--out",
                 str(out),
+                "--overwrite",
             ]
         )
         == 0
