@@ -132,7 +132,7 @@ def cli_row():
         rng = np.random.default_rng(0)
         skimage.io.imsave(img, (rng.random((512, 512)) * 255).astype(np.uint8))
         cmd = [sys.executable, "-m", "anigeo.cli", "distance", str(img), "--seed", "256,256"]
-        cmd += ["--out", str(Path(tmp) / "o")]
+        cmd += ["--out", str(Path(tmp) / "o"), "--overwrite"]  # run twice into one folder
         env = dict(os.environ)
         subprocess.run(cmd, check=True, capture_output=True, env=env)  # fills the cache
         t = time.perf_counter()
