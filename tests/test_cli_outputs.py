@@ -82,6 +82,15 @@ def test_output_set_refuses_existing_and_inputs_before_the_block(tmp_path):
     assert (tmp_path / "a.txt").read_text() == "new"
 
 
+def test_output_set_refuses_an_output_made_meanwhile(tmp_path):
+    with pytest.raises(ValueError, match="already exists"):
+        with OutputSet([tmp_path / "a.txt", tmp_path / "b.txt"]) as outs:
+            outs.path(tmp_path / "a.txt").write_text("a")
+            outs.path(tmp_path / "b.txt").write_text("b")
+            (tmp_path / "b.txt").write_text("another process")
+    assert snapshot(tmp_path) == {"b.txt": b"another process"}
+
+
 def test_output_set_fails_when_an_output_is_not_written(tmp_path):
     with pytest.raises(RuntimeError, match=r"b\.txt"):
         with OutputSet([tmp_path / "a.txt", tmp_path / "b.txt"]) as outs:

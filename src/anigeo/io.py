@@ -271,15 +271,17 @@ class OutputSet:
                     raise ValueError(f"output {str(final)!r} was written twice")
                 if key not in self._declared:
                     refuse_overwrite(self._inputs, [final])
-                    if not self.overwrite:
-                        self._refuse_existing(final)
                 moves[key] = (f, final)
         missing = [str(p) for k, p in self._declared.items() if k not in moves]
         if missing:
             raise RuntimeError(f"outputs not written: {', '.join(missing)}")
-        for tmp, _final in moves.values():
+        for tmp, final in moves.values():
             if not tmp.is_file():
                 raise RuntimeError(f"temporary {str(tmp)!r} vanished before the commit")
+            if not self.overwrite:
+                # again: staged names are only known now, and another process
+                # may have made a declared output since the constructor's check
+                self._refuse_existing(final)
         return list(moves.values())
 
     def _commit(self) -> None:
