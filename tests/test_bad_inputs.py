@@ -194,18 +194,10 @@ row("geodesic", "seed 9", lambda: geo(prop(), (1, 1), seed=9), E, r"seed")
 row("geodesic", "flow shape", lambda: geo(prop(), (1, 1), flow=np.ones((2, 2, 2))), E, "flow")
 pl = anigeo.path_length
 row("path_length", "path shape", lambda: pl(metric(), np.ones((3, 3))), E, r"path")
-# geodesic.py belongs to another engineer (only geodesic()'s type check is ours):
-# these rows record path_length's missing checks until that rewrite lands.
-_geo_gap = pytest.mark.xfail(strict=True, reason="path_length lacks the check (geodesic.py)")
-for case, call, exc, match in [
-    ("metric None", lambda: pl(None, [(1, 1), (2, 2)]), T, r"metric"),
-    ("spacing -1", lambda: pl(metric(), [(1, 1), (2, 2)], spacing=-1), E, r"spacing"),
-    ("path nan", lambda: pl(metric(), [(1, 1), (NAN, 2)]), E, r"path"),
-    ("path off grid", lambda: pl(metric(), [(1, 1), (99, 2)]), E, r"path"),
-]:
-    R.append(
-        pytest.param("path_length", call, exc, match, id=f"path_length-{case}", marks=_geo_gap)
-    )
+row("path_length", "metric None", lambda: pl(None, [(1, 1), (2, 2)]), T, r"metric")
+row("path_length", "spacing -1", lambda: pl(metric(), [(1, 1), (2, 2)], spacing=-1), E, "spacing")
+row("path_length", "path nan", lambda: pl(metric(), [(1, 1), (NAN, 2)]), E, r"path\[1\]")
+row("path_length", "path off grid", lambda: pl(metric(), [(1, 1), (99, 2)]), E, r"path\[1\]")
 
 # farthest_point_sampling
 fps = anigeo.farthest_point_sampling

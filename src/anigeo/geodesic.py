@@ -24,6 +24,7 @@ import weakref
 import numpy as np
 
 from . import _geodesic_kernels as K
+from ._validate import grid_spacing
 from .metric import Metric
 
 __all__ = ["geodesic", "descent_field", "path_length"]
@@ -89,6 +90,8 @@ def geodesic(prop, point, *, seed: int | None = None, flow=None, step: float = 0
 
     Raises
     ------
+    TypeError
+        If ``prop`` is not a propagation (or lacks its read API).
     ValueError
         If the point lies outside the grid or domain, at an unreached pixel,
         or away from the cell of ``seed``; if ``seed`` or ``step`` is invalid.
@@ -96,8 +99,8 @@ def geodesic(prop, point, *, seed: int | None = None, flow=None, step: float = 0
     Warns
     -----
     RuntimeWarning
-        If the step bound was hit before the seed was reached (the path is then
-        closed by a straight segment to the seed).
+        If no descent inside the domain reached the seed (the path is then
+        closed by a straight segment to the seed; not seen in the fuzz runs).
     """
     from .fast_marching import check_points
 
@@ -205,16 +208,39 @@ def path_length(metric: Metric, path, spacing: float = 1.0) -> float:
     -------
     float
         ``Σ h sqrt(dᵀ H(midpoint) d)`` in physical units.
+
+    Raises
+    ------
+    TypeError, ValueError
+        For a metric that is not a :class:`Metric`, a bad spacing, or a path
+        that is not ``(L, 2)``, not finite or off the grid.
     """
-    p = np.asarray(path, dtype=np.float64)
+    if not isinstance(metric, Metric):
+        raise TypeError(f"metric must be an anigeo.Metric, got {type(metric).__name__}")
+    h = grid_spacing(spacing)
+    try:
+        p = np.asarray(path, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise TypeError(f"path must be an (L, 2) array of points, got {path!r}") from None
     if p.ndim != 2 or p.shape[1] != 2:
         raise ValueError(f"path must have shape (L, 2), got {p.shape}")
+    bad = ~np.isfinite(p).all(axis=1)
+    if bad.any():
+        k = int(np.flatnonzero(bad)[0])
+        raise ValueError(f"path[{k}] = {tuple(p[k])} is not finite")
+    n0, n1 = metric.shape
+    off = (p[:, 0] < 0) | (p[:, 0] > n0 - 1) | (p[:, 1] < 0) | (p[:, 1] > n1 - 1)
+    if off.any():
+        k = int(np.flatnonzero(off)[0])
+        raise ValueError(
+            f"path[{k}] = {tuple(p[k])} lies outside the grid [0, {n0 - 1}] x [0, {n1 - 1}]"
+        )
     return float(
         K.polyline_length(
             np.ascontiguousarray(p),
             np.ascontiguousarray(metric.h00),
             np.ascontiguousarray(metric.h01),
             np.ascontiguousarray(metric.h11),
-            float(spacing),
+            h,
         )
     )
