@@ -33,7 +33,7 @@ import time  # noqa: E402
 import numpy as np  # noqa: E402
 
 from anigeo.demos.fig_05_design import dashed_curves  # noqa: E402
-from anigeo.design import (  # noqa: E402
+from anigeo.metric import (  # noqa: E402
     complete_tensor_field,
     confidence_region,
     structure_tensor,

@@ -30,7 +30,7 @@ import numpy as np
 import anigeo
 from anigeo import Metric, fast_marching
 
-FM = sys.modules["anigeo.fast_marching"]
+FM = sys.modules["anigeo.marching.propagation"]
 
 
 def best_time(fn, repeat):

@@ -29,8 +29,8 @@ import time
 
 import numpy as np
 
-from anigeo.grouping import group
-from anigeo.scenes import CATEGORIES, scene_set, score
+from anigeo.grouping.grouping import group
+from anigeo.grouping.scenes import CATEGORIES, scene_set, score
 
 METHODS = ("anisotropic", "isotropic", "euclidean")
 

@@ -26,8 +26,8 @@ import time
 import numpy as np
 
 from anigeo import Metric
-from anigeo.domain import Domain
-from anigeo.meshing import mesh, mesh_quality
+from anigeo.meshing.domain import Domain
+from anigeo.meshing.mesher import mesh, mesh_quality
 
 C30, S30 = math.cos(math.radians(30)), math.sin(math.radians(30))
 
@@ -186,7 +186,7 @@ def sharp_corner_min_angle(case: str, P: np.ndarray, T: np.ndarray, limit: float
 
 
 def _measures(P, T, case):
-    from anigeo.meshing import _metric_sampler, _tri_measures
+    from anigeo.meshing.mesher import _metric_sampler, _tri_measures
 
     return _tri_measures(
         np.asarray(P, float), np.asarray(T, np.int64), _metric_sampler(sampler_xy(case), 1.0)

@@ -27,7 +27,7 @@ import time
 import numpy as np
 
 from anigeo import Metric, farthest_point_sampling, fast_marching, geodesic, voronoi_diagram
-from anigeo.geodesic import descent_field
+from anigeo.marching.geodesics import descent_field
 
 
 def _time(fn, repeat=1):
@@ -57,7 +57,7 @@ def main(argv=None):
     small = Metric.from_eigen(np.pi * np.mgrid[0:64, 0:64][1] / 63, 100.0, 1.0)
     for cand in ("pixel", "vertex"):
         p = farthest_point_sampling(small, 20, candidates=cand)
-    d = p.voronoi()
+    d = voronoi_diagram(p)
     d.edge_path(*d.edges[0])
     fast_marching(metric, [centre])
 
@@ -71,17 +71,17 @@ def main(argv=None):
         rows.append((f"farthest point sampling, {count} seeds, vertex", t_fpv, t_fpv / t_full))
     t_vor, d = _time(lambda: voronoi_diagram(prop.copy()), repeat=2)
     rows.append(("Voronoi extraction from scratch", t_vor, t_vor / t_full))
-    prop.voronoi()
+    voronoi_diagram(prop)
     far = prop.max_distance()[1]
 
     def one_more():
         prop.add_seed(far)
-        return prop.voronoi()
+        return voronoi_diagram(prop)
 
     t_inc, d2 = _time(one_more)
     rows.append(("add_seed + incremental voronoi()", t_inc, t_inc / t_full))
     prop.undo()
-    d = prop.voronoi()
+    d = voronoi_diagram(prop)
     t_flow, flow = _time(lambda: descent_field(prop))
     rows.append(("descent field (once per state)", t_flow, t_flow / t_full))
     rng = np.random.default_rng(0)

@@ -4,7 +4,7 @@ Run: ``python examples/grouping_scene.py`` (prints the edge F1 of each metric).
 """
 
 from anigeo import group
-from anigeo.scenes import make_scene, score
+from anigeo.grouping.scenes import make_scene, score
 
 scene = make_scene("parallel", seed=6)
 for metric in ("anisotropic", "isotropic", "euclidean"):

@@ -21,7 +21,7 @@ prop = anigeo.fast_marching(metric, [[128, 128]])
 paths = [anigeo.geodesic(prop, p) for p in [(5, 5), (5, 250), (250, 5), (250, 250), (10, 128)]]
 
 sample = anigeo.farthest_point_sampling(metric, 40)
-vd = sample.voronoi()
+vd = anigeo.voronoi_diagram(sample)
 print(f"{sample.n_seeds} seeds, {len(vd.edges)} Delaunay edges, {len(vd.triangles)} triangles")
 
 fig, ax = plt.subplots(1, 2, figsize=(10, 5))

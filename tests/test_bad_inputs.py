@@ -23,6 +23,7 @@ import pytest  # noqa: E402
 import anigeo  # noqa: E402
 import anigeo.plot  # noqa: E402
 from anigeo import Domain, Metric, TensorField  # noqa: E402
+from anigeo import voronoi_diagram as vd  # noqa: E402
 
 N = 16
 NAN = float("nan")
@@ -180,7 +181,7 @@ row(
 # voronoi_diagram and VoronoiDiagram
 row("voronoi_diagram", "None", lambda: anigeo.voronoi_diagram(None), T, r"prop")
 row("voronoi_diagram", "array", lambda: anigeo.voronoi_diagram(np.ones((4, 4))), T, r"prop")
-row("VoronoiDiagram.edge_path", "no edge", lambda: prop().voronoi().edge_path(0, 0), E, "edge")
+row("VoronoiDiagram.edge_path", "no edge", lambda: vd(prop()).edge_path(0, 0), E, "edge")
 
 # geodesic and path_length
 geo = anigeo.geodesic
@@ -447,7 +448,7 @@ row("plot.delaunay_graph", "None", lambda: ap.delaunay_graph(None), T, r"diagram
 row(
     "plot.delaunay_graph",
     "labels shape",
-    lambda: ap.delaunay_graph(prop().voronoi(), labels=np.zeros((3, 3), int)),
+    lambda: ap.delaunay_graph(vd(prop()), labels=np.zeros((3, 3), int)),
     E,
     r"labels",
 )

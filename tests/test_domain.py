@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from anigeo.domain import Domain, signed_area
+from anigeo.meshing.domain import Domain, signed_area
 
 
 def test_mask_square_with_hole_curves_and_area():
@@ -112,7 +112,7 @@ def test_bad_polygons(rings, err):
 def test_polygon_raster_matches_skimage():
     from skimage.draw import polygon
 
-    from anigeo._domain_kernels import toggle_polygon
+    from anigeo.meshing._domain_kernels import toggle_polygon
 
     rng = np.random.default_rng(7)
     rings = [

@@ -9,7 +9,7 @@ import pytest
 from test_voronoi import METRICS, ExactMaps
 
 from anigeo import Metric, fast_marching, geodesic, path_length, voronoi_diagram
-from anigeo.geodesic import descent_field
+from anigeo.marching.geodesics import descent_field
 
 
 def _deviation(path, start, seed):
@@ -114,7 +114,7 @@ def test_edge_path():
     metric = _varying(n, "circular")
     seeds = np.array([[40.0, 40.0], [120.0, 50.0], [80.0, 130.0], [30.0, 120.0], [80, 80]])
     prop = fast_marching(metric, seeds)
-    d = prop.voronoi()
+    d = voronoi_diagram(prop)
     for r, (i, j) in enumerate(d.edges):
         path = d.edge_path(i, j)
         assert np.array_equal(path[0], seeds[i]) and np.array_equal(path[-1], seeds[j])
@@ -182,7 +182,7 @@ def test_geodesic_goes_around_a_wall_near_the_seed():
 
 def test_geodesics_stay_inside_a_maze():
     """Every path on a masked, anisotropic domain keeps to the domain's pixels."""
-    from anigeo._geodesic_kernels import segment_inside
+    from anigeo.marching._geodesic_kernels import segment_inside
 
     n = 48
     dom = np.ones((n, n), bool)

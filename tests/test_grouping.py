@@ -8,14 +8,14 @@ import numpy as np
 import pytest
 
 from anigeo import Metric
-from anigeo.grouping import (
+from anigeo.grouping.grouping import (
     chain_curves,
     euclidean_delaunay_edges,
     fragment_endpoints,
     greedy_selection,
     group,
 )
-from anigeo.scenes import dashed_image, make_scene, score
+from anigeo.grouping.scenes import dashed_image, make_scene, score
 
 # Parameters of the tests' metric design, the same as the benchmark's.
 PARAMS = {"sigma": 1.5, "sigma_grad": 1.5, "eps": 0.05, "eta": 0.005}

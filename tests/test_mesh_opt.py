@@ -9,9 +9,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from anigeo import Metric
-from anigeo._mesh_opt_kernels import _tri_q, neighbours, optimise
-from anigeo.domain import Domain
-from anigeo.meshing import _metric_sampler, _piece_params, _tri_measures, mesh, mesh_quality
+from anigeo.meshing._opt_kernels import _tri_q, neighbours, optimise
+from anigeo.meshing.domain import Domain
+from anigeo.meshing.mesher import _metric_sampler, _piece_params, _tri_measures, mesh, mesh_quality
 
 
 def square(n):
@@ -206,7 +206,7 @@ def _qualities(P, H, T):
 
 # ------------------------------------------------------------------ boundary fidelity
 def test_boundary_chords_follow_a_mask_within_tolerance():
-    from anigeo.meshing import _fit_chords
+    from anigeo.meshing.mesher import _fit_chords
 
     n = 161
     ii, jj = np.mgrid[0:n, 0:n]

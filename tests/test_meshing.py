@@ -2,20 +2,13 @@
 degenerate inputs, quality measures and output files."""
 
 import math
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).parent))
-import _voronoi_fallback  # noqa: E402
-
-_voronoi_fallback.install()  # only if the library has no Propagation.voronoi yet
-
-from anigeo import Metric  # noqa: E402
-from anigeo.domain import Domain  # noqa: E402
-from anigeo.meshing import Mesh, MeshError, check_triangulation, mesh, mesh_quality  # noqa: E402
+from anigeo import Metric
+from anigeo.meshing.domain import Domain
+from anigeo.meshing.mesher import Mesh, MeshError, check_triangulation, mesh, mesh_quality
 
 
 def unit_square(n=61):
@@ -204,8 +197,8 @@ def test_repair_is_metric_cdt_and_valid():
 def test_metric_cdt_constant_metric_is_metric_delaunay():
     from scipy.spatial import Delaunay
 
-    from anigeo._mesh_cdt import metric_cdt
-    from anigeo.meshing import _in_loops
+    from anigeo.meshing._cdt import metric_cdt
+    from anigeo.meshing.mesher import _in_loops
 
     rng = np.random.default_rng(3)
     box = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)]
@@ -235,7 +228,7 @@ def test_rho_refinement_checks_every_output_triangle(name):
     # Issue 6: with the graded field, Table 2's geodesic ρ alone stopped at 10
     # points, a fan from one corner with 3 of 8 triangles below θ_min (min 18°
     # for ρ* = 1.2): geodesically round triangles that are straight-edge slivers.
-    from anigeo.meshing import _metric_sampler, _tri_measures, straight_rho
+    from anigeo.meshing.mesher import _metric_sampler, _tri_measures, straight_rho
 
     dom = unit_square(201)
     metric = _square_metrics()[name]

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from anigeo import Metric, farthest_point_sampling, fast_marching
+from anigeo import Metric, farthest_point_sampling, fast_marching, voronoi_diagram
 
 
 def _metric(n, seed=0):
@@ -64,7 +64,7 @@ def test_vertex_candidates():
     assert prop.n_seeds == 30
     near = np.rint(prop.seeds).astype(int)
     assert dom[near[:, 0], near[:, 1]].all()
-    d = prop.voronoi()
+    d = voronoi_diagram(prop)
     assert d.isolated_seeds().size == 0
     u = fast_marching(metric, prop.seeds, domain=dom).max_distance()[0]
     ref = farthest_point_sampling(metric, 30, domain=dom).max_distance()[0]

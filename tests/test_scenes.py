@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from anigeo.scenes import CATEGORIES, hausdorff, make_scene, scene_set, score
+from anigeo.grouping.scenes import CATEGORIES, hausdorff, make_scene, scene_set, score
 
 
 @pytest.mark.parametrize("category", CATEGORIES)

@@ -12,8 +12,8 @@ from scipy.linalg import sqrtm
 from scipy.spatial import Delaunay
 
 from anigeo import Metric, fast_marching, voronoi_diagram
-from anigeo.fast_marching import SEED_RADIUS
-from anigeo.voronoi import VoronoiDiagram
+from anigeo.marching.propagation import SEED_RADIUS
+from anigeo.voronoi.diagram import VoronoiDiagram
 
 N = 513
 METRICS = {
@@ -147,7 +147,7 @@ def test_fast_marching_delaunay_matches_scipy(name):
     """Issue 3: constant metric, 30 seeds >= 8 px apart on 513², vs scipy after H^1/2."""
     H = METRICS[name]
     seeds = seeds_apart(np.random.default_rng(0), 30, N, 8)
-    d = fast_marching(Metric.constant(H, (N, N)), seeds).voronoi()
+    d = voronoi_diagram(fast_marching(Metric.constant(H, (N, N)), seeds))
     # Voronoi vertices within ~50 px of the grid's edge feel its one-sided
     # stencils (diag(1, 9) flips one quad 3% from cocircular at 39 px).
     n_ref, missing, extra = delaunay_agreement(d, seeds, H, N, margin=48)
@@ -162,7 +162,7 @@ def test_fast_marching_edge_lengths(name):
     """Issue 3: edge lengths within 2 % of the exact metric distance (Gabriel edges)."""
     H = METRICS[name]
     seeds = seeds_apart(np.random.default_rng(0), 30, N, 8)
-    d = fast_marching(Metric.constant(H, (N, N)), seeds).voronoi()
+    d = voronoi_diagram(fast_marching(Metric.constant(H, (N, N)), seeds))
     errs = gabriel_errors(d, seeds, H)
     assert errs.size >= 30
     assert np.abs(errs).max() < 0.02, f"max |error| {np.abs(errs).max():.3f}"
@@ -175,7 +175,7 @@ def test_domain_boundary_cells_and_double_points():
     dom &= ~((ii - 64) ** 2 + (jj - 64) ** 2 < 12**2)  # a hole
     seeds = np.array([[64, 20], [64, 108], [20, 64], [108, 64], [64, 40], [30, 30]], float)
     prop = fast_marching(Metric.isotropic(np.ones((n, n))), seeds, domain=dom)
-    d = prop.voronoi()
+    d = voronoi_diagram(prop)
     # the outer four cells and the one next to the hole touch the boundary...
     assert d.boundary_cells.shape == (6,)
     assert d.boundary_cells[:5].all()
@@ -203,7 +203,7 @@ def test_bad_input():
     with pytest.raises(TypeError, match="prop"):
         voronoi_diagram(np.zeros((4, 4)))
     prop = fast_marching(Metric.isotropic(np.ones((40, 40))), [[5, 5], [30, 30], [5, 30]])
-    d = prop.voronoi()
+    d = voronoi_diagram(prop)
     assert isinstance(d, VoronoiDiagram)
     with pytest.raises(ValueError, match="not a Delaunay edge"):
         d.edge_path(0, 0)
@@ -231,7 +231,7 @@ def test_overlap_detection():
 def test_sparse_seeds_report_isolated():
     n = 101
     prop = fast_marching(Metric.isotropic(np.ones((n, n))), [[50, 10], [50, 90]])
-    d = prop.voronoi()
+    d = voronoi_diagram(prop)
     assert d.edges.tolist() == [[0, 1]]
     assert d.triangles.shape == (0, 3)
     assert d.isolated_seeds().tolist() == [0, 1]
@@ -288,7 +288,7 @@ def test_incremental_equals_scratch(kind, use_domain, ops):
     ii, jj = np.mgrid[0:n, 0:n]
     dom = ((ii - 24) ** 2 + (jj - 24) ** 2 < 23**2) if use_domain else None
     prop = fast_marching(metric, [[24.0, 24.0], [10.3, 30.2]], domain=dom)
-    prop.voronoi()
+    voronoi_diagram(prop)
     for op, u, v in ops:
         if op == "add":
             p = (u * (n - 1), v * (n - 1))
@@ -298,8 +298,8 @@ def test_incremental_equals_scratch(kind, use_domain, ops):
         elif op == "undo" and prop.can_undo:
             prop.undo()
         elif op == "sync":
-            prop.voronoi()
-    inc = prop.voronoi()
+            voronoi_diagram(prop)
+    inc = voronoi_diagram(prop)
     scratch = voronoi_diagram(prop.copy())
     _assert_same(inc, scratch)
 
@@ -312,7 +312,7 @@ def test_incremental_many_insertions():
     rng = np.random.default_rng(7)
     for _ in range(40):
         prop.add_seed(rng.uniform(0, n - 1, 2), keep_undo=False)
-        inc = prop.voronoi()
+        inc = voronoi_diagram(prop)
     _assert_same(inc, voronoi_diagram(prop.copy()))
     assert inc.n_seeds == 41
 
@@ -321,7 +321,7 @@ def test_incremental_many_insertions():
 def test_incremental_paths_equal_scratch(monkeypatch, share):
     """Random add_seed/undo runs, the diagram always updated incrementally (or always
     rebuilt), equal an extraction from scratch after every call, bit for bit."""
-    import anigeo.voronoi as V
+    import anigeo.voronoi.diagram as V
 
     monkeypatch.setattr(V, "_REBUILD_SHARE", share)
     n = 80
@@ -338,7 +338,7 @@ def test_incremental_paths_equal_scratch(monkeypatch, share):
             for _ in range(rng.integers(0, 3)):
                 if prop.can_undo and rng.uniform() < 0.4:
                     prop.undo()
-            _assert_same(prop.voronoi(), voronoi_diagram(prop.copy()))
+            _assert_same(voronoi_diagram(prop), voronoi_diagram(prop.copy()))
 
 
 def _reference_best(cands):
@@ -361,7 +361,7 @@ def _reference_best(cands):
 def test_store_matches_reference():
     """The candidate store under random replacements, resets and masks (hash table
     growth and deletions, free-list reuse, ties and NaN values)."""
-    from anigeo.voronoi import _Store
+    from anigeo.voronoi.diagram import _Store
 
     rng = np.random.default_rng(5)
     n_anchors, per = 400, 3

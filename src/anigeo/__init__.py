@@ -1,6 +1,13 @@
 """anigeo: anisotropic geodesics on 2D grids (Bougleux, Peyré & Cohen, ECCV 2008)."""
 
-from .design import (
+from .grouping.grouping import Curve, Grouping, fragment_endpoints, group
+from .marching.geodesics import geodesic, path_length
+from .marching.propagation import Propagation, fast_marching
+from .meshing.domain import Domain
+from .meshing.mesher import Mesh, mesh, mesh_quality
+from .metric import (
+    Metric,
+    TensorField,
     boundary_distance_metric,
     complete_tensor_field,
     confidence_region,
@@ -12,14 +19,8 @@ from .design import (
     structure_tensor,
     surface_metric,
 )
-from .domain import Domain
-from .fast_marching import Propagation, fast_marching
-from .geodesic import geodesic, path_length
-from .grouping import Curve, Grouping, fragment_endpoints, group
-from .meshing import Mesh, mesh, mesh_quality
-from .metric import Metric, TensorField
-from .sampling import farthest_point_sampling
-from .voronoi import VoronoiDiagram, voronoi_diagram
+from .voronoi.diagram import VoronoiDiagram, voronoi_diagram
+from .voronoi.sampling import farthest_point_sampling
 
 __all__ = ["Metric", "TensorField", "Propagation", "fast_marching"]
 __all__ += ["VoronoiDiagram", "voronoi_diagram", "geodesic", "path_length"]  # paper §2

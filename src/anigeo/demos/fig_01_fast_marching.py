@@ -7,8 +7,8 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ..fast_marching import fast_marching
-from ..geodesic import geodesic
+from ..marching.geodesics import geodesic
+from ..marching.propagation import fast_marching
 from ..metric import Metric
 from ..plot import distance as plot_distance
 from ..plot import save_figure

@@ -7,13 +7,12 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ..design import eigen_mapping, structure_tensor
-from ..fast_marching import fast_marching
-from ..metric import Metric, TensorField
+from ..marching.propagation import fast_marching
+from ..metric import Metric, TensorField, eigen_mapping, structure_tensor
 from ..plot import distance as plot_distance
 from ..plot import save_figure
 from ..plot.graphs import delaunay_graph
-from ..sampling import farthest_point_sampling
+from ..voronoi import farthest_point_sampling, voronoi_diagram
 
 
 def texture(n: int) -> np.ndarray:
@@ -71,7 +70,7 @@ def fig4_voronoi_delaunay(out: Path, quick: bool) -> list[Path]:
         p1 = fast_marching(m, [(n - 1) / 2, (n - 1) / 2])
         plot_distance(p1, axes[0, col], levels=12, title=f"alpha = {alpha}")
         prop = farthest_point_sampling(m, count)
-        d = prop.voronoi()
+        d = voronoi_diagram(prop)
         delaunay_graph(
             d,
             axes[1, col],

@@ -7,15 +7,15 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ..design import (
+from ..marching.propagation import fast_marching
+from ..metric import (
+    TensorField,
     complete_tensor_field,
     confidence_region,
     eigen_mapping,
     structure_tensor,
     surface_metric,
 )
-from ..fast_marching import fast_marching
-from ..metric import TensorField
 from ..plot import distance as plot_distance
 from ..plot import save_figure
 from ..plot import tensors as plot_tensors

@@ -6,10 +6,10 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 
-from ..grouping import group
+from ..grouping.grouping import group
+from ..grouping.scenes import make_scene, score
 from ..plot import save_figure
 from ..plot.grouping import grouping_overlay
-from ..scenes import make_scene, score
 
 #: Metric-design parameters, the same as the grouping benchmark's.
 PARAMS = {"sigma": 1.5, "sigma_grad": 1.5, "eps": 0.05, "eta": 0.005}

@@ -7,8 +7,8 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ..domain import Domain
-from ..meshing import mesh
+from ..meshing.domain import Domain
+from ..meshing.mesher import mesh
 from ..metric import Metric
 from ..plot import mesh as plot_mesh
 from ..plot import save_figure
@@ -71,7 +71,7 @@ def fig9_horse(out: Path, quick: bool) -> list[Path]:
     mask = ~skimage.data.horse()[::step, ::step].astype(bool)
     dom = Domain.from_mask(mask)
     try:
-        from ..design import medial_axis_metric
+        from ..metric import medial_axis_metric
 
         metric = medial_axis_metric(mask)
         label = "medial-axis field"

@@ -37,7 +37,7 @@ def delaunay_graph(
     Parameters
     ----------
     diagram : VoronoiDiagram
-        From ``prop.voronoi()``; with ``geodesic=True`` the propagation must not
+        From ``anigeo.voronoi_diagram(prop)``; with ``geodesic=True`` the propagation must not
         have changed since (edges are traced with :meth:`VoronoiDiagram.edge_path`).
     ax : matplotlib Axes, optional
     labels : int ndarray, shape (n0, n1), optional
@@ -56,7 +56,7 @@ def delaunay_graph(
     -------
     matplotlib Axes
     """
-    from ..voronoi import VoronoiDiagram
+    from ..voronoi.diagram import VoronoiDiagram
 
     instance(diagram, VoronoiDiagram, "diagram")
     if labels is not None:

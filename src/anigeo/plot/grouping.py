@@ -59,7 +59,7 @@ def grouping_overlay(
     -------
     matplotlib Axes
     """
-    from ..grouping import Grouping
+    from ..grouping.grouping import Grouping
 
     instance(grouping, Grouping, "grouping")
     if image is not None:

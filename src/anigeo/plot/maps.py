@@ -80,7 +80,7 @@ def distance(
     -------
     matplotlib Axes
     """
-    from ..fast_marching import Propagation
+    from ..marching.propagation import Propagation
 
     instance(prop, Propagation, "prop")
     if background is not None:

@@ -79,10 +79,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ._validate import check_mesh_size, triangle_arrays
+from .._validate import check_mesh_size, triangle_arrays
+from ..marching.propagation import fast_marching
+from ..metric import Metric
+from ..voronoi import voronoi_diagram
 from .domain import Domain, signed_area
-from .fast_marching import fast_marching
-from .metric import Metric
 
 __all__ = ["Mesh", "MeshError", "mesh", "mesh_quality", "check_triangulation"]
 
@@ -230,7 +231,7 @@ class Mesh:
         """
         import meshio
 
-        from .io import atomic_write
+        from ..io import atomic_write
 
         path = Path(path)
         xy = self.image_xy()
@@ -1171,7 +1172,7 @@ class _Mesher:
                     break
                 if self._enforce_boundary():
                     continue
-                vor = self.prop.voronoi()
+                vor = voronoi_diagram(self.prop)
                 if self._fix_isolated(vor):
                     continue
                 if self._refine_step(vor):
@@ -1195,7 +1196,7 @@ class _Mesher:
         finally:
             if self.bar is not None:
                 self.bar.close()
-        vor = self.prop.voronoi()
+        vor = voronoi_diagram(self.prop)
         if self.rho is not None and self.output_checks:
             # What the output keeps above ρ*: exempt triangles (sharp input corners,
             # below the grid's resolution), and any other only if a budget stopped
@@ -1432,7 +1433,7 @@ def _assemble(P: np.ndarray, vor, loops, sampler, stats):
     except MeshError as exc:
         stats["raw_valid"] = False
         stats["raw_error"] = str(exc)
-    from ._mesh_cdt import metric_cdt
+    from ._cdt import metric_cdt
 
     n = len(P)
     on_b = np.zeros(n, dtype=bool)
@@ -1627,8 +1628,6 @@ def mesh(
                 RuntimeWarning,
                 stacklevel=2,
             )
-    if not hasattr(m, "prop") and not hasattr(_propagation_class(), "voronoi"):
-        raise RuntimeError("anigeo.mesh needs Propagation.voronoi() (anigeo.voronoi, issue 3)")
     vor = m.run()
     h = domain.spacing
     P = np.asarray(m.points) * h
@@ -1666,7 +1665,7 @@ def _optimise(P, T, loops, metric: Metric, h: float, size, iterations: int, stat
     two boundary neighbours and not an input vertex, ``corners`` (c, 2)
     physical): they slide along it. Returns new ``(points, triangles)``.
     """
-    from ._mesh_opt_kernels import optimise
+    from ._opt_kernels import optimise
 
     scale = 1.0 if size is None else 1.0 / (size * size)
     H = np.stack([metric.h00, metric.h01, metric.h11], axis=-1) * (h * h * scale)
@@ -1709,12 +1708,6 @@ def _optimise(P, T, loops, metric: Metric, h: float, size, iterations: int, stat
     out = X * h
     out[fixed] = P[fixed]  # exactly as they were (no round trip through pixel units)
     return out, T2
-
-
-def _propagation_class():
-    from .fast_marching import Propagation
-
-    return Propagation
 
 
 def _curved(mesh_: Mesh, vor, h: float) -> dict:

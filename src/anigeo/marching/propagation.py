@@ -15,9 +15,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _fm_kernels as K
-from ._validate import as_bool_mask, grid_spacing, positive_number
-from .metric import Metric
+from .._validate import as_bool_mask, grid_spacing, positive_number
+from ..metric import Metric
+from . import _kernels as K
 
 __all__ = [
     "fast_marching",
@@ -402,16 +402,6 @@ class Propagation:
             f"Propagation(shape={self.shape}, seeds={self.n_seeds}, reached={reached}, "
             f"spacing={self.spacing})"
         )
-
-    def voronoi(self):
-        """Geodesic Voronoi diagram and Delaunay complex (see :func:`anigeo.voronoi_diagram`).
-
-        Incremental: after :meth:`add_seed` or :meth:`undo` only the changed
-        region is scanned again.
-        """
-        from .voronoi import voronoi_diagram
-
-        return voronoi_diagram(self)
 
     # ----------------------------------------------------------------- marching
     def _seed_start(self, pts: np.ndarray, first_label: int):

@@ -8,8 +8,8 @@ from pathlib import Path
 import click
 import numpy as np
 
-from ._cli_core import overwrite_option
-from .io import OutputSet, load_image, load_metric, read_points_csv
+from ..io import OutputSet, load_image, load_metric, read_points_csv
+from .core import overwrite_option
 
 
 @click.command("group")
@@ -83,9 +83,9 @@ def group_cmd(
     --points FILE (columns i,j, row,col or x,y, in pixels) or, with --auto, from the end
     points of the image's fragments.
     """
-    from .grouping import fragment_endpoints, group
-    from .plot import save_figure
-    from .plot.grouping import grouping_overlay, grouping_svg
+    from ..grouping.grouping import fragment_endpoints, group
+    from ..plot import save_figure
+    from ..plot.grouping import grouping_overlay, grouping_svg
 
     if bool(points_file) == bool(auto):
         raise ValueError("give exactly one of --points FILE or --auto")

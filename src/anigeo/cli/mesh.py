@@ -8,9 +8,9 @@ from pathlib import Path
 import click
 import numpy as np
 
-from ._cli_core import overwrite_option, show_progress
-from .io import OutputSet, load_image, load_metric
-from .metric import Metric
+from ..io import OutputSet, load_image, load_metric
+from ..metric import Metric
+from .core import overwrite_option, show_progress
 
 
 def load_domain(path: str, spacing: float):
@@ -20,7 +20,7 @@ def load_domain(path: str, spacing: float):
     optional ``"spacing"`` (overrides ``--spacing``) and ``"smooth"`` (indices of
     rings standing for smooth curves); ring vertices are physical ``(i, j)``.
     """
-    from .domain import Domain
+    from ..meshing.domain import Domain
 
     p = Path(path)
     if not p.is_file():
@@ -45,7 +45,7 @@ def image_mesh_metric(img: np.ndarray, spacing: float) -> Metric:
     smoothed gradient tensor ``∇f ∇fᵀ * G_σ``; ``h_max`` is an eighth of the
     image and ``h_min`` two pixels (physical units).
     """
-    from .design import structure_tensor
+    from ..metric import structure_tensor
 
     T = structure_tensor(img, sigma=2.0)
     tr = T.h00 + T.h11
@@ -62,7 +62,7 @@ def build_metric(spec: str, domain, spacing: float) -> Metric:
     if spec == "uniform":
         return Metric.constant(np.eye(2), domain.shape)
     if spec == "medial":
-        from .design import medial_axis_metric
+        from ..metric import medial_axis_metric
 
         return medial_axis_metric(domain.mask)
     if spec.startswith("image:"):
@@ -145,10 +145,10 @@ def mesh_cmd(
     """
     import warnings
 
-    from .meshing import mesh as run_mesh
-    from .meshing import mesh_quality
-    from .plot import mesh as plot_mesh
-    from .plot import save_figure
+    from ..meshing.mesher import mesh as run_mesh
+    from ..meshing.mesher import mesh_quality
+    from ..plot import mesh as plot_mesh
+    from ..plot import save_figure
 
     size = parse_size(size)
     if smooth is not None and smooth < 0:
@@ -158,7 +158,7 @@ def mesh_cmd(
     if size is None and rho is None and metric_spec != "uniform":
         size = "unit"  # designed metrics ask for unit edges
     out = Path(out)
-    from .meshing import _meshio_format
+    from ..meshing.mesher import _meshio_format
 
     _meshio_format(out)  # fail on a bad extension before the work
     png_path = out.with_name(out.name + ".png")

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._validate import as_bool_mask, grid_spacing
+from .._validate import as_bool_mask, grid_spacing
 
 __all__ = ["Domain", "BoundaryCurve", "signed_area"]
 

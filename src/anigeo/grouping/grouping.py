@@ -32,9 +32,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._validate import grid_spacing, positive_number
-from .fast_marching import fast_marching
-from .metric import Metric
+from .._validate import grid_spacing, positive_number
+from ..marching.propagation import fast_marching
+from ..metric import Metric
+from ..voronoi import voronoi_diagram
 
 __all__ = [
     "Curve",
@@ -371,7 +372,7 @@ def euclidean_delaunay_edges(points) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _build_metric(img, method, sigma, sigma_grad, eps, eta, epsilon, iso_kind) -> Metric:
-    from . import design
+    from .. import metric as design
 
     kw = {"sigma": sigma}
     if sigma_grad is not None:
@@ -491,7 +492,7 @@ def group(
         if H is None:
             H = _build_metric(img, method, sigma, sigma_grad, eps, eta, epsilon, iso_kind)
         prop = fast_marching(H, pts, spacing=spacing)
-        vor = prop.voronoi()
+        vor = voronoi_diagram(prop)
         cand = np.asarray(vor.edges, dtype=np.int64).reshape(-1, 2)
         clen = np.asarray(vor.edge_lengths, dtype=np.float64).reshape(-1)
     order = np.lexsort((cand[:, 1], cand[:, 0], clen))
@@ -621,7 +622,7 @@ def fragment_endpoints(
         thr = skimage.filters.threshold_otsu(f) if threshold is None else threshold
         mask = f > thr
     else:  # "confidence"
-        from . import design
+        from .. import metric as design
 
         T = design.structure_tensor(img, sigma=tensor_sigma, sigma_grad=max(sigma, 0.5))
         region = np.asarray(design.confidence_region(T, eps=eps), dtype=bool)

@@ -7,14 +7,15 @@ from pathlib import Path
 
 import click
 
-from ._cli_core import (
+from ..io import OutputSet
+from ..voronoi import voronoi_diagram
+from .core import (
     gather_seeds,
     load_metric_and_domain,
     metric_input_options,
     overwrite_option,
     show_progress,
 )
-from .io import OutputSet
 
 
 @click.command("voronoi")
@@ -65,10 +66,10 @@ def voronoi_cmd(
     INPUT is a gray image (isotropic metric W = epsilon + f) or a metric .npz.
     Seeds come from --seeds FILE (columns i,j, row,col or x,y) or --sample N.
     """
-    from .fast_marching import fast_marching
-    from .plot import save_figure
-    from .plot.graphs import delaunay_graph
-    from .sampling import farthest_point_sampling
+    from ..marching.propagation import fast_marching
+    from ..plot import save_figure
+    from ..plot.graphs import delaunay_graph
+    from ..voronoi.sampling import farthest_point_sampling
 
     if (seeds_file is None) == (sample is None):
         raise ValueError("give exactly one of --seeds FILE or --sample N")
@@ -94,7 +95,7 @@ def voronoi_cmd(
         else:
             seeds = gather_seeds((), seeds_file)
             prop = fast_marching(metric, seeds, domain=domain, spacing=spacing)
-        d = prop.voronoi()
+        d = voronoi_diagram(prop)
         import matplotlib.pyplot as plt
 
         fig, ax = plt.subplots(figsize=(7, 7 * metric.shape[0] / max(metric.shape[1], 1) + 0.3))

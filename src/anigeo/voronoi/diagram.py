@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _voronoi_kernels as K
+from . import _kernels as K
 
 __all__ = ["VoronoiDiagram", "voronoi_diagram"]
 
@@ -584,7 +584,7 @@ class VoronoiDiagram:
         RuntimeError
             If the propagation changed since the extraction.
         """
-        from .geodesic import descent_field, geodesic
+        from ..marching.geodesics import descent_field, geodesic
 
         r = self.edge_index(i, j)
         if r < 0:

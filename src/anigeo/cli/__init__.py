@@ -1,7 +1,8 @@
 """Command-line interface: ``anigeo COMMAND ...`` over the Python API.
 
-Commands live in the modules ``anigeo._cli_*`` (one per topic); each defines
-``COMMANDS``, a list of click commands registered here. Errors in the input
+Commands live in the modules of this package (one per topic: ``core``,
+``voronoi``, ``group``, ``mesh``); each defines ``COMMANDS``, a list of click
+commands registered here. Errors in the input
 print one line on stderr and exit with status 2, never a traceback (an
 unexpected internal error prints one line too and exits with status 1).
 Outputs go through :class:`anigeo.io.OutputSet`: complete or absent.
@@ -16,8 +17,8 @@ import sys
 
 import click
 
-import anigeo
-from anigeo.io import Terminated
+from .. import __version__
+from ..io import Terminated
 
 
 class UsageFailure(Exception):
@@ -25,18 +26,18 @@ class UsageFailure(Exception):
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
-@click.version_option(anigeo.__version__, prog_name="anigeo")
+@click.version_option(__version__, prog_name="anigeo")
 def cli() -> None:
     """anigeo: anisotropic geodesics, Voronoi diagrams, grouping and meshing on 2D grids."""
 
 
 def _register() -> None:
-    pkg = importlib.import_module("anigeo")
-    for info in sorted(pkgutil.iter_modules(pkg.__path__), key=lambda m: m.name):
-        if info.name.startswith("_cli_"):
-            mod = importlib.import_module(f"anigeo.{info.name}")
-            for cmd in mod.COMMANDS:
-                cli.add_command(cmd)
+    for info in sorted(pkgutil.iter_modules(__path__), key=lambda m: m.name):
+        if info.name == "__main__":
+            continue
+        mod = importlib.import_module(f"{__name__}.{info.name}")
+        for cmd in getattr(mod, "COMMANDS", ()):
+            cli.add_command(cmd)
 
 
 _register()
@@ -74,7 +75,3 @@ def main(argv: list[str] | None = None) -> int:
 
 def _one_line(exc: BaseException) -> str:
     return " ".join(str(exc).split())
-
-
-if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())

@@ -20,9 +20,15 @@ import numbers
 
 import numpy as np
 
-from . import _voronoi_kernels as VK
-from .fast_marching import Propagation, check_domain, check_metric, check_points, fast_marching
-from .metric import Metric
+from ..marching.propagation import (
+    Propagation,
+    check_domain,
+    check_metric,
+    check_points,
+    fast_marching,
+)
+from ..metric import Metric
+from . import _kernels as VK
 
 __all__ = ["farthest_point_sampling"]
 
@@ -290,7 +296,7 @@ def farthest_point_sampling(
     far = _FarthestPixel(prop)
     cache = None
     if candidates == "vertex":
-        from .voronoi import _cache_of
+        from .diagram import _cache_of
 
         cache = _cache_of(prop)
     bar = tqdm(

@@ -23,9 +23,9 @@ import weakref
 
 import numpy as np
 
+from .._validate import grid_spacing
+from ..metric import Metric
 from . import _geodesic_kernels as K
-from ._validate import grid_spacing
-from .metric import Metric
 
 __all__ = ["geodesic", "descent_field", "path_length"]
 
@@ -102,7 +102,7 @@ def geodesic(prop, point, *, seed: int | None = None, flow=None, step: float = 0
         If no descent inside the domain reached the seed (the path is then
         closed by a straight segment to the seed; not seen in the fuzz runs).
     """
-    from .fast_marching import check_points
+    from .propagation import check_points
 
     # Duck-typed like voronoi_diagram (the tests pass exact maps): name what is missing.
     need = ("shape", "domain", "labels", "distance", "seeds", "n_seeds", "metric", "spacing")

@@ -8,9 +8,9 @@ from pathlib import Path
 import click
 import numpy as np
 
-from .fast_marching import fast_marching
-from .io import OutputSet, load_image, load_metric, parse_point, read_points_csv
-from .metric import Metric
+from ..io import OutputSet, load_image, load_metric, parse_point, read_points_csv
+from ..marching.propagation import fast_marching
+from ..metric import Metric
 
 
 def image_cost_metric(img: np.ndarray, epsilon: float, invert: bool) -> Metric:
@@ -117,8 +117,8 @@ def distance_cmd(
     INPUT is a gray image (turned into the isotropic metric W = epsilon + f)
     or a metric saved as .npz (keys H, or H00, H01, H11).
     """
-    from .plot import distance as plot_distance
-    from .plot import save_figure
+    from ..plot import distance as plot_distance
+    from ..plot import save_figure
 
     out = Path(out)
     names = ("distance.npy", "labels.npy", "distance.png")
@@ -166,7 +166,7 @@ def demo_cmd(out, quick, only, overwrite):
     """
     from tqdm import tqdm
 
-    from .demos import all_figures
+    from ..demos import all_figures
 
     figs = [(n, f) for n, f in all_figures() if only is None or only in n]
     if not figs:

@@ -1,0 +1,259 @@
+"""Metric design from images: structure tensor, eigen mapping, the grouping chain (paper §3).
+
+Every function returns a :class:`~anigeo.metric.TensorField` (positive
+semi-definite, for the structure tensor and its completion) or a
+:class:`~anigeo.metric.Metric` (symmetric positive definite) on the grid of
+its input, indexed ``[i, j]`` = ``[row, column]``. Lengths are in pixels unless
+a ``spacing`` is given.
+
+The grouping chain of the paper is split in stages that can be called alone::
+
+    T = structure_tensor(image, sigma=2.0)           # eq. 8, sparse and reliable near curves
+    region = confidence_region(T, eps=0.05)          # Ω_α = {α(T) > 1 - ε}
+    Td = complete_tensor_field(T, region)            # Laplace outside Ω_α, Neumann on the border
+    H = eigen_mapping(Td, eta=0.05)                  # eq. 9, ψ(μ) = 1 / (η + |μ|)
+
+and :func:`grouping_metric` runs it in one call.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import ndimage
+
+from ._common import _as_field, _as_image, _gradient, _positive, _psd
+from .completion import complete_tensor_field
+from .tensor import Metric, TensorField
+
+__all__ = [
+    "structure_tensor",
+    "confidence_region",
+    "eigen_mapping",
+    "grouping_metric",
+    "isotropic_image_metric",
+]
+
+
+# --------------------------------------------------------------------------- eq. 8
+def structure_tensor(image, *, sigma: float = 2.0, sigma_grad: float = 1.0) -> TensorField:
+    """Structure tensor of an image (paper eq. 8): ``T = (v vᵀ) * G_σ``, ``v = (∇f)^⊥``.
+
+    Parameters
+    ----------
+    image : array_like, shape (n0, n1) or (n0, n1, c)
+        Gray or colour image (any value range; the tensor scales as its square).
+        For a colour image the rank-one tensors of the channels are summed.
+    sigma : float
+        Width (standard deviation, pixels) of the Gaussian ``G_σ`` pooling the
+        tensor components; 0 keeps the rank-one field ``v vᵀ``.
+    sigma_grad : float
+        Gaussian pre-smoothing of the image before its gradient, pixels
+        (derivative-of-Gaussian filters); 0 uses plain central differences.
+
+    Returns
+    -------
+    TensorField, shape (n0, n1)
+        Positive semi-definite, in (gray level / pixel)². Its first eigenvector
+        ``e1`` lies *along* the edges and lines of the image (``v`` is the
+        gradient turned by 90°), with eigenvalue ``μ1`` about the squared
+        gradient magnitude pooled over ``σ``.
+
+    Raises
+    ------
+    ValueError
+        Non-finite pixels (the message gives the first one), images smaller
+        than 2x2, negative widths.
+    """
+    img = _as_image(image)
+    s = _positive(sigma, "sigma", allow_zero=True)
+    sg = _positive(sigma_grad, "sigma_grad", allow_zero=True)
+    chans = img[..., None] if img.ndim == 2 else img
+    t00 = np.zeros(img.shape[:2])
+    t01 = np.zeros(img.shape[:2])
+    t11 = np.zeros(img.shape[:2])
+    for c in range(chans.shape[2]):
+        gi, gj = _gradient(np.ascontiguousarray(chans[..., c]), sg)
+        # v = (∇f)^⊥ = (-gj, gi): T0 = v vᵀ
+        t00 += gj * gj
+        t01 -= gi * gj
+        t11 += gi * gi
+    if s > 0:
+        t00, t01, t11 = (ndimage.gaussian_filter(a, s, mode="reflect") for a in (t00, t01, t11))
+    return TensorField._from_components(*_psd(t00, t01, t11), "structure tensor")
+
+
+def confidence_region(T, eps: float = 0.05, *, min_strength: float = 0.0) -> np.ndarray:
+    """High-confidence region ``Ω_α = {α(T) > 1 - ε}`` of a tensor field (paper §3).
+
+    Parameters
+    ----------
+    T : TensorField
+        Usually a :func:`structure_tensor`.
+    eps : float
+        Threshold in ``(0, 1]`` on the anisotropy ``α = (μ1 - μ2)/(μ1 + μ2)``
+        (paper: 0.05).
+    min_strength : float
+        Also require ``tr T >= min_strength · max tr T``. 0 (the paper) keeps
+        every anisotropic pixel; a small value (e.g. 1e-3) drops the faint,
+        perfectly oriented Gaussian tails far from an isolated straight edge.
+
+    Returns
+    -------
+    ndarray bool, shape (n0, n1)
+        Zero tensors (anisotropy 0) are never in the region.
+    """
+    T = _as_field(T)
+    e = _positive(eps, "eps")
+    if e > 1:
+        raise ValueError(f"eps must lie in (0, 1], got {eps!r}")
+    ms = _positive(min_strength, "min_strength", allow_zero=True)
+    region = T.anisotropy() > 1.0 - e
+    if ms > 0:
+        tr = T.h00 + T.h11
+        region &= tr >= ms * tr.max()
+    return region
+
+
+# --------------------------------------------------------------------------- eq. 9
+def eigen_mapping(T, eta: float) -> Metric:
+    """Metric of eq. 9: eigenvectors of ``T`` kept, eigenvalues mapped by ``ψ(μ) = 1/(η + |μ|)``.
+
+    ``T = μ1 e1 e1ᵀ + μ2 e2 e2ᵀ  ⟹  H = ψ(μ1) e1 e1ᵀ + ψ(μ2) e2 e2ᵀ`` (the
+    printed ``e1 e2ᵀ`` of the paper is a typo). For a structure tensor ``e1``
+    runs along the curves and ``ψ(μ1) ≤ ψ(μ2)``, so travel along them is cheap.
+
+    Parameters
+    ----------
+    T : TensorField, shape (n0, n1)
+    eta : float
+        ``η > 0`` in the units of ``T``; the metric's eigenvalues lie in
+        ``(0, 1/η]`` and the anisotropy ratio is ``(η + μ1) / (η + μ2)``.
+
+    Returns
+    -------
+    Metric, shape (n0, n1)
+    """
+    T = _as_field(T)
+    e = _positive(eta, "eta")
+    mu1, mu2, e1 = T.eigen()
+    theta = np.arctan2(e1[..., 1], e1[..., 0])
+    return Metric.from_eigen(theta, 1.0 / (e + np.abs(mu1)), 1.0 / (e + np.abs(mu2)))
+
+
+def grouping_metric(
+    image,
+    *,
+    sigma: float = 2.0,
+    eps: float = 0.05,
+    eta: float = 0.05,
+    sigma_grad: float = 1.0,
+    normalize: bool = True,
+    min_strength: float = 0.01,
+    solver: str = "auto",
+) -> Metric:
+    """The grouping metric of paper §3 in one call.
+
+    :func:`structure_tensor` → :func:`confidence_region` →
+    :func:`complete_tensor_field` → :func:`eigen_mapping`.
+
+    Parameters
+    ----------
+    image : array_like, shape (n0, n1) or (n0, n1, c)
+    sigma, sigma_grad : float
+        Pooling width and gradient pre-smoothing of :func:`structure_tensor`, pixels.
+    eps : float
+        Confidence threshold of :func:`confidence_region` (paper: 0.05).
+    eta : float
+        ``η`` of ``ψ(μ) = 1/(η + |μ|)``. With ``normalize`` (default) the
+        structure tensor is first divided by its largest eigenvalue over the
+        image, so ``η`` is relative to the strongest feature and does not
+        depend on the image's gray-level range.
+    normalize : bool
+        See ``eta``.
+    min_strength : float
+        Passed to :func:`confidence_region`. Not in the paper: on a noise-free
+        image the faint Gaussian tails around an edge are perfectly oriented
+        (``α ≈ 1``) and would enter ``Ω_α`` with values near 0, walling the
+        curve in with an isotropic shell; dropping pixels whose trace is
+        below 1% of the maximum avoids it (noisy images are unaffected:
+        their tails are not anisotropic).
+    solver : str
+        Passed to :func:`complete_tensor_field`.
+
+    Returns
+    -------
+    Metric, shape (n0, n1)
+
+    Raises
+    ------
+    ValueError
+        Bad image (NaN pixels, smaller than 2x2), a flat image (zero structure
+        tensor) when ``normalize``, an empty confidence region.
+    """
+    T = structure_tensor(image, sigma=sigma, sigma_grad=sigma_grad)
+    if normalize:
+        lam1 = T.eigen()[0]
+        top = float(lam1.max())
+        if top <= 0:
+            raise ValueError("image is flat: its structure tensor vanishes everywhere")
+        T = TensorField._from_components(T.h00 / top, T.h01 / top, T.h11 / top, "T")
+    region = confidence_region(T, eps=eps, min_strength=min_strength)
+    if not region.any():
+        raise ValueError(
+            f"confidence region is empty for eps={eps}: no pixel has anisotropy > {1 - eps:.3g}; "
+            "raise eps or sigma"
+        )
+    Td = complete_tensor_field(T, region, solver=solver)
+    return eigen_mapping(Td, eta)
+
+
+# --------------------------------------------------------------------------- isotropic
+def isotropic_image_metric(
+    image,
+    *,
+    epsilon: float = 0.05,
+    kind: str = "gradient",
+    sigma: float = 2.0,
+    sigma_grad: float = 1.0,
+) -> Metric:
+    """Isotropic metric ``H = W² Id`` from an image (Cohen's minimal paths, 2001).
+
+    Parameters
+    ----------
+    image : array_like, shape (n0, n1) or (n0, n1, c)
+    epsilon : float
+        ``ε > 0``, the floor that keeps ``W`` finite and bounds the cost ratio
+        (about ``1/ε`` between cheapest and dearest pixel).
+    kind : {"gradient", "bright", "dark"}
+        ``"gradient"`` (edge-attracting, polarity free):
+        ``W = 1 / (ε + g / max g)`` with ``g = sqrt(G_σ * |∇f|²)``, the pooled
+        gradient magnitude (``sqrt`` of the trace of the structure tensor);
+        pooling over ``σ`` makes the centre line of a thin stroke cheap too,
+        where the plain ``|∇f|`` vanishes. ``"bright"``: ``W = ε + 1 - f̂``
+        and ``"dark"``: ``W = ε + f̂``, with ``f̂`` the image rescaled to
+        ``[0, 1]`` (intensity potentials: bright or dark curves attract).
+    sigma : float
+        Pooling width for ``"gradient"``, pixels (0: ``g = |∇f|``).
+    sigma_grad : float
+        Pre-smoothing before the gradient, pixels.
+
+    Returns
+    -------
+    Metric, shape (n0, n1)
+        The distance solves ``|∇U| = W``: ``W`` is a cost per pixel of length.
+    """
+    img = _as_image(image)
+    e = _positive(epsilon, "epsilon")
+    if kind == "gradient":
+        T = structure_tensor(img, sigma=sigma, sigma_grad=sigma_grad)
+        g = np.sqrt(T.h00 + T.h11)
+        top = float(g.max())
+        W = 1.0 / (e + (g / top if top > 0 else g))
+    elif kind in ("bright", "dark"):
+        f = img if img.ndim == 2 else img.mean(axis=2)
+        lo, hi = float(f.min()), float(f.max())
+        fh = (f - lo) / (hi - lo) if hi > lo else np.zeros_like(f)
+        W = e + (1.0 - fh if kind == "bright" else fh)
+    else:
+        raise ValueError(f"kind must be 'gradient', 'bright' or 'dark', got {kind!r}")
+    return Metric.isotropic(W)

@@ -1,0 +1,182 @@
+"""Metrics for meshing planar domains: medial-axis and boundary-distance sizes (paper §4)."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import ndimage
+
+from ._common import _as_mask, _positive, _psd
+from .image import structure_tensor
+from .tensor import Metric, TensorField
+
+__all__ = ["medial_axis_metric", "boundary_distance_metric"]
+
+
+# --------------------------------------------------------------------------- domains
+def _orientation_tensor(indicator: np.ndarray, sigma: float):
+    """Unit-trace tensors along the strokes of a 0/1 image, smoothed over ``sigma``."""
+    T = structure_tensor(indicator, sigma=sigma, sigma_grad=1.0)
+    tr = T.h00 + T.h11
+    scale = np.where(tr > 0, tr, 1.0)
+    return T.h00 / scale, T.h01 / scale, T.h11 / scale
+
+
+def _extend_nearest(values: list[np.ndarray], source: np.ndarray) -> list[np.ndarray]:
+    """Give every pixel the values of its nearest ``source`` pixel."""
+    _, (ii, jj) = ndimage.distance_transform_edt(~source, return_indices=True)
+    return [v[ii, jj] for v in values]
+
+
+def _metric_from_lengths(theta, h_along, h_across) -> Metric:
+    """``H`` with unit length ``h_along`` along ``(cos θ, sin θ)``, ``h_across`` across."""
+    return Metric.from_eigen(theta, 1.0 / h_along**2, 1.0 / h_across**2)
+
+
+def medial_axis_metric(
+    mask,
+    *,
+    aspect: float = 3.0,
+    size: float | None = None,
+    across: float = 4.0,
+    sigma: float = 2.0,
+    min_size: float = 1.0,
+) -> Metric:
+    """A metric stretched along the medial axis of a domain (paper Fig. 9).
+
+    The axis direction ``t`` is that of the level lines of the distance to the
+    boundary (the structure tensor of the distance map pooled over ``sigma``;
+    in an elongated part they run parallel to the walls, hence to the medial
+    axis). The local half-width ``R`` is the distance-to-boundary at the
+    nearest medial-axis pixel (``skimage.morphology.medial_axis``), smoothed
+    over ``sigma``. The grid border counts as boundary.
+    The unit lengths are ``h_across`` across the axis and
+    ``h_along = a · h_across`` along it, so a unit mesh has triangles
+    stretched along the shape.
+
+    Parameters
+    ----------
+    mask : array_like bool, shape (n0, n1)
+        The domain (True inside), not empty.
+    aspect : float
+        Length ratio ``a >= 1`` between the along- and across-axis unit lengths.
+        Where the axis direction is uncertain (junctions, ends: low anisotropy
+        ``α`` of the smoothed tangent tensor) the ratio falls to
+        ``1 + (a - 1) α``.
+    size : float, optional
+        Constant ``h_across`` in pixels. By default it follows the local width:
+        ``h_across = 2R / across``.
+    across : float
+        Number of unit lengths across the local width when ``size`` is None.
+    sigma : float
+        Pooling of the direction field and smoothing of ``R``, pixels.
+    min_size : float
+        Floor of ``h_across``, pixels (thin parts of the domain).
+
+    Returns
+    -------
+    Metric, shape (n0, n1)
+        Defined on the whole grid (outside ``mask`` the values are meaningless
+        but SPD).
+    """
+    from skimage.morphology import medial_axis
+
+    m = _as_mask(mask)
+    if not m.any():
+        raise ValueError("mask is empty (no True pixel)")
+    a = _positive(aspect, "aspect")
+    if a < 1:
+        raise ValueError(f"aspect must be >= 1, got {aspect!r}")
+    acr = _positive(across, "across")
+    s = _positive(sigma, "sigma", allow_zero=True)
+    hmin = _positive(min_size, "min_size")
+    # A False frame makes the grid border part of the boundary.
+    padded = np.pad(m, 1, constant_values=False)
+    # skimage breaks ties at random unless given a seed: fix it, so that the metric
+    # (and every mesh built on it) is the same from run to run.
+    skel, dist = medial_axis(padded, return_distance=True, rng=0)
+    skel, dist = skel[1:-1, 1:-1], dist[1:-1, 1:-1]
+    if not skel.any():  # a one-pixel-wide domain: the domain is its own axis
+        skel = m.copy()
+    # The axis direction is the direction of the walls, i.e. of the level lines
+    # of the distance map; the skeleton itself is too broken (gaps of several
+    # pixels on even widths) to give tangents.
+    d = ndimage.distance_transform_edt(padded)[1:-1, 1:-1]
+    t00, t01, t11 = _orientation_tensor(d, max(s, 1.0))
+    (R,) = _extend_nearest([np.maximum(dist, 0.5)], skel)
+    if s > 0:
+        R = ndimage.gaussian_filter(R, s, mode="nearest")
+    conf = TensorField._from_components(*_psd(t00, t01, t11), "axis tensor")
+    alpha = conf.anisotropy()
+    theta = conf.orientation()
+    if size is not None:
+        h_across = np.full(m.shape, _positive(size, "size"))
+    else:
+        h_across = 2.0 * R / acr
+    h_across = np.maximum(h_across, hmin)
+    h_along = h_across * (1.0 + (a - 1.0) * alpha)
+    return _metric_from_lengths(theta, h_along, h_across)
+
+
+def boundary_distance_metric(
+    mask,
+    *,
+    h_min: float = 1.0,
+    h_max: float = 8.0,
+    growth: float = 0.2,
+    aspect: float = 1.0,
+    border_is_wall: bool = True,
+) -> Metric:
+    """A metric graded by the distance to the walls of a domain.
+
+    The unit length across the walls is ``h(x) = min(h_max, h_min + growth · d(x))``
+    with ``d`` the Euclidean distance (pixels) to the nearest pixel outside
+    ``mask``: small elements near the walls, growing linearly (rate
+    ``growth``) toward the interior.
+
+    Parameters
+    ----------
+    mask : array_like bool, shape (n0, n1)
+        The domain (True inside); it needs at least one wall pixel.
+    h_min, h_max : float
+        Unit lengths at the wall and far from it, pixels, ``0 < h_min <= h_max``.
+    growth : float
+        ``dh/dd`` (dimensionless, >= 0).
+    aspect : float
+        ``>= 1``. With ``aspect > 1`` the field is a boundary layer: the unit
+        length *along* the wall is ``min(h_max, aspect · h)``, across it ``h``;
+        the directions come from the smoothed gradient of ``d``.
+    border_is_wall : bool
+        Count the grid border as a wall (needed when ``mask`` has no False
+        pixel).
+
+    Returns
+    -------
+    Metric, shape (n0, n1)
+        Isotropic ``Id / h²`` when ``aspect == 1``.
+    """
+    m = _as_mask(mask)
+    if not m.any():
+        raise ValueError("mask is empty (no True pixel)")
+    lo = _positive(h_min, "h_min")
+    hi = _positive(h_max, "h_max")
+    if hi < lo:
+        raise ValueError(f"h_max must be >= h_min, got h_min={h_min!r}, h_max={h_max!r}")
+    g = _positive(growth, "growth", allow_zero=True)
+    a = _positive(aspect, "aspect")
+    if a < 1:
+        raise ValueError(f"aspect must be >= 1, got {aspect!r}")
+    if border_is_wall:
+        d = ndimage.distance_transform_edt(np.pad(m, 1, constant_values=False))[1:-1, 1:-1]
+    else:
+        if m.all():
+            raise ValueError("mask has no wall pixel (all True) and border_is_wall is False")
+        d = ndimage.distance_transform_edt(m)
+    h = np.minimum(hi, lo + g * d)
+    if a == 1:
+        return Metric.isotropic(1.0 / h)
+    # The wall normal is the gradient of d; its tensor is sign-free across the medial axis.
+    t00, t01, t11 = _orientation_tensor(d, 2.0)
+    normal_along_e2 = TensorField._from_components(*_psd(t00, t01, t11), "wall tensor")
+    # e1 of a structure tensor runs along the level lines of d, i.e. along the walls.
+    theta = normal_along_e2.orientation()
+    return _metric_from_lengths(theta, np.minimum(hi, a * h), h)
