@@ -150,7 +150,9 @@ def random_metric(shape, kind: str, ratio: float, rng: np.random.Generator):
     lr = math.log(ratio)
     if kind == "constant":
         th = rng.uniform(0, np.pi)
-        return _eigen(np.full(shape, th), np.full(shape, ratio), np.full(shape, rng.uniform(0.5, 2)))
+        return _eigen(
+            np.full(shape, th), np.full(shape, ratio), np.full(shape, rng.uniform(0.5, 2))
+        )
     if kind == "smooth":
         ii, jj = np.mgrid[0:n0, 0:n1].astype(float)
         f = rng.uniform(0.05, 0.4, 6)
@@ -165,7 +167,9 @@ def random_metric(shape, kind: str, ratio: float, rng: np.random.Generator):
         k = int(rng.integers(2, 5))
         centres = rng.uniform(0, 1, (k, 2)) * [n0 - 1, n1 - 1]
         ii, jj = np.mgrid[0:n0, 0:n1]
-        reg = np.argmin((ii[..., None] - centres[:, 0]) ** 2 + (jj[..., None] - centres[:, 1]) ** 2, -1)
+        reg = np.argmin(
+            (ii[..., None] - centres[:, 0]) ** 2 + (jj[..., None] - centres[:, 1]) ** 2, -1
+        )
         th = rng.uniform(0, np.pi, k)[reg]
         r = np.exp(rng.uniform(0, lr, k))[reg]
         r[reg == 0] = ratio  # the largest ratio is always present
@@ -531,9 +535,7 @@ def check_local(p: dict) -> dict:
     prop = fast_marching(metric, seeds[:start], domain=mask)
     states = []
     for s in seeds[start:]:
-        states.append(
-            (prop.distance.copy(), prop.labels.copy(), prop.seeds.copy(), prop.factoring)
-        )
+        states.append((prop.distance.copy(), prop.labels.copy(), prop.seeds.copy(), prop.factoring))
         prop.add_seed(s)
     full = fast_marching(metric, seeds, domain=mask)
     a, b = np.asarray(prop.distance), np.asarray(full.distance)
@@ -816,8 +818,7 @@ def check_sampling(p: dict) -> dict:
 
 def star_ring(centre, rmin, rmax, m, rng) -> np.ndarray:
     """A star-shaped polygon (simple by construction): m vertices at sorted angles."""
-    ang = np.sort(rng.uniform(0, 2 * np.pi, m))
-    # Keep angular gaps below π so the centre stays inside.
+    # Jittered but ordered angles, gaps below 2·2π/m: the ring stays simple and star-shaped.
     ang = np.linspace(0, 2 * np.pi, m, endpoint=False) + rng.uniform(0, 0.5, m) * (2 * np.pi / m)
     r = rng.uniform(rmin, rmax, m)
     return np.stack([centre[0] + r * np.cos(ang), centre[1] + r * np.sin(ang)], axis=1)
@@ -1015,8 +1016,9 @@ def check_mesh(p: dict) -> dict:
     """
     import time
 
-    from anigeo import mesh
     from mesh_validity import check_mesh as validity
+
+    from anigeo import mesh
 
     dom, metric, truth = make_mesh_case(p)
     kw = {"size": 1.0} if p["mode"] == "size" else {"rho": math.sqrt(2)}
@@ -1024,9 +1026,7 @@ def check_mesh(p: dict) -> dict:
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)
-            m = mesh(
-                dom, metric, max_points=MESH_MAX_POINTS, time_limit=MESH_TIME_LIMIT, **kw
-            )
+            m = mesh(dom, metric, max_points=MESH_MAX_POINTS, time_limit=MESH_TIME_LIMIT, **kw)
     except Exception as exc:  # noqa: BLE001 - any exception on a valid domain is the failure
         return {"mesh.terminates": f"mesh raised {type(exc).__name__}: {exc}"}
     dt = time.perf_counter() - t0
@@ -1052,3 +1052,151 @@ def check_mesh(p: dict) -> dict:
         )
     )
     return out
+
+
+# --------------------------------------------------------------------------- grouping
+
+GROUP_SPACE = Space(
+    n0=Int(20, 40),
+    n1=Int(20, 40),
+    n_lines=Int(1, 3),
+    n_clutter=Int(0, 12),
+    metric=Choice(("anisotropic", "isotropic", "field", "euclidean")),
+    ratio=Float(1.0, 30.0, log=True),
+    noise=Float(0.0, 0.2),
+)
+
+
+def segments_cross(p: np.ndarray, q: np.ndarray) -> bool:
+    """Whether polylines ``p`` and ``q`` (L, 2) have a proper crossing."""
+    a0, a1 = p[:-1, None, :], p[1:, None, :]
+    b0, b1 = q[None, :-1, :], q[None, 1:, :]
+
+    def orient(x, y, z):
+        return (y[..., 0] - x[..., 0]) * (z[..., 1] - x[..., 1]) - (y[..., 1] - x[..., 1]) * (
+            z[..., 0] - x[..., 0]
+        )
+
+    d1, d2 = orient(a0, a1, b0), orient(a0, a1, b1)
+    d3, d4 = orient(b0, b1, a0), orient(b0, b1, a1)
+    return bool(np.any((d1 * d2 < 0) & (d3 * d4 < 0)))
+
+
+def make_group(p: dict):
+    """Image, points and metric argument of the grouping case ``p`` (:data:`GROUP_SPACE`).
+
+    Straight dashed lines (dash centres as points) plus random clutter points.
+    """
+    from anigeo.scenes import dashed_image
+
+    rng = np.random.default_rng(p["seed"])
+    shape = (p["n0"], p["n1"])
+    pts, dashes = [], []
+    for _ in range(p["n_lines"]):
+        a = rng.uniform(1, np.array(shape) - 2)
+        b = rng.uniform(1, np.array(shape) - 2)
+        n = max(2, int(np.hypot(*(b - a)) // 6))
+        u = (b - a) / max(np.hypot(*(b - a)), 1e-9)
+        for t in np.linspace(0, 1, n):
+            c = a + t * (b - a)
+            pts.append(c)
+            dashes.append(c + np.arange(-1.5, 1.6, 0.4)[:, None] * u)
+    for _ in range(p["n_clutter"]):
+        pts.append(rng.uniform(0, np.array(shape) - 1))
+    pts = np.clip(np.array(pts), 0, np.array(shape) - 1)
+    # The API refuses points closer than 0.5 px: keep the first of each cluster.
+    keep = []
+    for k, q in enumerate(pts):
+        if all(np.hypot(*(q - pts[j])) >= 0.75 for j in keep):
+            keep.append(k)
+    pts = pts[keep]
+    if len(pts) < 2:
+        pts = np.array([[1.0, 1.0], [shape[0] - 2.0, shape[1] - 2.0]])
+    img = dashed_image(shape, dashes, noise=p["noise"], rng=rng)
+    metric = p["metric"]
+    if metric == "field":
+        metric = random_metric(shape, "smooth", p["ratio"], rng)
+    return img, pts, metric
+
+
+def check_group(p: dict) -> dict:
+    """``anigeo.group``: degree ≤ 2, and no two kept edges' paths cross.
+
+    Returns
+    -------
+    dict
+        ``group.degree`` (every point in at most two kept edges),
+        ``group.crossing`` (no proper crossing between the paths of two kept
+        edges that share no point, nor between two curves' polylines).
+    """
+    from anigeo import group
+
+    img, pts, metric = make_group(p)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            g = group(img, pts, metric=metric)
+    except ValueError as exc:
+        if "confidence region is empty" in str(exc):
+            return {}  # a clear refusal of an image without structure: no property applies
+        raise
+    deg = np.bincount(np.asarray(g.edges, dtype=np.int64).ravel(), minlength=len(pts))
+    out = {"group.degree": _fail(deg.max(initial=0) <= 2, f"a point has degree {deg.max()}")}
+    msg = None
+    items = [(tuple(map(int, e)), np.asarray(g.edge_paths[tuple(map(int, e))])) for e in g.edges]
+    for x in range(len(items)):
+        for y in range(x + 1, len(items)):
+            (ea, pa), (eb, pb) = items[x], items[y]
+            if set(ea) & set(eb):
+                continue
+            if segments_cross(pa, pb):
+                msg = f"paths of edges {ea} and {eb} cross"
+                break
+        if msg:
+            break
+    if msg is None:
+        for x, c in enumerate(g.curves):
+            for c2 in g.curves[x + 1 :]:
+                if segments_cross(np.asarray(c.polyline), np.asarray(c2.polyline)):
+                    msg = f"curves {c.indices.tolist()} and {c2.indices.tolist()} cross"
+                    break
+            if msg:
+                break
+    out["group.crossing"] = msg
+    return out
+
+
+# --------------------------------------------------------------------------- registry
+
+#: Case families: name -> (parameter space, check, default share of the fuzz cases).
+FAMILIES = {
+    "fm": (FM_SPACE, check_fm, 4000),
+    "local": (LOCAL_SPACE, check_local, 1500),
+    "geo": (GEO_SPACE, check_geo, 2000),
+    "sampling": (SAMPLING_SPACE, check_sampling, 1200),
+    "domain": (DOMAIN_SPACE, check_domain, 800),
+    "group": (GROUP_SPACE, check_group, 400),
+    "mesh": (MESH_SPACE, check_mesh, 150),
+}
+
+
+def run_case(family: str, p: dict) -> dict:
+    """Run one case; an exception becomes a failure of ``<family>.no_exception``.
+
+    Parameters
+    ----------
+    family : str
+        A key of :data:`FAMILIES`.
+    p : dict
+        Its parameters.
+
+    Returns
+    -------
+    dict
+        ``{property: message or None}``.
+    """
+    check = FAMILIES[family][1]
+    try:
+        return check(p)
+    except Exception as exc:  # noqa: BLE001 - the fuzz reports crashes as failures
+        return {f"{family}.no_exception": f"{type(exc).__name__}: {exc}"}
