@@ -9,8 +9,9 @@ failures, and the first failing case's parameters, which replay it::
     python benchmarks/fuzz.py --replay fm '{"n0": 12, ...}'
 
 Run: ``python benchmarks/fuzz.py [--cases N] [--seed S] [--only fm,geo]``.
-``--cases`` is the total (default 10,050), shared between families in the
-proportions of ``properties.FAMILIES``; about 12 minutes on one core.
+``--cases`` is the total (default 10,000), shared between families in the
+proportions of ``properties.FAMILIES``; a few minutes on one core (grids of
+6 to 40 px).
 """
 
 from __future__ import annotations
@@ -31,7 +32,7 @@ import properties as P  # noqa: E402
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--cases", type=int, default=None, help="total cases (default 10,050)")
+    ap.add_argument("--cases", type=int, default=None, help="total cases (default 10,000)")
     ap.add_argument("--seed", type=int, default=0, help="seed of the case generators")
     ap.add_argument("--only", default="", help="comma-separated families")
     ap.add_argument("--replay", nargs=2, metavar=("FAMILY", "PARAMS"), help="rerun one case")

@@ -1172,11 +1172,11 @@ def check_group(p: dict) -> dict:
 FAMILIES = {
     "fm": (FM_SPACE, check_fm, 4000),
     "local": (LOCAL_SPACE, check_local, 1500),
-    "geo": (GEO_SPACE, check_geo, 2000),
-    "sampling": (SAMPLING_SPACE, check_sampling, 1200),
-    "domain": (DOMAIN_SPACE, check_domain, 800),
-    "group": (GROUP_SPACE, check_group, 400),
-    "mesh": (MESH_SPACE, check_mesh, 150),
+    "geo": (GEO_SPACE, check_geo, 1500),
+    "sampling": (SAMPLING_SPACE, check_sampling, 1000),
+    "domain": (DOMAIN_SPACE, check_domain, 600),
+    "group": (GROUP_SPACE, check_group, 800),
+    "mesh": (MESH_SPACE, check_mesh, 600),
 }
 
 
