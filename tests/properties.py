@@ -645,70 +645,34 @@ def metric_length(metric, path: np.ndarray, spacing: float = 1.0) -> float:
     return float(spacing * np.sqrt(np.maximum(q, 0)).sum())
 
 
-def stencil_jumps_wall(prop) -> bool:
-    """Whether some Selling offset of a domain pixel passes outside the domain.
-
-    Such offsets let the march step over thin walls (README "Limitations"),
-    so U itself, and any path descending it, crosses the wall there.
-    """
-    if prop.domain is None:
-        return False
-    st = prop.stencil
-    n0, n1 = prop.shape
-    dom = prop.domain
-    inside = np.argwhere(dom)
-    offs = st.offsets[0] if st.offsets.shape[0] == 1 else None
-    t = np.linspace(0, 1, 21)[1:-1, None]
-    for i, j in inside:
-        o = offs if offs is not None else st.offsets[i * n1 + j]
-        for v in o:
-            v = v.astype(float)
-            if abs(v).max() <= 1:
-                continue  # unit and diagonal steps stay within the contour test
-            for sgn in (1.0, -1.0):
-                q = np.array([i, j]) + sgn * v
-                if not (0 <= q[0] < n0 and 0 <= q[1] < n1) or not dom[int(q[0]), int(q[1])]:
-                    continue
-                seg = np.array([i, j]) + sgn * t * v
-                if (inside_fraction(dom, seg) < 0.5).any():
-                    return True
-    return False
-
-
 def make_geo(p: dict):
     """The geodesic case of ``p`` (:data:`GEO_SPACE`): propagation and target.
-
-    When the march's stencil steps over a wall (:func:`stencil_jumps_wall`,
-    a documented limitation of the march, not of ``geodesic``) the ratio is
-    reduced to its square root until it does not (ratio 1: 4-neighbour
-    stencils never do), so the geodesic properties test the geodesics.
 
     Returns
     -------
     prop : anigeo.Propagation
     target : ndarray, shape (2,)
-        A reached point (subpixel with ``p["subpixel"]``).
+        A reached point (subpixel with ``p["subpixel"]``), inside the domain
+        in the sense of :func:`inside_fraction`.
     ratio : float
-        The ratio actually used.
+        The anisotropy ratio of the field.
     """
     from anigeo import fast_marching
 
     ratio = p["ratio"]
-    while True:
-        rng = np.random.default_rng(p["seed"])
-        shape = (p["n0"], p["n1"])
-        metric = random_metric(shape, p["field"], ratio, rng)
-        mask = random_mask(shape, p["mask"], rng)
-        seeds = random_seeds(shape, mask, p["n_seeds"], rng, p["subpixel"])
-        prop = fast_marching(metric, seeds, domain=mask)
-        if ratio <= 1.0 + 1e-9 or not stencil_jumps_wall(prop):
-            break
-        ratio = math.sqrt(ratio) if ratio > 1.1 else 1.0
+    rng = np.random.default_rng(p["seed"])
+    shape = (p["n0"], p["n1"])
+    metric = random_metric(shape, p["field"], ratio, rng)
+    mask = random_mask(shape, p["mask"], rng)
+    seeds = random_seeds(shape, mask, p["n_seeds"], rng, p["subpixel"])
+    prop = fast_marching(metric, seeds, domain=mask)
     reached = np.argwhere(np.isfinite(prop.distance))
     t = reached[int(rng.integers(len(reached)))].astype(float)
     if p["subpixel"]:
         t2 = np.clip(t + rng.uniform(-0.45, 0.45, 2), 0, np.array(shape) - 1)
-        if mask is None or mask[tuple(np.rint(t2).astype(int))]:
+        if mask is None or (
+            mask[tuple(np.rint(t2).astype(int))] and inside_fraction(mask, t2[None])[0] >= 0.5
+        ):
             t = t2
     return prop, t, ratio
 
@@ -1087,7 +1051,7 @@ def make_group(p: dict):
 
     Straight dashed lines (dash centres as points) plus random clutter points.
     """
-    from anigeo.scenes import dashed_image
+    from anigeo.grouping.scenes import dashed_image
 
     rng = np.random.default_rng(p["seed"])
     shape = (p["n0"], p["n1"])

@@ -116,36 +116,110 @@ def _along_border(x0, x1, b0, b1, n0, n1):
 
 @njit(cache=True, inline="always")
 def _pix_in(x0, x1, inside, n0, n1):
-    """Whether ``(x0, x1)`` lies in the closed square of a domain pixel.
+    """Whether ``(x0, x1)`` lies in the domain: the mask, bilinear, is at least 1/2.
 
-    Away from square edges that is the nearest pixel; on an edge or corner any
-    of the pixels sharing it will do, so a path may pass through the corner
-    between two diagonal domain pixels.
+    That region is bounded by the half-pixel contour between pixel centres,
+    the curve :meth:`anigeo.Domain.from_mask` traces; the corner between two
+    diagonal domain pixels is on it, a one-pixel wall is outside.
     """
-    ia = min(max(int(np.ceil(x0 - 0.5)), 0), n0 - 1)
-    ib = min(max(int(np.floor(x0 + 0.5)), 0), n0 - 1)
-    ja = min(max(int(np.ceil(x1 - 0.5)), 0), n1 - 1)
-    jb = min(max(int(np.floor(x1 + 0.5)), 0), n1 - 1)
-    return inside[ia, ja] or inside[ia, jb] or inside[ib, ja] or inside[ib, jb]
+    i0 = min(max(int(np.floor(x0)), 0), max(n0 - 2, 0))
+    j0 = min(max(int(np.floor(x1)), 0), max(n1 - 2, 0))
+    i1 = min(i0 + 1, n0 - 1)
+    j1 = min(j0 + 1, n1 - 1)
+    ti = min(max(x0 - i0, 0.0), 1.0)
+    tj = min(max(x1 - j0, 0.0), 1.0)
+    f = (1.0 - ti) * ((1.0 - tj) * inside[i0, j0] + tj * inside[i0, j1])
+    f += ti * ((1.0 - tj) * inside[i1, j0] + tj * inside[i1, j1])
+    return f >= 0.5 - 1e-12
+
+
+@njit(cache=True, inline="always")
+def _piece_min(a0, a1, d0, d1, t0, t1, inside, n0, n1):
+    """Smallest bilinear mask value on ``a + t d``, ``t0 <= t <= t1``, within one cell.
+
+    The bilinear interpolant restricted to a line is quadratic in ``t``: its
+    minimum is at an end or at the vertex of the parabola.
+    """
+    tm = 0.5 * (t0 + t1)
+    i0 = min(max(int(np.floor(a0 + tm * d0)), 0), max(n0 - 2, 0))
+    j0 = min(max(int(np.floor(a1 + tm * d1)), 0), max(n1 - 2, 0))
+    i1 = min(i0 + 1, n0 - 1)
+    j1 = min(j0 + 1, n1 - 1)
+    f00 = 1.0 if inside[i0, j0] else 0.0
+    f10 = 1.0 if inside[i1, j0] else 0.0
+    f01 = 1.0 if inside[i0, j1] else 0.0
+    f11 = 1.0 if inside[i1, j1] else 0.0
+    b = f10 - f00
+    c = f01 - f00
+    d = f11 - f10 - f01 + f00
+    # f(t) = A + B t + C t² with ti = a0 - i0 + t d0, tj = a1 - j0 + t d1
+    u0 = a0 - i0
+    v0 = a1 - j0
+    A = f00 + b * u0 + c * v0 + d * u0 * v0
+    B = b * d0 + c * d1 + d * (u0 * d1 + v0 * d0)
+    C = d * d0 * d1
+    lo = min(A + B * t0 + C * t0 * t0, A + B * t1 + C * t1 * t1)
+    if C > 0.0:
+        ts = -B / (2.0 * C)
+        if t0 < ts < t1:
+            lo = min(lo, A + B * ts + C * ts * ts)
+    return lo
 
 
 @njit(cache=True)
 def segment_inside(a0, a1, b0, b1, inside):
-    """Whether the segment ``a -> b`` stays in the domain (samples 1/8 px apart).
+    """Whether the whole segment ``a -> b`` lies in the domain (:func:`_pix_in`).
 
-    The domain is the union of its pixels' closed unit squares; the samples
-    include ``b`` but not ``a``, which the caller already checked.
+    Exact: the segment is cut where it crosses the grid lines, and the
+    quadratic the bilinear mask makes on each piece is minimised.
     """
     n0 = inside.shape[0]
     n1 = inside.shape[1]
     d0 = b0 - a0
     d1 = b1 - a1
-    k = int(np.ceil(8.0 * np.sqrt(d0 * d0 + d1 * d1)))
-    for t in range(1, k + 1):
-        f = t / k
-        if not _pix_in(a0 + f * d0, a1 + f * d1, inside, n0, n1):
+    # Next grid-line crossings along each axis, merged in order of t.
+    s0 = 1.0 if d0 > 0 else -1.0
+    s1 = 1.0 if d1 > 0 else -1.0
+    k0 = np.floor(a0) + 1.0 if d0 > 0 else np.ceil(a0) - 1.0
+    k1 = np.floor(a1) + 1.0 if d1 > 0 else np.ceil(a1) - 1.0
+    t = 0.0
+    while t < 1.0:
+        n0t = (k0 - a0) / d0 if d0 != 0.0 else np.inf
+        n1t = (k1 - a1) / d1 if d1 != 0.0 else np.inf
+        tn = min(n0t, n1t, 1.0)
+        if tn > t and _piece_min(a0, a1, d0, d1, t, tn, inside, n0, n1) < 0.5 - 1e-12:
             return False
+        if n0t <= tn:
+            k0 += s0
+        if n1t <= tn:
+            k1 += s1
+        t = tn
     return True
+
+
+@njit(cache=True)
+def _entry_pixel(x0, x1, dist, lab, inside, target):
+    """The corner pixel of ``(x0, x1)``'s cell that the path can step to in a line.
+
+    Among the up to four pixel centres around the point, those of the target
+    cell in the domain whose segment from the point stays inside; the one of
+    lowest ``U``. ``(-1, -1)`` if none (the caller then stops).
+    """
+    n0 = lab.shape[0]
+    n1 = lab.shape[1]
+    best = np.inf
+    bi = -1
+    bj = -1
+    for i in range(max(int(np.floor(x0)), 0), min(int(np.ceil(x0)), n0 - 1) + 1):
+        for j in range(max(int(np.floor(x1)), 0), min(int(np.ceil(x1)), n1 - 1) + 1):
+            if lab[i, j] != target or not inside[i, j] or not (dist[i, j] < best):
+                continue
+            if (i != x0 or j != x1) and not segment_inside(x0, x1, i, j, inside):
+                continue
+            best = dist[i, j]
+            bi = i
+            bj = j
+    return bi, bj
 
 
 @njit(cache=True)
@@ -271,11 +345,11 @@ def trace(flow, lab, dist, inside, target, si, sj, x0, x1, step, ball, reach, ma
                     ok = True
                     break
             if not ok:
-                # Blocked both ways: one move of discrete descent of U, from the
-                # nearest pixel centre (in the same square, so inside), then the
-                # continuous descent resumes.
-                pi = min(max(int(np.floor(x0 + 0.5)), 0), n0 - 1)
-                pj = min(max(int(np.floor(x1 + 0.5)), 0), n1 - 1)
+                # Blocked both ways: one move of discrete descent of U, from a
+                # pixel centre next to the point, then the continuous descent resumes.
+                pi, pj = _entry_pixel(x0, x1, dist, lab, inside, target)
+                if pi < 0:
+                    break
                 bi, bj = _lower_pixel(dist, lab, inside, target, pi, pj, reach)
                 if bi < 0:
                     break
@@ -296,13 +370,12 @@ def trace(flow, lab, dist, inside, target, si, sj, x0, x1, step, ball, reach, ma
         # Out of steps or nowhere lower nearby: finish by discrete descent,
         # which ends since U falls at every move.
         cap = out.shape[0] - 1
-        pi = min(max(int(np.floor(x0 + 0.5)), 0), n0 - 1)
-        pj = min(max(int(np.floor(x1 + 0.5)), 0), n1 - 1)
-        if m < cap and (pi != x0 or pj != x1):
+        pi, pj = _entry_pixel(x0, x1, dist, lab, inside, target)
+        if pi >= 0 and m < cap and (pi != x0 or pj != x1):
             out[m, 0] = pi
             out[m, 1] = pj
             m += 1
-        while m < cap:
+        while pi >= 0 and m < cap:
             d0 = si - pi
             d1 = sj - pj
             if d0 * d0 + d1 * d1 <= ball * ball and segment_inside(pi, pj, si, sj, inside):

@@ -5,8 +5,9 @@ differences of the distance map taken inside each cell (:func:`descent_field`;
 the propagation's upwind flow is quantised to the stencil directions and bends
 paths by more than a pixel), interpolated bilinearly from the pixels of the
 target seed's cell only, with midpoint steps of at most half a pixel. The
-path stays in the domain (the union of its pixels' closed unit squares; each
-step is checked at 1/8 px): a step that would cut a wall's corner slides along
+path stays in the domain (where the mask, interpolated bilinearly, is at
+least 1/2: the region inside the half-pixel contour that
+:meth:`anigeo.Domain.from_mask` traces; each step is checked at 1/8 px): a step that would cut a wall's corner slides along
 the wall, and where no step can move, the path goes on by discrete descent of
 ``U`` over the cell's pixels. Within the seed's exact ball
 (:attr:`Propagation.seed_balls`, where fast marching uses the exact local
