@@ -1,20 +1,21 @@
-"""Geodesic curves by descent of the distance map (paper eq. 5, DESIGN §5).
+"""Geodesic curves by descent of the distance map (paper eq. 5; docs/design.md).
 
 From a point ``x``, ``γ' = -H⁻¹∇U / |H⁻¹∇U|`` is integrated with ``∇U`` from
 differences of the distance map taken inside each cell (:func:`descent_field`;
 the propagation's upwind flow is quantised to the stencil directions and bends
 paths by more than a pixel), interpolated bilinearly from the pixels of the
-target seed's cell only, with midpoint steps of at most half a pixel. The
-path stays in the domain (where the mask, interpolated bilinearly, is at
-least 1/2: the region inside the half-pixel contour that
-:meth:`anigeo.Domain.from_mask` traces; each step is checked at 1/8 px): a step that would cut a wall's corner slides along
-the wall, and where no step can move, the path goes on by discrete descent of
-``U`` over the cell's pixels. Within the seed's exact ball
-(:attr:`Propagation.seed_balls`, where fast marching uses the exact local
-distance and which stays clear of walls) the geodesic is the straight segment
-to the seed, once that segment lies in the domain; the path ends exactly at
-the seed. The number of steps is bounded by the Euclidean length a curve of
-metric length ``U(x)`` can have, so it never loops.
+target seed's cell only, with midpoint steps of at most half a pixel.
+
+The path stays in the domain: where the mask, interpolated bilinearly, is at
+least 1/2 (inside the half-pixel contour that :meth:`anigeo.Domain.from_mask`
+traces), each step checked exactly. A step that would cut a wall's corner
+slides along the wall, and where no step can move, the path goes on by
+discrete descent of ``U`` over the cell's pixels. Within the seed's exact
+ball (:attr:`Propagation.seed_balls`, where fast marching uses the exact
+local distance and which stays clear of walls) the geodesic is the straight
+segment to the seed, once that segment lies in the domain; the path ends
+exactly at the seed. The number of steps is bounded by the Euclidean length a
+curve of metric length ``U(x)`` can have, so it never loops.
 """
 
 from __future__ import annotations
