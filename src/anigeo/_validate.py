@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import functools
+import warnings
+
 import numpy as np
 
 
@@ -169,3 +172,70 @@ def label_map(value, name: str = "labels", shape=None) -> np.ndarray:
         want = "2-D" if shape is None else f"of shape {tuple(shape)}"
         raise ValueError(f"{name} must be {want}, got shape {a.shape}")
     return a
+
+
+# --------------------------------------------------------------------------- deprecations
+def renamed_arguments(**renames: str):
+    """Decorator: keyword arguments renamed in this release still work, with a warning.
+
+    ``@renamed_arguments(max_radius="max_distance")`` lets a caller pass the
+    old name ``max_radius``; a :class:`DeprecationWarning` names the new one.
+    Passing both is a TypeError. The aliases go in the next release
+    (docs/design.md, "Conventions").
+    """
+
+    def wrap(func):
+        @functools.wraps(func)
+        def inner(*args, **kwargs):
+            for old, new in renames.items():
+                if old in kwargs:
+                    if new in kwargs:
+                        raise TypeError(
+                            f"{func.__name__}() got both {old!r} and its new name {new!r}"
+                        )
+                    warnings.warn(
+                        f"{func.__name__}({old}=...) is deprecated: use {new}=...",
+                        DeprecationWarning,
+                        stacklevel=2,
+                    )
+                    kwargs[new] = kwargs.pop(old)
+            return func(*args, **kwargs)
+
+        return inner
+
+    return wrap
+
+
+def keyword_only(*names: str, after: int):
+    """Decorator: ``names``, once positional after the first ``after`` arguments, now keywords.
+
+    A call that still passes them positionally works, with a
+    :class:`DeprecationWarning`; the positional form goes in the next release.
+    """
+
+    def wrap(func):
+        @functools.wraps(func)
+        def inner(*args, **kwargs):
+            if len(args) > after:
+                extra = args[after:]
+                if len(extra) > len(names):
+                    raise TypeError(
+                        f"{func.__name__}() takes {after} positional arguments "
+                        f"but {len(args)} were given"
+                    )
+                for name, value in zip(names, extra, strict=False):
+                    if name in kwargs:
+                        raise TypeError(f"{func.__name__}() got multiple values for {name!r}")
+                    kwargs[name] = value
+                warnings.warn(
+                    f"{func.__name__}(): pass {', '.join(names[: len(extra)])} by keyword "
+                    "(positional use is deprecated)",
+                    DeprecationWarning,
+                    stacklevel=2,
+                )
+                args = args[:after]
+            return func(*args, **kwargs)
+
+        return inner
+
+    return wrap
