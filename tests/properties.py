@@ -991,6 +991,12 @@ def check_mesh(p: dict) -> dict:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)
             m = mesh(dom, metric, max_points=MESH_MAX_POINTS, time_limit=MESH_TIME_LIMIT, **kw)
+    except ValueError as exc:
+        if "below what the grid resolves" in str(exc):
+            # A size target the grid cannot hold is refused up front, by design
+            # (issue 10): that is a clear answer, not a failure to terminate.
+            return {"mesh.terminates": None}
+        return {"mesh.terminates": f"mesh raised ValueError: {exc}"}
     except Exception as exc:  # noqa: BLE001 - any exception on a valid domain is the failure
         return {"mesh.terminates": f"mesh raised {type(exc).__name__}: {exc}"}
     dt = time.perf_counter() - t0

@@ -199,26 +199,34 @@ def segment_inside(a0, a1, b0, b1, inside):
 
 @njit(cache=True)
 def _entry_pixel(x0, x1, dist, lab, inside, target):
-    """The corner pixel of ``(x0, x1)``'s cell that the path can step to in a line.
+    """A pixel of the target cell next to ``(x0, x1)`` that the path can step to in a line.
 
-    Among the up to four pixel centres around the point, those of the target
-    cell in the domain whose segment from the point stays inside; the one of
-    lowest ``U``. ``(-1, -1)`` if none (the caller then stops).
+    Among the pixel centres around the point (the 2x2 block, else the 4x4
+    one), those of the target cell in the domain whose segment from the point
+    stays inside; the one of lowest ``U``. ``(-1, -1)`` if none.
     """
     n0 = lab.shape[0]
     n1 = lab.shape[1]
     best = np.inf
     bi = -1
     bj = -1
-    for i in range(max(int(np.floor(x0)), 0), min(int(np.ceil(x0)), n0 - 1) + 1):
-        for j in range(max(int(np.floor(x1)), 0), min(int(np.ceil(x1)), n1 - 1) + 1):
-            if lab[i, j] != target or not inside[i, j] or not (dist[i, j] < best):
-                continue
-            if (i != x0 or j != x1) and not segment_inside(x0, x1, i, j, inside):
-                continue
-            best = dist[i, j]
-            bi = i
-            bj = j
+    # The 2x2 pixels around the point first; where none is of the cell (the
+    # path runs along a Voronoi edge), the ring around them.
+    for ring in range(2):
+        for i in range(max(int(np.floor(x0)) - 1, 0), min(int(np.ceil(x0)) + 1, n0 - 1) + 1):
+            for j in range(max(int(np.floor(x1)) - 1, 0), min(int(np.ceil(x1)) + 1, n1 - 1) + 1):
+                near = abs(i - x0) < 1.0 and abs(j - x1) < 1.0
+                if near == (ring == 1):
+                    continue
+                if lab[i, j] != target or not inside[i, j] or not (dist[i, j] < best):
+                    continue
+                if (i != x0 or j != x1) and not segment_inside(x0, x1, i, j, inside):
+                    continue
+                best = dist[i, j]
+                bi = i
+                bj = j
+        if bi >= 0:
+            break
     return bi, bj
 
 
@@ -256,8 +264,49 @@ def _lower_pixel(dist, lab, inside, target, pi, pj, reach):
     return bi, bj
 
 
+@njit(cache=True, inline="always")
+def _u_at(x0, x1, dist, lab, target, n0, n1):
+    """``U`` at ``(x0, x1)``, bilinear over the target cell's pixels (inf if none)."""
+    i0 = min(max(int(np.floor(x0)), 0), max(n0 - 2, 0))
+    j0 = min(max(int(np.floor(x1)), 0), max(n1 - 2, 0))
+    fi = x0 - i0
+    fj = x1 - j0
+    v = 0.0
+    wsum = 0.0
+    for di in range(2):
+        ii = min(i0 + di, n0 - 1)
+        wi = fi if di == 1 else 1.0 - fi
+        for dj in range(2):
+            jj = min(j0 + dj, n1 - 1)
+            if lab[ii, jj] != target or not np.isfinite(dist[ii, jj]):
+                continue
+            w = wi * (fj if dj == 1 else 1.0 - fj)
+            v += w * dist[ii, jj]
+            wsum += w
+    return v / wsum if wsum > 0.0 else np.inf
+
+
 @njit(cache=True)
-def trace(flow, lab, dist, inside, target, si, sj, x0, x1, step, ball, reach, max_steps, out):
+def trace(
+    flow,
+    lab,
+    dist,
+    inside,
+    h00,
+    h01,
+    h11,
+    spacing,
+    target,
+    si,
+    sj,
+    x0,
+    x1,
+    step,
+    ball,
+    reach,
+    max_steps,
+    out,
+):
     """Trace ``γ' = flow(γ)`` from ``(x0, x1)`` to the seed ``(si, sj)`` of cell ``target``.
 
     Midpoint (RK2) steps of ``step`` pixels with the masked bilinear flow,
@@ -298,6 +347,12 @@ def trace(flow, lab, dist, inside, target, si, sj, x0, x1, step, ball, reach, ma
     p0 = np.inf  # previous position
     p1 = np.inf
     reached = False
+    # The descent must make progress in U: after two steps that did not lower
+    # the interpolated U enough (a cycle along the grid's border or a wall, a
+    # meander), the next move is one of discrete descent.
+    u_best = _u_at(x0, x1, dist, lab, target, n0, n1)
+    u_here = u_best
+    stall = 0
     for _ in range(max_steps):
         d0 = si - x0
         d1 = sj - x1
@@ -328,7 +383,8 @@ def trace(flow, lab, dist, inside, target, si, sj, x0, x1, step, ball, reach, ma
             b1 = d1 / r
             z0 = x0 + h * b0
             z1 = x1 + h * b1
-        if not segment_inside(x0, x1, z0, z1, inside):
+        ok = stall < 2
+        if ok and not segment_inside(x0, x1, z0, z1, inside):
             # The bilinear flow cuts a wall's corner: slide along the wall with
             # the larger axis component of the step, then the other.
             ok = False
@@ -344,21 +400,39 @@ def trace(flow, lab, dist, inside, target, si, sj, x0, x1, step, ball, reach, ma
                     z1 = c1
                     ok = True
                     break
-            if not ok:
-                # Blocked both ways: one move of discrete descent of U, from a
-                # pixel centre next to the point, then the continuous descent resumes.
-                pi, pj = _entry_pixel(x0, x1, dist, lab, inside, target)
-                if pi < 0:
-                    break
-                bi, bj = _lower_pixel(dist, lab, inside, target, pi, pj, reach)
-                if bi < 0:
-                    break
-                if pi != x0 or pj != x1:
-                    out[m, 0] = pi
-                    out[m, 1] = pj
-                    m += 1
-                z0 = float(bi)
-                z1 = float(bj)
+        if not ok:
+            # Blocked both ways, or no progress: one move of discrete descent
+            # of U from a pixel centre next to the point, then the continuous
+            # descent resumes.
+            pi, pj = _entry_pixel(x0, x1, dist, lab, inside, target)
+            if pi < 0:
+                break
+            bi, bj = _lower_pixel(dist, lab, inside, target, pi, pj, reach)
+            if bi < 0:
+                break
+            if pi != x0 or pj != x1:
+                out[m, 0] = pi
+                out[m, 1] = pj
+                m += 1
+            z0 = float(bi)
+            z1 = float(bj)
+        uz = _u_at(z0, z1, dist, lab, target, n0, n1)
+        # Along the true geodesic U falls by the step's metric length; a step
+        # losing less than a third of it runs across the geodesic (a meander
+        # where the discrete flow flips, at a jump of the metric).
+        ci = min(max(int(np.floor(x0 + 0.5)), 0), n0 - 1)
+        cj = min(max(int(np.floor(x1 + 0.5)), 0), n1 - 1)
+        e0 = z0 - x0
+        e1 = z1 - x1
+        ds = spacing * np.sqrt(
+            max(h00[ci, cj] * e0 * e0 + 2.0 * h01[ci, cj] * e0 * e1 + h11[ci, cj] * e1 * e1, 0.0)
+        )
+        if uz < u_best - 1e-12 and uz <= u_here - ds / 3.0:
+            u_best = uz
+            stall = 0
+        else:
+            stall += 1
+        u_here = uz
         p0 = x0
         p1 = x1
         x0 = z0
@@ -422,3 +496,69 @@ def polyline_length(path, h00, h01, h11, spacing):
                 c += w * h11[ii, jj]
         total += np.sqrt(max(a * d0 * d0 + 2.0 * b * d0 * d1 + c * d1 * d1, 0.0))
     return total * spacing
+
+
+@njit(cache=True, inline="always")
+def _segment_length(a0, a1, b0, b1, h00, h01, h11):
+    """Metric length of the segment ``a -> b`` (pixels) in 1/4 px pieces.
+
+    Each piece takes the tensor of the pixel nearest to its middle: a pixel's
+    tensor holds over its square, as in the scheme, so a jump of the metric
+    stays a jump (a bilinear blend of two anisotropic tensors would be cheap
+    in every direction and make chords across the jump look short).
+    """
+    n0 = h00.shape[0]
+    n1 = h00.shape[1]
+    d0 = b0 - a0
+    d1 = b1 - a1
+    k = max(int(np.ceil(4.0 * np.sqrt(d0 * d0 + d1 * d1))), 1)
+    total = 0.0
+    for t in range(k):
+        f = (t + 0.5) / k
+        i = min(max(int(np.floor(a0 + f * d0 + 0.5)), 0), n0 - 1)
+        j = min(max(int(np.floor(a1 + f * d1 + 0.5)), 0), n1 - 1)
+        q = h00[i, j] * d0 * d0 + 2.0 * h01[i, j] * d0 * d1 + h11[i, j] * d1 * d1
+        total += np.sqrt(max(q, 0.0)) / k
+    return total
+
+
+@njit(cache=True)
+def shortcut(path, inside, h00, h01, h11, window, out):
+    """Shorten a traced polyline where a straight segment inside the domain is shorter.
+
+    From each kept point, the farthest point at most ``window`` points ahead
+    whose straight segment lies in the domain and is no longer, in the metric,
+    than the traced part it replaces becomes the next kept point. Every path
+    is at least as long as the distance, so this only removes the detours a
+    discrete descent makes (meanders where the flow flips at a jump of the
+    metric, staircases of the pixel descent); the ends are kept. Writes the
+    kept points to ``out`` and returns their number.
+    """
+    L = path.shape[0]
+    cum = np.empty(L)
+    cum[0] = 0.0
+    for s in range(L - 1):
+        cum[s + 1] = cum[s] + _segment_length(
+            path[s, 0], path[s, 1], path[s + 1, 0], path[s + 1, 1], h00, h01, h11
+        )
+    out[0, 0] = path[0, 0]
+    out[0, 1] = path[0, 1]
+    m = 1
+    i = 0
+    while i < L - 1:
+        nxt = i + 1
+        for j in range(min(L - 1, i + window), i + 1, -1):
+            traced = cum[j] - cum[i]
+            if traced <= 0.0:
+                continue
+            direct = _segment_length(path[i, 0], path[i, 1], path[j, 0], path[j, 1], h00, h01, h11)
+            if direct <= traced * (1.0 - 1e-9) and segment_inside(
+                path[i, 0], path[i, 1], path[j, 0], path[j, 1], inside
+            ):
+                nxt = j
+                break
+        out[m, 0] = path[nxt, 0]
+        out[m, 1] = path[nxt, 1]
+        m += 1
+        i = nxt
+    return m

@@ -33,6 +33,10 @@ __all__ = ["geodesic", "descent_field", "path_length"]
 
 _LAMBDA_MIN: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
+#: How many traced points ahead a straightening shortcut may reach (at the
+#: default step of 1/2 px, 32 px): bounds the cost per point.
+SHORTCUT_WINDOW = 64
+
 
 def _lambda_min(metric: Metric) -> float:
     """Smallest eigenvalue of ``H`` over the grid (cached per metric)."""
@@ -174,6 +178,10 @@ def geodesic(prop, point, *, seed: int | None = None, flow=None, step: float = 0
         np.ascontiguousarray(lab),
         np.ascontiguousarray(dist),
         np.ascontiguousarray(inside),
+        np.ascontiguousarray(prop.metric.h00),
+        np.ascontiguousarray(prop.metric.h01),
+        np.ascontiguousarray(prop.metric.h11),
+        float(prop.spacing),
         target,
         float(s[0]),
         float(s[1]),
@@ -192,7 +200,28 @@ def geodesic(prop, point, *, seed: int | None = None, flow=None, step: float = 0
             RuntimeWarning,
             stacklevel=2,
         )
-    return out[:m].copy()
+    # Straighten the detours of the descent, then give the path its step again.
+    kept = np.empty((m, 2))
+    k = K.shortcut(
+        out[:m],
+        np.ascontiguousarray(inside),
+        np.ascontiguousarray(prop.metric.h00),
+        np.ascontiguousarray(prop.metric.h01),
+        np.ascontiguousarray(prop.metric.h11),
+        SHORTCUT_WINDOW,
+        kept,
+    )
+    return _densify(kept[:k], step)
+
+
+def _densify(path: np.ndarray, step: float) -> np.ndarray:
+    """The polyline with points added so that no segment is longer than ``step``."""
+    seg = np.diff(path, axis=0)
+    n = np.maximum(np.ceil(np.hypot(seg[:, 0], seg[:, 1]) / step).astype(np.int64), 1)
+    idx = np.repeat(np.arange(len(seg)), n)
+    frac = (np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n)) / np.repeat(n, n)
+    pts = path[idx] + frac[:, None] * seg[idx]
+    return np.vstack([pts, path[-1:]])
 
 
 def path_length(metric: Metric, path, spacing: float = 1.0) -> float:
