@@ -619,6 +619,21 @@ def inside_fraction(mask: np.ndarray, pts: np.ndarray) -> np.ndarray:
     )
 
 
+def is_inside(mask: np.ndarray, pts: np.ndarray) -> np.ndarray:
+    """Whether each point of ``pts`` (n, 2) lies in the domain of ``mask``.
+
+    The definition used by the geodesic properties (docs/design.md,
+    "Conventions"): inside when the nearest pixel is a domain pixel, or when
+    :func:`inside_fraction` is ≥ 0.5 (the domain's side of the half-pixel
+    contour). Seeds, whose nearest pixel is in the domain, are inside; so is
+    the corner between two diagonal domain pixels; a one-pixel wall is not.
+    """
+    n0, n1 = mask.shape
+    ci = np.clip(np.floor(pts[:, 0] + 0.5).astype(int), 0, n0 - 1)
+    cj = np.clip(np.floor(pts[:, 1] + 0.5).astype(int), 0, n1 - 1)
+    return mask[ci, cj] | (inside_fraction(mask, pts) >= 0.5 - 1e-9)
+
+
 def densify(path: np.ndarray, step: float = 0.1) -> np.ndarray:
     """The polyline's points plus points every ``step`` px along its segments."""
     pts = [path[:1]]
@@ -653,7 +668,7 @@ def make_geo(p: dict):
     prop : anigeo.Propagation
     target : ndarray, shape (2,)
         A reached point (subpixel with ``p["subpixel"]``), inside the domain
-        in the sense of :func:`inside_fraction`.
+        in the sense of :func:`is_inside`.
     ratio : float
         The anisotropy ratio of the field.
     """
@@ -670,9 +685,7 @@ def make_geo(p: dict):
     t = reached[int(rng.integers(len(reached)))].astype(float)
     if p["subpixel"]:
         t2 = np.clip(t + rng.uniform(-0.45, 0.45, 2), 0, np.array(shape) - 1)
-        if mask is None or (
-            mask[tuple(np.rint(t2).astype(int))] and inside_fraction(mask, t2[None])[0] >= 0.5
-        ):
+        if mask is None or (mask[tuple(np.rint(t2).astype(int))] and is_inside(mask, t2[None])[0]):
             t = t2
     return prop, t, ratio
 
@@ -684,7 +697,7 @@ def check_geo(p: dict) -> dict:
     -------
     dict
         ``geo.inside``: every polyline point and every point 0.1 px apart on
-        its segments is inside (:func:`inside_fraction` ≥ 0.5); ``geo.length``:
+        its segments is inside (:func:`is_inside`); ``geo.length``:
         metric length within ``GEO_RTOL · U + GEO_ATOL_PX · √λmax`` of
         ``U(target)``; ``geo.ends``: the path starts at the target and ends
         at a seed.
@@ -700,8 +713,7 @@ def check_geo(p: dict) -> dict:
     out["geo.ends"] = _fail(bool(ends), f"path runs {path[0]} -> {path[-1]}")
     if prop.domain is not None:
         dense = densify(path)
-        f = inside_fraction(prop.domain, dense)
-        bad = f < 0.5 - 1e-9
+        bad = ~is_inside(prop.domain, dense)
         if bad.any():
             out["geo.inside"] = (
                 f"{bad.sum()} of {len(dense)} samples outside, first {dense[bad][0].round(2)} "
@@ -712,11 +724,135 @@ def check_geo(p: dict) -> dict:
     u = float(prop.distance[tuple(np.rint(t).astype(int))])
     L = metric_length(prop.metric, path, prop.spacing)
     lmax = eig_range(prop.metric)[1]
-    tol = GEO_RTOL * u + GEO_ATOL_PX * math.sqrt(lmax) * prop.spacing
-    out["geo.length"] = _fail(
-        abs(L - u) <= tol, f"length {L:.4g} vs U {u:.4g} (tol {tol:.3g}, target {t.round(2)})"
+    # The scheme's own error at the target, |U - U_fine|, from a march on a
+    # grid REFINE times finer (tensors and mask held over each pixel's square,
+    # as the coarse scheme and metric_length read them): on coarse, strongly
+    # anisotropic grids U itself can be far from any path's length.
+    u_fine = refined_distance(prop, t)
+    scheme = abs(u - u_fine) if np.isfinite(u_fine) else 0.0
+    atol = GEO_ATOL_PX * math.sqrt(lmax) * prop.spacing
+    tol = GEO_RTOL * u + atol + scheme
+    ok = abs(L - u) <= tol
+    msg = (
+        f"length {L:.4g} vs U {u:.4g}, U on a {REFINE}x finer grid {u_fine:.4g} "
+        f"(tol {tol:.3g}, target {t.round(2)})"
     )
+    if not ok and L > u:
+        # Where an anisotropic metric jumps, the scheme's U lies below the
+        # length of every path (docs/design.md, "Jumps of the metric"): then
+        # the path is held to the shortest path on a fine graph instead.
+        ref = (
+            graph_distance(
+                prop.metric,
+                prop.seeds[int(prop.labels[tuple(np.rint(t).astype(int))])],
+                t,
+                prop.domain,
+            )
+            * prop.spacing
+        )
+        ok = L <= (1 + GEO_RTOL) * ref + atol
+        msg += f", shortest path on a {GRAPH_REFINE}x graph {ref:.4g}"
+    out["geo.length"] = _fail(ok, msg)
     return out
+
+
+#: Refinement and reach (fine pixels) of :func:`graph_distance`'s graph.
+GRAPH_REFINE = 4
+GRAPH_REACH = 4
+
+
+def graph_distance(metric, source, target, mask=None) -> float:
+    """Length (pixels) of the shortest path from ``source`` to ``target`` on a fine graph.
+
+    An upper bound on the infimum of path lengths that converges to it: nodes
+    on a lattice ``GRAPH_REFINE`` times finer than the pixels, joined by every
+    primitive offset up to ``GRAPH_REACH`` fine pixels, each edge weighted by
+    its length under the tensor of the pixel each of 24 sample points falls in
+    (tensors held over their pixel squares, as the scheme reads them); edges
+    with a sample outside the domain (:func:`is_inside`) are dropped. Slow
+    (scipy's Dijkstra on ~50 edges per fine node); for small grids.
+    """
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import dijkstra
+
+    n0, n1 = metric.shape
+    r = GRAPH_REFINE
+    f0, f1 = n0 * r, n1 * r
+    xs = (np.arange(f0) + 0.5) / r - 0.5
+    ys = (np.arange(f1) + 0.5) / r - 0.5
+    X, Y = np.meshgrid(xs, ys, indexing="ij")
+    idx = np.arange(f0 * f1).reshape(f0, f1)
+    q = GRAPH_REACH
+    offsets = [
+        (a, b)
+        for a in range(-q, q + 1)
+        for b in range(-q, q + 1)
+        if (a, b) != (0, 0) and math.gcd(abs(a), abs(b)) == 1
+    ]
+    ns = 24
+    rows, cols, wts = [], [], []
+    for a, b in offsets:
+        src = (slice(max(0, -a), f0 - max(0, a)), slice(max(0, -b), f1 - max(0, b)))
+        dst = (slice(max(0, a), f0 - max(0, -a)), slice(max(0, b), f1 - max(0, -b)))
+        px, py = X[src], Y[src]
+        dx, dy = a / r, b / r
+        w = np.zeros(px.shape)
+        keep = np.ones(px.shape, dtype=bool)
+        for tt in (np.arange(ns) + 0.5) / ns:
+            qx, qy = px + tt * dx, py + tt * dy
+            ci = np.clip(np.floor(qx + 0.5).astype(int), 0, n0 - 1)
+            cj = np.clip(np.floor(qy + 0.5).astype(int), 0, n1 - 1)
+            e = metric.h00[ci, cj] * dx * dx + 2 * metric.h01[ci, cj] * dx * dy
+            e = e + metric.h11[ci, cj] * dy * dy
+            w += np.sqrt(np.maximum(e, 0.0)) / ns
+            if mask is not None:
+                pts = np.stack([qx.ravel(), qy.ravel()], axis=1)
+                keep &= is_inside(mask, pts).reshape(px.shape)
+        rows.append(idx[src][keep])
+        cols.append(idx[dst][keep])
+        wts.append(w[keep])
+    graph = coo_matrix(
+        (np.concatenate(wts), (np.concatenate(rows), np.concatenate(cols))),
+        shape=(f0 * f1, f0 * f1),
+    ).tocsr()
+
+    def node(p):
+        i = int(np.clip(np.floor((p[0] + 0.5) * r), 0, f0 - 1))
+        j = int(np.clip(np.floor((p[1] + 0.5) * r), 0, f1 - 1))
+        return idx[i, j]
+
+    d = dijkstra(graph, indices=node(np.asarray(source, float)))
+    # The nodes nearest the two points are up to half a fine pixel off them.
+    return float(d[node(np.asarray(target, float))])
+
+
+#: Refinement of the reference march that measures the scheme's error.
+REFINE = 4
+
+
+def refined_distance(prop, t: np.ndarray) -> float:
+    """``U(t)`` of the same problem on a grid ``REFINE`` times finer.
+
+    Each pixel becomes ``REFINE x REFINE`` pixels with its tensor and mask
+    value; pixel centre ``i`` of the coarse grid sits at ``REFINE i + (REFINE -
+    1) / 2`` on the fine one, whose spacing is ``spacing / REFINE``.
+    """
+    from anigeo import Metric, fast_marching
+
+    r = REFINE
+    comps = [
+        np.repeat(np.repeat(a, r, 0), r, 1)
+        for a in (prop.metric.h00, prop.metric.h01, prop.metric.h11)
+    ]
+    fine = Metric(np.stack(comps, axis=-1))
+    mask = None
+    if prop.domain is not None:
+        mask = np.repeat(np.repeat(prop.domain, r, 0), r, 1)
+    off = (r - 1) / 2.0
+    seeds = prop.seeds * r + off
+    fp = fast_marching(fine, seeds, domain=mask, spacing=prop.spacing / r, factoring=0)
+    ti, tj = (int(round(v * r + off)) for v in t)
+    return float(fp.distance[min(ti, fine.shape[0] - 1), min(tj, fine.shape[1] - 1)])
 
 
 # --------------------------------------------------------------------------- sampling

@@ -173,8 +173,9 @@ def test_geodesic_goes_around_a_wall_near_the_seed():
     prop = fast_marching(Metric.constant(np.eye(2), (30, 30)), [[5, 10]], domain=dom)
     g = geodesic(prop, (5, 20))
     assert np.array_equal(g[0], [5, 20]) and np.array_equal(g[-1], [5, 10])
-    ii, jj = np.floor(g + 0.5).astype(int).T
-    assert dom[ii, jj].all()
+    from anigeo.marching._geodesic_kernels import segment_inside
+
+    assert all(segment_inside(*g[k], *g[k + 1], dom) for k in range(len(g) - 1))
     assert g[:, 0].max() > 24  # around the wall's end
     u = prop.distance[5, 20]
     assert abs(path_length(prop.metric, g) - u) < 0.05 * u

@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from ._kernels import _pop_root, _sift_up
+
 
 @njit(cache=True, inline="always")
 def _flow_at(x0, x1, flow, lab, target, n0, n1, si, sj):
@@ -116,12 +118,18 @@ def _along_border(x0, x1, b0, b1, n0, n1):
 
 @njit(cache=True, inline="always")
 def _pix_in(x0, x1, inside, n0, n1):
-    """Whether ``(x0, x1)`` lies in the domain: the mask, bilinear, is at least 1/2.
+    """Whether ``(x0, x1)`` lies in the domain (docs/design.md, "Conventions").
 
-    That region is bounded by the half-pixel contour between pixel centres,
-    the curve :meth:`anigeo.Domain.from_mask` traces; the corner between two
-    diagonal domain pixels is on it, a one-pixel wall is outside.
+    Inside means: the nearest pixel is a domain pixel, or the mask,
+    interpolated bilinearly, is at least 1/2 there (inside the half-pixel
+    contour that :meth:`anigeo.Domain.from_mask` traces). Seeds and start
+    points, whose nearest pixel is in the domain, are inside; so is the
+    corner between two diagonal domain pixels; a one-pixel wall is not.
     """
+    ci = min(max(int(np.floor(x0 + 0.5)), 0), n0 - 1)
+    cj = min(max(int(np.floor(x1 + 0.5)), 0), n1 - 1)
+    if inside[ci, cj]:
+        return True
     i0 = min(max(int(np.floor(x0)), 0), max(n0 - 2, 0))
     j0 = min(max(int(np.floor(x1)), 0), max(n1 - 2, 0))
     i1 = min(i0 + 1, n0 - 1)
@@ -170,25 +178,33 @@ def _piece_min(a0, a1, d0, d1, t0, t1, inside, n0, n1):
 def segment_inside(a0, a1, b0, b1, inside):
     """Whether the whole segment ``a -> b`` lies in the domain (:func:`_pix_in`).
 
-    Exact: the segment is cut where it crosses the grid lines, and the
-    quadratic the bilinear mask makes on each piece is minimised.
+    Exact: the segment is cut where it crosses the lines of pixel centres and
+    of pixel edges (a half-pixel lattice), so that each piece has one nearest
+    pixel and lies in one bilinear cell; a piece is inside when its nearest
+    pixel is, or when the quadratic the bilinear mask makes on it stays at
+    1/2 or above.
     """
     n0 = inside.shape[0]
     n1 = inside.shape[1]
     d0 = b0 - a0
     d1 = b1 - a1
-    # Next grid-line crossings along each axis, merged in order of t.
-    s0 = 1.0 if d0 > 0 else -1.0
-    s1 = 1.0 if d1 > 0 else -1.0
-    k0 = np.floor(a0) + 1.0 if d0 > 0 else np.ceil(a0) - 1.0
-    k1 = np.floor(a1) + 1.0 if d1 > 0 else np.ceil(a1) - 1.0
+    # Next half-lattice crossings along each axis, merged in order of t.
+    s0 = 0.5 if d0 > 0 else -0.5
+    s1 = 0.5 if d1 > 0 else -0.5
+    k0 = (np.floor(2.0 * a0) + 1.0) / 2.0 if d0 > 0 else (np.ceil(2.0 * a0) - 1.0) / 2.0
+    k1 = (np.floor(2.0 * a1) + 1.0) / 2.0 if d1 > 0 else (np.ceil(2.0 * a1) - 1.0) / 2.0
     t = 0.0
     while t < 1.0:
         n0t = (k0 - a0) / d0 if d0 != 0.0 else np.inf
         n1t = (k1 - a1) / d1 if d1 != 0.0 else np.inf
         tn = min(n0t, n1t, 1.0)
-        if tn > t and _piece_min(a0, a1, d0, d1, t, tn, inside, n0, n1) < 0.5 - 1e-12:
-            return False
+        if tn > t:
+            tm = 0.5 * (t + tn)
+            ci = min(max(int(np.floor(a0 + tm * d0 + 0.5)), 0), n0 - 1)
+            cj = min(max(int(np.floor(a1 + tm * d1 + 0.5)), 0), n1 - 1)
+            if not inside[ci, cj]:
+                if _piece_min(a0, a1, d0, d1, t, tn, inside, n0, n1) < 0.5 - 1e-12:
+                    return False
         if n0t <= tn:
             k0 += s0
         if n1t <= tn:
@@ -357,7 +373,7 @@ def trace(
         d0 = si - x0
         d1 = sj - x1
         r = np.sqrt(d0 * d0 + d1 * d1)
-        if r <= ball and segment_inside(x0, x1, si, sj, inside):
+        if r < ball and segment_inside(x0, x1, si, sj, inside):
             reached = True
             break
         if r == 0.0:
@@ -452,7 +468,7 @@ def trace(
         while pi >= 0 and m < cap:
             d0 = si - pi
             d1 = sj - pj
-            if d0 * d0 + d1 * d1 <= ball * ball and segment_inside(pi, pj, si, sj, inside):
+            if d0 * d0 + d1 * d1 < ball * ball and segment_inside(pi, pj, si, sj, inside):
                 reached = True
                 break
             pi, pj = _lower_pixel(dist, lab, inside, target, pi, pj, reach)
@@ -562,3 +578,126 @@ def shortcut(path, inside, h00, h01, h11, window, out):
         m += 1
         i = nxt
     return m
+
+
+@njit(cache=True)
+def path_metric_length(path, h00, h01, h11):
+    """Metric length (pixels) of a polyline, pixel tensors held over their squares."""
+    total = 0.0
+    for s in range(path.shape[0] - 1):
+        total += _segment_length(
+            path[s, 0], path[s, 1], path[s + 1, 0], path[s + 1, 1], h00, h01, h11
+        )
+    return total
+
+
+@njit(cache=True)
+def graph_path(dist, lab, inside, h00, h01, h11, target, si, sj, ball, x0, x1, offsets, ulim, out):
+    """Shortest path to the seed on the graph of straight pixel-to-pixel segments.
+
+    The fallback of :func:`trace` where the descent's path is far longer than
+    ``U``: Dijkstra over the pixels of the target cell with ``U <= ulim`` (a
+    geodesic only descends ``U``), joined by the ``offsets`` (primitive
+    integer vectors up to the stencil's reach, so that every direction the
+    scheme resolves is an edge) whose segment lies in the domain, each edge
+    weighted by its metric length. It starts from the pixels next to
+    ``(x0, x1)``; the seed is one more node, joined to every pixel of its
+    exact ball with a clear straight segment. Works on a window (the caller crops the
+    arrays). Writes the polyline, ``(x0, x1)`` to the seed, into ``out`` and
+    returns its length in points (0 if no path was found).
+    """
+    n0 = lab.shape[0]
+    n1 = lab.shape[1]
+    n = n0 * n1
+    g = np.full(n, np.inf)
+    parent = np.full(n, -1, dtype=np.int64)
+    pos = np.full(n, -1, dtype=np.int32)
+    done = np.zeros(n, dtype=np.bool_)
+    hk = np.empty(n)
+    hv = np.empty(n, dtype=np.int64)
+    size = 0
+    for i in range(max(int(np.floor(x0)) - 1, 0), min(int(np.ceil(x0)) + 1, n0 - 1) + 1):
+        for j in range(max(int(np.floor(x1)) - 1, 0), min(int(np.ceil(x1)) + 1, n1 - 1) + 1):
+            if lab[i, j] != target or not inside[i, j] or not (dist[i, j] <= ulim):
+                continue
+            if (i != x0 or j != x1) and not segment_inside(x0, x1, i, j, inside):
+                continue
+            p = i * n1 + j
+            c = _segment_length(x0, x1, i, j, h00, h01, h11)
+            if c < g[p]:
+                g[p] = c
+                if pos[p] >= 0:
+                    _sift_up(hk, hv, pos, pos[p], c, p)
+                else:
+                    _sift_up(hk, hv, pos, size, c, p)
+                    size += 1
+    goal = -1
+    best = np.inf
+    while size > 0:
+        p = hv[0]
+        if g[p] >= best:
+            break
+        _pop_root(hk, hv, pos, size)
+        size -= 1
+        done[p] = True
+        pi = p // n1
+        pj = p - pi * n1
+        d0 = si - pi
+        d1 = sj - pj
+        if d0 * d0 + d1 * d1 < ball * ball and segment_inside(pi, pj, si, sj, inside):
+            # The seed is one more node, reached from every pixel of the ball:
+            # the search ends when no pixel left can beat the best total.
+            c = g[p] + _segment_length(pi, pj, si, sj, h00, h01, h11)
+            if c < best:
+                best = c
+                goal = p
+        for k in range(offsets.shape[0]):
+            qi = pi + offsets[k, 0]
+            qj = pj + offsets[k, 1]
+            if qi < 0 or qi >= n0 or qj < 0 or qj >= n1:
+                continue
+            q = qi * n1 + qj
+            if done[q] or lab[qi, qj] != target or not inside[qi, qj]:
+                continue
+            if not (dist[qi, qj] <= ulim):
+                continue
+            c = g[p] + _segment_length(pi, pj, qi, qj, h00, h01, h11)
+            if c < g[q] and segment_inside(pi, pj, qi, qj, inside):
+                g[q] = c
+                parent[q] = p
+                if pos[q] >= 0:
+                    _sift_up(hk, hv, pos, pos[q], c, q)
+                else:
+                    _sift_up(hk, hv, pos, size, c, q)
+                    size += 1
+    if goal < 0:
+        return 0
+    # Walk back from the goal, then reverse into out: (x0, x1), pixels..., seed.
+    cnt = 0
+    p = goal
+    while p >= 0:
+        cnt += 1
+        p = parent[p]
+    if cnt + 2 > out.shape[0]:
+        return 0
+    out[0, 0] = x0
+    out[0, 1] = x1
+    p = goal
+    for t in range(cnt, 0, -1):
+        out[t, 0] = p // n1
+        out[t, 1] = p - (p // n1) * n1
+        p = parent[p]
+    out[cnt + 1, 0] = si
+    out[cnt + 1, 1] = sj
+    return cnt + 2
+
+
+def primitive_offsets(radius: int) -> np.ndarray:
+    """Integer vectors ``(a, b)``, ``max(|a|, |b|) <= radius``, with ``gcd(a, b) = 1``."""
+    out = [
+        (a, b)
+        for a in range(-radius, radius + 1)
+        for b in range(-radius, radius + 1)
+        if (a, b) != (0, 0) and np.gcd(a, b) == 1
+    ]
+    return np.array(out, dtype=np.int64)

@@ -6,9 +6,11 @@ the propagation's upwind flow is quantised to the stencil directions and bends
 paths by more than a pixel), interpolated bilinearly from the pixels of the
 target seed's cell only, with midpoint steps of at most half a pixel.
 
-The path stays in the domain: where the mask, interpolated bilinearly, is at
-least 1/2 (inside the half-pixel contour that :meth:`anigeo.Domain.from_mask`
-traces), each step checked exactly. A step that would cut a wall's corner
+The path stays in the domain, each step checked exactly: a point is inside
+when its nearest pixel is a domain pixel or the mask, interpolated
+bilinearly, is at least 1/2 there (inside the half-pixel contour that
+:meth:`anigeo.Domain.from_mask` traces), so seeds are inside and walls one
+pixel thin are not. A step that would cut a wall's corner
 slides along the wall, and where no step can move, the path goes on by
 discrete descent of ``U`` over the cell's pixels. Within the seed's exact
 ball (:attr:`Propagation.seed_balls`, where fast marching uses the exact
@@ -25,13 +27,14 @@ import weakref
 
 import numpy as np
 
-from .._validate import grid_spacing
+from .._validate import grid_spacing, keyword_only
 from ..metric import Metric
 from . import _geodesic_kernels as K
 
 __all__ = ["geodesic", "descent_field", "path_length"]
 
 _LAMBDA_MIN: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+_LAMBDA_MAX: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 #: How many traced points ahead a straightening shortcut may reach (at the
 #: default step of 1/2 px, 32 px): bounds the cost per point.
@@ -46,6 +49,16 @@ def _lambda_min(metric: Metric) -> float:
         lam = 0.5 * (a + c) - np.sqrt(0.25 * (a - c) ** 2 + b * b)
         v = float(max(lam.min(), 1e-300))
         _LAMBDA_MIN[metric] = v
+    return v
+
+
+def _lambda_max(metric: Metric) -> float:
+    """Largest eigenvalue of ``H`` over the grid (cached per metric)."""
+    v = _LAMBDA_MAX.get(metric)
+    if v is None:
+        a, b, c = metric.h00, metric.h01, metric.h11
+        v = float((0.5 * (a + c) + np.sqrt(0.25 * (a - c) ** 2 + b * b)).max())
+        _LAMBDA_MAX[metric] = v
     return v
 
 
@@ -188,11 +201,27 @@ def geodesic(prop, point, *, seed: int | None = None, flow=None, step: float = 0
         x0,
         x1,
         step,
-        float(prop.seed_balls[target]),
+        _straight_ball(prop.seed_balls[target]),
         int(np.ceil(prop.stencil.reach)),
         max_steps,
         out,
     )
+    m_ = prop.metric
+    comps = tuple(np.ascontiguousarray(a) for a in (m_.h00, m_.h01, m_.h11))
+    path = _straighten(out[:m], inside, comps)
+    h = prop.spacing
+    length = K.path_metric_length(path, *comps) * h
+    if not reached or length > DETOUR_RATIO * u0 + np.sqrt(_lambda_max(m_)) * h:
+        # The descent lost its way. Where an anisotropic metric jumps, U can lie
+        # below the length of every path (design.md, "Jumps of the metric"), so
+        # its gradient points along no path: the shortest path on the graph of
+        # straight segments, within the cell's sublevel set of U, if shorter.
+        alt = _graph_path(prop, lab, dist, inside, comps, target, s, (x0, x1), u0)
+        if alt is not None:
+            alt = _straighten(alt, inside, comps)
+            alt_length = K.path_metric_length(alt, *comps) * h
+            if not reached or alt_length < length:
+                path, length, reached = alt, alt_length, True
     if not reached:
         warnings.warn(
             f"geodesic from {(x0, x1)} did not reach seed {target} inside the domain; "
@@ -200,18 +229,73 @@ def geodesic(prop, point, *, seed: int | None = None, flow=None, step: float = 0
             RuntimeWarning,
             stacklevel=2,
         )
-    # Straighten the detours of the descent, then give the path its step again.
-    kept = np.empty((m, 2))
-    k = K.shortcut(
-        out[:m],
-        np.ascontiguousarray(inside),
-        np.ascontiguousarray(prop.metric.h00),
-        np.ascontiguousarray(prop.metric.h01),
-        np.ascontiguousarray(prop.metric.h11),
-        SHORTCUT_WINDOW,
-        kept,
+    return _densify(path, step)
+
+
+#: A descent whose metric length exceeds ``DETOUR_RATIO · U`` (plus two pixels'
+#: worth) is checked against the graph shortest path (:func:`_graph_path`).
+DETOUR_RATIO = 1.1
+
+
+def _straight_ball(ball: float) -> float:
+    """Radius within which the path may run straight to the seed (strict ``<``).
+
+    The exact ball holds the pixel centres nearer than ``ball``; a straight
+    segment from a point nearer than ``ball - 1/√2`` only crosses the squares
+    of such pixels, whose tensors are the seed's. The 1.5 px minimum ball is
+    kept as it is: its 8 pixels always take the frozen value.
+    """
+    return float(ball) if ball <= 1.5 else max(float(ball) - 0.5 * np.sqrt(2.0), 1.5)
+
+
+def _straighten(path: np.ndarray, inside: np.ndarray, comps) -> np.ndarray:
+    """The polyline with its detours cut by straight in-domain chords (K.shortcut)."""
+    kept = np.empty((path.shape[0], 2))
+    k = K.shortcut(np.ascontiguousarray(path), inside, *comps, SHORTCUT_WINDOW, kept)
+    return kept[:k]
+
+
+def _graph_path(prop, lab, dist, inside, comps, target, s, start, u0):
+    """:func:`K.graph_path` on the window of the cell's pixels with ``U <= 1.05 U(start) + 1``."""
+    ulim = 1.05 * u0 + prop.spacing
+    sub = (lab == target) & (dist <= ulim)
+    if not sub.any():
+        return None
+    ii = np.flatnonzero(sub.any(axis=1))
+    jj = np.flatnonzero(sub.any(axis=0))
+    n0, n1 = prop.shape
+    pts = np.array([start, s])
+    i0 = max(int(min(ii[0], np.floor(pts[:, 0].min()))) - 1, 0)
+    i1 = min(int(max(ii[-1], np.ceil(pts[:, 0].max()))) + 2, n0)
+    j0 = max(int(min(jj[0], np.floor(pts[:, 1].min()))) - 1, 0)
+    j1 = min(int(max(jj[-1], np.ceil(pts[:, 1].max()))) + 2, n1)
+    win = (slice(i0, i1), slice(j0, j1))
+    reach = max(int(np.ceil(prop.stencil.reach)), 1)
+    offsets = _OFFSETS.get(reach)
+    if offsets is None:
+        offsets = _OFFSETS.setdefault(reach, K.primitive_offsets(reach))
+    out = np.empty(((i1 - i0) * (j1 - j0) + 2, 2))
+    cnt = K.graph_path(
+        np.ascontiguousarray(dist[win]),
+        np.ascontiguousarray(lab[win]),
+        np.ascontiguousarray(inside[win]),
+        *(np.ascontiguousarray(c[win]) for c in comps),
+        target,
+        float(s[0] - i0),
+        float(s[1] - j0),
+        _straight_ball(prop.seed_balls[target]),
+        float(start[0] - i0),
+        float(start[1] - j0),
+        offsets,
+        ulim,
+        out,
     )
-    return _densify(kept[:k], step)
+    if cnt == 0:
+        return None
+    return out[:cnt] + np.array([i0, j0], dtype=np.float64)
+
+
+_OFFSETS: dict = {}
 
 
 def _densify(path: np.ndarray, step: float) -> np.ndarray:
@@ -224,7 +308,8 @@ def _densify(path: np.ndarray, step: float) -> np.ndarray:
     return np.vstack([pts, path[-1:]])
 
 
-def path_length(metric: Metric, path, spacing: float = 1.0) -> float:
+@keyword_only("spacing", after=2)
+def path_length(metric: Metric, path, *, spacing: float = 1.0) -> float:
     """Metric length of a polyline (paper eq. 1), ``H`` interpolated bilinearly.
 
     Parameters
