@@ -386,11 +386,20 @@ row("grouping_metric", "eps nan", lambda: dsn.grouping_metric(image(), eps=NAN),
 row("isotropic_image_metric", "kind", lambda: dsn.isotropic_image_metric(image(), kind="x"), E, "k")
 row(
     "isotropic_image_metric",
-    "epsilon 0",
-    lambda: dsn.isotropic_image_metric(image(), epsilon=0),
+    "floor 0",
+    lambda: dsn.isotropic_image_metric(image(), floor=0),
     E,
-    r"epsilon",
+    r"floor",
 )
+row(
+    "image_size_metric",
+    "h order",
+    lambda: dsn.image_size_metric(image(), h_min=5, h_max=1),
+    E,
+    "h_max",
+)
+row("image_size_metric", "h_min 0", lambda: dsn.image_size_metric(image(), h_min=0), E, "h_min")
+row("image_size_metric", "1d", lambda: dsn.image_size_metric(np.ones(5)), E, "image")
 row("medial_axis_metric", "empty", lambda: dsn.medial_axis_metric(np.zeros((N, N), bool)), E, "ma")
 row(
     "medial_axis_metric",

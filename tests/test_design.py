@@ -241,14 +241,14 @@ def test_eigen_mapping_and_grouping_metric_are_cheap_along_curves():
 def test_isotropic_image_metric_kinds():
     img, dist, rad, _ = _line_image(64, 0.2)
     for kind in ("gradient", "bright"):
-        H = isotropic_image_metric(img, epsilon=0.05, kind=kind)
+        H = isotropic_image_metric(img, floor=0.05, kind=kind)
         w = np.sqrt(H.h00)
         assert np.allclose(H.h01, 0) and np.allclose(H.h00, H.h11)
         assert w[(dist < 0.5) & (rad < 20)].max() < 0.2 * w[dist > 15].min()
     with pytest.raises(ValueError, match="kind"):
-        isotropic_image_metric(img, epsilon=0.1, kind="nope")
-    with pytest.raises(ValueError, match="epsilon"):
-        isotropic_image_metric(img, epsilon=0)
+        isotropic_image_metric(img, floor=0.1, kind="nope")
+    with pytest.raises(ValueError, match="floor"):
+        isotropic_image_metric(img, floor=0)
 
 
 # --------------------------------------------------------------------------- domains

@@ -1,10 +1,8 @@
 """anigeo: anisotropic geodesics on 2D grids (Bougleux, Peyré & Cohen, ECCV 2008)."""
 
-from .grouping.grouping import Curve, Grouping, fragment_endpoints, group
-from .marching.geodesics import geodesic, path_length
-from .marching.propagation import Propagation, fast_marching
-from .meshing.domain import Domain
-from .meshing.mesher import Mesh, mesh, mesh_quality
+from .grouping import Curve, Grouping, fragment_endpoints, group
+from .marching import Propagation, fast_marching, geodesic, path_length
+from .meshing import Domain, Mesh, mesh, mesh_quality
 from .metric import (
     Metric,
     TensorField,
@@ -13,14 +11,14 @@ from .metric import (
     confidence_region,
     eigen_mapping,
     grouping_metric,
+    image_size_metric,
     isotropic_image_metric,
     medial_axis_metric,
     parametric_surface_metric,
     structure_tensor,
     surface_metric,
 )
-from .voronoi.diagram import VoronoiDiagram, voronoi_diagram
-from .voronoi.sampling import farthest_point_sampling
+from .voronoi import VoronoiDiagram, farthest_point_sampling, voronoi_diagram
 
 __all__ = ["Metric", "TensorField", "Propagation", "fast_marching"]
 __all__ += ["VoronoiDiagram", "voronoi_diagram", "geodesic", "path_length"]  # paper §2
@@ -34,6 +32,7 @@ __all__ += [  # metric design (paper §3)
     "eigen_mapping",
     "grouping_metric",
     "isotropic_image_metric",
+    "image_size_metric",
     "medial_axis_metric",
     "boundary_distance_metric",
     "surface_metric",

@@ -239,3 +239,15 @@ def keyword_only(*names: str, after: int):
         return inner
 
     return wrap
+
+
+def region_mask(domain):
+    """The boolean mask of a ``domain`` argument: an ``anigeo.Domain`` or a mask.
+
+    Every function taking a ``domain`` accepts both (docs/design.md,
+    "Conventions"); a Domain is recognised by its ``mask`` attribute, since
+    the meshing package that defines it comes after the callers.
+    """
+    if domain is not None and not isinstance(domain, np.ndarray) and hasattr(domain, "mask"):
+        return domain.mask
+    return domain

@@ -10,13 +10,7 @@ import numpy as np
 
 from ..io import OutputSet, load_image, load_metric, parse_point, read_points_csv
 from ..marching.propagation import fast_marching
-from ..metric import Metric
-
-
-def image_cost_metric(img: np.ndarray, epsilon: float, invert: bool) -> Metric:
-    """Isotropic metric ``W = ε + f`` from a gray image ``f`` in [0, 1] (``1 - f`` if inverted)."""
-    f = 1.0 - img if invert else img
-    return Metric.isotropic(epsilon + np.clip(f, 0.0, None))
+from ..metric import Metric, isotropic_image_metric
 
 
 def load_metric_input(path: str, epsilon: float, invert: bool) -> Metric:
@@ -25,7 +19,9 @@ def load_metric_input(path: str, epsilon: float, invert: bool) -> Metric:
         return load_metric(path)
     if epsilon <= 0:
         raise ValueError(f"--epsilon must be > 0, got {epsilon}")
-    return image_cost_metric(load_image(path, as_gray=True), epsilon, invert)
+    # W = epsilon + f, with f the gray image rescaled to [0, 1] (1 - f with --invert).
+    kind = "bright" if invert else "dark"
+    return isotropic_image_metric(load_image(path, as_gray=True), floor=epsilon, kind=kind)
 
 
 def gather_seeds(seed: tuple[str, ...], seeds_file: str | None) -> np.ndarray:

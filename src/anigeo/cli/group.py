@@ -125,7 +125,7 @@ def group_cmd(
             sigma_grad=sigma_grad,
             eps=eps,
             eta=eta,
-            epsilon=epsilon,
+            iso_floor=epsilon,
             stop_ratio=stop_ratio,
         )
 

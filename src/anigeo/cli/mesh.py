@@ -38,38 +38,20 @@ def load_domain(path: str, spacing: float):
     return Domain.from_mask(mask, spacing)
 
 
-def image_mesh_metric(img: np.ndarray, spacing: float) -> Metric:
-    """Metric for approximating an image: short edges across its edges.
-
-    ``H = I / h_max² + (1/h_min² - 1/h_max²) G / max tr G`` with ``G`` the
-    smoothed gradient tensor ``∇f ∇fᵀ * G_σ``; ``h_max`` is an eighth of the
-    image and ``h_min`` two pixels (physical units).
-    """
-    from ..metric import structure_tensor
-
-    T = structure_tensor(img, sigma=2.0)
-    tr = T.h00 + T.h11
-    g00, g01, g11 = tr - T.h00, -T.h01, tr - T.h11  # ∇f∇fᵀ = tr(T) I - T
-    scale = max(float((g00 + g11).max()), 1e-300)
-    hmax = max(img.shape) / 8 * spacing
-    hmin = 2.0 * spacing
-    k = (1 / hmin**2 - 1 / hmax**2) / scale
-    base = 1 / hmax**2
-    return Metric(np.stack([base + k * g00, k * g01, base + k * g11], axis=-1))
-
-
 def build_metric(spec: str, domain, spacing: float) -> Metric:
     if spec == "uniform":
         return Metric.constant(np.eye(2), domain.shape)
     if spec == "medial":
         from ..metric import medial_axis_metric
 
-        return medial_axis_metric(domain.mask)
+        return medial_axis_metric(domain.mask, spacing=spacing)
     if spec.startswith("image:"):
         img = load_image(spec[len("image:") :], as_gray=True)
         if img.shape != domain.shape:
             raise ValueError(f"--metric image has shape {img.shape}, the domain {domain.shape}")
-        return image_mesh_metric(img, spacing)
+        from ..metric import image_size_metric
+
+        return image_size_metric(img, spacing=spacing)
     if spec.lower().endswith(".npz"):
         m = load_metric(spec)
         if m.shape != domain.shape:

@@ -15,7 +15,7 @@ Metrics:
     ``ψ(μ) = 1 / (η + |μ|)``. Geodesics prefer to run along the curves, so
     points link with good continuation.
 ``"isotropic"``
-    Cohen's minimal-path baseline (:func:`anigeo.design.isotropic_image_metric`):
+    Cohen's minimal-path baseline (:func:`anigeo.isotropic_image_metric`):
     ``H = W² Id`` with a cost ``W`` low on bright curve pixels.
 ``"euclidean"``
     The Euclidean Delaunay triangulation (``scipy.spatial.Delaunay``) with
@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._validate import grid_spacing, positive_number
+from .._validate import grid_spacing, positive_number, renamed_arguments
 from ..marching.propagation import fast_marching
 from ..metric import Metric
 from ..voronoi import voronoi_diagram
@@ -102,12 +102,12 @@ class Grouping:
     candidate_edges : ndarray int, shape (E, 2)
         The Delaunay edges ``(i, j)``, ``i < j``, sorted by increasing length.
     candidate_lengths : ndarray float64, shape (E,)
-        Their lengths ``d(x_i, x_j)``, physical units (Euclidean pixels for
-        the Euclidean method).
+        Their lengths ``d(x_i, x_j)``, physical units (pixels x ``spacing``;
+        for the Euclidean method, Euclidean lengths x ``spacing``).
     edges : ndarray int, shape (K, 2)
         The kept edges, ``i < j``, in their order of insertion (Table 1).
     lengths : ndarray float64, shape (K,)
-        Their geodesic lengths.
+        Their geodesic lengths, physical units.
     curves : list of Curve
         The connected components of the kept edges with at least two points.
     isolated : ndarray int
@@ -371,7 +371,7 @@ def euclidean_delaunay_edges(points) -> tuple[np.ndarray, np.ndarray]:
     return edges.astype(np.int64), lengths
 
 
-def _build_metric(img, method, sigma, sigma_grad, eps, eta, epsilon, iso_kind) -> Metric:
+def _build_metric(img, method, sigma, sigma_grad, eps, eta, iso_floor, iso_kind) -> Metric:
     from .. import metric as design
 
     kw = {"sigma": sigma}
@@ -379,7 +379,7 @@ def _build_metric(img, method, sigma, sigma_grad, eps, eta, epsilon, iso_kind) -
         kw["sigma_grad"] = sigma_grad
     if method == "anisotropic":
         return design.grouping_metric(img, eps=eps, eta=eta, **kw)
-    return design.isotropic_image_metric(img, epsilon=epsilon, kind=iso_kind, **kw)
+    return design.isotropic_image_metric(img, floor=iso_floor, kind=iso_kind, **kw)
 
 
 def _join_paths(indices, closed, paths) -> np.ndarray:
@@ -394,6 +394,7 @@ def _join_paths(indices, closed, paths) -> np.ndarray:
 
 
 # --------------------------------------------------------------------------- public
+@renamed_arguments(epsilon="iso_floor")
 def group(
     image,
     points,
@@ -403,7 +404,7 @@ def group(
     sigma_grad: float | None = 1.5,
     eps: float = 0.05,
     eta: float = 0.005,
-    epsilon: float = 0.05,
+    iso_floor: float = 0.05,
     iso_kind: str = "gradient",
     spacing: float = 1.0,
     stop_ratio: float | None = None,
@@ -434,8 +435,10 @@ def group(
     eta : float
         ``η`` of the eigenvalue mapping ``ψ(μ) = 1 / (η + |μ|)`` (eq. 9), in the
         units of the (normalised) structure tensor; smaller is more anisotropic.
-    epsilon : float
-        Floor of the isotropic baseline's cost ``W`` (``metric="isotropic"``).
+    iso_floor : float
+        Floor of the isotropic baseline's cost ``W`` (``metric="isotropic"``;
+        ``floor`` of :func:`anigeo.isotropic_image_metric`). Formerly
+        ``epsilon``, which still works this release, with a warning.
     iso_kind : {"gradient", "bright", "dark"}
         Cost of the isotropic baseline (see
         :func:`anigeo.design.isotropic_image_metric`): low on strong pooled
@@ -472,7 +475,7 @@ def group(
         method, H = metric, None
     else:
         raise ValueError(f"metric must be one of {METHODS} or an anigeo.Metric, got {metric!r}")
-    for name, v in (("sigma", sigma), ("eta", eta), ("epsilon", epsilon)):
+    for name, v in (("sigma", sigma), ("eta", eta), ("iso_floor", iso_floor)):
         if not (_is_number(v) and v > 0):
             raise ValueError(f"{name} must be a positive number, got {v!r}")
     spacing = grid_spacing(spacing)
@@ -490,7 +493,7 @@ def group(
         clen = clen * float(spacing)
     else:
         if H is None:
-            H = _build_metric(img, method, sigma, sigma_grad, eps, eta, epsilon, iso_kind)
+            H = _build_metric(img, method, sigma, sigma_grad, eps, eta, iso_floor, iso_kind)
         prop = fast_marching(H, pts, spacing=spacing)
         vor = voronoi_diagram(prop)
         cand = np.asarray(vor.edges, dtype=np.int64).reshape(-1, 2)

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validate import as_bool_mask, grid_spacing, positive_number
+from .._validate import as_bool_mask, grid_spacing, positive_number, region_mask
 from ..metric import Metric
 from . import _kernels as K
 
@@ -635,8 +635,9 @@ def fast_marching(
         Seed points ``(i, j)`` in pixel units; they may lie between pixel
         centres but must lie in ``[0, n0-1] x [0, n1-1]`` and their nearest
         pixel in the domain.
-    domain : bool ndarray, shape (n0, n1), optional
-        Pixels that may be entered. Pixels outside are ``inf`` / label ``-1``.
+    domain : Domain or bool ndarray, shape (n0, n1), optional
+        Pixels that may be entered (a :class:`anigeo.Domain` gives its mask).
+        Pixels outside are ``inf`` / label ``-1``.
         Paths are 4-connected at least; a stencil offset whose segment
         crosses an outside pixel is never used (the pixel gets the
         8-neighbour update instead), so walls one pixel thin block too.
@@ -678,7 +679,7 @@ def fast_marching(
     """
     metric = check_metric(metric)
     h = check_spacing(spacing)
-    dom = check_domain(domain, metric.shape)
+    dom = check_domain(region_mask(domain), metric.shape)
     pts = check_points(seeds, metric.shape, dom)
     if factoring is None:
         factoring = FACTORING_FRACTION * max(metric.shape) if pts.shape[0] == 1 else 0.0

@@ -12,6 +12,7 @@ from .image import (
     confidence_region,
     eigen_mapping,
     grouping_metric,
+    image_size_metric,
     isotropic_image_metric,
     structure_tensor,
 )
@@ -29,6 +30,7 @@ __all__ = [
     "eigen_mapping",
     "grouping_metric",
     "isotropic_image_metric",
+    "image_size_metric",
     "medial_axis_metric",
     "boundary_distance_metric",
     "surface_metric",

@@ -21,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 from scipy import ndimage
 
+from .._validate import grid_spacing, renamed_arguments
 from ._common import _as_field, _as_image, _gradient, _positive, _psd
 from .completion import complete_tensor_field
 from .tensor import Metric, TensorField
@@ -31,6 +32,7 @@ __all__ = [
     "eigen_mapping",
     "grouping_metric",
     "isotropic_image_metric",
+    "image_size_metric",
 ]
 
 
@@ -208,10 +210,11 @@ def grouping_metric(
 
 
 # --------------------------------------------------------------------------- isotropic
+@renamed_arguments(epsilon="floor")
 def isotropic_image_metric(
     image,
     *,
-    epsilon: float = 0.05,
+    floor: float = 0.05,
     kind: str = "gradient",
     sigma: float = 2.0,
     sigma_grad: float = 1.0,
@@ -221,9 +224,10 @@ def isotropic_image_metric(
     Parameters
     ----------
     image : array_like, shape (n0, n1) or (n0, n1, c)
-    epsilon : float
+    floor : float
         ``ε > 0``, the floor that keeps ``W`` finite and bounds the cost ratio
-        (about ``1/ε`` between cheapest and dearest pixel).
+        (about ``1/ε`` between cheapest and dearest pixel). Formerly
+        ``epsilon``, which still works this release, with a warning.
     kind : {"gradient", "bright", "dark"}
         ``"gradient"`` (edge-attracting, polarity free):
         ``W = 1 / (ε + g / max g)`` with ``g = sqrt(G_σ * |∇f|²)``, the pooled
@@ -243,7 +247,7 @@ def isotropic_image_metric(
         The distance solves ``|∇U| = W``: ``W`` is a cost per pixel of length.
     """
     img = _as_image(image)
-    e = _positive(epsilon, "epsilon")
+    e = _positive(floor, "floor")
     if kind == "gradient":
         T = structure_tensor(img, sigma=sigma, sigma_grad=sigma_grad)
         g = np.sqrt(T.h00 + T.h11)
@@ -257,3 +261,49 @@ def isotropic_image_metric(
     else:
         raise ValueError(f"kind must be 'gradient', 'bright' or 'dark', got {kind!r}")
     return Metric.isotropic(W)
+
+
+def image_size_metric(
+    image,
+    *,
+    h_min: float | None = None,
+    h_max: float | None = None,
+    sigma: float = 2.0,
+    spacing: float = 1.0,
+) -> Metric:
+    """A metric for meshing that approximates an image: short edges across its edges.
+
+    ``H = Id / h_max² + (1/h_min² - 1/h_max²) G / max tr G`` with
+    ``G = ∇f ∇fᵀ`` pooled over ``sigma`` (``tr(T) Id - T`` for the structure
+    tensor ``T`` of eq. 8, whose first eigenvector runs along the edges): unit
+    length ``h_max`` in flat regions and along edges, down to ``h_min``
+    across the strongest edge (exactly ``h_min`` where ``G`` is rank one).
+
+    Parameters
+    ----------
+    image : array_like, shape (n0, n1) or (n0, n1, c)
+    h_min, h_max : float, optional
+        Unit lengths across the strongest edge and in flat parts, physical
+        units; by default two pixels and an eighth of the image's larger side.
+    sigma : float
+        Pooling of the gradient tensor, pixels.
+    spacing : float
+        Physical size of a pixel; the metric is per physical unit.
+
+    Returns
+    -------
+    Metric, shape (n0, n1)
+    """
+    img = _as_image(image)
+    sp = grid_spacing(spacing)
+    hi = max(img.shape[:2]) / 8 * sp if h_max is None else _positive(h_max, "h_max")
+    lo = 2.0 * sp if h_min is None else _positive(h_min, "h_min")
+    if hi < lo:
+        raise ValueError(f"h_max must be >= h_min, got h_min={lo!r}, h_max={hi!r}")
+    T = structure_tensor(img, sigma=sigma)
+    tr = T.h00 + T.h11
+    g00, g01, g11 = tr - T.h00, -T.h01, tr - T.h11
+    scale = max(float((g00 + g11).max()), 1e-300)
+    k = (1 / lo**2 - 1 / hi**2) / scale
+    base = 1 / hi**2
+    return Metric(np.stack([base + k * g00, k * g01, base + k * g11], axis=-1))

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 from scipy import ndimage
 
+from .._validate import grid_spacing
 from ._common import _as_mask, _positive, _psd
 from .image import structure_tensor
 from .tensor import Metric, TensorField
@@ -40,6 +41,7 @@ def medial_axis_metric(
     across: float = 4.0,
     sigma: float = 2.0,
     min_size: float = 1.0,
+    spacing: float = 1.0,
 ) -> Metric:
     """A metric stretched along the medial axis of a domain (paper Fig. 9).
 
@@ -63,14 +65,19 @@ def medial_axis_metric(
         ``α`` of the smoothed tangent tensor) the ratio falls to
         ``1 + (a - 1) α``.
     size : float, optional
-        Constant ``h_across`` in pixels. By default it follows the local width:
-        ``h_across = 2R / across``.
+        Constant ``h_across``, physical units (pixels x ``spacing``). By default
+        it follows the local width: ``h_across = 2R / across``.
     across : float
         Number of unit lengths across the local width when ``size`` is None.
     sigma : float
         Pooling of the direction field and smoothing of ``R``, pixels.
     min_size : float
-        Floor of ``h_across``, pixels (thin parts of the domain).
+        Floor of ``h_across``, physical units (thin parts of the domain).
+    spacing : float
+        Physical size of a pixel. The metric is per physical unit (a pixel
+        step ``e`` has length ``spacing · sqrt(eᵀ H e)``, as in
+        :func:`anigeo.fast_marching`), so meshes at ``size="unit"`` are the
+        same in pixels whatever the spacing.
 
     Returns
     -------
@@ -88,7 +95,8 @@ def medial_axis_metric(
         raise ValueError(f"aspect must be >= 1, got {aspect!r}")
     acr = _positive(across, "across")
     s = _positive(sigma, "sigma", allow_zero=True)
-    hmin = _positive(min_size, "min_size")
+    sp = grid_spacing(spacing)
+    hmin = _positive(min_size, "min_size") / sp  # pixels from here on
     # A False frame makes the grid border part of the boundary.
     padded = np.pad(m, 1, constant_values=False)
     # skimage breaks ties at random unless given a seed: fix it, so that the metric
@@ -109,12 +117,12 @@ def medial_axis_metric(
     alpha = conf.anisotropy()
     theta = conf.orientation()
     if size is not None:
-        h_across = np.full(m.shape, _positive(size, "size"))
+        h_across = np.full(m.shape, _positive(size, "size") / sp)
     else:
         h_across = 2.0 * R / acr
     h_across = np.maximum(h_across, hmin)
     h_along = h_across * (1.0 + (a - 1.0) * alpha)
-    return _metric_from_lengths(theta, h_along, h_across)
+    return _metric_from_lengths(theta, h_along * sp, h_across * sp)
 
 
 def boundary_distance_metric(
@@ -125,11 +133,12 @@ def boundary_distance_metric(
     growth: float = 0.2,
     aspect: float = 1.0,
     border_is_wall: bool = True,
+    spacing: float = 1.0,
 ) -> Metric:
     """A metric graded by the distance to the walls of a domain.
 
     The unit length across the walls is ``h(x) = min(h_max, h_min + growth · d(x))``
-    with ``d`` the Euclidean distance (pixels) to the nearest pixel outside
+    with ``d`` the Euclidean distance (physical units) to the nearest pixel outside
     ``mask``: small elements near the walls, growing linearly (rate
     ``growth``) toward the interior.
 
@@ -138,7 +147,8 @@ def boundary_distance_metric(
     mask : array_like bool, shape (n0, n1)
         The domain (True inside); it needs at least one wall pixel.
     h_min, h_max : float
-        Unit lengths at the wall and far from it, pixels, ``0 < h_min <= h_max``.
+        Unit lengths at the wall and far from it, physical units (pixels x
+        ``spacing``), ``0 < h_min <= h_max``.
     growth : float
         ``dh/dd`` (dimensionless, >= 0).
     aspect : float
@@ -148,6 +158,8 @@ def boundary_distance_metric(
     border_is_wall : bool
         Count the grid border as a wall (needed when ``mask`` has no False
         pixel).
+    spacing : float
+        Physical size of a pixel; the metric is per physical unit.
 
     Returns
     -------
@@ -165,13 +177,14 @@ def boundary_distance_metric(
     a = _positive(aspect, "aspect")
     if a < 1:
         raise ValueError(f"aspect must be >= 1, got {aspect!r}")
+    sp = grid_spacing(spacing)
     if border_is_wall:
         d = ndimage.distance_transform_edt(np.pad(m, 1, constant_values=False))[1:-1, 1:-1]
     else:
         if m.all():
             raise ValueError("mask has no wall pixel (all True) and border_is_wall is False")
         d = ndimage.distance_transform_edt(m)
-    h = np.minimum(hi, lo + g * d)
+    h = np.minimum(hi, lo + g * d * sp)
     if a == 1:
         return Metric.isotropic(1.0 / h)
     # The wall normal is the gradient of d; its tensor is sign-free across the medial axis.

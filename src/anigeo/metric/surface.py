@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._validate import grid_spacing
+from .._validate import grid_spacing, keyword_only
 from ._common import _as_image, _first_bad
 from .tensor import Metric
 
@@ -12,7 +12,8 @@ __all__ = ["surface_metric", "parametric_surface_metric"]
 
 
 # --------------------------------------------------------------------------- surfaces
-def surface_metric(z, spacing: float = 1.0) -> Metric:
+@keyword_only("spacing", after=1)
+def surface_metric(z, *, spacing: float = 1.0) -> Metric:
     """First fundamental form of a height field: ``H = Id + ∇z ∇zᵀ`` (paper Fig. 1, right).
 
     Parameters
@@ -37,7 +38,8 @@ def surface_metric(z, spacing: float = 1.0) -> Metric:
     return Metric._from_components(1.0 + gi * gi, gi * gj, 1.0 + gj * gj, "surface metric")
 
 
-def parametric_surface_metric(X, spacing: float = 1.0) -> Metric:
+@keyword_only("spacing", after=1)
+def parametric_surface_metric(X, *, spacing: float = 1.0) -> Metric:
     """First fundamental form of a parametrised surface ``(i, j) → X(i, j) ∈ R³``.
 
     ``H = [[X_i·X_i, X_i·X_j], [X_i·X_j, X_j·X_j]]`` with ``X_i = ∂X/∂i``

@@ -20,6 +20,7 @@ import numbers
 
 import numpy as np
 
+from .._validate import region_mask
 from ..marching.propagation import (
     Propagation,
     check_domain,
@@ -221,7 +222,8 @@ def farthest_point_sampling(
     max_distance : float, optional
         Stop once the largest distance is ≤ this (physical units; the paper's
         ``U*``). At least one of ``count`` and ``max_distance`` is required.
-    domain : bool ndarray, shape (n0, n1), optional
+    domain : Domain or bool ndarray, shape (n0, n1), optional
+        Where seeds may go (a :class:`anigeo.Domain` gives its mask).
     start : array_like, shape (2,) or (k, 2), optional
         First seed(s), pixel units, with distinct nearest pixels. Default: the
         grid centre (or the domain pixel nearest to it).
@@ -277,7 +279,7 @@ def farthest_point_sampling(
         if not np.isfinite(max_distance) or max_distance <= 0:
             raise ValueError(f"max_distance must be a positive finite number, got {max_distance}")
     metric = check_metric(metric)
-    dom = check_domain(domain, metric.shape)
+    dom = check_domain(region_mask(domain), metric.shape)
     pts = _default_start(metric.shape, dom) if start is None else start
     pts = check_points(pts, metric.shape, dom, name="start")
     if count is not None and pts.shape[0] > count:
