@@ -1,5 +1,6 @@
 """anigeo: anisotropic geodesics on 2D grids (Bougleux, Peyré & Cohen, ECCV 2008)."""
 
+from ._version import __version__ as __version__  # re-exported: anigeo.__version__
 from .grouping.grouping import Curve, Grouping, fragment_endpoints, group
 from .marching.geodesics import geodesic, path_length
 from .marching.propagation import Propagation, fast_marching
@@ -39,4 +40,3 @@ __all__ += [  # metric design (paper §3)
     "surface_metric",
     "parametric_surface_metric",
 ]
-__version__ = "0.1.0"

@@ -542,6 +542,24 @@ def _header_order(cells: list[str], where: str, lineno: int) -> tuple[int, int]:
     )
 
 
+def mesh_file_format(path) -> str:
+    """The meshio format that writes ``path``, read from its extension.
+
+    Raises
+    ------
+    ValueError
+        For an extension meshio does not know; the message names the path.
+    """
+    import meshio
+
+    path = Path(path)
+    ext = path.suffix.lower()
+    fmts = meshio.extension_to_filetypes.get(ext)
+    if not fmts:
+        raise ValueError(f"unknown mesh file extension {ext!r} for {str(path)!r}")
+    return fmts[0]
+
+
 def save_array(path, array) -> None:
     """Write an array as ``.npy`` atomically."""
     with atomic_write(path, suffix=".npy") as tmp:

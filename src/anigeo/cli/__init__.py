@@ -17,7 +17,7 @@ import sys
 
 import click
 
-from .. import __version__
+from .._version import __version__
 from ..io import Terminated
 
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import click
 import numpy as np
 
-from ..io import OutputSet, load_image, load_metric
+from ..io import OutputSet, load_image, load_metric, mesh_file_format
 from ..metric import Metric
 from .core import overwrite_option, show_progress
 
@@ -158,9 +158,7 @@ def mesh_cmd(
     if size is None and rho is None and metric_spec != "uniform":
         size = "unit"  # designed metrics ask for unit edges
     out = Path(out)
-    from ..meshing.mesher import _meshio_format
-
-    _meshio_format(out)  # fail on a bad extension before the work
+    mesh_file_format(out)  # fail on a bad extension before the work
     png_path = out.with_name(out.name + ".png")
     outs = OutputSet(
         [out, png_path],

@@ -231,7 +231,7 @@ class Mesh:
         """
         import meshio
 
-        from ..io import atomic_write
+        from ..io import atomic_write, mesh_file_format
 
         path = Path(path)
         xy = self.image_xy()
@@ -261,20 +261,10 @@ class Mesh:
             fmt = "gmsh22"
         try:
             with atomic_write(path) as tmp:
-                meshio.write(tmp, m, file_format=fmt or _meshio_format(path))
+                meshio.write(tmp, m, file_format=fmt or mesh_file_format(path))
         except (KeyError, meshio.WriteError) as exc:
             raise ValueError(f"cannot write mesh to {str(path)!r}: {exc}") from None
         return path
-
-
-def _meshio_format(path: Path) -> str:
-    import meshio
-
-    ext = path.suffix.lower()
-    fmts = meshio.extension_to_filetypes.get(ext)
-    if not fmts:
-        raise ValueError(f"unknown mesh file extension {ext!r} for {str(path)!r}")
-    return fmts[0]
 
 
 # ============================================================================ validity
