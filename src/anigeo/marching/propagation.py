@@ -18,6 +18,7 @@ import numpy as np
 from .._validate import as_bool_mask, grid_spacing, positive_number
 from ..metric import Metric
 from . import _kernels as K
+from . import _stencil_kernels as SK
 
 __all__ = [
     "fast_marching",
@@ -152,7 +153,7 @@ class Stencil:
         # scheme's error, for 12 bytes per pixel less.
         weights = np.empty((n, 3), dtype=np.float32)
         status = np.empty(n, dtype=np.int8)
-        K.build_stencils(
+        SK.build_stencils(
             metric.h00.ravel(),
             metric.h01.ravel(),
             metric.h11.ravel(),
@@ -170,7 +171,7 @@ class Stencil:
                 else "is too badly conditioned: its Selling decomposition misses H⁻¹"
             )
             raise ValueError(f"metric at pixel {idx} {why}")
-        shared = bool(K.all_offsets_equal(offsets))
+        shared = bool(SK.all_offsets_equal(offsets))
         if shared:
             offsets = offsets[:1].copy()
             if (weights == weights[0]).all():
@@ -180,7 +181,7 @@ class Stencil:
         st = cls(
             (n0, n1), spacing, offsets, weights, np.empty(n, np.uint8), None, None, shared, blocked
         )
-        nblocked = K.init_state(
+        nblocked = SK.init_state(
             n0, n1, inside, offsets, st.ostride, weights, st.wstride, st.state0, blocked
         )
         if nblocked == 0:
@@ -193,7 +194,7 @@ class Stencil:
         else:
             if 6 * n >= 2**31:
                 raise ValueError(f"grid {metric.shape} is too large for the reverse table")
-            st.rptr, st.rent = K.build_reverse(
+            st.rptr, st.rent = SK.build_reverse(
                 n0, n1, st.offsets, st.weights, st.state0, st.blocked, st.bstride
             )
         return st

@@ -1,0 +1,274 @@
+"""Numba kernels that build the Selling stencils of a metric on a domain (DESIGN §3).
+
+Per pixel: the obtuse superbase of ``D = H⁻¹`` and Selling's weights
+(:func:`build_stencils`), the FALLBACK / NEARFB state bits where a stencil
+leaves the grid or the domain, the offsets whose segment crosses a wall
+(:func:`init_state`), and the reverse table the march reads
+(:func:`build_reverse`). The state bits are those of :mod:`._kernels`, which
+runs the march on these stencils. Nothing here checks its input.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from ._kernels import _NB8, FALLBACK, FAR, NEARFB, OUTSIDE, STATUS
+
+
+# --------------------------------------------------------------------------- Selling
+@njit(cache=True)
+def _selling_one(d00, d01, d11, off, wts):
+    """Obtuse superbase of ``D`` and Selling's decomposition ``D = Σ ρ_k v_k v_kᵀ``.
+
+    Writes the offsets ``v_k`` (3x2) into ``off`` and ``ρ_k`` into ``wts``.
+    Returns the number of reduction steps, or -1 if the reduction did not end.
+    """
+    a0, a1, b0, b1, c0, c1 = 1, 0, 0, 1, -1, -1
+    tol = 1e-13 * (d00 + d11)
+    steps = 0
+    while True:
+        sab = a0 * (d00 * b0 + d01 * b1) + a1 * (d01 * b0 + d11 * b1)
+        if sab > tol:
+            # (a, b, c) <- (-a, b, a - b)
+            c0, c1 = a0 - b0, a1 - b1
+            a0, a1 = -a0, -a1
+        else:
+            sbc = b0 * (d00 * c0 + d01 * c1) + b1 * (d01 * c0 + d11 * c1)
+            if sbc > tol:
+                a0, a1 = b0 - c0, b1 - c1
+                b0, b1 = -b0, -b1
+            else:
+                sac = a0 * (d00 * c0 + d01 * c1) + a1 * (d01 * c0 + d11 * c1)
+                if sac > tol:
+                    b0, b1 = a0 - c0, a1 - c1
+                    a0, a1 = -a0, -a1
+                else:
+                    break
+        steps += 1
+        if steps > 200:
+            return -1
+    sab = a0 * (d00 * b0 + d01 * b1) + a1 * (d01 * b0 + d11 * b1)
+    sbc = b0 * (d00 * c0 + d01 * c1) + b1 * (d01 * c0 + d11 * c1)
+    sac = a0 * (d00 * c0 + d01 * c1) + a1 * (d01 * c0 + d11 * c1)
+    # rho_k = -e_i.D.e_j for the pair (i, j) not containing k; v_k = e_k^perp
+    wts[0] = max(0.0, -sbc)
+    off[0, 0] = -a1
+    off[0, 1] = a0
+    wts[1] = max(0.0, -sac)
+    off[1, 0] = -b1
+    off[1, 1] = b0
+    wts[2] = max(0.0, -sab)
+    off[2, 0] = -c1
+    off[2, 1] = c0
+    return steps
+
+
+@njit(cache=True, parallel=True)
+def build_stencils(h00, h01, h11, spacing, offsets, weights, status):
+    """Selling stencils of ``D = H⁻¹`` for every pixel (two threads).
+
+    Parameters
+    ----------
+    h00, h01, h11 : float64 (n,)
+        Metric components, flattened.
+    spacing : float
+        Grid step ``h``; the weights are ``ρ_k / h²`` so that the update solves
+        ``Σ w_k (U - m_k)_+² = 1``.
+    offsets : int8 (n, 3, 2), out
+    weights : float32 (n, 3), out
+    status : int8 (n,), out
+        0 where the decomposition succeeded; 1 if the reduction did not end or
+        an offset is longer than 127; 2 if ``Σ ρ_k v_k v_kᵀ`` misses ``D`` by
+        more than 1e-9 relative.
+    """
+    n = h00.shape[0]
+    inv_h2 = 1.0 / (spacing * spacing)
+    nchunk = 64
+    for c in prange(nchunk):
+        off = np.empty((3, 2), dtype=np.int64)
+        wts = np.empty(3)
+        for p in range(c * n // nchunk, (c + 1) * n // nchunk):
+            a, cc, b = h00[p], h01[p], h11[p]
+            det = a * b - cc * cc
+            d00, d01, d11 = b / det, -cc / det, a / det
+            status[p] = 0
+            if _selling_one(d00, d01, d11, off, wts) < 0:
+                status[p] = 1
+                continue
+            r00 = 0.0
+            r01 = 0.0
+            r11 = 0.0
+            for k in range(3):
+                v0, v1 = off[k, 0], off[k, 1]
+                if v0 > 127 or v0 < -127 or v1 > 127 or v1 < -127:
+                    status[p] = 1
+                r00 += wts[k] * v0 * v0
+                r01 += wts[k] * v0 * v1
+                r11 += wts[k] * v1 * v1
+                offsets[p, k, 0] = v0
+                offsets[p, k, 1] = v1
+                weights[p, k] = wts[k] * inv_h2
+            err = abs(r00 - d00) + 2.0 * abs(r01 - d01) + abs(r11 - d11)
+            if err > 1e-9 * (d00 + d11):
+                status[p] = 2
+
+
+@njit(cache=True)
+def all_offsets_equal(offsets):
+    """Whether every pixel has the same three offsets (then one stencil serves all)."""
+    n = offsets.shape[0]
+    for p in range(1, n):
+        for k in range(3):
+            if offsets[p, k, 0] != offsets[0, k, 0] or offsets[p, k, 1] != offsets[0, k, 1]:
+                return False
+    return True
+
+
+# --------------------------------------------------------------------------- state, reverse
+@njit(cache=True, inline="always")
+def _closed_in(x0, x1, inside, n0, n1):
+    """Whether ``(x0, x1)`` lies in the closed unit square of a domain pixel."""
+    ia = min(max(int(np.ceil(x0 - 0.5)), 0), n0 - 1)
+    ib = min(max(int(np.floor(x0 + 0.5)), 0), n0 - 1)
+    ja = min(max(int(np.ceil(x1 - 0.5)), 0), n1 - 1)
+    jb = min(max(int(np.floor(x1 + 0.5)), 0), n1 - 1)
+    return (
+        inside[ia * n1 + ja] or inside[ia * n1 + jb] or inside[ib * n1 + ja] or inside[ib * n1 + jb]
+    )
+
+
+@njit(cache=True)
+def _crosses_wall(i, j, di, dj, inside, n0, n1, sat):
+    """Whether the segment from pixel ``(i, j)`` to ``(i + di, j + dj)`` leaves the domain.
+
+    The domain is the union of its pixels' closed squares. A summed-area table
+    of the outside pixels (``sat``) answers first whether the segment's box
+    holds any, so only segments near a wall are sampled (at 1/8 px).
+    """
+    i0, i1 = min(i, i + di), max(i, i + di)
+    j0, j1 = min(j, j + dj), max(j, j + dj)
+    w = n1 + 1
+    cnt = (
+        sat[(i1 + 1) * w + j1 + 1]
+        - sat[i0 * w + j1 + 1]
+        - sat[(i1 + 1) * w + j0]
+        + sat[i0 * w + j0]
+    )
+    if cnt == 0:
+        return False
+    k = int(np.ceil(8.0 * np.sqrt(di * di + dj * dj)))
+    for t in range(1, k):
+        f = t / k
+        if not _closed_in(i + f * di, j + f * dj, inside, n0, n1):
+            return True
+    return False
+
+
+@njit(cache=True)
+def init_state(n0, n1, inside, offsets, ostride, weights, wstride, state, blocked):
+    """OUTSIDE/FAR per pixel, FALLBACK where a stencil leaves the domain, NEARFB around those.
+
+    A stencil leaves the domain where an offset's end lies outside it, or where
+    the straight segment to that end crosses an outside pixel (a wall thinner
+    than the offset): ``blocked[p]`` gets bit ``2k + s`` for offset ``k`` and
+    sign ``2s - 1``, and the march never reads that neighbour. Returns the
+    number of pixels with a blocked offset.
+    """
+    sat = np.zeros((n0 + 1) * (n1 + 1), dtype=np.int32)
+    w = n1 + 1
+    for i in range(n0):
+        row = 0
+        for j in range(n1):
+            row += 0 if inside[i * n1 + j] else 1
+            sat[(i + 1) * w + j + 1] = sat[i * w + j + 1] + row
+    nblocked = 0
+    for i in range(n0):
+        for j in range(n1):
+            p = i * n1 + j
+            blocked[p] = 0
+            if not inside[p]:
+                state[p] = OUTSIDE
+                continue
+            st = FAR
+            po = p * ostride
+            pw = p * wstride
+            for k in range(3):
+                if weights[pw, k] == 0.0:
+                    continue
+                for s in range(2):
+                    sgn = 2 * s - 1
+                    di = sgn * offsets[po, k, 0]
+                    dj = sgn * offsets[po, k, 1]
+                    qi = i + di
+                    qj = j + dj
+                    if qi < 0 or qi >= n0 or qj < 0 or qj >= n1 or not inside[qi * n1 + qj]:
+                        st = FAR | FALLBACK
+                    elif max(abs(di), abs(dj)) > 1 and _crosses_wall(
+                        i, j, di, dj, inside, n0, n1, sat
+                    ):
+                        st = FAR | FALLBACK
+                        blocked[p] |= 1 << (2 * k + s)
+            state[p] = st
+            if blocked[p]:
+                nblocked += 1
+    for i in range(n0):
+        for j in range(n1):
+            p = i * n1 + j
+            if not (state[p] & FALLBACK):
+                continue
+            for t in range(8):
+                qi = i + _NB8[t, 0]
+                qj = j + _NB8[t, 1]
+                if 0 <= qi < n0 and 0 <= qj < n1:
+                    q = qi * n1 + qj
+                    if (state[q] & STATUS) != OUTSIDE:
+                        state[q] |= NEARFB
+    return nblocked
+
+
+@njit(cache=True)
+def build_reverse(n0, n1, offsets, weights, state, blocked, bstride):
+    """Reverse stencils: for each pixel ``x``, the pixels ``y`` whose update reads ``x``.
+
+    Returns ``(ptr, entries)``: CSR row pointers (int32, n + 1) and the entries
+    ``y - x`` as int8 pairs. The 8-neighbour fallback is not listed here (the
+    NEARFB bit covers it).
+    """
+    n = n0 * n1
+    ptr = np.zeros(n + 1, dtype=np.int32)
+    entries = np.empty((0, 2), dtype=np.int8)
+    fill = np.empty(0, dtype=np.int32)
+    for phase in range(2):  # 0: count, 1: fill
+        if phase == 1:
+            for p in range(n):
+                ptr[p + 1] += ptr[p]
+            entries = np.empty((ptr[n], 2), dtype=np.int8)
+            fill = ptr[:-1].copy()
+        for i in range(n0):
+            for j in range(n1):
+                y = i * n1 + j
+                if (state[y] & STATUS) == OUTSIDE:
+                    continue
+                for t in range(6):
+                    k = t >> 1
+                    if weights[y, k] == 0.0 or (blocked[y * bstride] >> t) & 1:
+                        continue
+                    sgn = 2 * (t & 1) - 1
+                    di = sgn * offsets[y, k, 0]
+                    dj = sgn * offsets[y, k, 1]
+                    xi = i + di
+                    xj = j + dj
+                    if xi < 0 or xi >= n0 or xj < 0 or xj >= n1:
+                        continue
+                    x = xi * n1 + xj
+                    if (state[x] & STATUS) == OUTSIDE:
+                        continue
+                    if phase == 0:
+                        ptr[x + 1] += 1
+                    else:
+                        e = fill[x]
+                        entries[e, 0] = -di
+                        entries[e, 1] = -dj
+                        fill[x] = e + 1
+    return ptr, entries
