@@ -1,4 +1,9 @@
-"""Input checks shared by the modules (masks, numbers, spacing), so each error reads the same."""
+"""Input checks shared by every package: masks, numbers, points, images, spacing.
+
+A base module: it imports nothing from anigeo, so every package may use it.
+Each check returns the normalised value and raises a TypeError or ValueError
+whose message names the argument (docs/design.md, "Conventions").
+"""
 
 from __future__ import annotations
 
@@ -79,6 +84,188 @@ def grid_spacing(value, name: str = "spacing") -> float:
             "(h², 1/h² and the float32 stencil weights must stay finite)"
         )
     return h
+
+
+#: Smallest grid side, in pixels, of an image or a mask: a 2x2 grid
+#: is the smallest with a finite difference along both axes and one 2x2 block
+#: (the Voronoi vertex candidate), so every stage has something to work on.
+MIN_GRID_SIDE = 2
+
+
+def grid_size(shape, name: str) -> None:
+    """Raise unless the grid ``shape`` is at least :data:`MIN_GRID_SIDE` pixels each way.
+
+    The one size rule for images and masks: 2x2 pixels or more.
+
+    Raises
+    ------
+    ValueError
+        Naming ``name`` and its shape.
+    """
+    if shape[0] < MIN_GRID_SIDE or shape[1] < MIN_GRID_SIDE:
+        side = MIN_GRID_SIDE
+        raise ValueError(f"{name} must be at least {side}x{side} pixels, got shape {tuple(shape)}")
+
+
+def first_index(bad: np.ndarray) -> tuple[int, ...]:
+    """Index (as a tuple of ints) of the first True entry of ``bad``, for messages."""
+    return tuple(int(v) for v in np.unravel_index(int(np.flatnonzero(bad)[0]), bad.shape))
+
+
+def image_array(image, name: str = "image", *, channels: bool = True) -> np.ndarray:
+    """A float64 array ``(n0, n1)`` or ``(n0, n1, c)``, finite, at least 2x2 pixels.
+
+    Booleans become 0/1; ``channels=False`` accepts 2-D arrays only. The size
+    rule is :func:`grid_size`'s.
+
+    Raises
+    ------
+    TypeError
+        Non-numeric or complex data.
+    ValueError
+        Another number of dimensions, fewer than 2x2 pixels, or a NaN / inf
+        (the message gives the first such pixel). All messages name ``name``.
+    """
+    try:
+        arr = np.asarray(image)
+    except Exception as exc:  # noqa: BLE001 - anything that numpy cannot read
+        raise TypeError(f"{name} must be an array, got {type(image).__name__}") from exc
+    if arr.dtype == bool:
+        arr = arr.astype(np.float64)
+    if arr.dtype == object or not np.issubdtype(arr.dtype, np.number):
+        raise TypeError(f"{name} must be a numeric array, got dtype {arr.dtype}")
+    if np.iscomplexobj(arr):
+        raise TypeError(f"{name} must be real, got dtype {arr.dtype}")
+    arr = arr.astype(np.float64, copy=False)
+    if channels and arr.ndim not in (2, 3):
+        raise ValueError(f"{name} must have shape (n0, n1) or (n0, n1, channels), got {arr.shape}")
+    if not channels and arr.ndim != 2:
+        raise ValueError(f"{name} must be a 2-D array (n0, n1), got shape {arr.shape}")
+    if arr.ndim == 3 and arr.shape[2] < 1:
+        raise ValueError(f"{name} must have at least one channel, got shape {arr.shape}")
+    grid_size(arr.shape, name)
+    fin = np.isfinite(arr) if arr.ndim == 2 else np.isfinite(arr).all(axis=2)
+    if not fin.all():
+        raise ValueError(f"{name} has a non-finite value (NaN or inf) at pixel {first_index(~fin)}")
+    return arr
+
+
+def grid_mask(mask, name: str = "mask") -> np.ndarray:
+    """:func:`as_bool_mask` of at least 2x2 pixels (the :func:`grid_size` rule)."""
+    m = as_bool_mask(mask, name)
+    grid_size(m.shape, name)
+    return m
+
+
+def domain_mask(domain, shape, name: str = "domain") -> np.ndarray | None:
+    """A non-empty boolean mask of the grid ``shape``, or None (the whole grid) for None.
+
+    Raises
+    ------
+    TypeError, ValueError
+        Another shape or dtype, or no True pixel; the message names ``name``.
+    """
+    if domain is None:
+        return None
+    d = np.asarray(domain)
+    if d.shape != tuple(shape):
+        raise ValueError(f"{name} has shape {d.shape}, expected the grid shape {tuple(shape)}")
+    d = as_bool_mask(d, name)
+    if not d.any():
+        raise ValueError(f"{name} is empty (no True pixel)")
+    return d
+
+
+_COUNT_WORDS = {1: "one", 2: "two", 3: "three"}
+
+
+def grid_points(
+    points,
+    shape,
+    *,
+    name: str = "seeds",
+    domain: np.ndarray | None = None,
+    min_count: int = 1,
+    min_gap: float = 0.0,
+    region: str = "grid",
+) -> np.ndarray:
+    """Points ``(k, 2)`` (or one ``(2,)``) as float64, in pixel units, inside the grid.
+
+    Parameters
+    ----------
+    points : array_like
+        ``(i, j)`` pairs; a single pair ``(2,)`` becomes ``(1, 2)``.
+    shape : (n0, n1)
+        The grid: every point lies in ``[0, n0 - 1] x [0, n1 - 1]``.
+    name : str
+        Argument name used in the messages.
+    domain : bool ndarray, optional
+        When given, each point's nearest pixel must be in it.
+    min_count : int
+        Fewest points accepted.
+    min_gap : float
+        When > 0, two points closer than this (pixels) are an error: the
+        grid cannot tell them apart.
+    region : str
+        What the grid is called in the messages ("grid", "image").
+
+    Raises
+    ------
+    TypeError, ValueError
+        Naming ``name`` and the first offending index (or pair of indices).
+    """
+    try:
+        pts = np.array(points, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be an array of (i, j) pairs, got {points!r}") from None
+    if pts.ndim == 1 and pts.shape[0] == 2:
+        pts = pts[None, :]
+    if pts.ndim != 2 or pts.shape[1] != 2:
+        raise ValueError(f"{name} must have shape (k, 2), got {pts.shape}")
+    if pts.shape[0] == 0:
+        raise ValueError(f"{name} is empty: give at least one (i, j) point")
+    if pts.shape[0] < min_count:
+        word = _COUNT_WORDS.get(min_count, str(min_count))
+        raise ValueError(f"{name}: give at least {word} points, got {pts.shape[0]}")
+    bad = ~np.isfinite(pts).all(axis=1)
+    if bad.any():
+        k = int(np.flatnonzero(bad)[0])
+        raise ValueError(f"{name}[{k}] = ({pts[k, 0]:g}, {pts[k, 1]:g}) is not finite")
+    n0, n1 = shape
+    out = (pts[:, 0] < 0) | (pts[:, 0] > n0 - 1) | (pts[:, 1] < 0) | (pts[:, 1] > n1 - 1)
+    if out.any():
+        k = int(np.flatnonzero(out)[0])
+        raise ValueError(
+            f"{name}[{k}] = ({pts[k, 0]:g}, {pts[k, 1]:g}) lies outside the {region} "
+            f"[0, {n0 - 1}] x [0, {n1 - 1}]"
+        )
+    if domain is not None:
+        near = np.rint(pts).astype(np.int64)
+        off = ~domain[near[:, 0], near[:, 1]]
+        if off.any():
+            k = int(np.flatnonzero(off)[0])
+            raise ValueError(
+                f"{name}[{k}] = ({pts[k, 0]:g}, {pts[k, 1]:g}) lies outside the domain"
+            )
+    if min_gap > 0 and pts.shape[0] > 1:
+        _check_gap(pts, min_gap, name)
+    return pts
+
+
+def _check_gap(pts: np.ndarray, min_gap: float, name: str) -> None:
+    from scipy.spatial import cKDTree
+
+    pairs = cKDTree(pts).query_pairs(min_gap, output_type="ndarray")
+    if not pairs.size:
+        return
+    # The first pair in index order, whatever order the tree found them in.
+    pairs = np.sort(pairs, axis=1)
+    a, b = pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))][0]
+    gap = float(np.linalg.norm(pts[a] - pts[b]))
+    what = "are duplicates" if gap == 0 else f"are only {gap:.3g} px apart"
+    raise ValueError(
+        f"{name}[{a}] and {name}[{b}] {what}: give distinct points at least {min_gap} px apart"
+    )
 
 
 def triangle_arrays(points, triangles) -> tuple[np.ndarray, np.ndarray]:

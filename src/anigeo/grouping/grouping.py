@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._validate import grid_spacing, positive_number
+from .._validate import grid_points, grid_spacing, image_array, positive_number
 from ..marching.propagation import fast_marching
 from ..metric import Metric
 from ..voronoi import voronoi_diagram
@@ -45,7 +45,6 @@ __all__ = [
     "chain_curves",
     "euclidean_delaunay_edges",
     "fragment_endpoints",
-    "check_grouping_points",
 ]
 
 METHODS = ("anisotropic", "isotropic", "euclidean")
@@ -267,66 +266,8 @@ def chain_curves(n_points: int, edges) -> tuple[list[tuple[np.ndarray, bool]], n
 
 
 # --------------------------------------------------------------------------- inputs
-def check_grouping_points(points, shape) -> np.ndarray:
-    """Validate grouping points: ``(N, 2)``, N ≥ 2, finite, inside the image, distinct.
-
-    Raises
-    ------
-    ValueError, TypeError
-        Naming ``points`` and the first offending index (or pair of indices).
-    """
-    try:
-        pts = np.array(points, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise TypeError(f"points must be an array of (i, j) pairs, got {points!r}") from None
-    if pts.ndim != 2 or pts.shape[1] != 2:
-        raise ValueError(f"points must have shape (N, 2), got {pts.shape}")
-    if pts.shape[0] < 2:
-        raise ValueError(f"points: grouping needs at least two points, got {pts.shape[0]}")
-    bad = ~np.isfinite(pts).all(axis=1)
-    if bad.any():
-        k = int(np.flatnonzero(bad)[0])
-        raise ValueError(f"points[{k}] = ({pts[k, 0]:g}, {pts[k, 1]:g}) is not finite")
-    n0, n1 = shape
-    out = (pts[:, 0] < 0) | (pts[:, 0] > n0 - 1) | (pts[:, 1] < 0) | (pts[:, 1] > n1 - 1)
-    if out.any():
-        k = int(np.flatnonzero(out)[0])
-        raise ValueError(
-            f"points[{k}] = ({pts[k, 0]:g}, {pts[k, 1]:g}) lies outside the image "
-            f"[0, {n0 - 1}] x [0, {n1 - 1}]"
-        )
-    from scipy.spatial import cKDTree
-
-    pairs = cKDTree(pts).query_pairs(MIN_POINT_DISTANCE, output_type="ndarray")
-    if pairs.size:
-        pairs = np.sort(pairs, axis=1)
-        a, b = pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))][0]
-        gap = float(np.linalg.norm(pts[a] - pts[b]))
-        what = "are duplicates" if gap == 0 else f"are only {gap:.3g} px apart"
-        raise ValueError(
-            f"points[{a}] and points[{b}] {what}: give distinct points at least "
-            f"{MIN_POINT_DISTANCE} px apart"
-        )
-    return pts
-
-
 def _is_number(v) -> bool:
     return isinstance(v, (int, float, np.integer, np.floating)) and bool(np.isfinite(v))
-
-
-def _check_image(image) -> np.ndarray:
-    try:
-        img = np.asarray(image, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise TypeError(f"image must be a 2-D array of gray levels, got {image!r}") from None
-    if img.ndim != 2:
-        raise ValueError(f"image must be a 2-D gray image, got shape {img.shape}")
-    if min(img.shape) < 3:
-        raise ValueError(f"image is too small: shape {img.shape}")
-    if not np.isfinite(img).all():
-        k = int(np.flatnonzero(~np.isfinite(img))[0])
-        raise ValueError(f"image has a non-finite pixel at {np.unravel_index(k, img.shape)}")
-    return img
 
 
 # --------------------------------------------------------------------------- Delaunay
@@ -462,8 +403,10 @@ def group(
         For a bad image, points (outside the image, duplicates, fewer than
         two), metric name or shape, or parameters.
     """
-    img = _check_image(image)
-    pts = check_grouping_points(points, img.shape)
+    img = image_array(image, channels=False)
+    pts = grid_points(
+        points, img.shape, name="points", min_count=2, min_gap=MIN_POINT_DISTANCE, region="image"
+    )
     if isinstance(metric, Metric):
         if metric.shape != img.shape:
             raise ValueError(f"metric has shape {metric.shape}, the image {img.shape}")
@@ -598,7 +541,7 @@ def fragment_endpoints(
     import skimage.morphology
     from scipy import ndimage
 
-    img = _check_image(image)
+    img = image_array(image, channels=False)
     if source not in ("image", "confidence"):
         raise ValueError(f"source must be 'image' or 'confidence', got {source!r}")
     sigma = positive_number(sigma, "sigma", allow_zero=True)

@@ -25,7 +25,7 @@ import weakref
 
 import numpy as np
 
-from .._validate import grid_spacing
+from .._validate import grid_points, grid_spacing
 from ..metric import Metric
 from . import _geodesic_kernels as K
 
@@ -104,8 +104,6 @@ def geodesic(prop, point, *, seed: int | None = None, flow=None, step: float = 0
         If no descent inside the domain reached the seed (the path is then
         closed by a straight segment to the seed; not seen in the fuzz runs).
     """
-    from .propagation import check_points
-
     # Duck-typed like voronoi_diagram (the tests pass exact maps): name what is missing.
     need = ("shape", "domain", "labels", "distance", "seeds", "n_seeds", "metric", "spacing")
     missing = [a for a in need if not hasattr(prop, a)]
@@ -114,7 +112,7 @@ def geodesic(prop, point, *, seed: int | None = None, flow=None, step: float = 0
             f"prop must be an anigeo.Propagation, got {type(prop).__name__} "
             f"(no attribute {missing[0]!r})"
         )
-    pt = check_points(point, prop.shape, prop.domain, name="point")
+    pt = grid_points(point, prop.shape, domain=prop.domain, name="point")
     if pt.shape[0] != 1:
         raise ValueError(f"point must be a single (i, j) pair, got {pt.shape[0]} points")
     x0, x1 = (float(v) for v in pt[0])

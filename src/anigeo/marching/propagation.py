@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validate import as_bool_mask, grid_spacing, positive_number
+from .._validate import domain_mask, grid_points, grid_spacing, instance, positive_number
 from ..metric import Metric
 from . import _kernels as K
 from . import _stencil_kernels as SK
@@ -50,64 +50,6 @@ FACTORING_FRACTION = 0.125
 #: 1.5); the ball shrinks to stay clear of pixels beyond it (docs/design.md,
 #: "Source factorisation").
 FACTORING_METRIC_TOL = float(np.log(1.5))
-
-
-# --------------------------------------------------------------------------- validation
-def check_metric(metric) -> Metric:
-    """The argument itself if it is a :class:`Metric`; TypeError otherwise."""
-    if not isinstance(metric, Metric):
-        raise TypeError(f"metric must be an anigeo.Metric, got {type(metric).__name__}")
-    return metric
-
-
-def check_spacing(spacing) -> float:
-    """Validate a physical grid step (see :func:`anigeo._validate.grid_spacing`)."""
-    return grid_spacing(spacing)
-
-
-def check_domain(domain, shape) -> np.ndarray | None:
-    """Validate a boolean mask of the grid's shape (``None``: the whole grid)."""
-    if domain is None:
-        return None
-    d = np.asarray(domain)
-    if d.shape != tuple(shape):
-        raise ValueError(f"domain has shape {d.shape}, expected the grid shape {tuple(shape)}")
-    d = as_bool_mask(d, "domain")
-    if not d.any():
-        raise ValueError("domain is empty (no True pixel)")
-    return d
-
-
-def check_points(points, shape, domain=None, name: str = "seeds") -> np.ndarray:
-    """Validate points ``(k, 2)`` or ``(2,)`` in pixel units inside the grid and domain."""
-    try:
-        pts = np.array(points, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise TypeError(f"{name} must be an array of (i, j) pairs, got {points!r}") from None
-    if pts.ndim == 1 and pts.shape[0] == 2:
-        pts = pts[None, :]
-    if pts.ndim != 2 or pts.shape[1] != 2:
-        raise ValueError(f"{name} must have shape (k, 2), got {pts.shape}")
-    if pts.shape[0] == 0:
-        raise ValueError(f"{name} is empty: give at least one (i, j) point")
-    bad = ~np.isfinite(pts).all(axis=1)
-    if bad.any():
-        k = int(np.flatnonzero(bad)[0])
-        raise ValueError(f"{name}[{k}] = {tuple(pts[k])} is not finite")
-    n0, n1 = shape
-    out = (pts[:, 0] < 0) | (pts[:, 0] > n0 - 1) | (pts[:, 1] < 0) | (pts[:, 1] > n1 - 1)
-    if out.any():
-        k = int(np.flatnonzero(out)[0])
-        raise ValueError(
-            f"{name}[{k}] = {tuple(pts[k])} lies outside the grid [0, {n0 - 1}] x [0, {n1 - 1}]"
-        )
-    if domain is not None:
-        near = np.rint(pts).astype(np.int64)
-        off = ~domain[near[:, 0], near[:, 1]]
-        if off.any():
-            k = int(np.flatnonzero(off)[0])
-            raise ValueError(f"{name}[{k}] = {tuple(pts[k])} lies outside the domain")
-    return pts
 
 
 # --------------------------------------------------------------------------- stencil
@@ -560,7 +502,7 @@ class Propagation:
         int
             Number of pixels whose distance changed.
         """
-        pt = check_points(point, self.shape, self.domain, name="point")
+        pt = grid_points(point, self.shape, domain=self.domain, name="point")
         if pt.shape[0] != 1:
             raise ValueError(f"point must be a single (i, j) pair, got {pt.shape[0]} points")
         snapshot = None
@@ -677,10 +619,10 @@ def fast_marching(
         For a bad metric, seeds, domain or spacing; the message names the
         argument and the first offending entry.
     """
-    metric = check_metric(metric)
-    h = check_spacing(spacing)
-    dom = check_domain(domain, metric.shape)
-    pts = check_points(seeds, metric.shape, dom)
+    metric = instance(metric, Metric, "metric")
+    h = grid_spacing(spacing)
+    dom = domain_mask(domain, metric.shape)
+    pts = grid_points(seeds, metric.shape, domain=dom)
     if factoring is None:
         factoring = FACTORING_FRACTION * max(metric.shape) if pts.shape[0] == 1 else 0.0
     try:

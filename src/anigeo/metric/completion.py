@@ -11,7 +11,8 @@ import time
 
 import numpy as np
 
-from ._common import _as_field, _positive, _psd
+from .._validate import positive_number
+from ._common import _as_field, _psd
 from .tensor import TensorField
 
 __all__ = ["complete_tensor_field", "COMPLETION_SOLVERS"]
@@ -290,7 +291,7 @@ def complete_tensor_field(
     if solver not in COMPLETION_SOLVERS:
         names = ", ".join(repr(s) for s in COMPLETION_SOLVERS)
         raise ValueError(f"solver must be one of {names}, got {solver!r}")
-    tol = _positive(tol, "tol")
+    tol = positive_number(tol, "tol")
     if not reg.any():
         raise ValueError(
             "region is empty: no pixel to diffuse from (the image may be flat or too noisy; "

@@ -21,7 +21,8 @@ from __future__ import annotations
 import numpy as np
 from scipy import ndimage
 
-from ._common import _as_field, _as_image, _gradient, _positive, _psd
+from .._validate import image_array, positive_number
+from ._common import _as_field, _gradient, _psd
 from .completion import complete_tensor_field
 from .tensor import Metric, TensorField
 
@@ -64,9 +65,9 @@ def structure_tensor(image, *, sigma: float = 2.0, sigma_grad: float = 1.0) -> T
         Non-finite pixels (the message gives the first one), images smaller
         than 2x2, negative widths.
     """
-    img = _as_image(image)
-    s = _positive(sigma, "sigma", allow_zero=True)
-    sg = _positive(sigma_grad, "sigma_grad", allow_zero=True)
+    img = image_array(image)
+    s = positive_number(sigma, "sigma", allow_zero=True)
+    sg = positive_number(sigma_grad, "sigma_grad", allow_zero=True)
     chans = img[..., None] if img.ndim == 2 else img
     t00 = np.zeros(img.shape[:2])
     t01 = np.zeros(img.shape[:2])
@@ -103,10 +104,10 @@ def confidence_region(T, eps: float = 0.05, *, min_strength: float = 0.0) -> np.
         Zero tensors (anisotropy 0) are never in the region.
     """
     T = _as_field(T)
-    e = _positive(eps, "eps")
+    e = positive_number(eps, "eps")
     if e > 1:
         raise ValueError(f"eps must lie in (0, 1], got {eps!r}")
-    ms = _positive(min_strength, "min_strength", allow_zero=True)
+    ms = positive_number(min_strength, "min_strength", allow_zero=True)
     region = T.anisotropy() > 1.0 - e
     if ms > 0:
         tr = T.h00 + T.h11
@@ -134,7 +135,7 @@ def eigen_mapping(T, eta: float) -> Metric:
     Metric, shape (n0, n1)
     """
     T = _as_field(T)
-    e = _positive(eta, "eta")
+    e = positive_number(eta, "eta")
     mu1, mu2, e1 = T.eigen()
     theta = np.arctan2(e1[..., 1], e1[..., 0])
     return Metric.from_eigen(theta, 1.0 / (e + np.abs(mu1)), 1.0 / (e + np.abs(mu2)))
@@ -242,8 +243,8 @@ def isotropic_image_metric(
     Metric, shape (n0, n1)
         The distance solves ``|∇U| = W``: ``W`` is a cost per pixel of length.
     """
-    img = _as_image(image)
-    e = _positive(epsilon, "epsilon")
+    img = image_array(image)
+    e = positive_number(epsilon, "epsilon")
     if kind == "gradient":
         T = structure_tensor(img, sigma=sigma, sigma_grad=sigma_grad)
         g = np.sqrt(T.h00 + T.h11)

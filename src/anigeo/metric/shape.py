@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 from scipy import ndimage
 
-from ._common import _as_mask, _positive, _psd
+from .._validate import grid_mask, positive_number
+from ._common import _psd
 from .image import structure_tensor
 from .tensor import Metric, TensorField
 
@@ -80,15 +81,15 @@ def medial_axis_metric(
     """
     from skimage.morphology import medial_axis
 
-    m = _as_mask(mask)
+    m = grid_mask(mask)
     if not m.any():
         raise ValueError("mask is empty (no True pixel)")
-    a = _positive(aspect, "aspect")
+    a = positive_number(aspect, "aspect")
     if a < 1:
         raise ValueError(f"aspect must be >= 1, got {aspect!r}")
-    acr = _positive(across, "across")
-    s = _positive(sigma, "sigma", allow_zero=True)
-    hmin = _positive(min_size, "min_size")
+    acr = positive_number(across, "across")
+    s = positive_number(sigma, "sigma", allow_zero=True)
+    hmin = positive_number(min_size, "min_size")
     # A False frame makes the grid border part of the boundary.
     padded = np.pad(m, 1, constant_values=False)
     # skimage breaks ties at random unless given a seed: fix it, so that the metric
@@ -109,7 +110,7 @@ def medial_axis_metric(
     alpha = conf.anisotropy()
     theta = conf.orientation()
     if size is not None:
-        h_across = np.full(m.shape, _positive(size, "size"))
+        h_across = np.full(m.shape, positive_number(size, "size"))
     else:
         h_across = 2.0 * R / acr
     h_across = np.maximum(h_across, hmin)
@@ -154,15 +155,15 @@ def boundary_distance_metric(
     Metric, shape (n0, n1)
         Isotropic ``Id / h²`` when ``aspect == 1``.
     """
-    m = _as_mask(mask)
+    m = grid_mask(mask)
     if not m.any():
         raise ValueError("mask is empty (no True pixel)")
-    lo = _positive(h_min, "h_min")
-    hi = _positive(h_max, "h_max")
+    lo = positive_number(h_min, "h_min")
+    hi = positive_number(h_max, "h_max")
     if hi < lo:
         raise ValueError(f"h_max must be >= h_min, got h_min={h_min!r}, h_max={h_max!r}")
-    g = _positive(growth, "growth", allow_zero=True)
-    a = _positive(aspect, "aspect")
+    g = positive_number(growth, "growth", allow_zero=True)
+    a = positive_number(aspect, "aspect")
     if a < 1:
         raise ValueError(f"aspect must be >= 1, got {aspect!r}")
     if border_is_wall:

@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._validate import grid_spacing
-from ._common import _as_image, _first_bad
+from .._validate import first_index, grid_spacing, image_array
 from .tensor import Metric
 
 __all__ = ["surface_metric", "parametric_surface_metric"]
@@ -31,7 +30,7 @@ def surface_metric(z, spacing: float = 1.0) -> Metric:
         length of its lift on the surface ``(i, j, z(i, j))``. Exact for
         planes.
     """
-    zz = _as_image(z, "z", channels=False)
+    zz = image_array(z, "z", channels=False)
     h = grid_spacing(spacing)
     gi, gj = np.gradient(zz, h, edge_order=2 if min(zz.shape) >= 3 else 1)
     return Metric._from_components(1.0 + gi * gi, gi * gj, 1.0 + gj * gj, "surface metric")
@@ -61,7 +60,7 @@ def parametric_surface_metric(X, spacing: float = 1.0) -> Metric:
         parallel or zero, e.g. at the poles of a latitude-longitude sphere):
         the message names the first such pixel.
     """
-    arr = _as_image(X, "X")
+    arr = image_array(X, "X")
     if arr.ndim != 3 or arr.shape[2] != 3:
         raise ValueError(f"X must have shape (n0, n1, 3), got {arr.shape}")
     h = grid_spacing(spacing)
@@ -74,7 +73,7 @@ def parametric_surface_metric(X, spacing: float = 1.0) -> Metric:
     bad = ~(det > 1e-12 * np.maximum(g00 * g11, np.finfo(float).tiny))
     if bad.any():
         raise ValueError(
-            f"X is a singular parametrisation at pixel {_first_bad(bad)} "
+            f"X is a singular parametrisation at pixel {first_index(bad)} "
             "(X_i and X_j parallel or zero): its first fundamental form is not definite"
         )
     return Metric._from_components(g00, g01, g11, "surface metric")

@@ -20,13 +20,8 @@ import numbers
 
 import numpy as np
 
-from ..marching.propagation import (
-    Propagation,
-    check_domain,
-    check_metric,
-    check_points,
-    fast_marching,
-)
+from .._validate import domain_mask, grid_points, instance
+from ..marching.propagation import Propagation, fast_marching
 from ..metric import Metric
 from . import _kernels as VK
 
@@ -276,10 +271,10 @@ def farthest_point_sampling(
             raise TypeError(f"max_distance must be a number, got {max_distance!r}") from None
         if not np.isfinite(max_distance) or max_distance <= 0:
             raise ValueError(f"max_distance must be a positive finite number, got {max_distance}")
-    metric = check_metric(metric)
-    dom = check_domain(domain, metric.shape)
+    metric = instance(metric, Metric, "metric")
+    dom = domain_mask(domain, metric.shape)
     pts = _default_start(metric.shape, dom) if start is None else start
-    pts = check_points(pts, metric.shape, dom, name="start")
+    pts = grid_points(pts, metric.shape, domain=dom, name="start")
     if count is not None and pts.shape[0] > count:
         raise ValueError(f"start has {pts.shape[0]} points, more than count={count}")
     _check_apart(pts, metric.shape[1])
