@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._geometry import orient
 from . import _kernels as K
 
 __all__ = ["VoronoiDiagram", "voronoi_diagram"]
@@ -450,7 +451,7 @@ class VoronoiDiagram:
         s = self.seeds
         if tri.shape[0]:
             a, b, c = s[tri[:, 0]], s[tri[:, 1]], s[tri[:, 2]]
-            cross = _cross(a, b, c)
+            cross = orient(a, b, c)
             flip = cross < 0
             tri[flip] = tri[flip][:, [0, 2, 1]]
         self.triangles = tri
@@ -503,7 +504,7 @@ class VoronoiDiagram:
             lo, hi = np.minimum(a, b), np.maximum(a, b)
             codes.append(_pair_code(lo, hi))
             tids.append(np.arange(t.shape[0]))
-            sides.append(np.sign(_cross(s[lo], s[hi], s[c])))
+            sides.append(np.sign(orient(s[lo], s[hi], s[c])))
         return np.concatenate(codes), np.concatenate(tids), np.concatenate(sides)
 
     def overlapping_triangles(self) -> np.ndarray:
@@ -549,7 +550,7 @@ class VoronoiDiagram:
             return False
         s = self.seeds
         t = self.triangles
-        if (_cross(s[t[:, 0]], s[t[:, 1]], s[t[:, 2]]) <= 0).any():
+        if (orient(s[t[:, 0]], s[t[:, 1]], s[t[:, 2]]) <= 0).any():
             return False
         codes, _, _ = self._half_edges()
         uniq, count = np.unique(codes, return_counts=True)
@@ -596,12 +597,6 @@ class VoronoiDiagram:
         gi = geodesic(self._prop, w, seed=int(i), flow=self._flow)
         gj = geodesic(self._prop, w, seed=int(j), flow=self._flow)
         return np.concatenate([gi[::-1], gj[1:]], axis=0)
-
-
-def _cross(a, b, c):
-    return (b[..., 0] - a[..., 0]) * (c[..., 1] - a[..., 1]) - (b[..., 1] - a[..., 1]) * (
-        c[..., 0] - a[..., 0]
-    )
 
 
 def _stamp(prop):
