@@ -115,25 +115,6 @@ def _along_border(x0, x1, b0, b1, n0, n1):
 
 
 @njit(cache=True, inline="always")
-def _pix_in(x0, x1, inside, n0, n1):
-    """Whether ``(x0, x1)`` lies in the domain: the mask, bilinear, is at least 1/2.
-
-    That region is bounded by the half-pixel contour between pixel centres,
-    the curve :meth:`anigeo.Domain.from_mask` traces; the corner between two
-    diagonal domain pixels is on it, a one-pixel wall is outside.
-    """
-    i0 = min(max(int(np.floor(x0)), 0), max(n0 - 2, 0))
-    j0 = min(max(int(np.floor(x1)), 0), max(n1 - 2, 0))
-    i1 = min(i0 + 1, n0 - 1)
-    j1 = min(j0 + 1, n1 - 1)
-    ti = min(max(x0 - i0, 0.0), 1.0)
-    tj = min(max(x1 - j0, 0.0), 1.0)
-    f = (1.0 - ti) * ((1.0 - tj) * inside[i0, j0] + tj * inside[i0, j1])
-    f += ti * ((1.0 - tj) * inside[i1, j0] + tj * inside[i1, j1])
-    return f >= 0.5 - 1e-12
-
-
-@njit(cache=True, inline="always")
 def _piece_min(a0, a1, d0, d1, t0, t1, inside, n0, n1):
     """Smallest bilinear mask value on ``a + t d``, ``t0 <= t <= t1``, within one cell.
 
@@ -168,7 +149,11 @@ def _piece_min(a0, a1, d0, d1, t0, t1, inside, n0, n1):
 
 @njit(cache=True)
 def segment_inside(a0, a1, b0, b1, inside):
-    """Whether the whole segment ``a -> b`` lies in the domain (:func:`_pix_in`).
+    """Whether the whole segment ``a -> b`` lies in the domain: the bilinear mask >= 1/2.
+
+    That region is bounded by the half-pixel contour between pixel centres,
+    the curve :meth:`anigeo.Domain.from_mask` traces; the corner between two
+    diagonal domain pixels is on it, a one-pixel wall is outside.
 
     Exact: the segment is cut where it crosses the grid lines, and the
     quadratic the bilinear mask makes on each piece is minimised.

@@ -62,31 +62,6 @@ def _pw(f, c, n, nc):
     return 1.0 - wa if c == b else 0.0
 
 
-@njit(cache=True, inline="always")
-def _fine_coef(unknown, p0, p1, q0, q1, n0, n1):
-    """Entry ``A[p, q]`` of the fine masked graph Laplacian, ``|q - p|_inf <= 1``."""
-    if q0 < 0 or q0 >= n0 or q1 < 0 or q1 >= n1:
-        return 0.0
-    if not (unknown[p0, p1] and unknown[q0, q1]):
-        return 0.0
-    d0 = q0 - p0
-    d1 = q1 - p1
-    if d0 == 0 and d1 == 0:
-        deg = 4.0
-        if p0 == 0:
-            deg -= 1.0
-        if p0 == n0 - 1:
-            deg -= 1.0
-        if p1 == 0:
-            deg -= 1.0
-        if p1 == n1 - 1:
-            deg -= 1.0
-        return deg
-    if d0 == 0 or d1 == 0:
-        return -1.0
-    return 0.0
-
-
 # --------------------------------------------------------------------------- fine level
 @njit(cache=True)
 def dirichlet_rhs(unknown, values, means, b):
@@ -551,13 +526,3 @@ def cg_direction(p, z, beta):
         for j in range(n1):
             for k in range(NCOMP):
                 p[i, j, k] = z[i, j, k] + beta[k] * p[i, j, k]
-
-
-@njit(cache=True)
-def add_into(x, e):
-    """``x += e``."""
-    n0, n1 = x.shape[0], x.shape[1]
-    for i in range(n0):
-        for j in range(n1):
-            for k in range(NCOMP):
-                x[i, j, k] += e[i, j, k]
