@@ -1,0 +1,338 @@
+"""Slow, plainly written references for the fast-marching tests (numpy and heapq, no numba).
+
+Each function re-derives one part of the library from its definition, the
+obvious way, for grids of a few hundred pixels:
+
+- :func:`selling` — Selling's reduction of a 2x2 SPD ``D`` to an obtuse
+  superbase and the decomposition ``D = Σ ρ_k v_k v_kᵀ``;
+- :func:`fast_marching` — the Selling scheme ``Σ_k ρ_k max(0, U - min(U(x ± v_k)))² = h²``
+  solved by a textbook Dijkstra on a :mod:`heapq`, with the library's
+  treatment of a mask (an offset whose segment leaves the domain is not used,
+  and such pixels also get the 8-neighbour update ``U(q) + h |x - q|_H``);
+- :func:`voronoi_labels` — the geodesic Voronoi labels by brute force, the
+  argmin over one single-seed distance map per seed.
+
+Two details follow the library on purpose, so that the comparison can be made
+to 1e-9 rather than to the scheme's error: the weights ``ρ_k / h²`` are rounded
+to float32 as the library stores them, and the pixels near a seed start from
+the exact distance of the metric frozen at the seed, in the same ball
+(``anigeo.marching.SEED_RADIUS``, shrunk as ``_kernels.seed_pixels`` does).
+The references cover the plain scheme only: ``factoring=0`` and seeds at
+pixel centres.
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+from fractions import Fraction
+
+import numpy as np
+
+SEED_RADIUS = 12.0  # anigeo.marching.SEED_RADIUS
+SEED_METRIC_TOL = 0.05  # anigeo.marching.propagation.SEED_METRIC_TOL
+SEED_MIN_R2 = 2.25  # the ball always holds the 8 pixels around the seed
+
+NEIGHBOURS_8 = [(di, dj) for di in (-1, 0, 1) for dj in (-1, 0, 1) if (di, dj) != (0, 0)]
+
+
+# --------------------------------------------------------------------------- Selling
+def selling(D, tol: float = 1e-13):
+    """Selling's obtuse superbase of ``D`` and its decomposition.
+
+    Starting from the superbase ``(e0, e1, e2) = ((1, 0), (0, 1), (-1, -1))``,
+    any pair with ``e_iᵀ D e_j > 0`` is replaced by ``(-e_i, e_j, e_i - e_j)``
+    until every pair is obtuse. Then ``D = Σ ρ_k v_k v_kᵀ`` with, for each
+    pair ``(i, j)``, ``ρ = -e_iᵀ D e_j`` and ``v`` perpendicular to the third
+    vector ``e_k``.
+
+    Parameters
+    ----------
+    D : (2, 2) array_like, SPD
+    tol : float
+        Products below ``tol · trace(D)`` count as obtuse (round-off).
+
+    Returns
+    -------
+    offsets : list of three (int, int)
+    rho : list of three floats, >= 0
+    """
+    D = np.asarray(D, dtype=np.float64)
+    e = [np.array([1, 0]), np.array([0, 1]), np.array([-1, -1])]
+    eps = tol * (D[0, 0] + D[1, 1])
+
+    def dot(u, v):
+        return float(u @ D @ v)
+
+    changed = True
+    while changed:
+        changed = False
+        for i, j in ((0, 1), (1, 2), (0, 2)):
+            if dot(e[i], e[j]) > eps:
+                k = 3 - i - j
+                e[i], e[k] = -e[i], e[i] - e[j]
+                changed = True
+                break
+    offsets, rho = [], []
+    for k in range(3):
+        i, j = [t for t in range(3) if t != k]
+        rho.append(max(0.0, -dot(e[i], e[j])))
+        offsets.append((int(-e[k][1]), int(e[k][0])))
+    return offsets, rho
+
+
+def stencil_set(offsets, rho, *, rel: float = 1e-12):
+    """``{(±v, ρ)}`` with each offset up to sign, dropping the terms with ``ρ ≈ 0``.
+
+    Offsets of zero weight are not determined by ``D`` (the reduction may stop
+    at either of two superbases), so a comparison of decompositions skips them.
+    """
+    top = max(rho)
+    out = set()
+    for v, r in zip(offsets, rho, strict=True):
+        if r <= rel * top:
+            continue
+        v = tuple(int(x) for x in v)
+        out.add((max(v, (-v[0], -v[1])), r))
+    return out
+
+
+# --------------------------------------------------------------------------- scheme
+def _inverse(h):
+    """``H⁻¹`` of a 2x2 symmetric matrix by the adjugate."""
+    a, b, c = h[0, 0], h[0, 1], h[1, 1]
+    det = a * c - b * b
+    return np.array([[c / det, -b / det], [-b / det, a / det]])
+
+
+def _stencils(H, spacing):
+    """Per pixel: the three offsets and the weights ``ρ_k / h²`` (float32, as stored)."""
+    n0, n1 = H.shape[:2]
+    inv_h2 = 1.0 / (spacing * spacing)
+    offs, wts = {}, {}
+    for i, j in itertools.product(range(n0), range(n1)):
+        o, r = selling(_inverse(H[i, j]))
+        offs[i, j] = o
+        wts[i, j] = [float(np.float32(rk * inv_h2)) for rk in r]
+    return offs, wts
+
+
+def _inside(mask, i, j):
+    n0, n1 = mask.shape
+    return 0 <= i < n0 and 0 <= j < n1 and bool(mask[i, j])
+
+
+def segment_leaves_domain(mask, start, step) -> bool:
+    """Whether the segment ``start → start + step`` leaves the union of the domain's pixels.
+
+    A pixel is its closed unit square around its centre. The segment stays in
+    the domain iff the parameter intervals where it lies in the squares of
+    domain pixels cover ``[0, 1]``; computed with fractions, exactly.
+    """
+    (i, j), (di, dj) = start, step
+    n0, n1 = mask.shape
+    pieces = []
+    for a in range(min(i, i + di), max(i, i + di) + 1):
+        for b in range(min(j, j + dj), max(j, j + dj) + 1):
+            if not _inside(mask, a, b):
+                continue
+            lo, hi = Fraction(0), Fraction(1)
+            for x, d, c in ((i, di, a), (j, dj, b)):
+                if d == 0:
+                    if abs(x - c) > Fraction(1, 2):
+                        lo, hi = Fraction(1), Fraction(0)
+                    continue
+                t0 = (c - Fraction(1, 2) - x) / d
+                t1 = (c + Fraction(1, 2) - x) / d
+                lo, hi = max(lo, min(t0, t1)), min(hi, max(t0, t1))
+            if lo <= hi:
+                pieces.append((lo, hi))
+    reach = Fraction(0)
+    for lo, hi in sorted(pieces):
+        if lo > reach:
+            return True
+        reach = max(reach, hi)
+    return reach < 1
+
+
+def _neighbourhoods(mask, offs, wts):
+    """Per inside pixel: the stencil neighbours it may read, and whether it falls back.
+
+    A stencil end outside the grid or the domain cannot be read; an end whose
+    straight segment leaves the domain is not read either. Such a pixel is a
+    FALLBACK pixel: it also takes the 8-neighbour update.
+    """
+    reads, fallback = {}, {}
+    n0, n1 = mask.shape
+    for i, j in itertools.product(range(n0), range(n1)):
+        if not mask[i, j]:
+            continue
+        usable, fb = [], False
+        for (vi, vj), w in zip(offs[i, j], wts[i, j], strict=True):
+            ends = []
+            if w != 0.0:
+                for s in (-1, 1):
+                    q = (i + s * vi, j + s * vj)
+                    if not _inside(mask, *q):
+                        fb = True
+                    elif segment_leaves_domain(mask, (i, j), (s * vi, s * vj)):
+                        fb = True
+                    else:
+                        ends.append(q)
+            usable.append((w, ends))
+        reads[i, j] = usable
+        fallback[i, j] = fb
+    return reads, fallback
+
+
+def _largest_root(terms):
+    """Largest ``U`` with ``Σ w (U - m)_+² = 1`` over the terms ``(m, w)``, ``w > 0``.
+
+    With the terms sorted by ``m``, the root uses the first ``j`` of them,
+    the smallest ``j`` whose root does not exceed the next ``m``.
+    """
+    terms = sorted(terms)
+    for n in range(1, len(terms) + 1):
+        use = terms[:n]
+        m0 = use[0][0]
+        # In t = U - m0 the coefficients stay small (no cancellation).
+        a = sum(w for _, w in use)
+        b = sum(w * (m - m0) for m, w in use)
+        c = sum(w * (m - m0) ** 2 for m, w in use) - 1.0
+        u = m0 + (b + np.sqrt(max(b * b - a * c, 0.0))) / a
+        if n == len(terms) or u <= terms[n][0]:
+            return u
+    raise AssertionError("no terms")
+
+
+def _update(x, U, accepted, reads, fallback, offs, wts, mask):
+    """The scheme's value at ``x`` from its accepted neighbours (inf if none)."""
+    terms = []
+    for w, ends in reads[x]:
+        vals = [U[q] for q in ends if accepted[q]]
+        if vals:
+            terms.append((min(vals), w))
+    best = _largest_root(terms) if terms else np.inf
+    if fallback[x]:
+        # D/h² rebuilt from the stored weights: |e|² = eᵀ (D/h²)⁻¹ e = h² eᵀ H e.
+        # Each term w v_a v_b is rounded to float32 as the kernel computes it
+        # (float32 weight times int8 offsets), a 6e-8 relative error that the
+        # 1e-9 comparison would otherwise see.
+        def term(w, a, b):
+            return float(np.float32(np.float32(w) * np.float32(a)) * np.float32(b))
+
+        d00 = d01 = d11 = 0.0
+        for (v0, v1), w in zip(offs[x], wts[x], strict=True):
+            d00 += term(w, v0, v0)
+            d01 += term(w, v0, v1)
+            d11 += term(w, v1, v1)
+        det = d00 * d11 - d01 * d01
+        for di, dj in NEIGHBOURS_8:
+            q = (x[0] + di, x[1] + dj)
+            if _inside(mask, *q) and accepted[q]:
+                # (D/h²)⁻¹ by the adjugate, as the kernel writes it.
+                e2 = d11 * di * di - 2.0 * d01 * di * dj + d00 * dj * dj
+                best = min(best, U[q] + float(np.sqrt(e2 / det)))
+    return best
+
+
+def _seed_ball(H, mask, seed, spacing):
+    """Starting values near a seed at a pixel centre: ``h |x - s|`` in the metric ``H(s)``.
+
+    The ball has radius :data:`SEED_RADIUS`, shrunk to the nearest pixel
+    outside the domain or whose tensor departs from ``H(s)`` by more than
+    :data:`SEED_METRIC_TOL` (relative Frobenius norm), but not below 1.5 px;
+    the grid's own edge does not shrink it.
+    """
+    n0, n1 = mask.shape
+    si, sj = seed
+    Hs = H[si, sj]
+    size = np.sqrt(np.sum(Hs * Hs))
+    r2 = SEED_RADIUS**2
+    for i, j in itertools.product(range(n0), range(n1)):
+        e2 = (i - si) ** 2 + (j - sj) ** 2
+        far = not mask[i, j] or np.sqrt(np.sum((H[i, j] - Hs) ** 2)) > SEED_METRIC_TOL * size
+        if far and e2 < r2:
+            r2 = max(e2, SEED_MIN_R2)
+    out = {}
+    for i, j in itertools.product(range(n0), range(n1)):
+        e = np.array([i - si, j - sj], dtype=np.float64)
+        if (i, j) == (si, sj) or (mask[i, j] and e @ e < r2):
+            out[i, j] = spacing * float(np.sqrt(max(e @ Hs @ e, 0.0)))
+    return out
+
+
+def fast_marching(H, seeds, *, mask=None, spacing: float = 1.0) -> np.ndarray:
+    """Distance map of the Selling scheme by a plain Dijkstra (``inf`` where unreached).
+
+    Parameters
+    ----------
+    H : ndarray (n0, n1, 2, 2)
+        The metric, SPD at every pixel.
+    seeds : sequence of (int, int)
+        Seeds at pixel centres, inside ``mask``.
+    mask : bool ndarray (n0, n1), optional
+        The domain (default: the whole grid).
+    spacing : float
+        Physical size ``h`` of a pixel.
+    """
+    H = np.asarray(H, dtype=np.float64)
+    n0, n1 = H.shape[:2]
+    mask = np.ones((n0, n1), dtype=bool) if mask is None else np.asarray(mask, dtype=bool)
+    offs, wts = _stencils(H, spacing)
+    reads, fallback = _neighbourhoods(mask, offs, wts)
+    # Who reads whom: the pixels to update when one is accepted.
+    readers = {x: set() for x in reads}
+    for x, usable in reads.items():
+        for _, ends in usable:
+            for q in ends:
+                readers[q].add(x)
+        if fallback[x]:
+            for di, dj in NEIGHBOURS_8:
+                q = (x[0] + di, x[1] + dj)
+                if q in readers:
+                    readers[q].add(x)
+    U = {x: np.inf for x in reads}
+    for s in seeds:
+        for x, v in _seed_ball(H, mask, tuple(s), spacing).items():
+            U[x] = min(U[x], v)
+    accepted = dict.fromkeys(reads, False)
+    heap = [(u, x) for x, u in U.items() if np.isfinite(u)]
+    heapq.heapify(heap)
+    while heap:
+        u, x = heapq.heappop(heap)
+        if accepted[x] or u > U[x]:
+            continue  # stale entry
+        accepted[x] = True
+        for y in readers[x]:
+            if accepted[y]:
+                continue
+            cand = _update(y, U, accepted, reads, fallback, offs, wts, mask)
+            if cand < U[y]:
+                U[y] = cand
+                heapq.heappush(heap, (cand, y))
+    out = np.full((n0, n1), np.inf)
+    for x, u in U.items():
+        out[x] = u
+    return out
+
+
+def voronoi_labels(H, seeds, *, mask=None, spacing: float = 1.0):
+    """Brute-force geodesic Voronoi labels: argmin over one distance map per seed.
+
+    Returns
+    -------
+    labels : int ndarray (n0, n1)
+        Index of the nearest seed; -1 where no seed is reached.
+    gap : ndarray (n0, n1)
+        Second smallest minus smallest distance (``inf`` with one seed, 0
+        where unreached): how far each pixel is from a tie.
+    """
+    maps = np.stack([fast_marching(H, [s], mask=mask, spacing=spacing) for s in seeds])
+    order = np.sort(maps, axis=0)
+    labels = np.where(np.isfinite(order[0]), np.argmin(maps, axis=0), -1)
+    gap = np.full(order[0].shape, np.inf)
+    if len(seeds) > 1:
+        with np.errstate(invalid="ignore"):  # inf - inf where no seed is reached
+            gap = np.where(np.isfinite(order[0]), order[1] - order[0], 0.0)
+    return labels, gap
