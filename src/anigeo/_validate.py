@@ -188,13 +188,15 @@ def grid_points(
     min_count: int = 1,
     min_gap: float = 0.0,
     region: str = "grid",
+    single: bool = True,
 ) -> np.ndarray:
     """Points ``(k, 2)`` (or one ``(2,)``) as float64, in pixel units, inside the grid.
 
     Parameters
     ----------
     points : array_like
-        ``(i, j)`` pairs; a single pair ``(2,)`` becomes ``(1, 2)``.
+        ``(i, j)`` pairs; a single pair ``(2,)`` becomes ``(1, 2)`` when
+        ``single``.
     shape : (n0, n1)
         The grid: every point lies in ``[0, n0 - 1] x [0, n1 - 1]``.
     name : str
@@ -202,12 +204,15 @@ def grid_points(
     domain : bool ndarray, optional
         When given, each point's nearest pixel must be in it.
     min_count : int
-        Fewest points accepted.
+        Fewest points accepted (0: an empty ``(0, 2)`` array is accepted).
     min_gap : float
         When > 0, two points closer than this (pixels) are an error: the
         grid cannot tell them apart.
     region : str
         What the grid is called in the messages ("grid", "image").
+    single : bool
+        Whether one pair ``(2,)`` stands for ``(1, 2)``; a polyline wants
+        ``(L, 2)`` itself.
 
     Raises
     ------
@@ -218,13 +223,13 @@ def grid_points(
         pts = np.array(points, dtype=np.float64)
     except (TypeError, ValueError):
         raise TypeError(f"{name} must be an array of (i, j) pairs, got {points!r}") from None
-    if pts.ndim == 1 and pts.shape[0] == 2:
+    if single and pts.ndim == 1 and pts.shape[0] == 2:
         pts = pts[None, :]
     if pts.ndim != 2 or pts.shape[1] != 2:
         raise ValueError(f"{name} must have shape (k, 2), got {pts.shape}")
-    if pts.shape[0] == 0:
-        raise ValueError(f"{name} is empty: give at least one (i, j) point")
     if pts.shape[0] < min_count:
+        if min_count == 1:
+            raise ValueError(f"{name} is empty: give at least one (i, j) point")
         word = _COUNT_WORDS.get(min_count, str(min_count))
         raise ValueError(f"{name}: give at least {word} points, got {pts.shape[0]}")
     bad = ~np.isfinite(pts).all(axis=1)

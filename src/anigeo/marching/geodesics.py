@@ -25,7 +25,7 @@ import weakref
 
 import numpy as np
 
-from .._validate import grid_points, grid_spacing
+from .._validate import grid_points, grid_spacing, instance
 from ..metric import Metric
 from . import _geodesic_kernels as K
 
@@ -215,26 +215,9 @@ def path_length(metric: Metric, path, spacing: float = 1.0) -> float:
         For a metric that is not a :class:`Metric`, a bad spacing, or a path
         that is not ``(L, 2)``, not finite or off the grid.
     """
-    if not isinstance(metric, Metric):
-        raise TypeError(f"metric must be an anigeo.Metric, got {type(metric).__name__}")
+    instance(metric, Metric, "metric")
     h = grid_spacing(spacing)
-    try:
-        p = np.asarray(path, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise TypeError(f"path must be an (L, 2) array of points, got {path!r}") from None
-    if p.ndim != 2 or p.shape[1] != 2:
-        raise ValueError(f"path must have shape (L, 2), got {p.shape}")
-    bad = ~np.isfinite(p).all(axis=1)
-    if bad.any():
-        k = int(np.flatnonzero(bad)[0])
-        raise ValueError(f"path[{k}] = {tuple(p[k])} is not finite")
-    n0, n1 = metric.shape
-    off = (p[:, 0] < 0) | (p[:, 0] > n0 - 1) | (p[:, 1] < 0) | (p[:, 1] > n1 - 1)
-    if off.any():
-        k = int(np.flatnonzero(off)[0])
-        raise ValueError(
-            f"path[{k}] = {tuple(p[k])} lies outside the grid [0, {n0 - 1}] x [0, {n1 - 1}]"
-        )
+    p = grid_points(path, metric.shape, name="path", min_count=0, single=False)
     return float(
         K.polyline_length(
             np.ascontiguousarray(p),

@@ -20,7 +20,7 @@ import numbers
 
 import numpy as np
 
-from .._validate import domain_mask, grid_points, instance
+from .._validate import domain_mask, grid_points, instance, positive_number
 from ..marching.propagation import Propagation, fast_marching
 from ..metric import Metric
 from . import _kernels as VK
@@ -265,12 +265,7 @@ def farthest_point_sampling(
         if count < 1:
             raise ValueError(f"count must be >= 1, got {count}")
     if max_distance is not None:
-        try:
-            max_distance = float(max_distance)
-        except (TypeError, ValueError):
-            raise TypeError(f"max_distance must be a number, got {max_distance!r}") from None
-        if not np.isfinite(max_distance) or max_distance <= 0:
-            raise ValueError(f"max_distance must be a positive finite number, got {max_distance}")
+        max_distance = positive_number(max_distance, "max_distance")
     metric = instance(metric, Metric, "metric")
     dom = domain_mask(domain, metric.shape)
     pts = _default_start(metric.shape, dom) if start is None else start
