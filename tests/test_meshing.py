@@ -189,9 +189,9 @@ def test_repair_is_metric_cdt_and_valid():
     metric = Metric.constant(np.eye(2) / 9, mask.shape)
     m = mesh(dom, metric, size="unit")
     m.check()
-    if not m.stats["raw_valid"]:
-        assert m.stats["repair"] == "metric_cdt"
-        assert m.stats["repaired_triangles"] < m.n_triangles
+    assert not m.stats["raw_valid"]  # else the repair below is not exercised at all
+    assert m.stats["repair"] == "metric_cdt"
+    assert m.stats["repaired_triangles"] < m.n_triangles
 
 
 def test_metric_cdt_constant_metric_is_metric_delaunay():
