@@ -33,7 +33,9 @@ RANK = {
     "plot": 6,
     "demos": 7,
     "cli": 8,
-    "": 9,  # the facade anigeo/__init__.py
+    # The facade anigeo/__init__.py imports anything below cli; sharing cli's
+    # rank, neither may import the other.
+    "": 8,
 }
 
 #: Modules every package may import, private names included: the shared base.
@@ -136,8 +138,6 @@ def test_no_module_imports_a_later_package():
     for path, here, target, _, line in _all_imports():
         src, dst = _top(here), _top(target)
         if src == dst:
-            continue
-        if dst == "" and src == "":
             continue
         if RANK[dst] > RANK[src] or (RANK[dst] == RANK[src] and dst != src):
             bad.append(f"{_where(path, line)}: {'.'.join(('anigeo',) + target)}")
