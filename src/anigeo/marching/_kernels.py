@@ -118,8 +118,8 @@ def _factor_corr(yi, yj, qi, qj, si, sj, a, b, c, spacing):
 def _root(m0, w0, m1, w1, m2, w2):
     """Largest root of ``Σ w_k (U - m_k)_+² = 1`` for sorted ``m0 <= m1 <= m2``.
 
-    Terms with ``w = 0`` are absent. Returns ``(U, k)`` with ``k`` the index of
-    the largest term ``w_k (U - m_k)``, which gives the Voronoi label.
+    Terms with ``w = 0`` are absent. (The labels come from the per-label
+    solve where fronts meet, :func:`_solve_per_label`, not from this root.)
     """
     a = w0
     b = w0 * m0
@@ -135,16 +135,7 @@ def _root(m0, w0, m1, w1, m2, w2):
             b += w2 * m2
             c += w2 * m2 * m2
             val = (b + np.sqrt(max(b * b - a * c, 0.0))) / a
-    kbest = 0
-    tbest = w0 * (val - m0)
-    if w1 > 0.0 and m1 < val:
-        t = w1 * (val - m1)
-        if t > tbest:
-            tbest = t
-            kbest = 1
-    if w2 > 0.0 and m2 < val and w2 * (val - m2) > tbest:
-        kbest = 2
-    return val, kbest
+    return val
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -202,7 +193,7 @@ def _solve_per_label(
                 m2, w2 = best, w
         if w0 == 0.0:
             continue
-        val, _ = _root(m0, w0, m1, w1, m2, w2)
+        val = _root(m0, w0, m1, w1, m2, w2)
         if val < best_val or (val == best_val and lab < best_lab):
             best_val = val
             best_lab = lab
@@ -409,7 +400,7 @@ def march(
             vcand = np.inf
             lab = -1
             if q0 >= 0:
-                cand, kb = _root(m0, w0, m1, w1, m2, w2)
+                cand = _root(m0, w0, m1, w1, m2, w2)
                 lab = labels[q0]
                 vcand = cand
                 a1 = q1 >= 0 and m1 < cand
@@ -452,7 +443,7 @@ def march(
                         v1, v2, u1, u2 = v2, v1, u2, u1
                         if v1 < v0:
                             v0, v1, u0, u1 = v1, v0, u1, u0
-                    vcand, _ = _root(v0, u0, v1, u1, v2, u2)
+                    vcand = _root(v0, u0, v1, u1, v2, u2)
                 if vcand < cand:
                     vcand = cand
             if state[y] & FALLBACK:
