@@ -1,5 +1,6 @@
 """anigeo: anisotropic geodesics on 2D grids (Bougleux, Peyré & Cohen, ECCV 2008)."""
 
+from ._version import __version__ as __version__  # re-exported: anigeo.__version__
 from .grouping import Curve, Grouping, fragment_endpoints, group
 from .marching import Propagation, fast_marching, geodesic, path_length
 from .meshing import Domain, Mesh, mesh, mesh_quality
@@ -38,4 +39,3 @@ __all__ += [  # metric design (paper §3)
     "surface_metric",
     "parametric_surface_metric",
 ]
-__version__ = "0.1.0"

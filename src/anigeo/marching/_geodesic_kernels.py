@@ -176,7 +176,11 @@ def _piece_min(a0, a1, d0, d1, t0, t1, inside, n0, n1):
 
 @njit(cache=True)
 def segment_inside(a0, a1, b0, b1, inside):
-    """Whether the whole segment ``a -> b`` lies in the domain (:func:`_pix_in`).
+    """Whether the whole segment ``a -> b`` lies in the domain: the bilinear mask >= 1/2.
+
+    That region is bounded by the half-pixel contour between pixel centres,
+    the curve :meth:`anigeo.Domain.from_mask` traces; the corner between two
+    diagonal domain pixels is on it, a one-pixel wall is outside.
 
     Exact: the segment is cut where it crosses the lines of pixel centres and
     of pixel edges (a half-pixel lattice), so that each piece has one nearest
