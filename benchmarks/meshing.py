@@ -2,8 +2,8 @@
 
 Run ``python benchmarks/meshing.py [--n 401] [--cases abcd]``. Both meshers get
 the same unit square (in ``(x, y) = (j, i) · spacing`` coordinates) and the same
-metric; their meshes are measured with the same analytic metric (DESIGN §8
-measures) and printed side by side, with triangle counts against the ideal
+metric; their meshes are measured with the same analytic metric (docs/design.md,
+Meshing) and printed side by side, with triangle counts against the ideal
 count ``∫ sqrt(det M) / (√3/4)`` and the time ratio anigeo / gmsh from this run.
 
 gmsh (PyPI ``gmsh``, the optional ``bench`` extra) runs with
@@ -26,8 +26,7 @@ import time
 import numpy as np
 
 from anigeo import Metric
-from anigeo.meshing.domain import Domain
-from anigeo.meshing.mesher import mesh, mesh_quality
+from anigeo.meshing import Domain, mesh, mesh_quality
 
 C30, S30 = math.cos(math.radians(30)), math.sin(math.radians(30))
 
@@ -110,10 +109,10 @@ def run_anigeo(case: str, n: int, rho: float, size):
         rings.append(np.stack([0.5 + 0.2 * np.sin(t), 0.5 + 0.2 * np.cos(t)], axis=1))
         smooth = (1,)
     t0 = time.perf_counter()
-    dom = Domain.from_polygons(rings, (n, n), h, smooth=smooth)
+    dom = Domain.from_polygons(rings, (n, n), spacing=h, smooth=smooth)
     # boundary_tol=None: the disk is sampled by metric length only, as gmsh with
     # MeshSizeFromCurvature = 0.
-    m = mesh(dom, metric, rho=rho, size=size, max_points=50000, boundary_tol=None)
+    m = mesh(metric, dom, rho=rho, size=size, max_points=50000, boundary_tol=None)
     secs = time.perf_counter() - t0
     pts_xy = m.points[:, ::-1]  # (x, y) = (j, i) h
     return pts_xy, m.triangles, secs, m.stats
@@ -186,7 +185,7 @@ def sharp_corner_min_angle(case: str, P: np.ndarray, T: np.ndarray, limit: float
 
 
 def _measures(P, T, case):
-    from anigeo.meshing.mesher import _metric_sampler, _tri_measures
+    from anigeo.meshing.quality import _metric_sampler, _tri_measures
 
     return _tri_measures(
         np.asarray(P, float), np.asarray(T, np.int64), _metric_sampler(sampler_xy(case), 1.0)
@@ -203,8 +202,8 @@ def main(argv=None):
     args = ap.parse_args(argv)
     size = args.size if args.size == "unit" else float(args.size)
     # Warm numba's caches so that compile/load time is not counted for either mesher.
-    warm = Domain.from_polygons([[(0, 0), (0, 1), (1, 1), (1, 0)]], (41, 41), 1 / 40)
-    mesh(warm, Metric.constant(np.eye(2) * 16, (41, 41)), size="unit")
+    warm = Domain.from_polygons([[(0, 0), (0, 1), (1, 1), (1, 0)]], (41, 41), spacing=1 / 40)
+    mesh(Metric.constant(np.eye(2) * 16, (41, 41)), warm, size="unit")
     import scipy.spatial  # noqa: F401  (the mesh repair's first import, ~0.1 s)
 
     rows = []
@@ -212,11 +211,12 @@ def main(argv=None):
         ideal = ideal_count(case)
         P, T, ta, st = run_anigeo(case, args.n, args.rho, size)
         G, GT, tg = run_gmsh(case)
-        qa = mesh_quality((P, T), sampler_xy(case))
-        qg = mesh_quality((G, GT), sampler_xy(case))
+        # plain dicts: the report adds its own columns to them
+        qa = mesh_quality((P, T), sampler_xy(case)).to_dict()
+        qg = mesh_quality((G, GT), sampler_xy(case)).to_dict()
         qa["angle_min_x"], sharp = sharp_corner_min_angle(case, P, T)
         qg["angle_min_x"], _ = sharp_corner_min_angle(case, G, GT)
-        st["sharp_corners"] = sharp
+        st = {**st.to_dict(), "sharp_corners": sharp}
         rows.append((case, ideal, qa, qg, ta, tg, st))
     hdr = (
         f"{'case':4} {'mesher':7} {'tris':>6} {'/ideal':>6} {'Qmean':>6} {'Qmin':>5} "

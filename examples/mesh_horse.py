@@ -15,11 +15,10 @@ from anigeo.plot import save_figure
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else ".")
 mask = ~skimage.data.horse()  # True inside the horse
-domain = anigeo.Domain.from_mask(mask)
 metric = anigeo.medial_axis_metric(mask)
-m = anigeo.mesh(domain, metric, size="unit")
+m = anigeo.mesh(metric, mask, size="unit")  # a mask is a Domain.from_mask
 q = anigeo.mesh_quality(m, metric)
-print(f"{m.n_points} points, {m.n_triangles} triangles, mean Q {q['q_mean']:.3f}")
+print(f"{m.n_points} points, {m.n_triangles} triangles, mean Q {q.q_mean:.3f}")
 m.write(out / "horse.vtu")  # open in ParaView: same way up as the image
 fig, ax = plt.subplots(figsize=(7, 6))
 plot_mesh(m, ax, title="horse, medial-axis metric")

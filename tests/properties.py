@@ -990,14 +990,14 @@ def check_mesh(p: dict) -> dict:
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)
-            m = mesh(dom, metric, max_points=MESH_MAX_POINTS, time_limit=MESH_TIME_LIMIT, **kw)
+            m = mesh(metric, dom, max_points=MESH_MAX_POINTS, time_limit=MESH_TIME_LIMIT, **kw)
     except Exception as exc:  # noqa: BLE001 - any exception on a valid domain is the failure
         return {"mesh.terminates": f"mesh raised {type(exc).__name__}: {exc}"}
     dt = time.perf_counter() - t0
     out = {
         "mesh.terminates": _fail(
-            dt <= MESH_TIME_LIMIT + 20 and "stop" in m.stats,
-            f"took {dt:.1f} s, stats {m.stats.get('stop')}",
+            dt <= MESH_TIME_LIMIT + 20 and m.stats.stop is not None,
+            f"took {dt:.1f} s, stats {m.stats.stop}",
         )
     }
     h = dom.spacing

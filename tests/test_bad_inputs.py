@@ -57,7 +57,7 @@ def domain():
 
 @functools.cache
 def a_mesh():
-    return anigeo.mesh(domain(), metric(), size=4.0)
+    return anigeo.mesh(metric(), domain(), size=4.0)
 
 
 @functools.cache
@@ -276,7 +276,13 @@ fp = Domain.from_polygons
 row("Domain.from_mask", "empty", lambda: Domain.from_mask(np.zeros((5, 5), bool)), E, r"mask")
 row("Domain.from_mask", "float", lambda: Domain.from_mask(np.full((5, 5), 0.5)), T, r"mask")
 row("Domain.from_mask", "1-D", lambda: Domain.from_mask(np.ones(5, bool)), E, r"mask.*2-D")
-row("Domain.from_mask", "spacing", lambda: Domain.from_mask(np.ones((5, 5), bool), -1), E, "spac")
+row(
+    "Domain.from_mask",
+    "spacing",
+    lambda: Domain.from_mask(np.ones((5, 5), bool), spacing=-1),
+    E,
+    "spac",
+)
 row("Domain.from_polygons", "2 vertices", lambda: fp([[(1, 1), (5, 5)]], (N, N)), E, r"rings\[0\]")
 row("Domain.from_polygons", "nan", lambda: fp([[(1, 1), (NAN, 5), (5, 1)]], (N, N)), E, "rings")
 row("Domain.from_polygons", "collinear", lambda: fp([[(1, 1), (2, 2), (3, 3)]], (N, N)), E, "area")
@@ -307,25 +313,26 @@ row("Domain.from_polygons", "empty", lambda: fp([], (N, N)), E, r"rings is empty
 row("Domain.from_polygons", "ring shape", lambda: fp([[(1, 1, 1)] * 3], (N, N)), E, r"rings\[0\]")
 row("Domain.from_polygons", "shape", lambda: fp([SQ], (1, N)), E, r"shape")
 row("Domain.from_polygons", "shape str", lambda: fp([SQ], "big"), T, r"shape")
-row("Domain.from_polygons", "spacing", lambda: fp([SQ], (N, N), 1e-200), E, r"spacing")
+row("Domain.from_polygons", "spacing", lambda: fp([SQ], (N, N), spacing=1e-200), E, r"spacing")
 row("Domain.from_polygons", "smooth", lambda: fp([SQ], (N, N), smooth=[3]), E, r"smooth")
 
 # mesh, Mesh, mesh_quality
 me = anigeo.mesh
-row("mesh", "domain", lambda: me(np.ones((N, N), bool), metric()), T, r"domain must be")
-row("mesh", "metric", lambda: me(domain(), EYE), T, r"metric must be")
-row("mesh", "metric shape", lambda: me(domain(), Metric.constant(EYE, (5, 5))), E, "metric has")
-row("mesh", "size -1", lambda: me(domain(), metric(), size=-1), E, r"size")
-row("mesh", "size nan", lambda: me(domain(), metric(), size=NAN), E, r"size")
-row("mesh", "size str", lambda: me(domain(), metric(), size="huge"), E, r"size")
-row("mesh", "size unresolved", lambda: me(domain(), metric(), size=0.5), E, r"size=0.5 is below")
-row("mesh", "rho 0.2", lambda: me(domain(), metric(), rho=0.2), E, r"rho")
-row("mesh", "rho nan", lambda: me(domain(), metric(), rho=NAN), E, r"rho")
-row("mesh", "max_radius 0", lambda: me(domain(), metric(), max_radius=0), E, r"max_radius")
-row("mesh", "max_points 2", lambda: me(domain(), metric(), max_points=2), E, r"max_points")
-row("mesh", "time_limit -1", lambda: me(domain(), metric(), time_limit=-1), E, r"time_limit")
-row("mesh", "smooth -1", lambda: me(domain(), metric(), size=4, smooth=-1), E, r"smooth")
-row("mesh", "boundary_tol 0", lambda: me(domain(), metric(), boundary_tol=0), E, "boundary_tol")
+row("mesh", "domain", lambda: me(metric(), "square"), T, r"domain must be")
+row("mesh", "metric", lambda: me(EYE, domain()), T, r"metric must be")
+row("mesh", "metric shape", lambda: me(Metric.constant(EYE, (5, 5)), domain()), E, "metric has")
+row("mesh", "size -1", lambda: me(metric(), domain(), size=-1), E, r"size")
+row("mesh", "size nan", lambda: me(metric(), domain(), size=NAN), E, r"size")
+row("mesh", "size str", lambda: me(metric(), domain(), size="huge"), E, r"size")
+row("mesh", "size unresolved", lambda: me(metric(), domain(), size=0.5), E, r"size=0.5 is below")
+row("mesh", "rho 0.2", lambda: me(metric(), domain(), rho=0.2), E, r"rho")
+row("mesh", "rho nan", lambda: me(metric(), domain(), rho=NAN), E, r"rho")
+row("mesh", "max_distance 0", lambda: me(metric(), domain(), max_distance=0), E, r"max_distance")
+row("mesh", "max_points 2", lambda: me(metric(), domain(), max_points=2), E, r"max_points")
+row("mesh", "time_limit -1", lambda: me(metric(), domain(), time_limit=-1), E, r"time_limit")
+row("mesh", "smooth -1", lambda: me(metric(), domain(), size=4, smooth=-1), E, r"smooth")
+row("mesh", "boundary_tol 0", lambda: me(metric(), domain(), boundary_tol=0), E, "boundary_tol")
+row("MeshOptions", "rho 0.3", lambda: anigeo.MeshOptions(rho=0.3), E, r"rho")
 mq = anigeo.mesh_quality
 row("mesh_quality", "metric shape", lambda: mq(a_mesh(), Metric.constant(EYE, (5, 5))), E, "metr")
 row("mesh_quality", "metric str", lambda: mq(a_mesh(), "metric"), T, r"metric")
@@ -500,10 +507,10 @@ def test_accepted_inputs():
     ii, jj = np.mgrid[0:N, 0:N]
     half = Metric.isotropic(np.where(jj < 7, 1.0, 0.1))
     with pytest.warns(RuntimeWarning, match=r"size=0.5 is below a pixel on \d+"):
-        m = anigeo.mesh(domain(), half, size=0.5)
+        m = anigeo.mesh(half, domain(), size=0.5)
     share = np.mean(jj[domain().mask] < 7)
-    assert m.stats["size_unresolved"] == pytest.approx(share)
-    assert anigeo.mesh(domain(), metric(), size=4.0).stats["size_unresolved"] == 0.0
+    assert m.stats.size_unresolved == pytest.approx(share)
+    assert anigeo.mesh(metric(), domain(), size=4.0).stats.size_unresolved == 0.0
     # fragment_endpoints with sigma=0 (no smoothing) is allowed.
     assert anigeo.fragment_endpoints(image(), sigma=0).shape[1] == 2
 
@@ -511,7 +518,8 @@ def test_accepted_inputs():
 def test_table_covers_every_public_function():
     names = {p.values[0].split(".")[0] for p in R}
     names |= {p.values[0] for p in R}
-    exported = set(anigeo.__all__) - {"Curve", "Grouping", "Propagation", "VoronoiDiagram"}
+    results = {"Curve", "Grouping", "Propagation", "VoronoiDiagram", "MeshStats", "MeshQuality"}
+    exported = set(anigeo.__all__) - results
     exported |= {"Propagation.add_seed", "VoronoiDiagram.edge_path", "Mesh.write"}
     exported |= {f"plot.{n}" for n in anigeo.plot.__all__}
     missing = sorted(exported - names)

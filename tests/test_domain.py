@@ -40,7 +40,7 @@ def test_hole_touching_border_is_a_notch():
 def test_polygons_exact_corners_and_nesting():
     sq = [(0, 0), (0, 1), (1, 1), (1, 0)]  # clockwise in (i, j): reoriented
     tri = [(0.3, 0.3), (0.6, 0.3), (0.6, 0.6)]
-    d = Domain.from_polygons([sq, tri], (51, 51), 1 / 50)
+    d = Domain.from_polygons([sq, tri], (51, 51), spacing=1 / 50)
     assert d.n_holes == 1
     assert d.area == pytest.approx(1 - 0.045)
     outer = d.boundary_curves()[0]

@@ -9,13 +9,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from anigeo import Metric
+from anigeo.meshing import Domain, mesh, mesh_quality
 from anigeo.meshing._opt_kernels import _tri_q, neighbours, optimise
-from anigeo.meshing.domain import Domain
-from anigeo.meshing.mesher import _metric_sampler, _piece_params, _tri_measures, mesh, mesh_quality
+from anigeo.meshing.boundary import _piece_params
+from anigeo.meshing.quality import _metric_sampler, _tri_measures
 
 
 def square(n):
-    return Domain.from_polygons([[(0, 0), (0, 1), (1, 1), (1, 0)]], (n, n), 1 / (n - 1))
+    return Domain.from_polygons([[(0, 0), (0, 1), (1, 1), (1, 0)]], (n, n), spacing=1 / (n - 1))
 
 
 def rotated(l1, l2, deg):
@@ -50,7 +51,7 @@ def test_unit_boundary_edges_have_metric_length_about_size():
     H = rotated(1 / 0.05**2, 1 / 0.2**2, 0.0)  # axis-aligned: corners stay 90°
     metric = Metric.constant(H, (n, n))
     for size in (1.0, 0.5):
-        m = mesh(square(n), metric, size=size, smooth=0)  # the seeds as placed
+        m = mesh(metric, square(n), size=size, smooth=0)  # the seeds as placed
         be = m.boundary_edges
         d = m.points[be[:, 1]] - m.points[be[:, 0]]
         lens = np.sqrt(np.einsum("ki,ij,kj->k", d, H, d)) / size
@@ -60,7 +61,7 @@ def test_unit_boundary_edges_have_metric_length_about_size():
         assert np.mean((lens >= 0.8) & (lens <= 1.25)) >= 0.9
         assert lens.min() >= 0.5
         # the optimiser slides boundary points along the input edges, never off them
-        opt = mesh(square(n), metric, size=size)
+        opt = mesh(metric, square(n), size=size)
         b = opt.points[opt.on_boundary]
         on_edge = (np.abs(b) < 1e-12) | (np.abs(b - 1) < 1e-12)
         assert on_edge.any(axis=1).all()
@@ -75,14 +76,14 @@ def test_unit_size_count_and_quality_constant_metric(deg):
     n = 201
     H = rotated(1 / 0.04**2, 1 / 0.16**2, deg)
     metric = Metric.constant(H, (n, n))
-    m = mesh(square(n), metric, rho=1.2, size="unit")
+    m = mesh(metric, square(n), rho=1.2, size="unit")
     m.check()
     q = mesh_quality(m, metric)
     count = m.n_triangles / ideal(H)
     assert 0.8 <= count <= 1.3, count
-    assert 0.9 <= q["edge_mean"] <= 1.1
-    assert q["q_mean"] >= 0.9
-    assert q["angle_p5"] >= 30
+    assert 0.9 <= q.edge_mean <= 1.1
+    assert q.q_mean >= 0.9
+    assert q.angle_p5 >= 30
     # away from the two corners sharper than 20° (30° case), no angle below 20°
     _, ang, _ = _tri_measures(m.points, m.triangles, _metric_sampler(metric, m.spacing))
     sharp = [k for k, a in m_corner_angles(H).items() if a < 20]
@@ -118,7 +119,7 @@ def test_circular_field_centre_does_not_cascade():
             [lt + (lr - lt) * y * y / r2, (lr - lt) * x * y / r2, lt + (lr - lt) * x * x / r2], -1
         )
     )
-    m = mesh(square(n), metric, rho=1.2, size="unit")
+    m = mesh(metric, square(n), rho=1.2, size="unit")
     m.check()
     total = math.sqrt(lr * lt) / (math.sqrt(3) / 4)
     assert m.n_triangles <= 1.3 * total
@@ -129,14 +130,14 @@ def test_circular_field_centre_does_not_cascade():
 def test_smooth_zero_is_table2_and_bad_values_rejected():
     n = 101
     metric = Metric.constant(np.diag([400.0, 100.0]), (n, n))
-    raw = mesh(square(n), metric, size="unit", smooth=0)
-    opt = mesh(square(n), metric, size="unit")
-    assert "smooth_moves" not in raw.stats and opt.stats["smooth_moves"] > 0
+    raw = mesh(metric, square(n), size="unit", smooth=0)
+    opt = mesh(metric, square(n), size="unit")
+    assert raw.stats.smooth_moves is None and opt.stats.smooth_moves > 0
     assert raw.n_points == opt.n_points
-    assert mesh_quality(opt, metric)["q_mean"] >= mesh_quality(raw, metric)["q_mean"]
+    assert mesh_quality(opt, metric).q_mean >= mesh_quality(raw, metric).q_mean
     for bad in (-1, 1.5, "x", True):
         with pytest.raises(ValueError, match="smooth"):
-            mesh(square(n), metric, size="unit", smooth=bad)
+            mesh(metric, square(n), size="unit", smooth=bad)
 
 
 # ------------------------------------------------------------------ optimiser kernels
@@ -206,15 +207,15 @@ def _qualities(P, H, T):
 
 # ------------------------------------------------------------------ boundary fidelity
 def test_boundary_chords_follow_a_mask_within_tolerance():
-    from anigeo.meshing.mesher import _fit_chords
+    from anigeo.meshing.boundary import _fit_chords
 
     n = 161
     ii, jj = np.mgrid[0:n, 0:n]
     disk = (ii - 80.0) ** 2 + (jj - 80.0) ** 2 <= 70.0**2
-    dom = Domain.from_mask(disk, 1.0)
+    dom = Domain.from_mask(disk, spacing=1.0)
     metric = Metric.constant(np.eye(2) / 40.0**2, (n, n))  # elements of 40 px
     for tol in (1.0, 3.0):
-        m = mesh(dom, metric, size="unit", boundary_tol=tol)
+        m = mesh(metric, dom, size="unit", boundary_tol=tol)
         m.check()
         loop = m.boundary_loops[0]
         a, b = m.points[loop], m.points[np.roll(loop, -1)]
@@ -222,7 +223,7 @@ def test_boundary_chords_follow_a_mask_within_tolerance():
         # sagitta of each chord against the circle of radius 70 (the mask's contour)
         sag = 70.0 - np.hypot(*(mid - 80.0).T)
         assert sag.max() <= tol + 0.75  # the contour itself is within ~0.5 px of the circle
-    coarse = mesh(dom, metric, size="unit", boundary_tol=None)
+    coarse = mesh(metric, dom, size="unit", boundary_tol=None)
     assert len(coarse.boundary_loops[0]) < len(m.boundary_loops[0])
     # the chord fit alone: a square sampled densely, seeds at two opposite corners
     s = np.linspace(0, 4, 400, endpoint=False)
@@ -232,16 +233,16 @@ def test_boundary_chords_follow_a_mask_within_tolerance():
     out = _fit_chords(s, pts, 4.0, np.array([0.0, 2.0]), 0.01)
     np.testing.assert_allclose(out, [0.0, 1.0, 2.0, 3.0])
     with pytest.raises(ValueError, match="boundary_tol"):
-        mesh(dom, metric, size="unit", boundary_tol=0)
+        mesh(metric, dom, size="unit", boundary_tol=0)
 
 
 def test_curved_edges_keep_the_geodesic_mesh():
     n = 81
     metric = Metric.constant(np.diag([400.0, 100.0]), (n, n))
-    m = mesh(square(n), metric, size="unit", curved_edges=True)
-    assert "smooth_moves" not in m.stats and m.curved_edges
+    m = mesh(metric, square(n), size="unit", curved_edges=True)
+    assert m.stats.smooth_moves is None and m.curved_edges
     for poly in list(m.curved_edges.values())[:20]:
         ends = {tuple(np.round(poly[0], 6)), tuple(np.round(poly[-1], 6))}
         assert len(ends) == 2
     with pytest.raises(ValueError, match="smooth=0"):
-        mesh(square(n), metric, size="unit", curved_edges=True, smooth=3)
+        mesh(metric, square(n), size="unit", curved_edges=True, smooth=3)

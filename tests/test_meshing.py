@@ -7,28 +7,27 @@ import numpy as np
 import pytest
 
 from anigeo import Metric
-from anigeo.meshing.domain import Domain
-from anigeo.meshing.mesher import Mesh, MeshError, check_triangulation, mesh, mesh_quality
+from anigeo.meshing import Domain, Mesh, MeshError, check_triangulation, mesh, mesh_quality
 
 
 def unit_square(n=61):
     h = 1 / (n - 1)
-    return Domain.from_polygons([[(0, 0), (0, 1), (1, 1), (1, 0)]], (n, n), h)
+    return Domain.from_polygons([[(0, 0), (0, 1), (1, 1), (1, 0)]], (n, n), spacing=h)
 
 
 def test_square_constant_metric_valid_and_angle_bound():
     dom = unit_square()
     metric = Metric.constant(np.diag([1 / 0.15**2, 1 / 0.3**2]), dom.shape)
     rho = math.sqrt(2)
-    m = mesh(dom, metric, rho=rho)
+    m = mesh(metric, dom, rho=rho)
     m.check()
-    assert m.stats["stop"] == "converged"
+    assert m.stats.stop == "converged"
     q = mesh_quality(m, metric)
     # θ_min = arcsin(1 / (2ρ*)) ≈ 20.7° for ρ* = √2; the grid Voronoi blurs ρ
     # slightly, so allow a few degrees on the very worst triangle.
     bound = math.degrees(math.asin(1 / (2 * rho)))
-    assert q["angle_p5"] >= bound
-    assert q["angle_min"] >= bound - 5
+    assert q.angle_p5 >= bound
+    assert q.angle_min >= bound - 5
     # The four corners are points, the boundary edges follow the square.
     corners = {(0.0, 0.0), (0.0, 1.0), (1.0, 1.0), (1.0, 0.0)}
     assert corners <= {tuple(np.round(p, 12)) for p in m.points[m.on_boundary]}
@@ -41,14 +40,14 @@ def test_disk_hole_unit_size():
     mask = (ii - 40) ** 2 + (jj - 40) ** 2 > 15**2
     dom = Domain.from_mask(mask)
     metric = Metric.constant(np.eye(2) / 36, mask.shape)
-    m = mesh(dom, metric, size="unit")
+    m = mesh(metric, dom, size="unit")
     m.check()
     assert len(m.boundary_loops) == 2
     q = mesh_quality(m, metric)
-    assert q["q_mean"] > 0.92
-    assert q["angle_min"] > 25
-    assert 0.9 < q["edge_mean"] < 1.2
-    assert q["edge_in_range"] > 0.9
+    assert q.q_mean > 0.92
+    assert q.angle_min > 25
+    assert 0.9 < q.edge_mean < 1.2
+    assert q.edge_in_range > 0.9
 
 
 def test_two_components_anisotropic():
@@ -57,7 +56,7 @@ def test_two_components_anisotropic():
     mask[5:45, 50:85] = True
     dom = Domain.from_mask(mask)
     metric = Metric.from_eigen(0.5, 1 / 3.0**2, 1 / 9.0**2, shape=mask.shape)
-    m = mesh(dom, metric, rho=1.5, size="unit")
+    m = mesh(metric, dom, rho=1.5, size="unit")
     m.check()
     assert len(m.boundary_loops) == 2
 
@@ -68,17 +67,17 @@ def test_horse_valid():
     mask = ~skimage.data.horse()[::5, ::5].astype(bool)
     dom = Domain.from_mask(mask)
     metric = Metric.constant(np.eye(2) / 9, mask.shape)
-    m = mesh(dom, metric, rho=1.5, size="unit")
+    m = mesh(metric, dom, rho=1.5, size="unit")
     m.check()
-    assert m.stats["n_triangles"] == m.n_triangles
-    assert "repaired_triangles" in m.stats
+    assert m.stats.n_triangles == m.n_triangles
+    assert m.stats.repaired_triangles >= 0
 
 
 def test_deterministic():
     dom = unit_square(41)
     metric = Metric.from_eigen(0.3, 1 / 0.1**2, 1 / 0.25**2, shape=dom.shape)
-    a = mesh(dom, metric, size="unit")
-    b = mesh(dom, metric, size="unit")
+    a = mesh(metric, dom, size="unit")
+    b = mesh(metric, dom, size="unit")
     assert np.array_equal(a.points, b.points)
     assert np.array_equal(a.triangles, b.triangles)
 
@@ -87,16 +86,16 @@ def test_max_points_stops_with_warning_and_valid_mesh():
     dom = unit_square(41)
     metric = Metric.constant(np.eye(2) * 400, dom.shape)
     with pytest.warns(RuntimeWarning, match="max_points"):
-        m = mesh(dom, metric, size="unit", max_points=30)
+        m = mesh(metric, dom, size="unit", max_points=30)
     m.check()
-    assert m.stats["stop"] == "max_points"
+    assert m.stats.stop == "max_points"
     assert m.n_points <= 30
 
 
 def test_one_pixel_domain():
     mask = np.zeros((7, 7), bool)
     mask[3, 3] = True
-    m = mesh(Domain.from_mask(mask), Metric.constant(np.eye(2), mask.shape), size="unit")
+    m = mesh(Metric.constant(np.eye(2), mask.shape), Domain.from_mask(mask), size="unit")
     m.check()  # documented: the diamond of its contour, 3 boundary points, 1 triangle
     assert m.n_triangles >= 1
 
@@ -105,13 +104,15 @@ def test_bad_arguments():
     dom = unit_square(21)
     metric = Metric.constant(np.eye(2), dom.shape)
     with pytest.raises(ValueError, match="rho"):
-        mesh(dom, metric, rho=0.2)
+        mesh(metric, dom, rho=0.2)
     with pytest.raises(ValueError, match="size"):
-        mesh(dom, metric, size="huge")
+        mesh(metric, dom, size="huge")
     with pytest.raises(ValueError, match="shape"):
-        mesh(dom, Metric.constant(np.eye(2), (5, 5)))
+        mesh(Metric.constant(np.eye(2), (5, 5)), dom)
     with pytest.raises(TypeError, match="domain"):
-        mesh(np.ones((21, 21), bool), metric)
+        mesh(metric, "square")
+    with pytest.raises(TypeError, match="metric"):
+        mesh(dom, np.eye(2))
     with pytest.raises(ValueError, match="empty"):
         Domain.from_mask(np.zeros((4, 4), bool))
 
@@ -133,9 +134,9 @@ def test_check_catches_invalid():
 def test_quality_of_equilateral_is_one():
     P = np.array([[0, 0], [1, 0], [0.5, math.sqrt(3) / 2]])
     q = mesh_quality((P, np.array([[0, 1, 2]])), np.eye(2))
-    assert q["q_mean"] == pytest.approx(1.0)
-    assert q["angle_min"] == pytest.approx(60.0)
-    assert q["edge_in_range"] == 1.0
+    assert q.q_mean == pytest.approx(1.0)
+    assert q.angle_min == pytest.approx(60.0)
+    assert q.edge_in_range == 1.0
 
 
 def test_write_keeps_orientation(tmp_path):
@@ -143,7 +144,7 @@ def test_write_keeps_orientation(tmp_path):
 
     mask = np.zeros((30, 40), bool)
     mask[3:27, 3:37] = True
-    m = mesh(Domain.from_mask(mask), Metric.constant(np.eye(2) / 25, mask.shape), size="unit")
+    m = mesh(Metric.constant(np.eye(2) / 25, mask.shape), Domain.from_mask(mask), size="unit")
     for ext in (".vtk", ".vtu", ".msh", ".obj"):
         p = m.write(tmp_path / f"m{ext}")
         back = meshio.read(p)
@@ -172,11 +173,11 @@ def test_time_limit_stops_with_warning_and_valid_mesh():
     dom = unit_square(81)
     metric = Metric.constant(np.eye(2) * 900, dom.shape)
     with pytest.warns(RuntimeWarning, match="time_limit"):
-        m = mesh(dom, metric, size="unit", time_limit=0.05)
+        m = mesh(metric, dom, size="unit", time_limit=0.05)
     m.check()
-    assert m.stats["stop"] == "time_limit"
+    assert m.stats.stop == "time_limit"
     with pytest.raises(ValueError, match="time_limit"):
-        mesh(dom, metric, size="unit", time_limit=-1)
+        mesh(metric, dom, size="unit", time_limit=-1)
 
 
 def test_repair_is_metric_cdt_and_valid():
@@ -187,18 +188,18 @@ def test_repair_is_metric_cdt_and_valid():
     mask = ~skimage.data.horse()[::5, ::5].astype(bool)
     dom = Domain.from_mask(mask)
     metric = Metric.constant(np.eye(2) / 9, mask.shape)
-    m = mesh(dom, metric, size="unit")
+    m = mesh(metric, dom, size="unit")
     m.check()
-    if not m.stats["raw_valid"]:
-        assert m.stats["repair"] == "metric_cdt"
-        assert m.stats["repaired_triangles"] < m.n_triangles
+    if not m.stats.raw_valid:
+        assert m.stats.repair == "metric_cdt"
+        assert m.stats.repaired_triangles < m.n_triangles
 
 
 def test_metric_cdt_constant_metric_is_metric_delaunay():
     from scipy.spatial import Delaunay
 
     from anigeo.meshing._cdt import metric_cdt
-    from anigeo.meshing.mesher import _in_loops
+    from anigeo.meshing.assemble import _in_loops
 
     rng = np.random.default_rng(3)
     box = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)]
@@ -206,7 +207,7 @@ def test_metric_cdt_constant_metric_is_metric_delaunay():
     loops = [np.arange(4)]
     M = np.array([[9.0, 2.0], [2.0, 1.0]])
     H = np.tile([M[0, 0], M[0, 1], M[1, 1]], (len(P), 1))
-    T, info = metric_cdt(P, loops, H, lambda q: _in_loops(q, P, loops), MeshError)
+    T, info = metric_cdt(P, loops, H, lambda q: _in_loops(q, P, loops))
     check_triangulation(P, T, loops)
     assert not info["flip_cap_reached"]
     # the Delaunay triangulation of the points mapped by sqrt(M) (a convex domain)
@@ -228,15 +229,15 @@ def test_rho_refinement_checks_every_output_triangle(name):
     # Issue 6: with the graded field, Table 2's geodesic ρ alone stopped at 10
     # points, a fan from one corner with 3 of 8 triangles below θ_min (min 18°
     # for ρ* = 1.2): geodesically round triangles that are straight-edge slivers.
-    from anigeo.meshing.mesher import _metric_sampler, _tri_measures, straight_rho
+    from anigeo.meshing.quality import _metric_sampler, _tri_measures, straight_rho
 
     dom = unit_square(201)
     metric = _square_metrics()[name]
     counts = []
     for rho in (1.5, 1.2):
-        m = mesh(dom, metric, rho=rho, max_points=3000)
+        m = mesh(metric, dom, rho=rho, max_points=3000)
         m.check()
-        assert m.stats["stop"] == "converged"
+        assert m.stats.stop == "converged"
         sampler = _metric_sampler(metric, m.spacing)
         _, ang, _ = _tri_measures(m.points, m.triangles, sampler)
         theta = math.degrees(math.asin(1 / (2 * rho)))

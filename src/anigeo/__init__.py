@@ -3,8 +3,8 @@
 from .grouping.grouping import Curve, Grouping, fragment_endpoints, group
 from .marching.geodesics import geodesic, path_length
 from .marching.propagation import Propagation, fast_marching
+from .meshing import Mesh, MeshOptions, MeshQuality, MeshStats, mesh, mesh_quality
 from .meshing.domain import Domain
-from .meshing.mesher import Mesh, mesh, mesh_quality
 from .metric import (
     Metric,
     TensorField,
@@ -27,6 +27,7 @@ __all__ += ["VoronoiDiagram", "voronoi_diagram", "geodesic", "path_length"]  # p
 __all__ += ["farthest_point_sampling"]
 __all__ += ["group", "Grouping", "Curve", "fragment_endpoints"]  # grouping (paper §3)
 __all__ += ["Domain", "Mesh", "mesh", "mesh_quality"]  # meshing (paper §4)
+__all__ += ["MeshOptions", "MeshStats", "MeshQuality"]
 __all__ += [  # metric design (paper §3)
     "structure_tensor",
     "confidence_region",

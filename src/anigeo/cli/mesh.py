@@ -8,7 +8,7 @@ from pathlib import Path
 import click
 import numpy as np
 
-from ..io import OutputSet, load_image, load_metric
+from ..io import OutputSet, load_image, load_metric, meshio_format
 from ..metric import Metric
 from .core import overwrite_option, show_progress
 
@@ -33,9 +33,11 @@ def load_domain(path: str, spacing: float):
         if not isinstance(data, dict) or "rings" not in data or "shape" not in data:
             raise ValueError(f"DOMAIN {path!r} must be a JSON object with 'shape' and 'rings'")
         h = float(data.get("spacing", spacing))
-        return Domain.from_polygons(data["rings"], data["shape"], h, smooth=data.get("smooth", ()))
+        return Domain.from_polygons(
+            data["rings"], data["shape"], spacing=h, smooth=data.get("smooth", ())
+        )
     mask = load_image(p, as_gray=True) > 0.5
-    return Domain.from_mask(mask, spacing)
+    return Domain.from_mask(mask, spacing=spacing)
 
 
 def image_mesh_metric(img: np.ndarray, spacing: float) -> Metric:
@@ -145,8 +147,8 @@ def mesh_cmd(
     """
     import warnings
 
-    from ..meshing.mesher import mesh as run_mesh
-    from ..meshing.mesher import mesh_quality
+    from ..meshing import mesh as run_mesh
+    from ..meshing import mesh_quality
     from ..plot import mesh as plot_mesh
     from ..plot import save_figure
 
@@ -158,9 +160,7 @@ def mesh_cmd(
     if size is None and rho is None and metric_spec != "uniform":
         size = "unit"  # designed metrics ask for unit edges
     out = Path(out)
-    from ..meshing.mesher import _meshio_format
-
-    _meshio_format(out)  # fail on a bad extension before the work
+    meshio_format(out)  # fail on a bad extension before the work
     png_path = out.with_name(out.name + ".png")
     outs = OutputSet(
         [out, png_path],
@@ -173,8 +173,8 @@ def mesh_cmd(
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             m = run_mesh(
-                domain,
                 metric,
+                domain,
                 rho=rho,
                 size=size,
                 max_points=max_points,
@@ -196,8 +196,8 @@ def mesh_cmd(
         click.echo(f"warning: {w.message}", err=True)
     click.echo(
         f"wrote {out} and {png_path}: {m.n_points} points, {m.n_triangles} triangles, "
-        f"mean Q {q['q_mean']:.3f}, min angle {q['angle_min']:.1f}°, "
-        f"repaired {m.stats['repaired_triangles']}"
+        f"mean Q {q.q_mean:.3f}, min angle {q.angle_min:.1f}°, "
+        f"repaired {m.stats.repaired_triangles}"
     )
 
 

@@ -7,8 +7,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ..meshing.domain import Domain
-from ..meshing.mesher import mesh
+from ..meshing import Domain, mesh
 from ..metric import Metric
 from ..plot import mesh as plot_mesh
 from ..plot import save_figure
@@ -16,7 +15,7 @@ from ..plot import save_figure
 
 def _square(n: int) -> Domain:
     h = 1.0 / (n - 1)
-    return Domain.from_polygons([[(0, 0), (0, 1), (1, 1), (1, 0)]], (n, n), h)
+    return Domain.from_polygons([[(0, 0), (0, 1), (1, 1), (1, 0)]], (n, n), spacing=h)
 
 
 def fig7_rho(out: Path, quick: bool) -> list[Path]:
@@ -34,7 +33,7 @@ def fig7_rho(out: Path, quick: bool) -> list[Path]:
     rhos = (2.0, 1.6, 1.4, 1.2) if not quick else (2.0, 1.2)
     fig, axes = plt.subplots(1, len(rhos), figsize=(3.2 * len(rhos), 3.4))
     for ax, r in zip(np.atleast_1d(axes), rhos, strict=True):
-        m = mesh(dom, metric, rho=r, max_points=3000)
+        m = mesh(metric, dom, rho=r, max_points=3000)
         plot_mesh(m, ax, title=f"ρ* = {r}: {m.n_points} points")
     return [save_figure(fig, out / "fig07_meshing_rho.png")]
 
@@ -58,7 +57,7 @@ def fig8_farthest(out: Path, quick: bool) -> list[Path]:
     }
     fig, axes = plt.subplots(1, len(fields), figsize=(3.2 * len(fields), 3.4))
     for ax, (name, metric) in zip(axes, fields.items(), strict=True):
-        m = mesh(dom, metric, size="unit", max_points=4000)
+        m = mesh(metric, dom, size="unit", max_points=4000)
         plot_mesh(m, ax, metric=metric, ellipses=3, title=f"{name}: {m.n_points} points")
     return [save_figure(fig, out / "fig08_meshing_farthest.png")]
 
@@ -78,7 +77,7 @@ def fig9_horse(out: Path, quick: bool) -> list[Path]:
     except ImportError:  # design module not available: isotropic stand-in
         metric = Metric.constant(np.eye(2) / 16, mask.shape)
         label = "isotropic field"
-    m = mesh(dom, metric, size="unit", rho=1.6, max_points=6000)
+    m = mesh(metric, dom, size="unit", rho=1.6, max_points=6000)
     fig, ax = plt.subplots(figsize=(7, 7 * mask.shape[0] / mask.shape[1]))
     plot_mesh(m, ax, background=mask, title=f"horse, {label}: {m.n_points} points")
     return [save_figure(fig, out / "fig09_meshing_horse.png")]

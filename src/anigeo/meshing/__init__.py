@@ -1,11 +1,34 @@
 """Anisotropic meshing of planar domains by geodesic Delaunay refinement (paper §4, Table 2).
 
-``domain`` describes the region (mask or polygons, with its boundary curves);
-``mesher`` refines, repairs and optimises the mesh. See docs/design.md,
-"Meshing".
+The modules follow the data flow (docs/design.md, Meshing):
+
+- ``domain``: the region, as a mask for the marching and exact boundary curves;
+- ``options``: the checked knobs (:class:`MeshOptions`) and the run's counters
+  (:class:`MeshStats`);
+- ``boundary``: boundary seeds, graded corners, chord tolerance, encroachment;
+- ``refine``: Table 2's geodesic Delaunay refinement (insertion, batches,
+  trial and undo);
+- ``assemble``: the output triangles, raw or repaired by the metric CDT (``_cdt``);
+- ``optimise``: flips and smoothing (numba kernels in ``_opt_kernels``);
+- ``check``, ``quality``: validity of a triangulation, quality in a metric;
+- ``result``, ``api``: the :class:`Mesh` and :func:`mesh`.
 """
 
+from .api import mesh
+from .check import MeshError, check_triangulation
 from .domain import Domain
-from .mesher import Mesh, mesh, mesh_quality
+from .options import MeshOptions, MeshStats
+from .quality import MeshQuality, mesh_quality
+from .result import Mesh
 
-__all__ = ["Domain", "Mesh", "mesh", "mesh_quality"]
+__all__ = [
+    "Domain",
+    "Mesh",
+    "MeshError",
+    "MeshOptions",
+    "MeshQuality",
+    "MeshStats",
+    "check_triangulation",
+    "mesh",
+    "mesh_quality",
+]

@@ -17,7 +17,7 @@ connectivity:
    metric Delaunay triangulation; for a varying one the number of flips is
    capped (the triangulation stays valid at every step).
 
-Every loop is bounded; failures raise :class:`~anigeo.meshing.MeshError`
+Every loop is bounded; failures raise :class:`~.check.MeshError`
 naming the cause.
 """
 
@@ -26,6 +26,8 @@ from __future__ import annotations
 from collections import deque
 
 import numpy as np
+
+from .check import MeshError
 
 
 def _third(tri, u, v):
@@ -90,7 +92,7 @@ class _Triangulation:
         return o1 * o2 < 0 and o3 * o4 < 0
 
 
-def _recover_segment(tr: _Triangulation, a: int, b: int, MeshError) -> int:
+def _recover_segment(tr: _Triangulation, a: int, b: int) -> int:
     """Make ``a-b`` an edge by flipping the edges that cross it; returns the flips."""
     if (a, b) in tr.E or (b, a) in tr.E:
         return 0
@@ -122,7 +124,7 @@ def _recover_segment(tr: _Triangulation, a: int, b: int, MeshError) -> int:
     return flips
 
 
-def metric_cdt(P, loops, H, inside_fn, MeshError, *, max_flip_factor: int = 30):
+def metric_cdt(P, loops, H, inside_fn, *, max_flip_factor: int = 30):
     """Constrained Delaunay triangulation of ``P`` in the local metric.
 
     Parameters
@@ -136,8 +138,6 @@ def metric_cdt(P, loops, H, inside_fn, MeshError, *, max_flip_factor: int = 30):
         Metric ``(h00, h01, h11)`` at each point.
     inside_fn : callable
         ``points (m, 2) -> bool (m,)``, inside the boundary polygon.
-    MeshError : type
-        Exception raised on failure.
     max_flip_factor : int
         Lawson flips are capped at this many times the number of edges.
 
@@ -147,6 +147,11 @@ def metric_cdt(P, loops, H, inside_fn, MeshError, *, max_flip_factor: int = 30):
         Counter-clockwise triangles.
     info : dict
         ``segment_flips``, ``lawson_flips``, ``flip_cap_reached``.
+
+    Raises
+    ------
+    MeshError
+        Naming the cause (a boundary edge not recovered, coinciding seeds...).
     """
     from scipy.spatial import Delaunay
 
@@ -186,7 +191,7 @@ def metric_cdt(P, loops, H, inside_fn, MeshError, *, max_flip_factor: int = 30):
     for lp in loops:
         lp = [int(v) for v in lp]
         for a, b in zip(lp, lp[1:] + lp[:1], strict=True):
-            seg_flips += _recover_segment(tr, a, b, MeshError)
+            seg_flips += _recover_segment(tr, a, b)
             constrained.add((min(a, b), max(a, b)))
     # Keep the triangles inside the polygon (exact once every boundary edge is an edge).
     T = np.array(tr.T, dtype=np.int64)

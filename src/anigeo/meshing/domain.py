@@ -1,6 +1,6 @@
 """Planar domains for meshing: a raster mask for the marching and exact boundary curves.
 
-A :class:`Domain` holds two views of the same region (DESIGN §8):
+A :class:`Domain` holds two views of the same region (docs/design.md, Meshing):
 
 - ``mask``, a boolean pixel mask that the fast marching may enter;
 - ``curves``, the ordered boundary curves (closed polylines, holes included),
@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._validate import as_bool_mask, grid_spacing
+from .._validate import as_bool_mask, grid_spacing, keyword_only
 
 __all__ = ["Domain", "BoundaryCurve", "signed_area"]
 
@@ -59,6 +59,15 @@ class BoundaryCurve:
         Whether the curve bounds a hole (negative signed area).
     component : int
         Index of the outer curve of the connected component it belongs to.
+
+    Examples
+    --------
+    >>> from anigeo import Domain
+    >>> c = Domain.from_polygons([[(0, 0), (0, 10), (10, 10), (10, 0)]], (11, 11)).curves[0]
+    >>> c.points.tolist()  # re-oriented: the domain on the left
+    [[10.0, 0.0], [10.0, 10.0], [0.0, 10.0], [0.0, 0.0]]
+    >>> c.length, c.vertex_params.tolist(), c.at(15.0).tolist()
+    (40.0, [0.0, 10.0, 20.0, 30.0], [5.0, 10.0])
     """
 
     points: np.ndarray
@@ -114,6 +123,21 @@ class Domain:
         Boundary curves in pixel units, domain on the left.
     kind : str
         ``"mask"`` or ``"polygons"``.
+
+    Examples
+    --------
+    A square with a square hole, on a 40 x 40 grid of unit pixels:
+
+    >>> import numpy as np
+    >>> from anigeo import Domain
+    >>> ring = np.zeros((40, 40), bool)
+    >>> ring[5:35, 5:35] = True
+    >>> ring[15:25, 15:25] = False
+    >>> d = Domain.from_mask(ring)
+    >>> d
+    Domain(kind='mask', shape=(40, 40), components=1, holes=1, area=800)
+    >>> d.orientations().tolist()
+    [1, -1]
     """
 
     def __init__(self, mask: np.ndarray, curves: list[BoundaryCurve], spacing: float, kind: str):
@@ -124,7 +148,8 @@ class Domain:
 
     # ------------------------------------------------------------------ builders
     @classmethod
-    def from_mask(cls, mask, spacing: float = 1.0) -> Domain:
+    @keyword_only("spacing", after=2)
+    def from_mask(cls, mask, *, spacing: float = 1.0) -> Domain:
         """Domain of the True pixels of a mask; boundaries are subpixel contours.
 
         The curves are the 0.5 level lines of the mask (scikit-image
@@ -137,12 +162,23 @@ class Domain:
         ----------
         mask : array_like of bool (or 0/1 integers), shape (n0, n1)
         spacing : float
-            Physical pixel size (> 0).
+            Physical pixel size (> 0), keyword-only (positional use still
+            works in this release, with a :class:`DeprecationWarning`).
 
         Raises
         ------
         ValueError
             Empty mask, wrong shape or dtype, bad spacing.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from anigeo import Domain
+        >>> mask = np.zeros((40, 40), bool)
+        >>> mask[10:30, 5:35] = True
+        >>> d = Domain.from_mask(mask, spacing=0.5)
+        >>> d.kind, d.n_components, d.n_holes, d.area  # 20 x 30 px, corners cut
+        ('mask', 1, 0, 149.875)
         """
         from skimage.measure import find_contours
 
@@ -162,7 +198,8 @@ class Domain:
         return out
 
     @classmethod
-    def from_polygons(cls, rings, shape, spacing: float = 1.0, *, smooth=()) -> Domain:
+    @keyword_only("spacing", after=3)
+    def from_polygons(cls, rings, shape, *, spacing: float = 1.0, smooth=()) -> Domain:
         """Domain bounded by polygons with exact straight edges and corners.
 
         Parameters
@@ -176,19 +213,12 @@ class Domain:
             Grid shape ``(n0, n1)`` of the marching; vertices must lie in
             ``[0, (n0-1) h] x [0, (n1-1) h]``.
         spacing : float
-            Physical pixel size ``h``.
+            Physical pixel size ``h``, keyword-only (positional use still
+            works in this release, with a :class:`DeprecationWarning`).
         smooth : sequence of int, optional
             Indices of rings that are fine polylines standing for smooth
             curves (a circle, say): their vertices are not forced to be mesh
             points; the mesher places points on them as it needs.
-
-        Notes
-        -----
-        The marching mask holds the pixels whose centre is inside or on the
-        boundary (the same pixels as scikit-image's ``draw.polygon``, by a numba
-        scanline) plus the nearest pixel of every boundary point, so that
-        any point of the boundary can be a seed. Every polygon vertex becomes a
-        mesh point.
 
         Raises
         ------
@@ -198,6 +228,25 @@ class Domain:
             itself or doubles back along an edge; two rings that cross, touch
             (a shared point, within ``TOUCH_TOL`` pixels) or repeat each other.
             The message names the ring index and the edges.
+
+        Notes
+        -----
+        The marching mask holds the pixels whose centre is inside or on the
+        boundary (the same pixels as scikit-image's ``draw.polygon``, by a numba
+        scanline) plus the nearest pixel of every boundary point, so that
+        any point of the boundary can be a seed. Every polygon vertex becomes a
+        mesh point.
+
+        Examples
+        --------
+        The unit square less a triangle, on a 41 x 41 grid (``h = 1/40``):
+
+        >>> from anigeo import Domain
+        >>> square = [(0, 0), (0, 1), (1, 1), (1, 0)]
+        >>> hole = [(0.25, 0.25), (0.5, 0.75), (0.75, 0.25)]
+        >>> d = Domain.from_polygons([square, hole], (41, 41), spacing=1 / 40)
+        >>> d.n_holes, round(d.area, 4), [len(c.corners) for c in d.curves]
+        (1, 0.875, [4, 3])
         """
         from ._domain_kernels import toggle_polygon
 
@@ -267,16 +316,35 @@ class Domain:
     # ------------------------------------------------------------------ queries
     @property
     def shape(self) -> tuple[int, int]:
+        """Grid shape ``(n0, n1)``.
+
+        Examples
+        --------
+        >>> _example().shape
+        (40, 40)
+        """
         return self.mask.shape
 
     @property
     def n_holes(self) -> int:
-        """Number of hole curves."""
+        """Number of hole curves.
+
+        Examples
+        --------
+        >>> _example().n_holes
+        1
+        """
         return sum(c.is_hole for c in self.curves)
 
     @property
     def n_components(self) -> int:
-        """Number of connected components (outer curves)."""
+        """Number of connected components (outer curves).
+
+        Examples
+        --------
+        >>> _example().n_components
+        1
+        """
         return sum(not c.is_hole for c in self.curves)
 
     def boundary_curves(self) -> list[np.ndarray]:
@@ -285,16 +353,33 @@ class Domain:
         Returns
         -------
         list of ndarray float64, each shape (m, 2)
+
+        Examples
+        --------
+        >>> [len(c) for c in _example().boundary_curves()]  # the contours' corners cut
+        [8, 8]
         """
         return [c.points * self.spacing for c in self.curves]
 
     def orientations(self) -> np.ndarray:
-        """+1 for each outer curve (counter-clockwise), -1 for each hole (clockwise)."""
+        """+1 for each outer curve (counter-clockwise), -1 for each hole (clockwise).
+
+        Examples
+        --------
+        >>> _example().orientations().tolist()
+        [1, -1]
+        """
         return np.array([-1 if c.is_hole else 1 for c in self.curves], dtype=np.int64)
 
     @property
     def area(self) -> float:
-        """Area enclosed by the boundary curves, physical units squared."""
+        """Area enclosed by the boundary curves, physical units squared.
+
+        Examples
+        --------
+        >>> _example().area  # 30 x 30 less 10 x 10, less the contours' cut corners
+        800.0
+        """
         return sum(signed_area(c.points) for c in self.curves) * self.spacing**2
 
     def contains(self, points) -> np.ndarray:
@@ -308,6 +393,12 @@ class Domain:
         Returns
         -------
         ndarray bool, shape (n,) (or a bool for one point)
+
+        Examples
+        --------
+        >>> d = _example()
+        >>> d.contains([10.0, 10.0]), d.contains([[20.0, 20.0], [2.0, 2.0]]).tolist()
+        (True, [False, False])
         """
         p = np.asarray(points, dtype=np.float64)
         single = p.ndim == 1
@@ -325,6 +416,14 @@ class Domain:
 
 
 # ---------------------------------------------------------------------- helpers
+def _example() -> Domain:
+    # A 30 x 30 square with a 10 x 10 hole on a 40 x 40 grid, for the examples above.
+    m = np.zeros((40, 40), bool)
+    m[5:35, 5:35] = True
+    m[15:25, 15:25] = False
+    return Domain.from_mask(m)
+
+
 def _check_mask(mask) -> np.ndarray:
     m = as_bool_mask(mask, "mask")
     if not m.any():

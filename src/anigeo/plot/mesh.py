@@ -48,7 +48,7 @@ def mesh(
     -------
     matplotlib Axes
     """
-    from ..meshing.mesher import Mesh
+    from ..meshing import Mesh
     from ..metric import Metric
 
     instance(mesh, Mesh, "mesh")

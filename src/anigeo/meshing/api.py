@@ -1,0 +1,228 @@
+"""``mesh(metric, domain, ...)``: refinement, assembly, optimisation, in that order.
+
+Each stage is a module of its own (docs/design.md, Meshing): the boundary
+seeds (:mod:`.boundary`), Table 2's refinement (:mod:`.refine`), the assembly
+or repair of the triangles (:mod:`.assemble`), the optimisation
+(:mod:`.optimise`). This function checks the inputs, runs the stages and
+writes the :class:`~.options.MeshStats` once, at the end.
+"""
+
+from __future__ import annotations
+
+import time
+import warnings
+from dataclasses import asdict
+
+import numpy as np
+
+from .._validate import as_bool_mask, check_mesh_size, grid_spacing, instance, renamed_arguments
+from ..metric import Metric
+from .assemble import assemble
+from .assemble import curved_edges as edge_paths
+from .domain import Domain
+from .optimise import optimise
+from .options import TIME_LIMIT, MeshOptions, MeshStats
+from .quality import _metric_sampler, straight_rho
+from .refine import _Mesher
+from .result import Mesh
+
+__all__ = ["mesh"]
+
+
+def _is_domain_like(value) -> bool:
+    return isinstance(value, (Domain, np.ndarray)) and not isinstance(value, Metric)
+
+
+def _as_domain(domain, spacing) -> Domain:
+    """``domain`` as a :class:`Domain`: a boolean mask becomes ``Domain.from_mask``."""
+    if isinstance(domain, Domain):
+        if spacing is not None and grid_spacing(spacing) != domain.spacing:
+            raise ValueError(
+                f"spacing={spacing!r} differs from the domain's spacing {domain.spacing!r}: "
+                "spacing is for a mask domain only"
+            )
+        return domain
+    if isinstance(domain, (np.ndarray, list, tuple)):
+        mask = as_bool_mask(domain, "domain")
+        return Domain.from_mask(mask, spacing=1.0 if spacing is None else spacing)
+    raise TypeError(
+        f"domain must be an anigeo.Domain or a boolean mask, got {type(domain).__name__}"
+    )
+
+
+@renamed_arguments(max_radius="max_distance")
+def mesh(
+    metric: Metric,
+    domain,
+    *,
+    spacing: float | None = None,
+    rho: float | None = None,
+    max_distance: float | None = None,
+    size=None,
+    max_points: int = 20000,
+    time_limit: float | None = TIME_LIMIT,
+    progress: bool = False,
+    curved_edges: bool = False,
+    smooth: int | None = None,
+    boundary_tol: float | None = 1.0,
+) -> Mesh:
+    """Anisotropic triangle mesh of a planar domain by geodesic Delaunay refinement.
+
+    The paper's §4 and Table 2, then an optional optimisation; the stages and
+    their bounds are described in docs/design.md, Meshing.
+
+    Parameters
+    ----------
+    metric : Metric
+        Tensor field on the domain's grid (shape ``domain.shape``), in physical
+        units: a segment ``e`` (physical ``(i, j)`` units) has length ``sqrt(eᵀ H e)``.
+    domain : Domain or ndarray of bool
+        From :meth:`Domain.from_mask` or :meth:`Domain.from_polygons`, or a
+        boolean mask of the grid (``Domain.from_mask(mask, spacing=spacing)``).
+        The old order ``mesh(domain, metric)`` still works in this release,
+        with a :class:`DeprecationWarning`.
+    spacing : float, optional
+        Physical pixel size of a mask ``domain`` (default 1); a
+        :class:`Domain` carries its own (giving another is an error).
+    rho : float, optional
+        Quality bound ``ρ*`` on ``U(V) / min(d_ij, d_jk, d_ki)``; the smallest
+        metric angle tends to ``arcsin(1 / (2ρ*))`` (√2 gives about 20.7°).
+        Values below 1 may not terminate before ``max_points``.
+    max_distance : float, optional
+        Size bound ``U*`` (metric distance units): refine until every Voronoi
+        vertex is within ``U*`` of its seeds (farthest-point strategy).
+        Formerly ``max_radius`` (still accepted, with a warning).
+    size : float or "unit", optional
+        Target metric edge length ``S`` (``"unit"``: S = 1, so edges have metric
+        length about 1 for a metric with eigenvalues ``1/h²``). Sets ``U* = 0.78 S``
+        (mean edges about ``S``; the paper's ``S/√3`` leaves them at about
+        ``0.75 S``, see :data:`~.options.UNIT_RADIUS`), starts the boundary with
+        seeds ``S`` apart and turns on the optimisation. Ignored when
+        ``max_distance`` is given. An edge of length ``S`` must span at least a
+        pixel somewhere (in the metric's strongest direction), else ValueError;
+        where it spans less the edges stay at about a pixel, and a
+        ``RuntimeWarning`` and ``stats.size_unresolved`` (share of the
+        domain's pixels) say so.
+    max_points : int
+        Hard cap on the number of points; reaching it stops the refinement with
+        a ``RuntimeWarning`` (the result is still a valid mesh).
+    time_limit : float or None
+        Wall-clock budget of the refinement in seconds (None: no limit). When
+        it runs out the refinement stops with a ``RuntimeWarning`` and the
+        current seeds are triangulated (``stats.stop == "time_limit"``).
+    progress : bool
+        Show a tqdm progress bar (points inserted).
+    curved_edges : bool
+        Also store the geodesic realisation of each mesh edge (``Mesh.curved_edges``).
+        These exist for Table 2's own mesh only: ``smooth`` then defaults to 0,
+        and asking for both is an error.
+    smooth : int or None
+        Optimisation iterations after the refinement (quality flips, metric
+        smoothing, max-min search; interior points move, boundary points stay).
+        None: ``SMOOTH`` (8) with a size target, 0 (Table 2's output as is) otherwise.
+    boundary_tol : float or None
+        Largest distance, in pixels, between a boundary chord and its curve
+        (both ways: every point of the chord is within it of the curve, and
+        every point of the curve within it of the chord): the initial boundary
+        seeds are split until it holds. None: no such test (boundary seeds
+        only from corners, ``size`` and encroachment).
+
+    Returns
+    -------
+    Mesh
+        Checked with :meth:`Mesh.check`; ``stats`` (:class:`MeshStats`) tells
+        what the run did. Without ``rho``, ``max_distance`` and ``size``,
+        ``rho = √2``.
+
+    Raises
+    ------
+    TypeError, ValueError
+        Bad domain, metric or parameters (the message names the argument).
+
+    See Also
+    --------
+    MeshOptions : the checked knobs; mesh_quality : the result's quality.
+
+    Examples
+    --------
+    A unit mesh of a disk on a 40 x 40 grid, for a metric stretched 2:1:
+
+    >>> import numpy as np
+    >>> import anigeo
+    >>> i, j = np.mgrid[:40, :40]
+    >>> disk = (i - 19.5) ** 2 + (j - 19.5) ** 2 < 18**2
+    >>> metric = anigeo.Metric.constant(np.diag([1 / 3**2, 1 / 6**2]), disk.shape)
+    >>> m = anigeo.mesh(metric, disk, size="unit")
+    >>> m.stats.stop, m.n_triangles > 30
+    ('converged', True)
+    >>> q = anigeo.mesh_quality(m, metric)
+    >>> q.q_mean > 0.85
+    True
+    """
+    t0 = time.perf_counter()
+    if not isinstance(metric, Metric) and _is_domain_like(metric) and isinstance(domain, Metric):
+        warnings.warn(
+            "mesh(domain, metric) is deprecated: the metric comes first, mesh(metric, domain)",
+            DeprecationWarning,
+            stacklevel=3,  # past renamed_arguments' wrapper
+        )
+        metric, domain = domain, metric
+    instance(metric, Metric, "metric")
+    domain = _as_domain(domain, spacing)
+    if metric.shape != domain.shape:
+        raise ValueError(f"metric has shape {metric.shape}, the domain {domain.shape}")
+    opts = MeshOptions(
+        rho=rho,
+        max_distance=max_distance,
+        size=size,
+        max_points=max_points,
+        time_limit=time_limit,
+        progress=progress,
+        curved_edges=curved_edges,
+        smooth=smooth,
+        boundary_tol=boundary_tol,
+    )
+    unresolved = None
+    if opts.target is not None:
+        unresolved = check_mesh_size(opts.target, metric, domain.mask, domain.spacing)
+        if unresolved > 0:
+            warnings.warn(
+                f"size={opts.target:g} is below a pixel on {100 * unresolved:.1f}% of the "
+                "domain: edges there stay at about a pixel (stats.size_unresolved)",
+                RuntimeWarning,
+                stacklevel=3,
+            )
+    ref = _Mesher(domain, metric, opts).run()
+    h = domain.spacing
+    sampler = _metric_sampler(metric, h)
+    P, T, loops, assembly = assemble(ref.points * h, ref.vor, ref.loops, sampler)
+    counts = asdict(ref.counts)
+    flips = moves = None
+    if opts.smooth:
+        P, T, flips, moves = optimise(
+            P, T, loops, metric, h, opts.target, opts.smooth, ref.corners * h
+        )
+        if opts.rho is not None and opts.target is not None:
+            # The refiner counted the slivers of its own output; count the optimised mesh's.
+            bad = straight_rho(P, T, sampler) > opts.rho * (1 + 1e-9)
+            at = np.zeros(len(T), dtype=bool)
+            for c in ref.sharp_corners:
+                hit = np.flatnonzero(np.hypot(*(P - c * h).T) < 1e-9 * max(h, 1e-300))
+                at |= np.isin(T, hit).any(axis=1)
+            counts["slivers"] = int(bad.sum())
+            counts["slivers_exempt"] = int((bad & at).sum())
+    stats = MeshStats(
+        **counts,
+        **assembly,
+        size_unresolved=unresolved,
+        smooth_flips=flips,
+        smooth_moves=moves,
+        n_points=int(len(P)),
+        n_triangles=int(len(T)),
+        seconds=time.perf_counter() - t0,
+    )
+    out = Mesh(P, T, loops, h, domain.shape, stats)
+    if curved_edges:
+        out.curved_edges = edge_paths(out, ref.vor, h)
+    out.check()
+    return out

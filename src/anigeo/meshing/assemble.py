@@ -1,0 +1,124 @@
+"""Assembly of the output triangles: the raw geodesic Delaunay complex, or its repair.
+
+The output uses straight edges and must be a valid triangulation of the
+polygon of boundary seeds (:func:`~.check.check_triangulation`). When the raw
+geodesic Delaunay complex is not (the grid Voronoi can miss a vertex where
+cells are only a few pixels wide), the seeds are triangulated instead by a
+constrained Delaunay triangulation in the local metric (:mod:`._cdt`); the
+stats say so (``repair``) and count the triangles that differ from the raw
+complex (``repaired_triangles``). See docs/design.md, Meshing.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._cdt import metric_cdt
+from .check import MeshError, _tri_area2, check_triangulation
+
+
+def _raw_triangles(P: np.ndarray, vor) -> np.ndarray:
+    """Geodesic Delaunay triangles, deduplicated and oriented by the exact points."""
+    T = np.asarray(vor.triangles, dtype=np.int64).reshape(-1, 3)
+    if len(T) == 0:
+        return T
+    T = T[(T[:, 0] != T[:, 1]) & (T[:, 1] != T[:, 2]) & (T[:, 0] != T[:, 2])]
+    _, first = np.unique(np.sort(T, axis=1), axis=0, return_index=True)
+    T = T[np.sort(first)]
+    a2 = _tri_area2(P, T)
+    T = np.where((a2 < 0)[:, None], T[:, [0, 2, 1]], T)
+    return T[np.abs(a2) > 1e-12]
+
+
+def _in_loops(points: np.ndarray, P: np.ndarray, loops) -> np.ndarray:
+    from matplotlib.path import Path as MplPath
+
+    inside = np.zeros(len(points), dtype=bool)
+    for lp in loops:
+        inside ^= MplPath(P[lp], closed=False).contains_points(points)
+    return inside
+
+
+def assemble(P: np.ndarray, vor, loops, sampler):
+    """Final triangles: the raw geodesic Delaunay complex if valid, else the metric CDT.
+
+    Returns ``(points, triangles, loops, info)``; the repair drops interior
+    seeds that lie outside the polygon of boundary seeds (between a boundary
+    chord and the curve), which no triangulation of that polygon can use.
+    ``info`` holds the :class:`~.options.MeshStats` fields of the assembly.
+    """
+    T = _raw_triangles(P, vor)
+    info = {"raw_triangles": int(len(T)), "repair": None, "repaired_triangles": 0}
+    info["dropped_points"] = 0
+    try:
+        check_triangulation(P, T, loops)
+        info["raw_valid"] = True
+        return P, T, loops, info
+    except MeshError as exc:
+        info["raw_valid"] = False
+        info["raw_error"] = str(exc)
+
+    n = len(P)
+    on_b = np.zeros(n, dtype=bool)
+    for lp in loops:
+        on_b[np.asarray(lp)] = True
+    keep = on_b | (_in_loops(P, P, loops) & (_chord_distance(P, loops) > 1e-9 * _span(P)))
+    if not keep.all():
+        new = np.cumsum(keep) - 1
+        P = P[keep]
+        loops = [new[np.asarray(lp)] for lp in loops]
+        info["dropped_points"] = int(n - keep.sum())
+        T = T[keep[T].all(axis=1)]
+        T = new[T] if len(T) else T
+    h00, h01, h11 = sampler(P)
+    H = np.stack([h00, h01, h11], axis=1)
+    T2, flips = metric_cdt(P, loops, H, lambda q: _in_loops(q, P, loops))
+    check_triangulation(P, T2, loops)
+    raw = set(map(tuple, np.sort(T, axis=1).tolist())) if len(T) else set()
+    kept = sum(tuple(t) in raw for t in np.sort(T2, axis=1).tolist())
+    info["repair"] = "metric_cdt"
+    info["repaired_triangles"] = int(len(T2) - kept)
+    info.update(flips)
+    return P, T2, loops, info
+
+
+def _span(P: np.ndarray) -> float:
+    return max(float(np.ptp(P, axis=0).max()), 1e-300)
+
+
+def _chord_distance(P: np.ndarray, loops) -> np.ndarray:
+    """Euclidean distance from each point to the nearest boundary chord, shape (N,)."""
+    seg = np.concatenate([np.stack([lp, np.roll(lp, -1)], axis=1) for lp in loops])
+    a, b = P[seg[:, 0]], P[seg[:, 1]]
+    ab = b - a
+    ll = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
+    out = np.full(len(P), np.inf)
+    for lo in range(0, len(P), 512):
+        p = P[lo : lo + 512][:, None, :]
+        t = np.clip(np.einsum("pij,ij->pi", p - a[None], ab) / ll, 0, 1)
+        d = p - (a[None] + t[..., None] * ab[None])
+        dd = np.sqrt(np.einsum("pij,pij->pi", d, d))
+        # a seed's distance to its own chords is 0: ignore chords it ends
+        own = (np.arange(lo, lo + p.shape[0])[:, None] == seg[None, :, 0]) | (
+            np.arange(lo, lo + p.shape[0])[:, None] == seg[None, :, 1]
+        )
+        dd[own] = np.inf
+        out[lo : lo + p.shape[0]] = dd.min(axis=1)
+    return out
+
+
+def curved_edges(mesh_, vor, h: float) -> dict:
+    """``{(a, b): polyline (k, 2)}``: each mesh edge's geodesic in ``vor``, physical units.
+
+    An edge the diagram has no path for keeps its straight segment.
+    """
+    out = {}
+    if not hasattr(vor, "edge_path"):
+        return out
+    for a, b in mesh_.edges().tolist():
+        try:
+            poly = np.asarray(vor.edge_path(a, b), dtype=np.float64) * h
+        except (KeyError, ValueError, IndexError):
+            poly = mesh_.points[[a, b]]
+        out[(a, b)] = poly
+    return out

@@ -1,0 +1,381 @@
+"""Boundary seeds: initial placement, graded corners, chord tolerance, encroachment.
+
+Stage 0 and 1 of the refinement (docs/design.md, Meshing). At least one seed
+goes on each curve (polygon corners always). With a size target ``S`` every
+piece between corners starts with seeds ``S`` apart in the metric, graded
+geometrically toward corners sharper than ``GRADED_CORNER`` in the metric
+(:func:`_piece_params`), and any boundary is split (Douglas-Peucker) until each
+chord lies within ``boundary_tol`` pixels of its curve (:func:`_fit_chords`).
+A boundary sub-curve ``θ_ij`` between consecutive boundary seeds is
+*encroached* when a sample of it belongs to another cell than ``C_i`` or
+``C_j``; it is split at the point of ``θ_ij ∩ C_k`` nearest its arc midpoint.
+
+Everything here is in pixel units.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+__all__ = ["GRADED_CORNER", "marchable_points"]
+
+#: Input corners below this metric angle (degrees) get graded boundary seeds.
+GRADED_CORNER = 60.0
+
+
+def marchable_points(mask: np.ndarray, pts: np.ndarray) -> np.ndarray:
+    """Marchable stand-ins (k, 2) for ``pts``: the same point if its nearest pixel is inside.
+
+    Boundary points of a mask lie halfway between an inside and an outside
+    pixel; the fast marching takes the nearest pixel as the seed's home, so
+    such a seed is nudged (by at most half a pixel) toward the nearest
+    inside pixel centre among the 4 x 4 around it. The mesh keeps the exact
+    point.
+    """
+    n0, n1 = mask.shape
+    p = np.asarray(pts, dtype=np.float64).reshape(-1, 2)
+    q = np.stack([np.clip(p[:, 0], 0.0, n0 - 1.0), np.clip(p[:, 1], 0.0, n1 - 1.0)], axis=1)
+    r = np.rint(q).astype(np.int64)
+    ok = mask[r[:, 0], r[:, 1]] & (q == p).all(axis=1)
+    out = q.copy()
+    bad = np.flatnonzero(~ok)
+    if bad.size:
+        base = np.floor(q[bad]).astype(np.int64)
+        best = np.full(bad.size, np.inf)
+        pick = np.zeros((bad.size, 2), dtype=np.int64)
+        for di in (-1, 0, 1, 2):
+            for dj in (-1, 0, 1, 2):
+                c = base + (di, dj)
+                valid = (c[:, 0] >= 0) & (c[:, 0] < n0) & (c[:, 1] >= 0) & (c[:, 1] < n1)
+                cc = np.where(valid[:, None], c, 0)
+                valid &= mask[cc[:, 0], cc[:, 1]]
+                dd = np.where(valid, np.hypot(*(c - p[bad]).T), np.inf)
+                better = dd < best
+                best[better] = dd[better]
+                pick[better] = c[better]
+        if not np.isfinite(best).all():
+            k = int(bad[np.flatnonzero(~np.isfinite(best))[0]])
+            raise ValueError(f"boundary point {tuple(p[k])} has no domain pixel within 2 pixels")
+        f = pick + np.clip(q[bad] - pick, -0.45, 0.45)
+        out[bad] = np.stack([np.clip(f[:, 0], 0, n0 - 1), np.clip(f[:, 1], 0, n1 - 1)], axis=1)
+    return out
+
+
+def _fit_chords(
+    s: np.ndarray, pts: np.ndarray, length: float, seeds: np.ndarray, tol: float
+) -> np.ndarray:
+    """Add boundary seeds until every chord lies within ``tol`` pixels of its sub-curve.
+
+    ``s`` (m,) and ``pts`` (m, 2) sample one closed curve of arc length
+    ``length`` (pixels); ``seeds`` are the arc lengths of its seeds. Each
+    sub-curve whose farthest sample is more than ``tol`` from its chord gets
+    that sample as a seed (Douglas-Peucker), until none is left. Returns the
+    sorted arc lengths.
+    """
+    seeds = np.unique(np.asarray(seeds, dtype=np.float64) % length)
+    for _ in range(64):
+        k = len(seeds)
+        sub = (np.searchsorted(seeds, s, side="right") - 1) % k  # sub-curve of each sample
+        ends = np.stack([np.interp(seeds, s, pts[:, d], period=length) for d in (0, 1)], 1)
+        p0, u = ends[sub], ends[(sub + 1) % k] - ends[sub]
+        w = pts - p0
+        t = np.clip((w * u).sum(1) / np.maximum((u * u).sum(1), 1e-300), 0.0, 1.0)
+        dev = np.hypot(*(w - t[:, None] * u).T)
+        order = np.lexsort((dev, sub))  # by sub-curve, then deviation: the last is the worst
+        last = order[np.flatnonzero(np.append(np.diff(sub[order]) != 0, True))]
+        add = last[dev[last] > tol]
+        if add.size == 0:
+            break
+        seeds = np.unique(np.concatenate([seeds, s[add]]))
+    return seeds
+
+
+def _piece_params(length: float, size: float, ga: float | None, gb: float | None) -> np.ndarray:
+    """Metric offsets of the boundary seeds on one straight piece, its start corner first.
+
+    ``length`` is the piece's metric length and ``size`` the target spacing. At
+    an end whose corner is sharp (``g = 2 sin(α/2)``, the length of a rung
+    across the wedge per unit distance from the corner) the seeds are graded
+    geometrically by ``1 + g`` up to distance ``size / g``, where rungs reach
+    the target: the wedge is then filled by well-shaped triangles between
+    rungs, not by slivers between far seeds on its two sides. In between the
+    spacing is uniform, about ``size``.
+    """
+
+    def rungs(g):
+        if g is None:
+            return np.zeros(0)
+        top = min(size / g, 0.5 * length)
+        j = int(math.floor(math.log(max(top / (0.5 * size), 1.0)) / math.log1p(g)))
+        return top / (1.0 + g) ** np.arange(min(j, 12), -1, -1)  # ascending, last = top
+
+    ra, rb = rungs(ga), rungs(gb)
+    lo = ra[-1] if ra.size else 0.0
+    hi = length - rb[-1] if rb.size else length
+    k = max(1, int(round((hi - lo) / size)))
+    mid = lo + (hi - lo) * np.arange(1, k) / k
+    t = np.concatenate([[0.0], ra, [lo], mid, [hi], length - rb[-2::-1]])
+    t = np.sort(t[t < length])  # the end corner belongs to the next piece
+    tol = 1e-9 * max(length, 1.0)
+    return t[np.concatenate([[True], np.diff(t) > tol])]
+
+
+class _Curve:
+    """Boundary seeds on one curve, sorted by arc length, and the curve's samples."""
+
+    def __init__(self, curve, index: int, first_sample: int, step: float):
+        self.curve = curve
+        self.index = index
+        n = max(int(math.ceil(curve.length / step)), 8)
+        self.s = np.linspace(0.0, curve.length, n, endpoint=False)
+        self.pts = curve.at(self.s)
+        self.first = first_sample
+        self.params: list[float] = []  # arc lengths of boundary seeds, sorted
+        self.seeds: list[int] = []  # matching seed indices
+
+
+class _Boundary:
+    """The boundary seeds of every curve and the curve samples that watch for encroachment.
+
+    ``sampler`` maps pixel points to the metric ``(h00, h01, h11)``, ``h`` is
+    the pixel size. The samples (every half pixel of arc length) are shared
+    by all curves: ``samp_a`` / ``samp_b`` are the two seeds ending the
+    sub-curve each sample lies on, ``samp_pix`` the pixel the marching labels
+    it by.
+    """
+
+    def __init__(self, domain, sampler, h: float):
+        self.mask = domain.mask
+        self.sampler = sampler
+        self.h = h
+        self.corner_angles: dict[int, float] = {}  # corner seed -> metric interior angle, deg
+        self.corner_edges: dict[int, float] = {}  # corner seed -> shorter input edge, px
+        self.curves: list[_Curve] = []
+        first = 0
+        for k, c in enumerate(domain.curves):
+            cv = _Curve(c, k, first, step=0.5)
+            first += len(cv.s)
+            self.curves.append(cv)
+        self.samp_pts = np.concatenate([c.pts for c in self.curves])
+        self.samp_curve = np.concatenate(
+            [np.full(len(c.s), k, dtype=np.int64) for k, c in enumerate(self.curves)]
+        )
+        self.samp_pix = self._pixel_of(self.samp_pts)
+        self.samp_a = np.zeros(len(self.samp_pts), dtype=np.int64)
+        self.samp_b = np.zeros(len(self.samp_pts), dtype=np.int64)
+        self.samp_mask = np.zeros(domain.mask.size, dtype=bool)
+        self.samp_mask[self.samp_pix] = True
+
+    def _pixel_of(self, pts: np.ndarray) -> np.ndarray:
+        """Flat index of the pixel :func:`marchable_points` seeds for each point."""
+        r = np.rint(marchable_points(self.mask, pts)).astype(np.int64)
+        return r[:, 0] * self.mask.shape[1] + r[:, 1]
+
+    def loops(self) -> list[np.ndarray]:
+        """Seed indices of each curve in order: the boundary loops of the mesh."""
+        return [np.asarray(cv.seeds, dtype=np.int64) for cv in self.curves]
+
+    def point_at(self, ci: int, s: float) -> np.ndarray:
+        """The point of curve ``ci`` at arc length ``s``."""
+        return self.curves[ci].curve.at(s)
+
+    def has_seed_at(self, ci: int, s: float) -> bool:
+        """Whether curve ``ci`` already has a seed at arc length ``s`` (to 1e-6 px)."""
+        return any(abs(s - q) < 1e-6 for q in self.curves[ci].params)
+
+    def add(self, idx: int, ci: int, s: float, refresh: bool = True) -> None:
+        """Record seed ``idx`` at arc length ``s`` of curve ``ci``."""
+        cv = self.curves[ci]
+        pos = int(np.searchsorted(cv.params, s))
+        cv.params.insert(pos, float(s))
+        cv.seeds.insert(pos, idx)
+        if refresh:
+            self._refresh_curve(ci)
+
+    def _refresh_curve(self, k: int) -> None:
+        """Endpoint seeds (a, b) of the sub-curve holding each sample of curve ``k``."""
+        cv = self.curves[k]
+        sl = slice(cv.first, cv.first + len(cv.s))
+        if not cv.seeds:
+            self.samp_a[sl] = -1
+            self.samp_b[sl] = -1
+            return
+        par = np.asarray(cv.params)
+        pos = np.searchsorted(par, cv.s, side="right") - 1  # -1 wraps to the last seed
+        seeds = np.asarray(cv.seeds)
+        self.samp_a[sl] = seeds[pos % len(seeds)]
+        self.samp_b[sl] = seeds[(pos + 1) % len(seeds)]
+
+    def initial_seeds(self, size, max_points: int, tol) -> tuple[list, list]:
+        """The first boundary seeds: their points and ``(curve, s)``, seed ``k`` in row ``k``.
+
+        With a target edge length ``size`` they start ``size`` apart (unless
+        that leaves less than half of ``max_points`` for the interior), else at
+        the corners (three per curve without corners); with ``tol`` they are
+        split until every chord is within ``tol`` pixels of its curve. Records
+        the metric angle and shorter input edge of each corner seed.
+        """
+        pts, info = [], []
+        unit = None
+        if size is not None:
+            unit = [self._unit_params(cv, size) for cv in self.curves]
+            if sum(len(u) for u in unit) > max_points // 2:
+                unit = None  # leave room for the interior: start sparse, stop at max_points
+        for k, cv in enumerate(self.curves):
+            c = cv.curve
+            if unit is not None:
+                svals = unit[k]
+            elif len(c.corners):
+                svals = c.vertex_params[c.corners]
+            else:
+                # At least one seed per curve (Table 2); three make the first
+                # boundary polygon non-degenerate.
+                svals = np.array([0.0, c.length / 3, 2 * c.length / 3])
+            if tol is not None:
+                svals = _fit_chords(cv.s, cv.pts, c.length, svals, tol)
+            for s in svals:
+                pts.append(c.at(float(s)))
+                info.append((k, float(s)))
+        for idx, (k, s) in enumerate(info):
+            c = self.curves[k].curve
+            if len(c.corners) and np.abs(c.vertex_params[c.corners] - s).min() < 1e-9:
+                self.corner_angles[idx] = self._corner_angle(c, float(s))
+                k = int(np.argmin(np.abs(c.vertex_params - float(s))))
+                cp = c.points
+                self.corner_edges[idx] = float(
+                    min(
+                        np.hypot(*(cp[k] - cp[k - 1])),
+                        np.hypot(*(cp[(k + 1) % len(cp)] - cp[k])),
+                    )
+                )
+        return pts, info
+
+    def refresh(self) -> None:
+        """Recompute every sample's sub-curve (after :meth:`add` with ``refresh=False``)."""
+        for k in range(len(self.curves)):
+            self._refresh_curve(k)
+
+    def _unit_params(self, cv: _Curve, size: float) -> np.ndarray:
+        """Arc lengths of boundary seeds ``size`` apart in the metric, corners included.
+
+        Each piece between consecutive corners (the whole curve if it has none)
+        is cut into ``max(1, round(L / size))`` parts of equal metric length
+        ``L / k`` (at least three parts on a curve without corners), so that
+        boundary edges start at the target length instead of being reached by
+        encroachment splits from a few seeds.
+        """
+        c = cv.curve
+        s = np.append(cv.s, c.length)
+        pts = np.vstack([cv.pts, cv.pts[:1]])
+        mid = 0.5 * (pts[1:] + pts[:-1])
+        e = pts[1:] - pts[:-1]
+        h00, h01, h11 = self.sampler(mid)
+        dl = np.sqrt(
+            np.maximum(h00 * e[:, 0] ** 2 + 2 * h01 * e[:, 0] * e[:, 1] + h11 * e[:, 1] ** 2, 0)
+        )
+        cum = np.concatenate([[0.0], np.cumsum(dl * self.h)])  # metric length at s
+        # twice around, so that the piece from the last corner to the first is one piece
+        s2 = np.concatenate([s, s[1:] + c.length])
+        cum2 = np.concatenate([cum, cum[1:] + cum[-1]])
+        if len(c.corners):
+            cuts = np.sort(c.vertex_params[c.corners])
+            cuts = np.append(cuts, cuts[0] + c.length)
+        else:
+            cuts = np.array([0.0, c.length])
+        out = []
+        for a, b in zip(cuts[:-1], cuts[1:], strict=True):
+            la, lb = np.interp([a, b], s2, cum2)
+            if len(c.corners):
+                ga = self._corner_grading(c, a)
+                gb = self._corner_grading(c, b % c.length)
+                t = _piece_params(lb - la, size, ga, gb)
+            else:
+                k = max(3, int(round((lb - la) / size)))
+                t = (lb - la) * np.arange(k) / k
+            out.append(np.interp(la + t, cum2, s2))
+        return np.unique(np.concatenate(out) % c.length)
+
+    def _corner_grading(self, curve, s: float) -> float | None:
+        """Rung ratio ``2 sin(α/2)`` of a corner of metric angle ``α`` under 60°, else None."""
+        ang = self._corner_angle(curve, s)
+        if ang >= GRADED_CORNER:
+            return None
+        return 2.0 * math.sin(math.radians(ang) / 2.0)
+
+    def _corner_angle(self, curve, s: float) -> float:
+        """Interior angle (degrees) of the domain at the curve vertex of arc length ``s``.
+
+        Measured in the metric at the vertex; reflex corners give more than 180°.
+        """
+        k = int(np.argmin(np.abs(curve.vertex_params - s)))
+        pts = curve.points
+        p, q, r = pts[k - 1], pts[k], pts[(k + 1) % len(pts)]
+        u, v = r - q, p - q
+        h00, h01, h11 = (float(x[0]) for x in self.sampler(q[None]))
+
+        def ip(x, y):
+            return h00 * x[0] * y[0] + h01 * (x[0] * y[1] + x[1] * y[0]) + h11 * x[1] * y[1]
+
+        cosv = ip(u, v) / max(math.sqrt(ip(u, u) * ip(v, v)), 1e-300)
+        ang = math.degrees(math.acos(max(-1.0, min(1.0, cosv))))
+        turn = (q - p)[0] * (r - q)[1] - (q - p)[1] * (r - q)[0]  # > 0: convex (left turn)
+        return ang if turn > 0 else 360.0 - ang
+
+    def sub_curve_split(self, k_samples: np.ndarray, owner_sample: int):
+        """Split parameter for the sub-curve holding sample ``owner_sample``.
+
+        ``k_samples`` are the sample indices of that sub-curve lying in the
+        encroaching cell; the one nearest the sub-curve's arc midpoint wins.
+        Returns ``(curve, s)`` or None when the sub-curve is too short to split.
+        """
+        ci = int(self.samp_curve[owner_sample])
+        cv = self.curves[ci]
+        L = cv.curve.length
+        a, b = int(self.samp_a[owner_sample]), int(self.samp_b[owner_sample])
+        ia, ib = cv.seeds.index(a), cv.seeds.index(b)
+        sa = cv.params[ia]
+        sb = cv.params[ib] if ib != ia else sa + L
+        if sb <= sa:
+            sb += L
+        length = sb - sa
+        if length < 1.0:  # below a pixel the grid cannot tell the cells apart
+            return None
+        mid = sa + length / 2
+        ss = cv.s[k_samples - cv.first]
+        ss = np.where(ss < sa - 1e-9, ss + L, ss)
+        ok = (ss > sa + 0.25 * min(length, 2.0)) & (ss < sb - 0.25 * min(length, 2.0))
+        if ok.any():
+            ss = ss[ok]
+            s = float(ss[np.argmin(np.abs(ss - mid))])
+        else:
+            s = mid
+        return ci, s % L
+
+    def encroached(self, labels_at_samples: np.ndarray, by: int | None = None):
+        """Splits ``[(curve, s)]`` for encroached sub-curves (one per sub-curve)."""
+        lab = labels_at_samples
+        if by is None:
+            enc = (lab != self.samp_a) & (lab != self.samp_b) & (lab >= 0)
+        else:
+            enc = lab == by
+        if not enc.any():
+            return []
+        hits = np.flatnonzero(enc)
+        splits, seen = [], set()
+        for smp in hits:
+            key = (int(self.samp_a[smp]), int(self.samp_b[smp]), int(self.samp_curve[smp]))
+            if key in seen:
+                continue
+            seen.add(key)
+            same = hits[
+                (self.samp_a[hits] == key[0])
+                & (self.samp_b[hits] == key[1])
+                & (self.samp_curve[hits] == key[2])
+                & (lab[hits] == lab[smp])
+            ]
+            sp = self.sub_curve_split(same, int(smp))
+            if sp is not None:
+                splits.append(sp)
+        return splits

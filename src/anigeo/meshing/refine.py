@@ -1,0 +1,630 @@
+"""Geodesic Delaunay refinement of Table 2 (paper §4): insertion, batches, trial and undo.
+
+The refiner keeps one :class:`~anigeo.marching.Propagation` of the current
+point set ``S`` and its geodesic Voronoi diagram, and inserts points with
+local marches only (docs/design.md, Meshing):
+
+1. *boundary enforcement* — encroached boundary sub-curves are split
+   (:mod:`.boundary`);
+2. *triangulation enforcement* — a seed of degree ≤ 1 gets the farthest point
+   of its cell inserted;
+3. *refinement* — the Voronoi vertex of largest ``ρ = U(V) / min(d_ij, d_jk,
+   d_ki)`` above ``ρ*`` (or, once quality holds, of largest ``U`` above
+   ``U*``) is tried: ``add_seed`` then, if its cell reaches the boundary,
+   ``undo`` and split the sub-curves it would encroach instead. One diagram
+   serves a batch, each candidate still checked against the live distance;
+4. *final pass* — adjacent triangles that overlap get one of their Voronoi
+   vertices inserted, and the loop resumes;
+5. *straight-edge checks* (with ``ρ*``) — once the geodesic loop converges,
+   each triangle's straight-edge circumradius-to-shortest-edge ratio in its
+   centroid metric (:func:`~.quality.straight_rho`, ``1 / (2 sin θ_min)``) is
+   held to ``ρ*`` too, first on the geodesic Delaunay triangles, then
+   (without a size target, or with ``smooth=0``) on the assembled output
+   (raw complex or repair), whose slivers get their metric circumcentre (else
+   centroid) by trial insertion. Where the metric varies across a triangle, a
+   geodesically round triangle can be a straight-edge sliver. Exempt:
+   triangles at input corners sharper than ``θ_min`` (within
+   ``CORNER_ZONE`` of the shorter input edge) and with an edge below
+   ``GRID_EDGE`` pixels; with a size target also triangles whose metric edges
+   are all below ``SMALL · S`` or over which the metric distorts by more than
+   ``DISTORTION`` (near a singular point of the metric refinement cannot cure
+   them and used to cascade to the grid); the stats count them (``slivers``,
+   ``slivers_exempt``) and ``stop == "stalled"`` if any other sliver is left.
+
+Every loop is bounded by ``max_points`` and ``time_limit`` (both stop with a
+``RuntimeWarning`` and a valid mesh of the current seeds). Points are in
+pixel units here; :func:`anigeo.mesh` scales them.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..marching import fast_marching
+from ..voronoi import voronoi_diagram
+from .assemble import assemble
+from .boundary import _Boundary, marchable_points
+from .quality import _metric_circumcenter, _metric_sampler, _tri_measures, straight_rho
+
+#: Largest number of insertions made from one Voronoi diagram (independent
+#: far-apart triangles; see ``_Mesher._refine_step``).
+BATCH = 64
+
+#: Radius of the zone about an input corner sharper than θ_min where the
+#: straight-edge test is waived, as a fraction of the corner's shorter input edge.
+CORNER_ZONE = 0.125
+
+#: Triangles whose shortest edge is below this many pixels are beyond what the
+#: grid Voronoi resolves: the straight-edge test is waived for them.
+GRID_EDGE = 3.0
+
+#: With a size target, triangles whose metric edges are all below this fraction
+#: of it are not refined for quality (see ``_Mesher._small``).
+SMALL = 0.5
+
+#: Metric distortion over a triangle above which it is not refined for quality
+#: (see ``_Mesher._distorted``).
+DISTORTION = 4.0
+
+
+@dataclass
+class _Counts:
+    """The refiner's counters: the :class:`~.options.MeshStats` fields it owns."""
+
+    inserted_vertices: int = 0
+    boundary_splits: int = 0
+    isolated_fixes: int = 0
+    overlap_fixes: int = 0
+    rejected_encroaching: int = 0
+    rejected_degenerate: int = 0
+    output_checks: int = 0
+    output_insertions: int = 0
+    stop: str = "converged"
+    slivers: int | None = None
+    slivers_exempt: int | None = None
+
+
+@dataclass
+class Refinement:
+    """What the refinement hands on: the seeds and their diagram, in pixel units.
+
+    ``corners`` are the seeds at input corners (they never move) and
+    ``sharp_corners`` those sharper than ``θ_min``, whose triangles are exempt
+    from ``ρ*``.
+    """
+
+    points: np.ndarray
+    loops: list
+    vor: object
+    corners: np.ndarray
+    sharp_corners: list
+    counts: _Counts
+
+
+class _Mesher:
+    """One refinement run of ``domain`` in ``metric``, with checked ``MeshOptions``."""
+
+    def __init__(self, domain, metric, options):
+        self.t0 = time.perf_counter()
+        self.dom = domain
+        self.metric = metric
+        self.opt = options
+        self.h = domain.spacing
+        # With a size target and smoothing, the optimiser replaces the output checks.
+        self.output_checks = not (options.smooth and options.target is not None)
+        self.counts = _Counts()
+        self.sampler = _metric_sampler(metric, 1.0)  # pixel coordinates
+        self.bnd = _Boundary(domain, self.sampler, self.h)
+        # Straight-edge checks start once Table 2's geodesic loop has converged; the
+        # sharp corners' zones (radius in pixels) are frozen then.
+        self.straight = False
+        self.corner_zones: dict[int, float] = {}
+        self.points: list[np.ndarray] = []  # exact mesh positions, pixel units
+        self.is_bnd: list[bool] = []
+        self._pts = np.zeros((options.max_points + 16, 2))  # self.points as an array
+        self._buckets: dict = {}  # pixel (floor i, floor j) -> point indices
+        self.rejected: set = set()
+        self.batch = BATCH
+        self.bar = None
+
+    # ------------------------------------------------------------- seeds
+    def _new_seed(self, p, boundary: bool, curve=None, s=None, trial=False) -> int:
+        idx = len(self.points)
+        self.prop.add_seed(marchable_points(self.dom.mask, p)[0], keep_undo=trial)
+        self.points.append(np.asarray(p, float))
+        if idx >= len(self._pts):
+            self._pts = np.vstack([self._pts, np.zeros_like(self._pts)])
+        self._pts[idx] = p
+        self._bucket_add(idx, p)
+        self.is_bnd.append(boundary)
+        if boundary:
+            self.bnd.add(idx, curve, s)
+        if self.bar is not None:
+            self.bar.update(1)
+        return idx
+
+    def _init_seeds(self) -> None:
+        o = self.opt
+        pts, info = self.bnd.initial_seeds(o.target, o.max_points, o.boundary_tol)
+        fm_pts = marchable_points(self.dom.mask, np.array(pts))
+        self.prop = fast_marching(self.metric, fm_pts, domain=self.dom.mask, spacing=self.h)
+        if len(pts) > len(self._pts):
+            self._pts = np.zeros((len(pts) + 16, 2))
+        for idx, (p, (k, s)) in enumerate(zip(pts, info, strict=True)):
+            self.points.append(p)
+            self._pts[idx] = p
+            self._bucket_add(idx, p)
+            self.is_bnd.append(True)
+            self.bnd.add(idx, k, s, refresh=False)
+        self.bnd.refresh()
+
+    # ------------------------------------------------------------- boundary
+    def _enforce_boundary(self) -> int:
+        """Split encroached sub-curves until none is left; returns the number of splits."""
+        total = 0
+        while True:
+            lab = self.prop.labels.ravel()[self.bnd.samp_pix]
+            splits = self.bnd.encroached(lab)
+            done = 0
+            for ci, s in splits:
+                if self._full() or self._out_of_time():
+                    self.counts.boundary_splits += done
+                    return total + done
+                if self.bnd.has_seed_at(ci, s):
+                    continue
+                self._new_seed(self.bnd.point_at(ci, s), True, ci, s)
+                done += 1
+            self.counts.boundary_splits += done
+            total += done
+            if done == 0:
+                return total
+
+    # ------------------------------------------------------------- insertions
+    def _full(self) -> bool:
+        return len(self.points) >= self.opt.max_points
+
+    def _out_of_time(self) -> bool:
+        return (
+            self.opt.time_limit is not None and time.perf_counter() - self.t0 > self.opt.time_limit
+        )
+
+    def _too_close(self, p: np.ndarray) -> bool:
+        """Whether a point lies within 0.75 px of ``p`` (pixel buckets of the points)."""
+        i0, j0 = int(math.floor(p[0])), int(math.floor(p[1]))
+        for di in (-1, 0, 1):
+            for dj in (-1, 0, 1):
+                for k in self._buckets.get((i0 + di, j0 + dj), ()):
+                    q = self._pts[k]
+                    if math.hypot(q[0] - p[0], q[1] - p[1]) < 0.75:
+                        return True
+        return False
+
+    def _bucket_add(self, idx: int, p) -> None:
+        self._buckets.setdefault((int(math.floor(p[0])), int(math.floor(p[1]))), []).append(idx)
+
+    def _bucket_pop(self, idx: int, p) -> None:
+        self._buckets[(int(math.floor(p[0])), int(math.floor(p[1])))].remove(idx)
+
+    def _try_interior(self, p: np.ndarray, key) -> bool:
+        """Trial insertion of an interior point; split sub-curves instead if it encroaches.
+
+        Returns True when something was inserted (the point or boundary splits).
+        """
+        if not self.dom.contains(p * self.h) or self._too_close(p):
+            self.rejected.add(key)
+            self.counts.rejected_degenerate += 1
+            return False
+        idx = len(self.points)
+        self._new_seed(p, False, trial=True)
+        # Only pixels the march changed can have joined the new cell.
+        ch = self.prop.changed_pixels()
+        ch = ch[self.bnd.samp_mask[ch]]
+        if ch.size == 0 or not (self.prop.labels.ravel()[ch] == idx).any():
+            return True
+        lab = self.prop.labels.ravel()[self.bnd.samp_pix]
+        splits = self.bnd.encroached(lab, by=idx)
+        # The candidate's cell reaches the boundary: revert it, split instead.
+        self.prop.undo()
+        self._bucket_pop(idx, self.points.pop())
+        self.is_bnd.pop()
+        if self.bar is not None:
+            self.bar.update(-1)  # the bar counts points kept, not trials
+        self.counts.rejected_encroaching += 1
+        done = 0
+        for ci, s in splits:
+            if self._full() or self.bnd.has_seed_at(ci, s):
+                continue
+            self._new_seed(self.bnd.point_at(ci, s), True, ci, s)
+            done += 1
+        self.counts.boundary_splits += done
+        if done == 0:
+            self.rejected.add(key)
+            return False
+        return True
+
+    def _edge_length_lookup(self, vor, n_seeds):
+        e = np.asarray(vor.edges, dtype=np.int64)
+        key = e[:, 0] * n_seeds + e[:, 1]
+        order = np.argsort(key)
+        return key[order], np.asarray(vor.edge_lengths, dtype=np.float64)[order]
+
+    def _rho(self, vor, T: np.ndarray, U: np.ndarray) -> np.ndarray:
+        n = self.prop.n_seeds
+        keys, lens = self._edge_length_lookup(vor, n)
+        dmin = np.full(len(T), np.inf)
+        for x, y in ((0, 1), (1, 2), (2, 0)):
+            a, b = np.minimum(T[:, x], T[:, y]), np.maximum(T[:, x], T[:, y])
+            k = a * n + b
+            pos = np.clip(np.searchsorted(keys, k), 0, max(len(keys) - 1, 0))
+            found = (len(keys) > 0) & (keys[pos] == k) if len(keys) else np.zeros(len(k), bool)
+            d = np.where(found, lens[pos] if len(keys) else np.inf, np.inf)
+            dmin = np.minimum(dmin, d)
+        return U / np.maximum(dmin, 1e-300)
+
+    def _refine_step(self, vor) -> bool:
+        """Insert the worst Voronoi vertices (Table 2 step 4); False when all bounds hold.
+
+        Vertices are taken by decreasing ``ρ`` (while some ``ρ > ρ*``), else by
+        decreasing ``U`` (while some ``U > U*``). One diagram serves a batch of
+        insertions: a vertex is skipped once an insertion of the batch has
+        lowered the distance at its pixel (its triangle is gone), so each
+        insertion is still the worst vertex of the diagram as it stands.
+        """
+        V = np.asarray(vor.vertices, dtype=np.float64)
+        if len(V) == 0:
+            return False
+        U = np.asarray(vor.vertex_distances, dtype=np.float64)
+        T = np.asarray(vor.triangles, dtype=np.int64)
+
+        def pending(bad, score):
+            # bad vertices by decreasing score, without those already rejected
+            idx = np.flatnonzero(bad)
+            idx = idx[np.argsort(-score[idx], kind="stable")]
+            out = []
+            for v in idx.tolist():
+                key = (tuple(sorted(T[v].tolist())), round(V[v, 0], 1), round(V[v, 1], 1))
+                if key not in self.rejected:
+                    out.append((v, key))
+            return out
+
+        cand = []
+        if self.opt.rho is not None:
+            # Table 2's geodesic ρ, and the straight-edge ratio of the same triangle
+            # (what the output shows): where the metric varies over a triangle, a
+            # geodesically round triangle can be a straight-edge sliver.
+            rho = self._rho(vor, T, U)
+            rs = straight_rho(self._pts, T, self.sampler)
+            tiny = self._small(T) | self._distorted(T)
+            use = np.isfinite(rs) & ~self._exempt(T, tiny) & self.straight
+            rho = np.where(use, np.maximum(rho, rs), rho)
+            if self.opt.target is not None:
+                tiny |= U < SMALL * self.opt.radius
+            rho = np.where(tiny, 0.0, rho)
+            cand = pending(np.isfinite(rho) & (rho > self.opt.rho), rho)
+        if not cand and self.opt.radius is not None:
+            cand = pending(U > self.opt.radius, U)
+        if not cand:
+            return False
+        n0, n1 = self.prop.shape
+        dist = self.prop.distance.reshape(-1)
+        vi = np.array([v for v, _ in cand], dtype=np.int64)
+        pix = np.clip(np.rint(V[vi, 0]), 0, n0 - 1).astype(np.int64) * n1 + np.clip(
+            np.rint(V[vi, 1]), 0, n1 - 1
+        ).astype(np.int64)
+        d0 = dist[pix].copy()
+        done = tried = 0
+        for r, (v, key) in enumerate(cand):
+            # An insertion of this batch reached the vertex: its triangle is gone.
+            if dist[pix[r]] < d0[r]:
+                continue
+            if self._full() or self._out_of_time():
+                break
+            tried += 1
+            ok = self._try_interior(V[v], key)
+            if ok:
+                self.counts.inserted_vertices += 1
+                done += 1
+                if done >= self.batch:
+                    break
+        # A rejected trial is progress too (its key joins ``rejected``, and the
+        # diagram has finitely many vertices): go on until nothing is left to try.
+        return tried > 0
+
+    def _fix_isolated(self, vor) -> bool:
+        iso = np.asarray(vor.isolated_seeds(), dtype=np.int64)
+        if iso.size == 0:
+            return False
+        lab = self.prop.labels.ravel()
+        dist = self.prop.distance.ravel()
+        for k in iso:
+            key = ("iso", int(k), len(self.points))
+            cell = np.flatnonzero(lab == k)
+            if cell.size == 0:
+                continue
+            p = cell[np.argmax(dist[cell])]
+            if self.opt.target is not None and dist[p] < SMALL * self.opt.radius:
+                continue  # a tiny cell: left to the repair, as in _fix_overlaps
+            pt = np.array(np.unravel_index(p, self.prop.shape), dtype=float)
+            if ("iso", int(k)) in self.rejected:
+                continue
+            if self._try_interior(pt, ("iso", int(k))):
+                self.counts.isolated_fixes += 1
+                return True
+            del key
+        return False
+
+    def _fix_overlaps(self, vor) -> bool:
+        pairs = np.asarray(vor.overlapping_triangles(), dtype=np.int64).reshape(-1, 2)
+        if pairs.size == 0:
+            return False
+        V = np.asarray(vor.vertices, dtype=np.float64)
+        U = np.asarray(vor.vertex_distances, dtype=np.float64)
+        T = np.asarray(vor.triangles, dtype=np.int64)
+        # Pairs of triangles already finer than asked are left to the repair
+        # (assemble): near a singular point of the metric (the centre of a
+        # circular field) fixing them cascades to the grid's resolution.
+        small = self._small(T)
+        pairs = pairs[~(small[pairs[:, 0]] & small[pairs[:, 1]])]
+        dist = self.prop.distance.reshape(-1)
+        n0, n1 = self.prop.shape
+        done = 0
+        for a, b in pairs:
+            for v in sorted((int(a), int(b)), key=lambda x: -U[x]):
+                key = ("ov", tuple(sorted(T[v].tolist())))
+                if key in self.rejected:
+                    continue
+                i = min(max(int(round(V[v, 0])), 0), n0 - 1)
+                j = min(max(int(round(V[v, 1])), 0), n1 - 1)
+                if dist[i * n1 + j] < U[v] - 1e-9 * max(U[v], 1.0):
+                    break  # an insertion of this pass reached the pair
+                if self._full() or self._out_of_time():
+                    break
+                if self._try_interior(V[v], key):
+                    self.counts.overlap_fixes += 1
+                    done += 1
+                    break
+        return done > 0
+
+    # ------------------------------------------------------------- main loop
+    def run(self) -> Refinement:
+        """Table 2's loop until every bound holds or a budget runs out (warned)."""
+        self._init_seeds()
+        if self.opt.progress:
+            from tqdm import tqdm
+
+            self.bar = tqdm(desc="anigeo mesh", unit="pt", initial=len(self.points))
+        try:
+            while True:
+                if self._full():
+                    self.counts.stop = "max_points"
+                    break
+                if self._out_of_time():
+                    self.counts.stop = "time_limit"
+                    break
+                if self._enforce_boundary():
+                    continue
+                vor = voronoi_diagram(self.prop)
+                if self._fix_isolated(vor):
+                    continue
+                if self._refine_step(vor):
+                    continue
+                if self._fix_overlaps(vor):
+                    continue
+                if self.opt.rho is not None and not self.straight:
+                    self._start_straight_checks()
+                    continue
+                # With a size target the optimiser (mesh(smooth=...)) takes the
+                # output's slivers: the output checks rerun the repair each round
+                # and added 10% points on the circular field for little gain.
+                if self.output_checks and self._refine_output(vor):
+                    continue
+                # nothing left to do, unless a step stopped early on a budget
+                if self._full():
+                    self.counts.stop = "max_points"
+                elif self._out_of_time():
+                    self.counts.stop = "time_limit"
+                break
+        finally:
+            if self.bar is not None:
+                self.bar.close()
+        vor = voronoi_diagram(self.prop)
+        if self.opt.rho is not None and self.output_checks:
+            # What the output keeps above ρ*: exempt triangles (sharp input corners,
+            # below the grid's resolution), and any other only if a budget stopped
+            # the loop or no point could be placed in it ("stalled"). With
+            # smoothing, mesh() counts the slivers of the optimised mesh instead.
+            _, _, bad, ex = self.output_slivers(vor)
+            self.counts.slivers = int(bad.sum())
+            self.counts.slivers_exempt = int((bad & ex).sum())
+            if self.counts.stop == "converged" and (bad & ~ex).any():
+                self.counts.stop = "stalled"
+        if self.counts.stop == "max_points":
+            warnings.warn(
+                f"mesh: stopped at max_points={self.opt.max_points} before the bounds were met; "
+                "the mesh is valid but coarser than asked",
+                RuntimeWarning,
+                stacklevel=4,
+            )
+        elif self.counts.stop == "time_limit":
+            warnings.warn(
+                f"mesh: stopped at time_limit={self.opt.time_limit:g} s before the bounds were met "
+                f"({len(self.points)} points); the mesh is valid but coarser than asked",
+                RuntimeWarning,
+                stacklevel=4,
+            )
+        elif self.counts.stop == "stalled":
+            warnings.warn(
+                f"mesh: {self.counts.slivers - self.counts.slivers_exempt} triangle(s) "
+                "above rho* could not be refined (no admissible point); the mesh is valid",
+                RuntimeWarning,
+                stacklevel=4,
+            )
+        return Refinement(
+            points=np.asarray(self.points),
+            loops=self.bnd.loops(),
+            vor=vor,
+            corners=np.array([self.points[k] for k in self.bnd.corner_angles], dtype=np.float64),
+            sharp_corners=[self.points[k] for k in self._sharp_corners()],
+            counts=self.counts,
+        )
+
+    def _sharp_corners(self) -> list[int]:
+        """Corner seeds whose metric interior angle is below ``θ_min = arcsin(1 / (2ρ*))``."""
+        if self.opt.rho is None:
+            return []
+        theta = math.degrees(math.asin(min(1.0, 1.0 / (2.0 * self.opt.rho))))
+        return [idx for idx, ang in self.bnd.corner_angles.items() if ang < theta]
+
+    def _start_straight_checks(self) -> None:
+        """Second phase: also hold every triangle's straight-edge ratio to ``ρ*``.
+
+        Each sharp corner's zone is the disk reaching its nearest boundary seed
+        as Table 2's loop left it, or ``CORNER_ZONE`` times its shorter input edge
+        if that is larger: refining the wedge of a corner sharper than
+        ``θ_min`` cannot meet the bound and would cascade toward the corner
+        (Ruppert's small-input-angle problem), so triangles touching the zone are
+        exempt from the straight-edge test (their geodesic ρ is still tested).
+        """
+        self.straight = True
+        P = self._pts[: len(self.points)]
+        bnd = np.flatnonzero(np.asarray(self.is_bnd))
+        for idx in self._sharp_corners():
+            others = bnd[bnd != idx]
+            d = np.hypot(*(P[others] - P[idx]).T) if others.size else np.array([0.0])
+            self.corner_zones[idx] = max(float(d.min()), CORNER_ZONE * self.bnd.corner_edges[idx])
+
+    def _grid_limited(self, T: np.ndarray) -> np.ndarray:
+        """Triangles with an edge shorter than ``GRID_EDGE`` pixels (below grid resolution)."""
+        X = self._pts[T]
+        e = np.hypot(*(X - X[:, [1, 2, 0]]).transpose(2, 0, 1))
+        return e.min(axis=1) < GRID_EDGE
+
+    def _small(self, T: np.ndarray) -> np.ndarray:
+        """Triangles whose edges are all shorter than ``SMALL · size`` in the metric.
+
+        With a size target, such a triangle is already far finer than asked, and
+        a quality bound it still breaks comes from a metric that turns or
+        grades faster than the mesh scale (the centre of a circular field):
+        refining it would cascade to the grid's resolution without curing it.
+        """
+        if self.opt.target is None or len(T) == 0:
+            return np.zeros(len(T), dtype=bool)
+        lens, _, _ = _tri_measures(self._pts, T, self.sampler)
+        return lens.max(axis=1) * self.h < SMALL * self.opt.target
+
+    def _distorted(self, T: np.ndarray) -> np.ndarray:
+        """Triangles over which the metric changes by more than ``DISTORTION``.
+
+        For two vertex metrics ``A`` and ``B`` the distortion is the largest
+        eigenvalue of ``A⁻¹B`` or ``B⁻¹A`` (the squared ratio of the lengths they
+        give one vector, at its worst). Above ``DISTORTION`` no straight-edge
+        triangle is well shaped in both, so a quality bound cannot be met by
+        refining: near a singular point of the metric (the centre of a circular
+        field) the distortion does not fall with the triangle's size, and
+        refinement would cascade to the grid's resolution. Only with a size
+        target (then every triangle is at most about the target size, where a
+        metric turning this fast cannot be followed); without one a coarse
+        triangle of a smooth field is distorted only because it is large.
+        """
+        if self.opt.target is None or len(T) == 0:
+            return np.zeros(len(T), dtype=bool)
+        h00, h01, h11 = self.sampler(self._pts[T].reshape(-1, 2))
+        h00, h01, h11 = (x.reshape(-1, 3) for x in (h00, h01, h11))
+        det = np.maximum(h00 * h11 - h01 * h01, 1e-300)
+        worst = np.zeros(len(T))
+        for x, y in ((0, 1), (1, 2), (2, 0)):
+            # tr(A⁻¹B) and det(B)/det(A) give the two eigenvalues of A⁻¹B
+            tr = (h11[:, x] * h00[:, y] - 2 * h01[:, x] * h01[:, y] + h00[:, x] * h11[:, y]) / det[
+                :, x
+            ]
+            dr = det[:, y] / det[:, x]
+            disc = np.sqrt(np.maximum(tr * tr / 4 - dr, 0))
+            lmax, lmin = tr / 2 + disc, np.maximum(tr / 2 - disc, 1e-300)
+            worst = np.maximum(worst, np.maximum(lmax, 1 / lmin))
+        return worst > DISTORTION
+
+    def _exempt(self, T: np.ndarray, unresolved: np.ndarray | None = None) -> np.ndarray:
+        """Triangles at an input corner sharper than ``θ_min`` (they cannot meet ρ*).
+
+        That is, incident to such a corner or with a vertex in its zone
+        (:meth:`_start_straight_checks`); also triangles below the grid's
+        resolution (:meth:`_grid_limited`), where the pixel grid cannot place
+        a better point; and ``unresolved`` ones (:meth:`_small` or
+        :meth:`_distorted`, computed here unless the caller has them).
+        """
+        if unresolved is None:
+            unresolved = self._small(T) | self._distorted(T)
+        out = self._grid_limited(T) | unresolved
+        P = self._pts
+        for idx in self._sharp_corners():
+            out |= (T == idx).any(axis=1)
+            r = self.corner_zones.get(idx)
+            if r:
+                d = np.hypot(P[T][..., 0] - P[idx, 0], P[T][..., 1] - P[idx, 1])
+                out |= (d <= r).any(axis=1)
+        return out
+
+    def output_slivers(self, vor):
+        """The triangles the output would have, and which of them break ρ*.
+
+        Returns ``(points (N, 2) pixels, triangles (M, 3), bad (M,) bool, exempt (M,) bool)``:
+        the triangles of :func:`~.assemble.assemble` (raw complex or repair), ``bad`` where the
+        straight-edge ratio exceeds ``ρ*``.
+        """
+        P = np.asarray(self._pts[: len(self.points)], dtype=np.float64)
+        P2, T, _, _ = assemble(P, vor, self.bnd.loops(), self.sampler)
+        if len(P2) != len(P):  # the repair dropped points: map back by position
+            lookup = {tuple(q): k for k, q in enumerate(P.tolist())}
+            T = np.array([[lookup[tuple(P2[v].tolist())] for v in t] for t in T], np.int64)
+        if self.opt.rho is None:
+            z = np.zeros(len(T), dtype=bool)
+            return P, T, z, z
+        bad = straight_rho(P, T, self.sampler) > self.opt.rho * (1 + 1e-9)
+        return P, T, bad, self._exempt(T)
+
+    def _refine_output(self, vor) -> bool:
+        """Insert a point in each output sliver left once Table 2's loop is done.
+
+        The geodesic loop tests the triangles of the raw complex; the output may
+        instead come from the repair (:mod:`anigeo._mesh_cdt`), whose triangles
+        are tested here with their straight-edge metric ratio. A sliver gets its
+        metric circumcentre (else its centroid) by trial insertion, so boundary
+        sub-curves it would encroach are split instead. Returns True when
+        something was inserted.
+        """
+        if self.opt.rho is None:
+            return False
+        self.counts.output_checks += 1
+        P, T, bad, exempt = self.output_slivers(vor)
+        todo = np.flatnonzero(bad & ~exempt)
+        if todo.size == 0:
+            return False
+        rs = straight_rho(P, T[todo], self.sampler)
+        todo = todo[np.argsort(-rs, kind="stable")]
+        done = 0
+        used = set()
+        for t in todo.tolist():
+            tri = T[t]
+            if used.intersection(tri.tolist()):
+                continue
+            if self._full() or self._out_of_time():
+                break
+            X = P[tri]
+            h00, h01, h11 = (float(x[0]) for x in self.sampler(X.mean(axis=0)[None]))
+            for kind, q in (("cc", _metric_circumcenter(X, h00, h01, h11)), ("g", X.mean(0))):
+                key = ("out", kind, tuple(sorted(tri.tolist())))
+                if key in self.rejected:
+                    continue
+                if self._try_interior(np.asarray(q, float), key):
+                    done += 1
+                    used.update(tri.tolist())
+                    break
+            if done >= self.batch:
+                break
+        self.counts.output_insertions += done
+        return done > 0
