@@ -249,3 +249,26 @@ def test_rho_refinement_checks_every_output_triangle(name):
         assert counts[1] > counts[0]
     else:  # four metric-good triangles already meet ρ* = 1.2 (min angle about 41°)
         assert counts[1] >= counts[0]
+
+
+@pytest.mark.parametrize(
+    "params",
+    [
+        # issue 10's fuzz: a staircase corner between two half-pixel samples
+        '{"n0": 27, "n1": 34, "source": "mask", "layout": "two_holes", "vertices": 9, '
+        '"field": "constant", "ratio": 7.438744, "edge_px": 5.370016, "mode": "rho", '
+        '"seed": 2030730817}',
+        # an encroachment split whose two new chords strayed from the curve
+        '{"n0": 24, "n1": 21, "source": "mask", "layout": "one", "vertices": 9, '
+        '"field": "piecewise", "ratio": 1.124149, "edge_px": 6.059662, "mode": "rho", '
+        '"seed": 1346768117}',
+    ],
+)
+def test_boundary_tol_holds_from_chord_to_curve(params):
+    """boundary_tol = 1 px bounds the final boundary loops' distance to the curves."""
+    import json
+
+    from properties import check_mesh
+
+    out = check_mesh(json.loads(params))
+    assert out["mesh.loops"] is None, out["mesh.loops"]

@@ -124,8 +124,9 @@ def mesh(
         Largest distance, in pixels, between a boundary chord and its curve
         (both ways: every point of the chord is within it of the curve, and
         every point of the curve within it of the chord): the initial boundary
-        seeds are split until it holds. None: no such test (boundary seeds
-        only from corners, ``size`` and encroachment).
+        seeds are split until it holds, and again after every later split of
+        the boundary, so the output's boundary loops keep it. None: no such
+        test (boundary seeds only from corners, ``size`` and encroachment).
 
     Returns
     -------

@@ -73,6 +73,13 @@ def _fit_chords(
     sub-curve whose farthest sample is more than ``tol`` from its chord gets
     that sample as a seed (Douglas-Peucker), until none is left. Returns the
     sorted arc lengths.
+
+    This bounds the distance from the samples to their chord. When the
+    samples include every vertex of the polyline (:meth:`_Curve.fit_samples`)
+    it bounds the distance from every point of the sub-curve, and then the
+    other way too: the sub-curve runs from one end of the chord to the other,
+    so its nearest-point projection onto the chord covers the chord, and each
+    chord point is the projection of a curve point within ``tol`` of it.
     """
     seeds = np.unique(np.asarray(seeds, dtype=np.float64) % length)
     for _ in range(64):
@@ -134,6 +141,22 @@ class _Curve:
         self.first = first_sample
         self.params: list[float] = []  # arc lengths of boundary seeds, sorted
         self.seeds: list[int] = []  # matching seed indices
+        self._fit = None
+
+    def fit_samples(self) -> tuple[np.ndarray, np.ndarray]:
+        """Samples and polyline vertices together, sorted by arc length (for :func:`_fit_chords`).
+
+        Between two consecutive ones the curve is straight, so a chord's
+        distance from them is its distance from the curve, and a chord end
+        interpolated between them is on the curve. The half-pixel samples
+        alone can step over a staircase corner of a mask contour.
+        """
+        if self._fit is None:
+            s = np.concatenate([self.s, self.curve.vertex_params])
+            p = np.concatenate([self.pts, self.curve.points])
+            s, first = np.unique(s, return_index=True)
+            self._fit = (s, p[first])
+        return self._fit
 
 
 class _Boundary:
@@ -176,6 +199,18 @@ class _Boundary:
     def loops(self) -> list[np.ndarray]:
         """Seed indices of each curve in order: the boundary loops of the mesh."""
         return [np.asarray(cv.seeds, dtype=np.int64) for cv in self.curves]
+
+    def chord_splits(self, ci: int, tol: float) -> np.ndarray:
+        """Arc lengths of the seeds curve ``ci`` needs for every chord to be within ``tol``.
+
+        After a split the two new chords need not hold the bound the old one
+        did (a sub-curve of a sub-curve can stray further from its chord), so
+        each boundary insertion is followed by these.
+        """
+        cv = self.curves[ci]
+        have = np.asarray(cv.params, dtype=np.float64)
+        fit = _fit_chords(*cv.fit_samples(), cv.curve.length, have, tol)
+        return np.setdiff1d(fit, have)
 
     def point_at(self, ci: int, s: float) -> np.ndarray:
         """The point of curve ``ci`` at arc length ``s``."""
@@ -234,7 +269,7 @@ class _Boundary:
                 # boundary polygon non-degenerate.
                 svals = np.array([0.0, c.length / 3, 2 * c.length / 3])
             if tol is not None:
-                svals = _fit_chords(cv.s, cv.pts, c.length, svals, tol)
+                svals = _fit_chords(*cv.fit_samples(), c.length, svals, tol)
             for s in svals:
                 pts.append(c.at(float(s)))
                 info.append((k, float(s)))

@@ -148,6 +148,22 @@ class _Mesher:
             self.bar.update(1)
         return idx
 
+    def _new_boundary_seed(self, ci: int, s: float) -> int:
+        """A boundary seed at arc length ``s`` of curve ``ci``, then the chord splits it needs.
+
+        ``boundary_tol`` is a bound on the final boundary, not only on the
+        initial seeds: the chords either side of a split are fitted again.
+        """
+        idx = self._new_seed(self.bnd.point_at(ci, s), True, ci, s)
+        tol = self.opt.boundary_tol
+        if tol is not None:
+            for t in self.bnd.chord_splits(ci, tol).tolist():
+                if self._full():
+                    break
+                self._new_seed(self.bnd.point_at(ci, t), True, ci, t)
+                self.counts.boundary_splits += 1
+        return idx
+
     def _init_seeds(self) -> None:
         o = self.opt
         pts, info = self.bnd.initial_seeds(o.target, o.max_points, o.boundary_tol)
@@ -177,7 +193,7 @@ class _Mesher:
                     return total + done
                 if self.bnd.has_seed_at(ci, s):
                     continue
-                self._new_seed(self.bnd.point_at(ci, s), True, ci, s)
+                self._new_boundary_seed(ci, s)
                 done += 1
             self.counts.boundary_splits += done
             total += done
@@ -239,7 +255,7 @@ class _Mesher:
         for ci, s in splits:
             if self._full() or self.bnd.has_seed_at(ci, s):
                 continue
-            self._new_seed(self.bnd.point_at(ci, s), True, ci, s)
+            self._new_boundary_seed(ci, s)
             done += 1
         self.counts.boundary_splits += done
         if done == 0:
