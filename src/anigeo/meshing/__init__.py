@@ -7,7 +7,7 @@ The modules follow the data flow (docs/design.md, Meshing):
   (:class:`MeshStats`);
 - ``boundary``: boundary seeds, graded corners, chord tolerance, encroachment;
 - ``refine``: Table 2's geodesic Delaunay refinement (insertion, batches,
-  trial and undo);
+  trial and undo), with ``slivers``: where the quality bound is waived;
 - ``assemble``: the output triangles, raw or repaired by the metric CDT (``_cdt``);
 - ``optimise``: flips and smoothing (numba kernels in ``_opt_kernels``);
 - ``check``, ``quality``: validity of a triangulation, quality in a metric;

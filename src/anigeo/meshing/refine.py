@@ -22,7 +22,7 @@ local marches only (docs/design.md, Meshing):
    (without a size target, or with ``smooth=0``) on the assembled output
    (raw complex or repair), whose slivers get their metric circumcentre (else
    centroid) by trial insertion. Where the metric varies across a triangle, a
-   geodesically round triangle can be a straight-edge sliver. Exempt:
+   geodesically round triangle can be a straight-edge sliver. Exempt (:mod:`.slivers`):
    triangles at input corners sharper than ``θ_min`` (within
    ``CORNER_ZONE`` of the shorter input edge) and with an edge below
    ``GRID_EDGE`` pixels; with a size target also triangles whose metric edges
@@ -49,27 +49,12 @@ from ..marching import fast_marching
 from ..voronoi import voronoi_diagram
 from .assemble import assemble
 from .boundary import _Boundary, marchable_points
-from .quality import _metric_circumcenter, _metric_sampler, _tri_measures, straight_rho
+from .quality import _metric_circumcenter, _metric_sampler, straight_rho
+from .slivers import SMALL, _Exemptions
 
 #: Largest number of insertions made from one Voronoi diagram (independent
 #: far-apart triangles; see ``_Mesher._refine_step``).
 BATCH = 64
-
-#: Radius of the zone about an input corner sharper than θ_min where the
-#: straight-edge test is waived, as a fraction of the corner's shorter input edge.
-CORNER_ZONE = 0.125
-
-#: Triangles whose shortest edge is below this many pixels are beyond what the
-#: grid Voronoi resolves: the straight-edge test is waived for them.
-GRID_EDGE = 3.0
-
-#: With a size target, triangles whose metric edges are all below this fraction
-#: of it are not refined for quality (see ``_Mesher._small``).
-SMALL = 0.5
-
-#: Metric distortion over a triangle above which it is not refined for quality
-#: (see ``_Mesher._distorted``).
-DISTORTION = 4.0
 
 
 @dataclass
@@ -120,10 +105,15 @@ class _Mesher:
         self.counts = _Counts()
         self.sampler = _metric_sampler(metric, 1.0)  # pixel coordinates
         self.bnd = _Boundary(domain, self.sampler, self.h)
-        # Straight-edge checks start once Table 2's geodesic loop has converged; the
-        # sharp corners' zones (radius in pixels) are frozen then.
-        self.straight = False
-        self.corner_zones: dict[int, float] = {}
+        # Straight-edge checks start once Table 2's geodesic loop has converged.
+        self.rules = _Exemptions(
+            self.sampler,
+            self.h,
+            options.rho,
+            options.target,
+            self.bnd.corner_angles,
+            self.bnd.corner_edges,
+        )
         self.points: list[np.ndarray] = []  # exact mesh positions, pixel units
         self.is_bnd: list[bool] = []
         self._pts = np.zeros((options.max_points + 16, 2))  # self.points as an array
@@ -315,8 +305,8 @@ class _Mesher:
             # geodesically round triangle can be a straight-edge sliver.
             rho = self._rho(vor, T, U)
             rs = straight_rho(self._pts, T, self.sampler)
-            tiny = self._small(T) | self._distorted(T)
-            use = np.isfinite(rs) & ~self._exempt(T, tiny) & self.straight
+            tiny = self.rules.small(self._pts, T) | self.rules.distorted(self._pts, T)
+            use = np.isfinite(rs) & ~self.rules.exempt(self._pts, T, tiny) & self.rules.straight
             rho = np.where(use, np.maximum(rho, rs), rho)
             if self.opt.target is not None:
                 tiny |= U < SMALL * self.opt.radius
@@ -384,7 +374,7 @@ class _Mesher:
         # Pairs of triangles already finer than asked are left to the repair
         # (assemble): near a singular point of the metric (the centre of a
         # circular field) fixing them cascades to the grid's resolution.
-        small = self._small(T)
+        small = self.rules.small(self._pts, T)
         pairs = pairs[~(small[pairs[:, 0]] & small[pairs[:, 1]])]
         dist = self.prop.distance.reshape(-1)
         n0, n1 = self.prop.shape
@@ -431,8 +421,8 @@ class _Mesher:
                     continue
                 if self._fix_overlaps(vor):
                     continue
-                if self.opt.rho is not None and not self.straight:
-                    self._start_straight_checks()
+                if self.opt.rho is not None and not self.rules.straight:
+                    self.rules.start_straight_checks(self._pts[: len(self.points)], self.is_bnd)
                     continue
                 # With a size target the optimiser (mesh(smooth=...)) takes the
                 # output's slivers: the output checks rerun the repair each round
@@ -485,105 +475,9 @@ class _Mesher:
             loops=self.bnd.loops(),
             vor=vor,
             corners=np.array([self.points[k] for k in self.bnd.corner_angles], dtype=np.float64),
-            sharp_corners=[self.points[k] for k in self._sharp_corners()],
+            sharp_corners=[self.points[k] for k in self.rules.sharp_corners()],
             counts=self.counts,
         )
-
-    def _sharp_corners(self) -> list[int]:
-        """Corner seeds whose metric interior angle is below ``θ_min = arcsin(1 / (2ρ*))``."""
-        if self.opt.rho is None:
-            return []
-        theta = math.degrees(math.asin(min(1.0, 1.0 / (2.0 * self.opt.rho))))
-        return [idx for idx, ang in self.bnd.corner_angles.items() if ang < theta]
-
-    def _start_straight_checks(self) -> None:
-        """Second phase: also hold every triangle's straight-edge ratio to ``ρ*``.
-
-        Each sharp corner's zone is the disk reaching its nearest boundary seed
-        as Table 2's loop left it, or ``CORNER_ZONE`` times its shorter input edge
-        if that is larger: refining the wedge of a corner sharper than
-        ``θ_min`` cannot meet the bound and would cascade toward the corner
-        (Ruppert's small-input-angle problem), so triangles touching the zone are
-        exempt from the straight-edge test (their geodesic ρ is still tested).
-        """
-        self.straight = True
-        P = self._pts[: len(self.points)]
-        bnd = np.flatnonzero(np.asarray(self.is_bnd))
-        for idx in self._sharp_corners():
-            others = bnd[bnd != idx]
-            d = np.hypot(*(P[others] - P[idx]).T) if others.size else np.array([0.0])
-            self.corner_zones[idx] = max(float(d.min()), CORNER_ZONE * self.bnd.corner_edges[idx])
-
-    def _grid_limited(self, T: np.ndarray) -> np.ndarray:
-        """Triangles with an edge shorter than ``GRID_EDGE`` pixels (below grid resolution)."""
-        X = self._pts[T]
-        e = np.hypot(*(X - X[:, [1, 2, 0]]).transpose(2, 0, 1))
-        return e.min(axis=1) < GRID_EDGE
-
-    def _small(self, T: np.ndarray) -> np.ndarray:
-        """Triangles whose edges are all shorter than ``SMALL · size`` in the metric.
-
-        With a size target, such a triangle is already far finer than asked, and
-        a quality bound it still breaks comes from a metric that turns or
-        grades faster than the mesh scale (the centre of a circular field):
-        refining it would cascade to the grid's resolution without curing it.
-        """
-        if self.opt.target is None or len(T) == 0:
-            return np.zeros(len(T), dtype=bool)
-        lens, _, _ = _tri_measures(self._pts, T, self.sampler)
-        return lens.max(axis=1) * self.h < SMALL * self.opt.target
-
-    def _distorted(self, T: np.ndarray) -> np.ndarray:
-        """Triangles over which the metric changes by more than ``DISTORTION``.
-
-        For two vertex metrics ``A`` and ``B`` the distortion is the largest
-        eigenvalue of ``A⁻¹B`` or ``B⁻¹A`` (the squared ratio of the lengths they
-        give one vector, at its worst). Above ``DISTORTION`` no straight-edge
-        triangle is well shaped in both, so a quality bound cannot be met by
-        refining: near a singular point of the metric (the centre of a circular
-        field) the distortion does not fall with the triangle's size, and
-        refinement would cascade to the grid's resolution. Only with a size
-        target (then every triangle is at most about the target size, where a
-        metric turning this fast cannot be followed); without one a coarse
-        triangle of a smooth field is distorted only because it is large.
-        """
-        if self.opt.target is None or len(T) == 0:
-            return np.zeros(len(T), dtype=bool)
-        h00, h01, h11 = self.sampler(self._pts[T].reshape(-1, 2))
-        h00, h01, h11 = (x.reshape(-1, 3) for x in (h00, h01, h11))
-        det = np.maximum(h00 * h11 - h01 * h01, 1e-300)
-        worst = np.zeros(len(T))
-        for x, y in ((0, 1), (1, 2), (2, 0)):
-            # tr(A⁻¹B) and det(B)/det(A) give the two eigenvalues of A⁻¹B
-            tr = (h11[:, x] * h00[:, y] - 2 * h01[:, x] * h01[:, y] + h00[:, x] * h11[:, y]) / det[
-                :, x
-            ]
-            dr = det[:, y] / det[:, x]
-            disc = np.sqrt(np.maximum(tr * tr / 4 - dr, 0))
-            lmax, lmin = tr / 2 + disc, np.maximum(tr / 2 - disc, 1e-300)
-            worst = np.maximum(worst, np.maximum(lmax, 1 / lmin))
-        return worst > DISTORTION
-
-    def _exempt(self, T: np.ndarray, unresolved: np.ndarray | None = None) -> np.ndarray:
-        """Triangles at an input corner sharper than ``θ_min`` (they cannot meet ρ*).
-
-        That is, incident to such a corner or with a vertex in its zone
-        (:meth:`_start_straight_checks`); also triangles below the grid's
-        resolution (:meth:`_grid_limited`), where the pixel grid cannot place
-        a better point; and ``unresolved`` ones (:meth:`_small` or
-        :meth:`_distorted`, computed here unless the caller has them).
-        """
-        if unresolved is None:
-            unresolved = self._small(T) | self._distorted(T)
-        out = self._grid_limited(T) | unresolved
-        P = self._pts
-        for idx in self._sharp_corners():
-            out |= (T == idx).any(axis=1)
-            r = self.corner_zones.get(idx)
-            if r:
-                d = np.hypot(P[T][..., 0] - P[idx, 0], P[T][..., 1] - P[idx, 1])
-                out |= (d <= r).any(axis=1)
-        return out
 
     def output_slivers(self, vor):
         """The triangles the output would have, and which of them break ρ*.
@@ -601,13 +495,13 @@ class _Mesher:
             z = np.zeros(len(T), dtype=bool)
             return P, T, z, z
         bad = straight_rho(P, T, self.sampler) > self.opt.rho * (1 + 1e-9)
-        return P, T, bad, self._exempt(T)
+        return P, T, bad, self.rules.exempt(self._pts, T)
 
     def _refine_output(self, vor) -> bool:
         """Insert a point in each output sliver left once Table 2's loop is done.
 
         The geodesic loop tests the triangles of the raw complex; the output may
-        instead come from the repair (:mod:`anigeo._mesh_cdt`), whose triangles
+        instead come from the repair (:mod:`._cdt`), whose triangles
         are tested here with their straight-edge metric ratio. A sliver gets its
         metric circumcentre (else its centroid) by trial insertion, so boundary
         sub-curves it would encroach are split instead. Returns True when
