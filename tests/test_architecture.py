@@ -44,9 +44,6 @@ BASE = {"_validate", "_geometry", "_version"}
 #: Longest module, in lines: a newcomer reads one in a sitting.
 MAX_LINES = 800
 
-#: Packages being split right now; the line limit is expected to fail there.
-BEING_SPLIT = {"meshing": "meshing/ is being split by its engineer (issue 14)"}
-
 
 def _modules() -> list[Path]:
     return sorted(SRC.rglob("*.py"))
@@ -185,11 +182,7 @@ def test_no_private_name_crosses_packages():
 
 def _length_cases():
     for path in _modules():
-        top = _top(_module_name(path))
-        marks = ()
-        if top in BEING_SPLIT:
-            marks = pytest.mark.xfail(reason=BEING_SPLIT[top], strict=False)
-        yield pytest.param(path, id=str(path.relative_to(SRC)), marks=marks)
+        yield pytest.param(path, id=str(path.relative_to(SRC)))
 
 
 @pytest.mark.parametrize("path", list(_length_cases()))

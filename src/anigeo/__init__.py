@@ -3,7 +3,7 @@
 from ._version import __version__ as __version__  # re-exported: anigeo.__version__
 from .grouping import Curve, Grouping, fragment_endpoints, group
 from .marching import Propagation, fast_marching, geodesic, path_length
-from .meshing import Domain, Mesh, mesh, mesh_quality
+from .meshing import Domain, Mesh, MeshOptions, MeshQuality, MeshStats, mesh, mesh_quality
 from .metric import (
     Metric,
     TensorField,
@@ -26,6 +26,7 @@ __all__ += ["VoronoiDiagram", "voronoi_diagram", "geodesic", "path_length"]  # p
 __all__ += ["farthest_point_sampling"]
 __all__ += ["group", "Grouping", "Curve", "fragment_endpoints"]  # grouping (paper §3)
 __all__ += ["Domain", "Mesh", "mesh", "mesh_quality"]  # meshing (paper §4)
+__all__ += ["MeshOptions", "MeshStats", "MeshQuality"]
 __all__ += [  # metric design (paper §3)
     "structure_tensor",
     "confidence_region",
