@@ -133,9 +133,9 @@ def distance_cmd(
         prop = fast_marching(metric, seeds, domain=domain, spacing=spacing)
         np.save(outs.path(out / "distance.npy"), prop.distance)
         np.save(outs.path(out / "labels.npy"), prop.labels)
-        import matplotlib.pyplot as plt
+        from ..plot import subplots
 
-        fig, ax = plt.subplots(figsize=(6, 6))
+        fig, ax = subplots(figsize=(6, 6))
         plot_distance(prop, ax, levels=12, title=f"geodesic distance, {prop.n_seeds} seeds")
         save_figure(fig, outs.path(out / "distance.png"))
     finite = np.isfinite(prop.distance)

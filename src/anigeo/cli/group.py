@@ -142,9 +142,9 @@ def group_cmd(
             "stop_ratio": stop_ratio,
         }
         outs.path(out / "curves.json").write_text(json.dumps(data, indent=1))
-        import matplotlib.pyplot as plt
+        from ..plot import subplots
 
-        fig, ax = plt.subplots(figsize=(7, 7 * img.shape[0] / max(img.shape[1], 1)))
+        fig, ax = subplots(figsize=(7, 7 * img.shape[0] / max(img.shape[1], 1)))
         n_closed = sum(c.closed for c in g.curves)
         grouping_overlay(
             g,

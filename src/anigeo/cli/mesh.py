@@ -184,9 +184,9 @@ def mesh_cmd(
                 boundary_tol=None if boundary_tol == 0 else boundary_tol,
             )
         m.write(outs.path(out))
-        import matplotlib.pyplot as plt
+        from ..plot import subplots
 
-        fig, ax = plt.subplots(figsize=(6, 6 * domain.shape[0] / max(domain.shape[1], 1) + 0.3))
+        fig, ax = subplots(figsize=(6, 6 * domain.shape[0] / max(domain.shape[1], 1) + 0.3))
         plot_mesh(
             m, ax, background=domain.mask, title=f"{m.n_points} points, {m.n_triangles} triangles"
         )

@@ -96,9 +96,9 @@ def voronoi_cmd(
             seeds = gather_seeds((), seeds_file)
             prop = fast_marching(metric, seeds, domain=domain, spacing=spacing)
         d = voronoi_diagram(prop)
-        import matplotlib.pyplot as plt
+        from ..plot import subplots
 
-        fig, ax = plt.subplots(figsize=(7, 7 * metric.shape[0] / max(metric.shape[1], 1) + 0.3))
+        fig, ax = subplots(figsize=(7, 7 * metric.shape[0] / max(metric.shape[1], 1) + 0.3))
         delaunay_graph(
             d,
             ax,

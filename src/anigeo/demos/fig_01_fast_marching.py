@@ -4,14 +4,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib.pyplot as plt
 import numpy as np
 
 from ..marching.geodesics import geodesic
 from ..marching.propagation import fast_marching
 from ..metric import Metric
 from ..plot import distance as plot_distance
-from ..plot import save_figure
+from ..plot import save_figure, subplots
 
 
 def _grid(quick: bool) -> int:
@@ -52,7 +51,7 @@ def fig1_metrics(out: Path, quick: bool) -> list[Path]:
         ("Euclidean, domain with a hole", Metric.constant(np.eye(2), (n, n)), hole, None),
         ("isotropic, W = 0.05 + image", Metric.isotropic(0.05 + img), None, img),
     ]
-    fig, axes = plt.subplots(2, 3, figsize=(12, 8))
+    fig, axes = subplots(2, 3, figsize=(12, 8))
     for col, (name, metric, dom, bg) in enumerate(cases):
         start = np.array([[0.2 * n, 0.2 * n]])
         p1 = fast_marching(metric, start, domain=dom)
@@ -70,7 +69,7 @@ def fig4_decreasing_anisotropy(out: Path, quick: bool) -> list[Path]:
     rng = np.random.default_rng(4)
     seeds = _random_seeds(n, 20, rng)
     alphas = (0.95, 0.8, 0.5, 0.0)
-    fig, axes = plt.subplots(2, 4, figsize=(15, 7.8))
+    fig, axes = subplots(2, 4, figsize=(15, 7.8))
     # Fig. 2: geodesics from points on the boundary to the seed
     t = np.linspace(0, 1, 7)[:-1]
     ends = np.concatenate(

@@ -4,13 +4,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib.pyplot as plt
 import numpy as np
 
 from ..marching.propagation import fast_marching
 from ..metric import Metric, TensorField, eigen_mapping, structure_tensor
 from ..plot import distance as plot_distance
-from ..plot import save_figure
+from ..plot import save_figure, subplots
 from ..plot.graphs import delaunay_graph
 from ..voronoi import farthest_point_sampling, voronoi_diagram
 
@@ -44,7 +43,7 @@ def fig3_front_propagation(out: Path, quick: bool) -> list[Path]:
     seeds = _grid_seeds(n)
     final = fast_marching(metric, seeds)
     umax = final.max_distance()[0]
-    fig, axes = plt.subplots(1, 4, figsize=(15, 4.2))
+    fig, axes = subplots(1, 4, figsize=(15, 4.2))
     for ax, frac in zip(axes, (0.15, 0.35, 0.6, 1.0), strict=True):
         prop = fast_marching(metric, seeds, stop_value=frac * umax) if frac < 1 else final
         plot_distance(
@@ -64,7 +63,7 @@ def fig4_voronoi_delaunay(out: Path, quick: bool) -> list[Path]:
     count = 14 if quick else 40
     metric, _ = texture_metric(n)
     alphas = (0.95, 0.7, 0.4, 0.0)
-    fig, axes = plt.subplots(2, 4, figsize=(15, 7.8))
+    fig, axes = subplots(2, 4, figsize=(15, 7.8))
     for col, alpha in enumerate(alphas):
         m = metric.with_anisotropy(alpha)
         p1 = fast_marching(m, [(n - 1) / 2, (n - 1) / 2])

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib.pyplot as plt
 import numpy as np
 
 from ..marching.propagation import fast_marching
@@ -17,7 +16,7 @@ from ..metric import (
     surface_metric,
 )
 from ..plot import distance as plot_distance
-from ..plot import save_figure
+from ..plot import save_figure, subplots
 from ..plot import tensors as plot_tensors
 
 
@@ -54,7 +53,7 @@ def fig5_design(out: Path, quick: bool) -> list[Path]:
     H = eigen_mapping(Td, eta=0.05)
     prop = fast_marching(H, [[0.5 * n, 0.8 * n]])
     step = max(4, n // 32)
-    fig, axes = plt.subplots(2, 3, figsize=(13, 9))
+    fig, axes = subplots(2, 3, figsize=(13, 9))
     ax = axes.ravel()
     ax[0].imshow(img, cmap="gray")
     ax[0].set_title("image f: noisy dashed curves", fontsize=9)
@@ -90,7 +89,7 @@ def fig1_surface(out: Path, quick: bool) -> list[Path]:
     H = surface_metric(z)
     top = np.unravel_index(np.argmax(z), z.shape)
     prop = fast_marching(H, [top])
-    fig, axes = plt.subplots(1, 3, figsize=(13, 4.6))
+    fig, axes = subplots(1, 3, figsize=(13, 4.6))
     axes[0].imshow(z, cmap="terrain")
     axes[0].contour(z, levels=10, colors="k", linewidths=0.4)
     axes[0].set_title("height field z(i, j)", fontsize=9)

@@ -4,11 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib.pyplot as plt
-
 from ..grouping.grouping import group
 from ..grouping.scenes import make_scene, score
-from ..plot import save_figure
+from ..plot import save_figure, subplots
 from ..plot.grouping import grouping_overlay
 
 #: Metric-design parameters, the same as the grouping benchmark's.
@@ -23,7 +21,7 @@ SCENE = {"category": "parallel", "seed": 6}
 def fig6_grouping(out: Path, quick: bool) -> list[Path]:
     """Image and points; isotropic (Cohen 2001) grouping; anisotropic grouping."""
     sc = make_scene(SCENE["category"], seed=SCENE["seed"], size=160 if quick else 192)
-    fig, axes = plt.subplots(1, 3, figsize=(15, 5.4))
+    fig, axes = subplots(1, 3, figsize=(15, 5.4))
     axes[0].imshow(sc.image, cmap="gray", interpolation="nearest")
     axes[0].plot(sc.points[:, 1], sc.points[:, 0], "o", ms=3.5, mfc="w", mec="k", mew=0.6)
     axes[0].set_xticks([])

@@ -2,11 +2,11 @@
 
 from .graphs import delaunay_graph
 from .grouping import grouping_overlay
-from .maps import boundaries, distance, save_figure
+from .maps import boundaries, distance, save_figure, subplots
 from .mesh import mesh
 from .tensors import tensors
 
-__all__ = ["distance", "boundaries", "save_figure", "mesh"]
+__all__ = ["distance", "boundaries", "save_figure", "subplots", "mesh"]
 __all__ += ["tensors"]
 __all__ += ["grouping_overlay"]
 __all__ += ["delaunay_graph"]

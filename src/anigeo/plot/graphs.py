@@ -2,15 +2,12 @@
 
 from __future__ import annotations
 
-import matplotlib
+import matplotlib.colors
+import numpy as np
+from matplotlib.collections import LineCollection
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.collections import LineCollection  # noqa: E402
-
-from .._validate import instance, label_map  # noqa: E402
-from .maps import boundaries, grid_axes  # noqa: E402
+from .._validate import instance, label_map
+from .maps import boundaries, grid_axes, new_axes
 
 
 def cell_colors(n: int, seed: int = 0) -> np.ndarray:
@@ -63,7 +60,7 @@ def delaunay_graph(
         labels = label_map(labels, "labels", diagram.shape)
     n0, n1 = diagram.shape
     if ax is None:
-        _, ax = plt.subplots(figsize=(5, 5 * n0 / max(n1, 1) + 0.3))
+        ax = new_axes((5, 5 * n0 / max(n1, 1) + 0.3))
     if show_cells:
         lab = np.asarray(diagram._prop.labels if labels is None else labels)
         rgb = np.ones(lab.shape + (3,))

@@ -3,13 +3,10 @@
 from __future__ import annotations
 
 import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from .._validate import image_like, instance  # noqa: E402
-from .maps import grid_axes  # noqa: E402
+from .._validate import image_like, instance
+from .maps import grid_axes, new_axes
 
 __all__ = ["grouping_overlay", "grouping_svg", "curve_colors"]
 
@@ -17,11 +14,11 @@ __all__ = ["grouping_overlay", "grouping_svg", "curve_colors"]
 def curve_colors(k: int) -> list[tuple[float, float, float]]:
     """``k`` distinct RGB colours (tab10, then tab20, then hsv), one per curve."""
     if k <= 10:
-        cmap, n = plt.get_cmap("tab10"), 10
+        cmap, n = matplotlib.colormaps["tab10"], 10
     elif k <= 20:
-        cmap, n = plt.get_cmap("tab20"), 20
+        cmap, n = matplotlib.colormaps["tab20"], 20
     else:
-        cmap, n = plt.get_cmap("hsv"), k
+        cmap, n = matplotlib.colormaps["hsv"], k
     return [tuple(float(c) for c in cmap(i % n)[:3]) for i in range(k)]
 
 
@@ -66,7 +63,7 @@ def grouping_overlay(
         image = image_like(image, np.shape(image)[:2], "image")
     pts = grouping.points
     if ax is None:
-        _, ax = plt.subplots(figsize=(6, 6))
+        ax = new_axes((6, 6))
     if image is not None:
         ax.imshow(image, cmap="gray", interpolation="nearest")
         n0, n1 = np.shape(image)[:2]

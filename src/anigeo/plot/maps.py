@@ -1,17 +1,23 @@
-"""Distance maps, Voronoi cell boundaries and seeds."""
+"""Distance maps, Voronoi cell boundaries and seeds; the figure helpers of ``anigeo.plot``.
+
+Nothing in ``anigeo.plot`` selects a matplotlib backend: a drawing function
+given no ``ax`` draws into a new :class:`matplotlib.figure.Figure`, which is
+not registered with pyplot, and :func:`save_figure` renders it to a file
+through the Agg canvas that matplotlib picks for the file's format. So the
+CLI and ``anigeo demo`` run without a display, and an interactive session
+keeps its backend (pass ``ax`` from ``plt.subplots()`` to draw in a window).
+"""
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from .._validate import image_like, instance, label_map  # noqa: E402
-from ..io import atomic_write  # noqa: E402
+from .._validate import image_like, instance, label_map
+from ..io import atomic_write
 
 
 def boundaries(labels: np.ndarray) -> np.ndarray:
@@ -32,6 +38,40 @@ def boundaries(labels: np.ndarray) -> np.ndarray:
     b[1:, :] |= dv
     b[:, 1:] |= dh
     return b
+
+
+def subplots(nrows: int = 1, ncols: int = 1, *, figsize=(5, 5), **kwargs):
+    """A new figure and its axes, outside pyplot (no backend is chosen or changed).
+
+    Parameters
+    ----------
+    nrows, ncols : int
+        Grid of axes, as :meth:`matplotlib.figure.Figure.subplots`.
+    figsize : (float, float)
+        Size in inches.
+    **kwargs
+        Passed to :meth:`~matplotlib.figure.Figure.subplots` (``squeeze``,
+        ``sharex``, ...).
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+    axes : Axes or ndarray of Axes
+
+    Examples
+    --------
+    >>> from anigeo.plot import subplots
+    >>> fig, axes = subplots(1, 3, figsize=(6, 2))
+    >>> len(axes), len(fig.axes)
+    (3, 3)
+    """
+    fig = Figure(figsize=figsize)
+    return fig, fig.subplots(nrows, ncols, **kwargs)
+
+
+def new_axes(figsize) -> object:
+    """Axes of a new pyplot-free :class:`~matplotlib.figure.Figure` of ``figsize`` inches."""
+    return Figure(figsize=figsize).add_subplot()
 
 
 def finish_axes(ax, title: str | None = None):
@@ -86,7 +126,7 @@ def distance(
     if background is not None:
         background = image_like(background, prop.shape, "background")
     if ax is None:
-        _, ax = plt.subplots(figsize=(5, 5 * prop.shape[0] / max(prop.shape[1], 1) + 0.3))
+        ax = new_axes((5, 5 * prop.shape[0] / max(prop.shape[1], 1) + 0.3))
     d = np.array(prop.distance, dtype=float)
     d[~np.isfinite(d)] = np.nan
     if background is not None:
@@ -108,13 +148,41 @@ def distance(
 
 
 def save_figure(fig, path, dpi: int = 110) -> Path:
-    """Save a figure to PNG atomically and close it."""
-    from matplotlib.figure import Figure
+    """Save a figure atomically (PNG unless the suffix names another format) and close it.
 
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        From :func:`subplots`, ``ax.figure`` of a drawing, or pyplot.
+    path : str or Path
+        Destination; written complete or not at all (:func:`anigeo.io.atomic_write`).
+    dpi : int
+        Resolution.
+
+    Returns
+    -------
+    Path
+        ``path``.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from anigeo.plot import save_figure, subplots
+    >>> fig, ax = subplots()
+    >>> _ = ax.plot([0, 1], [0, 1])
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     out = save_figure(fig, pathlib.Path(d) / "line.png")
+    ...     print(out.name, out.stat().st_size > 0)
+    line.png True
+    """
     if not isinstance(fig, Figure):
         raise TypeError(f"fig must be a matplotlib Figure, got {type(fig).__name__}")
     path = Path(path)
     with atomic_write(path) as tmp:
         fig.savefig(tmp, dpi=dpi, bbox_inches="tight", format=path.suffix.lstrip(".") or "png")
-    plt.close(fig)
+    # Only a figure that pyplot manages needs closing (to free it); looking pyplot
+    # up in sys.modules avoids importing it, which would resolve a backend.
+    pyplot = sys.modules.get("matplotlib.pyplot")
+    if pyplot is not None:
+        pyplot.close(fig)
     return path

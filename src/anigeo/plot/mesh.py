@@ -2,14 +2,10 @@
 
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from .._validate import image_like, instance  # noqa: E402
-from .maps import finish_axes  # noqa: E402
+from .._validate import image_like, instance
+from .maps import finish_axes, new_axes
 
 
 def mesh(
@@ -62,7 +58,7 @@ def mesh(
     P = mesh.points / h  # pixel units, to sit on images
     if ax is None:
         shp = mesh.shape or (np.ptp(P[:, 0]) + 1, np.ptp(P[:, 1]) + 1)
-        _, ax = plt.subplots(figsize=(5, 5 * shp[0] / max(shp[1], 1) + 0.3))
+        ax = new_axes((5, 5 * shp[0] / max(shp[1], 1) + 0.3))
     if background is not None:
         ax.imshow(np.asarray(background, float), cmap="gray", interpolation="nearest", alpha=0.35)
     if curved and mesh.curved_edges:

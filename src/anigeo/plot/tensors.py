@@ -2,15 +2,11 @@
 
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
+from matplotlib.collections import EllipseCollection
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.collections import EllipseCollection  # noqa: E402
-
-from ..metric import Metric, TensorField  # noqa: E402
-from .maps import grid_axes  # noqa: E402
+from ..metric import Metric, TensorField
+from .maps import grid_axes, new_axes
 
 
 def tensors(
@@ -66,7 +62,7 @@ def tensors(
     if step < 1:
         raise ValueError(f"step must be a positive integer, got {step}")
     if ax is None:
-        _, ax = plt.subplots(figsize=(5, 5 * n0 / max(n1, 1) + 0.3))
+        ax = new_axes((5, 5 * n0 / max(n1, 1) + 0.3))
     if image is not None:
         ax.imshow(image, cmap=cmap, interpolation="nearest")
     half = step // 2
