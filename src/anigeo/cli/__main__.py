@@ -4,4 +4,7 @@ import sys
 
 from . import main
 
-sys.exit(main())
+# Guarded so that importing the module (pytest's doctest collection does) has
+# no side effect; ``python -m`` runs it as ``__main__``.
+if __name__ == "__main__":
+    sys.exit(main())
