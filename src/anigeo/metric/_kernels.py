@@ -1,6 +1,8 @@
-"""Numba kernels of the geometric multigrid of the diffusion completion (DESIGN §6).
+"""Numba kernels of the geometric multigrid of the Laplace completion.
 
-Nothing here checks its input: :func:`anigeo.design.complete_tensor_field` does.
+See docs/design.md, "Laplace completion".
+
+Nothing here checks its input: :func:`anigeo.metric.complete_tensor_field` does.
 
 The fine problem is the 4-neighbour graph Laplacian of the grid restricted to
 the unknown pixels (``unknown[i, j]`` True): at an unknown pixel ``p`` with

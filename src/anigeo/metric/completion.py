@@ -1,4 +1,6 @@
-"""Completion of a sparse tensor field by Laplace interpolation (paper §3; docs/design.md).
+"""Completion of a sparse tensor field by Laplace interpolation (paper §3).
+
+See docs/design.md, "Laplace completion".
 
 The tensor components are harmonic outside the confidence region, equal to
 the field inside it, with Neumann conditions on the grid's border; solved by
@@ -66,7 +68,7 @@ class _Multigrid:
     """Geometric multigrid for the masked graph Laplacian, three right-hand sides at once.
 
     Vertex-centred coarsening, bilinear prolongation ``P``, restriction ``Pᵀ``
-    and Galerkin coarse operators (see :mod:`anigeo._design_kernels`). The
+    and Galerkin coarse operators (see :mod:`anigeo.metric._kernels`). The
     V-cycle is symmetric, so it is used either as the iteration itself
     (``"mg"``) or as the preconditioner of conjugate gradients (``"mgcg"``).
     """
@@ -280,6 +282,22 @@ def complete_tensor_field(
         A region covering every pixel returns ``T`` unchanged.
     RuntimeError
         An iterative solver ended above ``10 tol`` after ``maxiter`` iterations.
+
+    Examples
+    --------
+    Tensors known on the first and last columns only; the harmonic
+    completion blends them linearly in between:
+
+    >>> import numpy as np
+    >>> from anigeo import TensorField, complete_tensor_field
+    >>> data = np.zeros((30, 41, 3))
+    >>> data[:, 0, 0] = 1.0  # T00 = 1 on the left column
+    >>> data[:, -1, 2] = 1.0  # T11 = 1 on the right one
+    >>> region = np.zeros((30, 41), bool)
+    >>> region[:, [0, -1]] = True
+    >>> Td = complete_tensor_field(TensorField(data), region)
+    >>> round(float(Td.h00[7, 20]), 3), round(float(Td.h11[7, 20]), 3)
+    (0.5, 0.5)
     """
     T = _as_field(T)
     reg = np.asarray(region)

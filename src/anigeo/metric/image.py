@@ -63,6 +63,19 @@ def structure_tensor(image, *, sigma: float = 2.0, sigma_grad: float = 1.0) -> T
     ValueError
         Non-finite pixels (the message gives the first one), images smaller
         than 2x2, negative widths.
+
+    Examples
+    --------
+    A bright line along ``j`` (row 15): the first eigenvector runs along it,
+    ``θ = π/2`` from the ``i`` axis.
+
+    >>> import numpy as np
+    >>> from anigeo import structure_tensor
+    >>> image = np.zeros((30, 30))
+    >>> image[15, :] = 1.0
+    >>> T = structure_tensor(image, sigma=2.0)
+    >>> round(float(T.orientation()[13, 15]), 3), round(float(T.anisotropy()[13, 15]), 3)
+    (1.571, 1.0)
     """
     img = _as_image(image)
     s = _positive(sigma, "sigma", allow_zero=True)
@@ -101,6 +114,20 @@ def confidence_region(T, eps: float = 0.05, *, min_strength: float = 0.0) -> np.
     -------
     ndarray bool, shape (n0, n1)
         Zero tensors (anisotropy 0) are never in the region.
+
+    Examples
+    --------
+    Around a straight edge every nonzero tensor is perfectly oriented, even
+    in the faint Gaussian tails (24 of the 30 rows); ``min_strength`` keeps the
+    strong part only.
+
+    >>> import numpy as np
+    >>> from anigeo import confidence_region, structure_tensor
+    >>> image = np.zeros((30, 30))
+    >>> image[15:, :] = 1.0
+    >>> T = structure_tensor(image, sigma=2.0)
+    >>> int(confidence_region(T).sum()), int(confidence_region(T, min_strength=0.01).sum())
+    (720, 360)
     """
     T = _as_field(T)
     e = _positive(eps, "eps")
@@ -132,6 +159,15 @@ def eigen_mapping(T, eta: float) -> Metric:
     Returns
     -------
     Metric, shape (n0, n1)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from anigeo import TensorField, eigen_mapping
+    >>> T = TensorField(np.broadcast_to([1.0, 0.0, 0.0], (30, 30, 3)))  # μ1 = 1 along i
+    >>> lam1, lam2, _ = eigen_mapping(T, eta=0.1).eigen()
+    >>> round(float(lam1[0, 0]), 3), round(float(lam2[0, 0]), 3)  # 1/η across, 1/(η + 1) along
+    (10.0, 0.909)
     """
     T = _as_field(T)
     e = _positive(eta, "eta")
@@ -189,6 +225,18 @@ def grouping_metric(
     ValueError
         Bad image (NaN pixels, smaller than 2x2), a flat image (zero structure
         tensor) when ``normalize``, an empty confidence region.
+
+    Examples
+    --------
+    Travel along a bright line is cheaper than across it, also beside it:
+
+    >>> import numpy as np
+    >>> from anigeo import grouping_metric
+    >>> image = np.zeros((40, 40))
+    >>> image[20, 5:35] = 1.0
+    >>> H = grouping_metric(image)
+    >>> H.shape, bool(H.h11[20, 20] < H.h00[20, 20]), bool(H.anisotropy()[20, 20] > 0.9)
+    ((40, 40), True, True)
     """
     T = structure_tensor(image, sigma=sigma, sigma_grad=sigma_grad)
     if normalize:
@@ -241,6 +289,16 @@ def isotropic_image_metric(
     -------
     Metric, shape (n0, n1)
         The distance solves ``|∇U| = W``: ``W`` is a cost per pixel of length.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from anigeo import isotropic_image_metric
+    >>> image = np.zeros((30, 30))
+    >>> image[15, :] = 1.0
+    >>> H = isotropic_image_metric(image, kind="bright")
+    >>> bool(H.h00[15, 10] < H.h00[5, 10]), float(H.anisotropy().max())
+    (True, 0.0)
     """
     img = _as_image(image)
     e = _positive(epsilon, "epsilon")

@@ -77,6 +77,19 @@ def medial_axis_metric(
     Metric, shape (n0, n1)
         Defined on the whole grid (outside ``mask`` the values are meaningless
         but SPD).
+
+    Examples
+    --------
+    A horizontal strip 11 pixels wide: unit lengths three times longer along
+    its axis (``j``) than across.
+
+    >>> import numpy as np
+    >>> from anigeo import medial_axis_metric
+    >>> mask = np.zeros((31, 60), bool)
+    >>> mask[10:21, 2:58] = True
+    >>> H = medial_axis_metric(mask, aspect=3.0)
+    >>> round(float(H.h00[15, 30] / H.h11[15, 30]), 1)  # (h_along / h_across)²
+    9.0
     """
     from skimage.morphology import medial_axis
 
@@ -153,6 +166,16 @@ def boundary_distance_metric(
     -------
     Metric, shape (n0, n1)
         Isotropic ``Id / h²`` when ``aspect == 1``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from anigeo import boundary_distance_metric
+    >>> mask = np.ones((40, 40), bool)
+    >>> H = boundary_distance_metric(mask, h_min=1.0, h_max=4.0, growth=0.5)
+    >>> # 1/h² with h = 1 + 0.5 d: d = 1 px on the border row, h = h_max = 4 inside
+    >>> round(float(H.h00[0, 20]), 3), float(H.h00[20, 20])
+    (0.444, 0.0625)
     """
     m = _as_mask(mask)
     if not m.any():

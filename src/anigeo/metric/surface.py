@@ -30,6 +30,17 @@ def surface_metric(z, spacing: float = 1.0) -> Metric:
         The length ``sqrt(dxᵀ H dx)`` of a step ``dx`` in the plane is the
         length of its lift on the surface ``(i, j, z(i, j))``. Exact for
         planes.
+
+    Examples
+    --------
+    On the plane ``z = j``, a step along ``j`` is ``√2`` times longer:
+
+    >>> import numpy as np
+    >>> from anigeo import surface_metric
+    >>> z = np.broadcast_to(np.arange(40.0), (30, 40))
+    >>> H = surface_metric(z)
+    >>> float(H.h00[10, 10]), float(H.h11[10, 10])
+    (1.0, 2.0)
     """
     zz = _as_image(z, "z", channels=False)
     h = grid_spacing(spacing)
@@ -60,6 +71,19 @@ def parametric_surface_metric(X, spacing: float = 1.0) -> Metric:
         Non-finite points, or a singular parametrisation (``X_i`` and ``X_j``
         parallel or zero, e.g. at the poles of a latitude-longitude sphere):
         the message names the first such pixel.
+
+    Examples
+    --------
+    A cylinder of radius 10 around the ``i`` axis, ``j`` the angle in steps of
+    0.05 rad: an angular step is half a unit long.
+
+    >>> import numpy as np
+    >>> from anigeo import parametric_surface_metric
+    >>> i, j = np.indices((30, 40), dtype=float)
+    >>> X = np.stack([i, 10 * np.cos(0.05 * j), 10 * np.sin(0.05 * j)], axis=-1)
+    >>> H = parametric_surface_metric(X)
+    >>> round(float(H.h00[15, 20]), 3), round(float(H.h11[15, 20]), 3)
+    (1.0, 0.25)
     """
     arr = _as_image(X, "X")
     if arr.ndim != 3 or arr.shape[2] != 3:

@@ -1,7 +1,7 @@
 """Fields of symmetric 2x2 tensors on a grid: :class:`TensorField` and :class:`Metric`.
 
 Tensors are stored as three float64 arrays ``H00, H01, H11`` of the grid's shape,
-in the ``(i, j)`` = ``(row, column)`` axes (DESIGN §2). A :class:`Metric` is a
+in the ``(i, j)`` = ``(row, column)`` axes (docs/design.md, "Conventions"). A :class:`Metric` is a
 :class:`TensorField` whose tensors are all symmetric positive definite; it defines
 the length of a curve as ``∫ sqrt(γ'ᵀ H(γ) γ') dt`` (paper eq. 1).
 """
@@ -66,6 +66,20 @@ class TensorField:
     -----
     Components are available as the float64 arrays :attr:`h00`, :attr:`h01`,
     :attr:`h11`, each of shape ``(n0, n1)``.
+
+    Examples
+    --------
+    A rank-one field (a structure tensor may be one), positive semi-definite:
+
+    >>> import numpy as np
+    >>> from anigeo import TensorField
+    >>> data = np.zeros((30, 40, 3))
+    >>> data[..., 0] = 2.0  # H00
+    >>> T = TensorField(data)
+    >>> T.shape, T.tensors.shape
+    ((30, 40), (30, 40, 2, 2))
+    >>> float(T.anisotropy()[0, 0])
+    1.0
     """
 
     _kind = "tensor field"
@@ -120,7 +134,14 @@ class TensorField:
         return out
 
     def components(self) -> np.ndarray:
-        """Components ``(H00, H01, H11)`` stacked as a new ``(n0, n1, 3)`` array."""
+        """Components ``(H00, H01, H11)`` stacked as a new ``(n0, n1, 3)`` array.
+
+        Examples
+        --------
+        >>> from anigeo import Metric
+        >>> Metric.constant([[4.0, 1.0], [1.0, 2.0]], (30, 30)).components()[0, 0].tolist()
+        [4.0, 1.0, 2.0]
+        """
         return np.stack([self.h00, self.h01, self.h11], axis=-1)
 
     def __repr__(self) -> str:
@@ -138,6 +159,16 @@ class TensorField:
             Unit eigenvector of ``lam1`` in the ``(i, j)`` axes (sign arbitrary);
             ``e2 = (-e1[..., 1], e1[..., 0])``. Where the tensor is isotropic,
             ``e1 = (1, 0)``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from anigeo import Metric
+        >>> lam1, lam2, e1 = Metric.from_eigen(np.pi / 2, 9.0, 1.0, shape=(30, 30)).eigen()
+        >>> round(float(lam1[0, 0]), 6), round(float(lam2[0, 0]), 6)
+        (9.0, 1.0)
+        >>> np.round(np.abs(e1[0, 0]), 6).tolist()  # along j: (cos θ, sin θ) for θ = π/2
+        [0.0, 1.0]
         """
         a, c, b = self.h00, self.h01, self.h11
         half_tr = 0.5 * (a + b)
@@ -152,6 +183,13 @@ class TensorField:
         """Anisotropy ``α = (λ1 - λ2) / (λ1 + λ2)`` in ``[0, 1]`` (paper eq. 2), shape (n0, n1).
 
         Zero tensors have anisotropy 0.
+
+        Examples
+        --------
+        >>> from anigeo import Metric
+        >>> H = Metric.from_eigen(0.0, 3.0, 1.0, shape=(30, 30))
+        >>> round(float(H.anisotropy()[5, 5]), 6)  # (3 - 1) / (3 + 1)
+        0.5
         """
         a, c, b = self.h00, self.h01, self.h11
         tr = a + b
@@ -161,7 +199,14 @@ class TensorField:
         return np.clip(alpha, 0.0, 1.0)
 
     def orientation(self) -> np.ndarray:
-        """Angle θ of ``e1 = (cos θ, sin θ)`` in radians, in ``(-π/2, π/2]``, shape (n0, n1)."""
+        """Angle θ of ``e1 = (cos θ, sin θ)`` in radians, in ``(-π/2, π/2]``, shape (n0, n1).
+
+        Examples
+        --------
+        >>> from anigeo import Metric
+        >>> round(float(Metric.from_eigen(0.3, 4.0, 1.0, shape=(30, 30)).orientation()[0, 0]), 6)
+        0.3
+        """
         return 0.5 * np.arctan2(2.0 * self.h01, self.h00 - self.h11)
 
 
@@ -187,6 +232,20 @@ class Metric(TensorField):
     ``λ1 >= λ2``), so geodesics tend to follow it. The paper's remark that
     geodesics follow ``e1`` refers to its grouping metric (eq. 9), whose first
     eigenvector carries the smaller value ``ψ(μ1)``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from anigeo import Metric
+    >>> H = np.zeros((30, 40, 2, 2))
+    >>> H[..., 0, 0], H[..., 1, 1] = 4.0, 1.0
+    >>> metric = Metric(H)
+    >>> metric
+    Metric(shape=(30, 40))
+    >>> Metric(np.zeros((30, 40, 3)))
+    Traceback (most recent call last):
+    ...
+    ValueError: metric is not positive definite at pixel (0, 0)
     """
 
     _kind = "metric"
@@ -204,7 +263,15 @@ class Metric(TensorField):
     # ----------------------------------------------------------- builders
     @classmethod
     def constant(cls, H, shape) -> Metric:
-        """The same tensor ``H`` (2x2 SPD array_like) at every pixel of a grid ``shape``."""
+        """The same tensor ``H`` (2x2 SPD array_like) at every pixel of a grid ``shape``.
+
+        Examples
+        --------
+        >>> from anigeo import Metric
+        >>> H = Metric.constant([[1.0, 0.0], [0.0, 4.0]], (30, 40))
+        >>> H.shape, float(H.h11[0, 0])
+        ((30, 40), 4.0)
+        """
         shp = _as_grid_shape(shape)
         h = np.asarray(H, dtype=np.float64)
         if h.shape != (2, 2):
@@ -232,6 +299,18 @@ class Metric(TensorField):
             metric as ``W Id`` with its own ``W`` being our ``W²``).
         shape : pair of int, optional
             Grid shape, required when ``W`` is a scalar.
+
+        Examples
+        --------
+        A cost twice as high in the right half of the grid:
+
+        >>> import numpy as np
+        >>> from anigeo import Metric
+        >>> W = np.ones((30, 40))
+        >>> W[:, 20:] = 2.0
+        >>> H = Metric.isotropic(W)
+        >>> float(H.h00[0, 0]), float(H.h00[0, 39]), float(H.h01.max())
+        (1.0, 4.0, 0.0)
         """
         w = np.asarray(W, dtype=np.float64)
         if w.ndim == 0:
@@ -263,6 +342,16 @@ class Metric(TensorField):
             Grid shape; required when all three arguments are scalars.
 
         Scalars and arrays broadcast to the grid.
+
+        Examples
+        --------
+        Eigenvalue 100 across the ``i`` axis and 1 along ``j``: travel along
+        ``j`` is ten times cheaper.
+
+        >>> from anigeo import Metric
+        >>> H = Metric.from_eigen(0.0, 100.0, 1.0, shape=(30, 40))
+        >>> H.at((3, 4)).tolist()
+        [[100.0, 0.0], [0.0, 1.0]]
         """
         th, l1, l2 = (np.asarray(v, dtype=np.float64) for v in (theta, lam1, lam2))
         if shape is None:
@@ -317,6 +406,16 @@ class Metric(TensorField):
         Returns
         -------
         Metric
+
+        Examples
+        --------
+        Directions turning with the column index, as ``(θ, λ1, λ2)``:
+
+        >>> import numpy as np
+        >>> from anigeo import Metric
+        >>> H = Metric.from_function(lambda i, j: (np.pi * j / 40, 4.0, 1.0), (30, 40))
+        >>> round(float(H.orientation()[0, 10]), 6), round(float(H.determinant()[0, 10]), 6)
+        (0.785398, 4.0)
         """
         shp = _as_grid_shape(shape)
         if not callable(f):
@@ -373,12 +472,27 @@ class Metric(TensorField):
 
     # ------------------------------------------------------------ transforms
     def inverse(self) -> Metric:
-        """The field of inverse tensors ``H⁻¹`` (the dual metric ``D`` of eq. 4)."""
+        """The field of inverse tensors ``H⁻¹`` (the dual metric ``D`` of eq. 4).
+
+        Examples
+        --------
+        >>> from anigeo import Metric
+        >>> D = Metric.constant([[4.0, 0.0], [0.0, 2.0]], (30, 30)).inverse()
+        >>> float(D.h00[0, 0]), float(D.h11[0, 0])
+        (0.25, 0.5)
+        """
         det = self.h00 * self.h11 - self.h01 * self.h01
         return Metric._from_components(self.h11 / det, -self.h01 / det, self.h00 / det, "metric")
 
     def determinant(self) -> np.ndarray:
-        """``det H`` per pixel, shape (n0, n1)."""
+        """``det H`` per pixel, shape (n0, n1).
+
+        Examples
+        --------
+        >>> from anigeo import Metric
+        >>> float(Metric.constant([[4.0, 1.0], [1.0, 2.0]], (30, 30)).determinant()[0, 0])
+        7.0
+        """
         return self.h00 * self.h11 - self.h01 * self.h01
 
     def with_anisotropy(self, alpha) -> Metric:
@@ -389,6 +503,16 @@ class Metric(TensorField):
         alpha : float or array_like, shape (n0, n1)
             Target anisotropy in ``[0, 1)``; 0 gives the isotropic metric
             ``sqrt(det H) Id``.
+
+        Examples
+        --------
+        >>> from anigeo import Metric
+        >>> H = Metric.from_eigen(0.4, 9.0, 1.0, shape=(30, 30))
+        >>> iso = H.with_anisotropy(0.0)
+        >>> round(float(iso.h00[0, 0]), 6), round(abs(float(iso.h01[0, 0])), 6)
+        (3.0, 0.0)
+        >>> round(float(H.with_anisotropy(0.5).anisotropy()[0, 0]), 6)
+        0.5
         """
         a = np.asarray(alpha, dtype=np.float64)
         if not np.isfinite(a).all() or (a < 0).any() or (a >= 1).any():
@@ -401,6 +525,15 @@ class Metric(TensorField):
         return Metric.from_eigen(np.arctan2(e1[..., 1], e1[..., 0]), lam1, lam2)
 
     def at(self, point) -> np.ndarray:
-        """The 2x2 tensor at the pixel nearest to ``point = (i, j)``."""
+        """The 2x2 tensor at the pixel nearest to ``point = (i, j)``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from anigeo import Metric
+        >>> W = np.arange(1.0, 31.0)[:, None] * np.ones((30, 40))
+        >>> Metric.isotropic(W).at((2.4, 7.6)).tolist()  # pixel (2, 8), W = 3
+        [[9.0, 0.0], [0.0, 9.0]]
+        """
         i, j = (int(np.clip(np.rint(v), 0, n - 1)) for v, n in zip(point, self.shape, strict=True))
         return np.array([[self.h00[i, j], self.h01[i, j]], [self.h01[i, j], self.h11[i, j]]])
