@@ -1,6 +1,6 @@
-"""Numba kernels of the Riemannian fast marching (DESIGN §3).
+"""Numba kernels of the Riemannian fast marching (docs/design.md, "Fast marching").
 
-Nothing here checks its input: :mod:`anigeo.fast_marching` does. Pixels are
+Nothing here checks its input: :func:`anigeo.fast_marching` does. Pixels are
 addressed by their linear index ``p = i * n1 + j``.
 
 Per-pixel state (uint8): the low 3 bits hold the status; bit 3 (FALLBACK)
@@ -900,7 +900,7 @@ def upwind_flow(n0, n1, dist, state, offsets, ostride, weights, wstride, blocked
     """Discrete geodesic flow ``Σ_k w_k (U - m_k)_+ (±v_k)`` per pixel, normalised.
 
     It points from each pixel toward its upwind neighbours, i.e. along
-    ``-D∇U`` (DESIGN §3.5); zero at seeds and where nothing is upwind.
+    ``-D∇U`` (docs/design.md, "Monotone update"); zero at seeds and where nothing is upwind.
     """
     for yi in range(n0):
         for yj in range(n1):

@@ -1,4 +1,4 @@
-"""Geodesic curves by descent of the distance map (paper eq. 5; docs/design.md).
+"""Geodesic curves by descent of the distance map (paper eq. 5; docs/design.md, "Geodesics").
 
 From a point ``x``, ``γ' = -H⁻¹∇U / |H⁻¹∇U|`` is integrated with ``∇U`` from
 differences of the distance map taken inside each cell (:func:`descent_field`;
@@ -55,6 +55,16 @@ def descent_field(prop) -> np.ndarray:
     ``∇U`` comes from central differences of ``prop.distance`` between pixels
     of the same cell (one-sided at the cell's border), so it is the gradient of
     that cell's own seed distance. Zero at unreached pixels.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import anigeo
+    >>> from anigeo.marching import descent_field
+    >>> prop = anigeo.fast_marching(anigeo.Metric.constant(np.eye(2), (41, 41)), [20, 20])
+    >>> f = descent_field(prop)
+    >>> f.shape, np.round(f[30, 30], 3).tolist()  # toward the seed along the diagonal
+    ((41, 41, 2), [-0.707, -0.707])
     """
     m = prop.metric
     out = np.empty(prop.shape + (2,))
@@ -107,6 +117,25 @@ def geodesic(prop, point, *, seed: int | None = None, flow=None, step: float = 0
     RuntimeWarning
         If no descent inside the domain reached the seed (the path is then
         closed by a straight segment to the seed; not seen in the fuzz runs).
+
+    Examples
+    --------
+    Around the end of a wall, the path bends at its tip:
+
+    >>> import numpy as np
+    >>> import anigeo
+    >>> domain = np.ones((41, 41), bool)
+    >>> domain[20, :30] = False
+    >>> metric = anigeo.Metric.constant(np.eye(2), (41, 41))
+    >>> prop = anigeo.fast_marching(metric, [10, 10], domain=domain)
+    >>> path = anigeo.geodesic(prop, (30, 10))
+    >>> path[0].tolist(), path[-1].tolist()
+    ([30.0, 10.0], [10.0, 10.0])
+    >>> bool(path[:, 1].max() > 29.5), bool(domain[tuple(np.rint(path).astype(int).T)].all())
+    (True, True)
+    >>> length = anigeo.path_length(metric, path)
+    >>> bool(abs(length - prop.distance[30, 10]) < 1.0)
+    True
     """
     from .propagation import check_points
 
@@ -245,6 +274,13 @@ def path_length(metric: Metric, path, spacing: float = 1.0) -> float:
     TypeError, ValueError
         For a metric that is not a :class:`Metric`, a bad spacing, or a path
         that is not ``(L, 2)``, not finite or off the grid.
+
+    Examples
+    --------
+    >>> import anigeo
+    >>> metric = anigeo.Metric.from_eigen(0.0, 4.0, 1.0, shape=(30, 30))
+    >>> anigeo.path_length(metric, [[0, 0], [10, 0]]), anigeo.path_length(metric, [[0, 0], [0, 10]])
+    (20.0, 10.0)
     """
     if not isinstance(metric, Metric):
         raise TypeError(f"metric must be an anigeo.Metric, got {type(metric).__name__}")

@@ -1,4 +1,6 @@
-"""Riemannian fast marching: distance maps, Voronoi labels, local updates (DESIGN §3).
+"""Riemannian fast marching: distance maps, Voronoi labels, local updates.
+
+See docs/design.md, "Fast marching" (one subsection per device below).
 
 The scheme is the causal Eulerian discretisation built on Selling's
 decomposition of ``D = H⁻¹`` (Mirebeau 2019): at each pixel ``D = Σ ρ_k v_k v_kᵀ``
@@ -264,6 +266,17 @@ class Propagation:
         Radius (pixels) where the factorisation was actually used: the
         requested one, shrunk where the metric departs from its value at the
         seed; 0 when it is off.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import anigeo
+    >>> metric = anigeo.Metric.constant(np.eye(2), (41, 41))
+    >>> prop = anigeo.fast_marching(metric, [[5, 5], [35, 35]])
+    >>> prop
+    Propagation(shape=(41, 41), seeds=2, reached=1681, spacing=1.0)
+    >>> int(prop.labels[0, 0]), int(prop.labels[40, 40]), prop.distance.flags.writeable
+    (0, 1, False)
     """
 
     def __init__(self, metric: Metric, domain, spacing: float, stencil: Stencil, factoring):
@@ -344,11 +357,32 @@ class Propagation:
         return bool(self._history)
 
     def changed_pixels(self) -> np.ndarray:
-        """Linear indices of the pixels whose distance the last march changed."""
+        """Linear indices of the pixels whose distance the last march changed.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import anigeo
+        >>> metric = anigeo.Metric.constant(np.eye(2), (41, 41))
+        >>> prop = anigeo.fast_marching(metric, [[5, 5], [35, 35]])
+        >>> n = prop.add_seed((5, 35))
+        >>> prop.changed_pixels().size == n
+        True
+        """
         return self._last_changed.copy()
 
     def max_distance(self) -> tuple[float, tuple[int, int]]:
-        """Largest finite distance and the pixel ``(i, j)`` where it is reached."""
+        """Largest finite distance and the pixel ``(i, j)`` where it is reached.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import anigeo
+        >>> prop = anigeo.fast_marching(anigeo.Metric.constant(np.eye(2), (30, 40)), [0, 0])
+        >>> d, pixel = prop.max_distance()
+        >>> round(d, 1), pixel  # exact: sqrt(29² + 39²) = 48.6 (a first-order scheme)
+        (49.1, (29, 39))
+        """
         d = np.where(np.isfinite(self._dist), self._dist, -np.inf)
         p = int(np.argmax(d))
         return float(d[p]), tuple(int(v) for v in np.unravel_index(p, self.shape))
@@ -356,8 +390,20 @@ class Propagation:
     def flow(self) -> np.ndarray:
         """Unit geodesic flow field, shape (n0, n1, 2): direction of ``-H⁻¹∇U``.
 
-        Built from the upwind terms of the scheme (DESIGN §3.5): following it
-        from a pixel descends the distance toward its closest seed.
+        Built from the upwind terms of the scheme (docs/design.md, "Monotone
+        update"): following it from a pixel descends the distance toward its
+        closest seed. The terms run along the stencil offsets, so the direction
+        is quantised; :func:`anigeo.marching.descent_field` is the smoother
+        field that :func:`anigeo.geodesic` follows.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import anigeo
+        >>> prop = anigeo.fast_marching(anigeo.Metric.constant(np.eye(2), (41, 41)), [20, 20])
+        >>> f = prop.flow()
+        >>> f.shape, np.round(f[20, 30], 3).tolist()  # toward the seed, along -j
+        ((41, 41, 2), [0.0, -1.0])
         """
         st = self._stencil
         out = np.empty(self.shape + (2,))
@@ -376,7 +422,19 @@ class Propagation:
         return out
 
     def copy(self) -> Propagation:
-        """Independent copy (the stencil is shared, it is read-only)."""
+        """Independent copy (the stencil is shared, it is read-only).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import anigeo
+        >>> metric = anigeo.Metric.constant(np.eye(2), (41, 41))
+        >>> prop = anigeo.fast_marching(metric, [[5, 5], [35, 35]])
+        >>> trial = prop.copy()
+        >>> _ = trial.add_seed((20, 20))
+        >>> trial.n_seeds, prop.n_seeds
+        (3, 2)
+        """
         new = Propagation.__new__(Propagation)
         new.__dict__.update(self.__dict__)
         for name in (
@@ -558,6 +616,20 @@ class Propagation:
         -------
         int
             Number of pixels whose distance changed.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import anigeo
+        >>> metric = anigeo.Metric.from_eigen(0.3, 4.0, 1.0, shape=(41, 41))
+        >>> prop = anigeo.fast_marching(metric, [[5, 5], [35, 35]])
+        >>> n = prop.add_seed((8, 33))
+        >>> 0 < n < 41 * 41, prop.n_seeds, int(prop.labels[8, 33])
+        (True, 3, 2)
+        >>> full = anigeo.fast_marching(metric, prop.seeds)  # the same as marching from scratch
+        >>> same_labels = bool((prop.labels == full.labels).all())
+        >>> bool(np.allclose(prop.distance, full.distance)), same_labels
+        (True, True)
         """
         pt = check_points(point, self.shape, self.domain, name="point")
         if pt.shape[0] != 1:
@@ -597,6 +669,18 @@ class Propagation:
         ------
         RuntimeError
             If there is no insertion to revert.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import anigeo
+        >>> metric = anigeo.Metric.constant(np.eye(2), (41, 41))
+        >>> prop = anigeo.fast_marching(metric, [[5, 5], [35, 35]])
+        >>> before = prop.distance.copy()
+        >>> _ = prop.add_seed((20, 20))
+        >>> prop.undo()
+        >>> bool(np.array_equal(prop.distance, before)), prop.n_seeds, prop.can_undo
+        (True, 2, False)
         """
         if not self._history:
             raise RuntimeError("nothing to undo: no add_seed(keep_undo=True) since the last march")
@@ -625,7 +709,7 @@ def fast_marching(
     """Geodesic distance map and Voronoi labels of ``seeds`` under a Riemannian metric.
 
     Solves ``sqrt(∇Uᵀ H(x)⁻¹ ∇U) = 1`` with ``U = 0`` at the seeds (paper eq. 4)
-    by Selling-decomposition fast marching (DESIGN §3).
+    by Selling-decomposition fast marching (docs/design.md, "Fast marching").
 
     Parameters
     ----------
@@ -675,6 +759,27 @@ def fast_marching(
     TypeError, ValueError
         For a bad metric, seeds, domain or spacing; the message names the
         argument and the first offending entry.
+
+    Examples
+    --------
+    A metric with eigenvalue 4 along ``i`` (``θ = 0``) and 1 along ``j``: a
+    step along ``i`` costs twice as much.
+
+    >>> import numpy as np
+    >>> import anigeo
+    >>> metric = anigeo.Metric.from_eigen(0.0, 4.0, 1.0, shape=(41, 41))
+    >>> prop = anigeo.fast_marching(metric, [20, 20])
+    >>> round(float(prop.distance[20, 30]), 2), round(float(prop.distance[30, 20]), 2)
+    (10.0, 20.0)
+
+    A wall with a gap: the front goes around it.
+
+    >>> domain = np.ones((41, 41), bool)
+    >>> domain[20, :35] = False
+    >>> iso = anigeo.Metric.constant(np.eye(2), (41, 41))
+    >>> prop = anigeo.fast_marching(iso, [10, 10], domain=domain)
+    >>> bool(prop.distance[30, 10] > 40), bool(np.isinf(prop.distance[20, 10]))
+    (True, True)
     """
     metric = check_metric(metric)
     h = check_spacing(spacing)
