@@ -1,4 +1,4 @@
-"""Numba kernels of the geodesic Voronoi diagram (DESIGN §4).
+"""Numba kernels of the geodesic Voronoi diagram (docs/design.md, "Voronoi diagram").
 
 All arrays are flat (C order, linear index ``p = i * n1 + j``). A *candidate*
 is what one small pixel pattern says about the diagram:

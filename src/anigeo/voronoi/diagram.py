@@ -1,4 +1,6 @@
-"""Geodesic Voronoi diagram and Delaunay complex of a propagation (paper §2, DESIGN §4).
+"""Geodesic Voronoi diagram and Delaunay complex of a propagation (paper §2).
+
+See docs/design.md, "Voronoi diagram".
 
 The diagram is read off the label map of a :class:`~anigeo.Propagation`:
 
@@ -18,7 +20,7 @@ candidate depends only on that window and the aggregation rule (smallest
 distance, ties to the smallest slot) does not depend on the order of
 insertion, so the incremental diagram equals the one extracted from scratch,
 bit for bit. The per-group bookkeeping (members, best candidate) runs in
-numba kernels, see :class:`_Store`.
+numba kernels (:mod:`anigeo.voronoi._kernels`), see :class:`_Store`.
 """
 
 from __future__ import annotations
@@ -75,7 +77,7 @@ class _Store:
     its best candidate is the one with the smallest distance, ties to the
     smallest slot key. The bookkeeping (per-group linked lists of candidates,
     a hash table from group code to group id, free lists) lives in arrays that
-    the kernels of :mod:`anigeo._voronoi_kernels` update; this class checks
+    the kernels of :mod:`anigeo.voronoi._kernels` update; this class checks
     sizes and grows the candidate arrays.
     """
 
@@ -387,8 +389,8 @@ def _cache_of(prop, changed=None) -> _Cache:
 class VoronoiDiagram:
     """Geodesic Voronoi diagram of a propagation's seeds and its dual Delaunay complex.
 
-    Built by :func:`voronoi_diagram` or :meth:`Propagation.voronoi`. A diagram
-    is a snapshot: its arrays describe the propagation at extraction time.
+    Built by :func:`voronoi_diagram`. A diagram is a snapshot: its arrays
+    describe the propagation at extraction time.
 
     Attributes
     ----------
@@ -428,6 +430,26 @@ class VoronoiDiagram:
         the boundary at both ends reports the end nearer to the seeds.
     boundary_distances : ndarray float64, shape (B,)
         ``U`` at those points, physical units.
+
+    Examples
+    --------
+    Four seeds at the corners of a square and one near its centre:
+
+    >>> import numpy as np
+    >>> import anigeo
+    >>> metric = anigeo.Metric.constant(np.eye(2), (41, 41))
+    >>> prop = anigeo.fast_marching(metric, [[8, 8], [8, 32], [32, 8], [32, 32], [20, 21]])
+    >>> vd = anigeo.voronoi_diagram(prop)
+    >>> vd
+    VoronoiDiagram(seeds=5, edges=8, triangles=4, planar=True)
+    >>> vd.edges.tolist()
+    [[0, 1], [0, 2], [0, 4], [1, 3], [1, 4], [2, 3], [2, 4], [3, 4]]
+    >>> vd.triangles.tolist()  # counter-clockwise in the (i, j) axes
+    [[0, 4, 1], [0, 2, 4], [1, 4, 3], [2, 3, 4]]
+    >>> round(float(vd.edge_lengths[vd.edge_index(3, 4)]), 1)  # |(12, 11)| = 16.3
+    16.2
+    >>> vd.boundary_cells.tolist()
+    [True, True, True, True, False]
     """
 
     def __init__(self, prop, cache: _Cache):
@@ -471,7 +493,18 @@ class VoronoiDiagram:
 
     # ----------------------------------------------------------------- queries
     def edge_index(self, i: int, j: int) -> int:
-        """Row of the edge ``{i, j}`` in :attr:`edges`, or -1 when the cells are not adjacent."""
+        """Row of the edge ``{i, j}`` in :attr:`edges`, or -1 when the cells are not adjacent.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import anigeo
+        >>> metric = anigeo.Metric.constant(np.eye(2), (41, 41))
+        >>> prop = anigeo.fast_marching(metric, [[8, 8], [8, 32], [32, 8], [32, 32], [20, 21]])
+        >>> vd = anigeo.voronoi_diagram(prop)
+        >>> vd.edge_index(4, 0), vd.edge_index(0, 3)
+        (2, -1)
+        """
         i, j = int(i), int(j)
         if i == j or min(i, j) < 0:
             return -1
@@ -483,11 +516,34 @@ class VoronoiDiagram:
         return -1
 
     def degree(self) -> np.ndarray:
-        """Number of Delaunay edges at each seed, shape (k,) int64."""
+        """Number of Delaunay edges at each seed, shape (k,) int64.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import anigeo
+        >>> metric = anigeo.Metric.constant(np.eye(2), (41, 41))
+        >>> prop = anigeo.fast_marching(metric, [[8, 8], [8, 32], [32, 8], [32, 32], [20, 21]])
+        >>> vd = anigeo.voronoi_diagram(prop)
+        >>> vd.degree().tolist()
+        [3, 3, 3, 3, 4]
+        """
         return np.bincount(self.edges.ravel(), minlength=self.n_seeds).astype(np.int64)
 
     def isolated_seeds(self) -> np.ndarray:
-        """Indices of the seeds of degree ≤ 1 (the complex is not a triangulation there)."""
+        """Indices of the seeds of degree ≤ 1 (the complex is not a triangulation there).
+
+        Examples
+        --------
+        Two seeds have one edge each, so both are isolated:
+
+        >>> import numpy as np
+        >>> import anigeo
+        >>> metric = anigeo.Metric.constant(np.eye(2), (41, 41))
+        >>> prop = anigeo.fast_marching(metric, [[5, 5], [35, 35]])
+        >>> anigeo.voronoi_diagram(prop).isolated_seeds().tolist()
+        [0, 1]
+        """
         return np.flatnonzero(self.degree() <= 1)
 
     def _half_edges(self):
@@ -517,6 +573,16 @@ class VoronoiDiagram:
         -------
         ndarray int64, shape (P, 2)
             Triangle rows ``(t1, t2)``, ``t1 < t2``, sorted lexicographically.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import anigeo
+        >>> metric = anigeo.Metric.constant(np.eye(2), (41, 41))
+        >>> prop = anigeo.fast_marching(metric, [[8, 8], [8, 32], [32, 8], [32, 32], [20, 21]])
+        >>> vd = anigeo.voronoi_diagram(prop)
+        >>> vd.overlapping_triangles().shape
+        (0, 2)
         """
         codes, tids, sides = self._half_edges()
         if codes.size == 0:
@@ -544,6 +610,16 @@ class VoronoiDiagram:
         has positive area (counter-clockwise); every triangle side is a
         Delaunay edge and every edge is a side of one or two triangles, on
         opposite sides when two; no pair of adjacent triangles overlaps.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import anigeo
+        >>> metric = anigeo.Metric.constant(np.eye(2), (41, 41))
+        >>> prop = anigeo.fast_marching(metric, [[8, 8], [8, 32], [32, 8], [32, 32], [20, 21]])
+        >>> vd = anigeo.voronoi_diagram(prop)
+        >>> vd.is_planar_triangulation()
+        True
         """
         if self.triangles.shape[0] == 0 or self.isolated_seeds().size:
             return False
@@ -583,6 +659,19 @@ class VoronoiDiagram:
             If ``i`` and ``j`` are not adjacent.
         RuntimeError
             If the propagation changed since the extraction.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import anigeo
+        >>> metric = anigeo.Metric.constant(np.eye(2), (41, 41))
+        >>> prop = anigeo.fast_marching(metric, [[8, 8], [8, 32], [32, 8], [32, 32], [20, 21]])
+        >>> vd = anigeo.voronoi_diagram(prop)
+        >>> path = vd.edge_path(0, 4)
+        >>> path[0].tolist(), path[-1].tolist()
+        ([8.0, 8.0], [20.0, 21.0])
+        >>> bool(abs(anigeo.path_length(metric, path) - vd.edge_lengths[vd.edge_index(0, 4)]) < 0.5)
+        True
         """
         from ..marching.geodesics import descent_field, geodesic
 
@@ -632,6 +721,20 @@ def voronoi_diagram(prop) -> VoronoiDiagram:
     Returns
     -------
     VoronoiDiagram
+
+    Examples
+    --------
+    After a local update only the changed part of the label map is rescanned:
+
+    >>> import numpy as np
+    >>> import anigeo
+    >>> metric = anigeo.Metric.from_eigen(0.5, 4.0, 1.0, shape=(41, 41))
+    >>> prop = anigeo.fast_marching(metric, [[8, 8], [8, 32], [32, 8], [32, 32]])
+    >>> vd = anigeo.voronoi_diagram(prop)
+    >>> _ = prop.add_seed((20, 21))
+    >>> vd2 = anigeo.voronoi_diagram(prop)
+    >>> vd.n_seeds, vd2.n_seeds, int(vd2.degree()[4])
+    (4, 5, 4)
     """
     missing = [a for a in _PROP_API if not hasattr(prop, a)]
     if missing:

@@ -259,6 +259,21 @@ def farthest_point_sampling(
     free pixel centre always keeps the gap, so ``count`` up to the number of
     domain pixels is always reached. In pixel mode seeds are at least one pixel
     apart.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import anigeo
+    >>> metric = anigeo.Metric.constant(np.eye(2), (41, 41))
+    >>> prop = anigeo.farthest_point_sampling(metric, 10)
+    >>> prop.n_seeds, prop.seeds[:3].tolist()  # the centre, then the corners
+    (10, [[20.0, 20.0], [0.0, 0.0], [0.0, 40.0]])
+
+    Until every point is within 6 of a seed (the paper's ``U*``):
+
+    >>> prop = anigeo.farthest_point_sampling(metric, max_distance=6.0)
+    >>> prop.n_seeds, bool(prop.max_distance()[0] <= 6.0)
+    (41, True)
     """
     if candidates not in ("pixel", "vertex"):
         raise ValueError(f"candidates must be 'pixel' or 'vertex', got {candidates!r}")
