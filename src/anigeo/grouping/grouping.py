@@ -1,4 +1,6 @@
-"""Perceptual grouping of sparse points along curves (paper §3, Table 1; DESIGN §7).
+"""Perceptual grouping of sparse points along curves (paper §3, Table 1).
+
+See docs/design.md, "Grouping".
 
 Given an image of noisy, broken curves and points on them, :func:`group`
 builds a metric from the image, the geodesic Delaunay complex of the points
@@ -10,12 +12,12 @@ the geodesic from ``x_i`` through the double point ``w_ij`` to ``x_j``.
 Metrics:
 
 ``"anisotropic"``
-    The full §3 chain (:func:`anigeo.design.grouping_metric`): structure
+    The full §3 chain (:func:`anigeo.grouping_metric`): structure
     tensor, confidence region, Laplace completion, eigenvalue mapping
     ``ψ(μ) = 1 / (η + |μ|)``. Geodesics prefer to run along the curves, so
     points link with good continuation.
 ``"isotropic"``
-    Cohen's minimal-path baseline (:func:`anigeo.design.isotropic_image_metric`):
+    Cohen's minimal-path baseline (:func:`anigeo.isotropic_image_metric`):
     ``H = W² Id`` with a cost ``W`` low on bright curve pixels.
 ``"euclidean"``
     The Euclidean Delaunay triangulation (``scipy.spatial.Delaunay``) with
@@ -71,6 +73,17 @@ class Curve:
         closed curve ends where it starts.
     length : float
         Sum of the geodesic lengths ``d(x_i, x_j)`` of its edges, physical units.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import anigeo
+    >>> image = np.zeros((30, 30))
+    >>> image[8, 3:27] = image[21, 3:27] = 1.0  # two lines, 13 px apart
+    >>> points = [[8, 4], [8, 12], [8, 20], [21, 8], [21, 16], [21, 24]]
+    >>> curve = anigeo.group(image, points, metric="isotropic", stop_ratio=3).curves[1]
+    >>> curve.indices.tolist(), curve.closed, curve.n_points, round(curve.length, 1)
+    ([3, 4, 5], False, 3, 15.3)
     """
 
     indices: np.ndarray
@@ -83,7 +96,19 @@ class Curve:
         return int(self.indices.shape[0])
 
     def edges(self) -> np.ndarray:
-        """Consecutive pairs ``(a, b)`` with ``a < b``, shape (m - 1, 2) or (m, 2) if closed."""
+        """Consecutive pairs ``(a, b)`` with ``a < b``, shape (m - 1, 2) or (m, 2) if closed.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import anigeo
+        >>> image = np.zeros((30, 30))
+        >>> image[8, 3:27] = image[21, 3:27] = 1.0  # two lines, 13 px apart
+        >>> points = [[8, 4], [8, 12], [8, 20], [21, 8], [21, 16], [21, 24]]
+        >>> grouping = anigeo.group(image, points, metric="isotropic", stop_ratio=3)
+        >>> grouping.curves[1].edges().tolist()
+        [[3, 4], [4, 5]]
+        """
         seq = np.r_[self.indices, self.indices[:1]] if self.closed else self.indices
         pairs = np.stack([seq[:-1], seq[1:]], axis=1)
         return np.sort(pairs, axis=1)
@@ -119,6 +144,19 @@ class Grouping:
     edge_paths : dict
         ``(i, j) -> (L, 2)`` geodesic polyline from ``x_i`` to ``x_j`` of each
         kept edge (only when paths were computed).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import anigeo
+    >>> image = np.zeros((30, 30))
+    >>> image[8, 3:27] = image[21, 3:27] = 1.0  # two lines, 13 px apart
+    >>> points = [[8, 4], [8, 12], [8, 20], [21, 8], [21, 16], [21, 24]]
+    >>> grouping = anigeo.group(image, points, metric="isotropic", stop_ratio=3)
+    >>> grouping.method, grouping.n_points, len(grouping.curves), grouping.isolated.tolist()
+    ('isotropic', 6, 2, [])
+    >>> grouping.candidate_edges.shape[0] > grouping.edges.shape[0]
+    True
     """
 
     points: np.ndarray
@@ -138,22 +176,70 @@ class Grouping:
         return int(self.points.shape[0])
 
     def degree(self) -> np.ndarray:
-        """Degree of every point in the kept graph, shape (N,), values in {0, 1, 2}."""
+        """Degree of every point in the kept graph, shape (N,), values in {0, 1, 2}.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import anigeo
+        >>> image = np.zeros((30, 30))
+        >>> image[8, 3:27] = image[21, 3:27] = 1.0  # two lines, 13 px apart
+        >>> points = [[8, 4], [8, 12], [8, 20], [21, 8], [21, 16], [21, 24]]
+        >>> anigeo.group(image, points, metric="isotropic", stop_ratio=3).degree().tolist()
+        [1, 2, 1, 1, 2, 1]
+        """
         return np.bincount(self.edges.ravel(), minlength=self.n_points)
 
     def edge_set(self) -> set[tuple[int, int]]:
-        """The kept edges as a set of ``(i, j)`` pairs with ``i < j``."""
+        """The kept edges as a set of ``(i, j)`` pairs with ``i < j``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import anigeo
+        >>> image = np.zeros((30, 30))
+        >>> image[8, 3:27] = image[21, 3:27] = 1.0  # two lines, 13 px apart
+        >>> points = [[8, 4], [8, 12], [8, 20], [21, 8], [21, 16], [21, 24]]
+        >>> sorted(anigeo.group(image, points, metric="isotropic", stop_ratio=3).edge_set())
+        [(0, 1), (1, 2), (3, 4), (4, 5)]
+        """
         return {(int(a), int(b)) for a, b in self.edges}
 
     def labels(self) -> np.ndarray:
-        """Curve index of every point, shape (N,), ``-1`` for isolated points."""
+        """Curve index of every point, shape (N,), ``-1`` for isolated points.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import anigeo
+        >>> image = np.zeros((30, 30))
+        >>> image[8, 3:27] = image[21, 3:27] = 1.0  # two lines, 13 px apart
+        >>> points = [[8, 4], [8, 12], [8, 20], [21, 8], [21, 16], [21, 24]]
+        >>> anigeo.group(image, points, metric="isotropic", stop_ratio=3).labels().tolist()
+        [0, 0, 0, 1, 1, 1]
+        """
         lab = np.full(self.n_points, -1, dtype=np.int64)
         for k, c in enumerate(self.curves):
             lab[c.indices] = k
         return lab
 
     def to_dict(self) -> dict:
-        """JSON-ready summary: points, kept edges and lengths, curves with polylines."""
+        """JSON-ready summary: points, kept edges and lengths, curves with polylines.
+
+        Examples
+        --------
+        >>> import json
+        >>> import numpy as np
+        >>> import anigeo
+        >>> image = np.zeros((30, 30))
+        >>> image[8, 3:27] = image[21, 3:27] = 1.0  # two lines, 13 px apart
+        >>> points = [[8, 4], [8, 12], [8, 20], [21, 8], [21, 16], [21, 24]]
+        >>> d = anigeo.group(image, points, metric="isotropic", stop_ratio=3).to_dict()
+        >>> sorted(d), len(d["curves"]), d["curves"][0]["closed"]
+        (['curves', 'edges', 'isolated', 'lengths', 'method', 'points'], 2, False)
+        >>> len(json.dumps(d)) > 0
+        True
+        """
         return {
             "method": self.method,
             "points": self.points.tolist(),
@@ -427,7 +513,7 @@ def group(
     sigma_grad : float, optional
         Pre-smoothing of the image before its gradient, pixels (None: the
         design module's default). The defaults of ``sigma``, ``sigma_grad``
-        and ``eta`` were tuned on :mod:`anigeo.scenes` (dashes of 10 px, gaps
+        and ``eta`` were tuned on :mod:`anigeo.grouping.scenes` (dashes of 10 px, gaps
         of 8 px, strokes of about 2 px); ``eps`` is the paper's.
     eps : float
         Confidence threshold: ``Ω_α = {α(T) > 1 - eps}`` (paper: 0.05).
@@ -438,7 +524,7 @@ def group(
         Floor of the isotropic baseline's cost ``W`` (``metric="isotropic"``).
     iso_kind : {"gradient", "bright", "dark"}
         Cost of the isotropic baseline (see
-        :func:`anigeo.design.isotropic_image_metric`): low on strong pooled
+        :func:`anigeo.isotropic_image_metric`): low on strong pooled
         gradients (polarity free), or on bright / dark pixels.
     spacing : float
         Physical pixel size; geodesic lengths are in these units.
@@ -461,6 +547,30 @@ def group(
     ValueError, TypeError
         For a bad image, points (outside the image, duplicates, fewer than
         two), metric name or shape, or parameters.
+
+    Examples
+    --------
+    Points on two parallel lines closer to each other than the points on
+    one line: the anisotropic metric follows the lines, the Euclidean
+    triangulation links across them.
+
+    >>> import numpy as np
+    >>> import anigeo
+    >>> image = np.zeros((30, 30))
+    >>> image[8, 3:27] = image[21, 3:27] = 1.0  # two lines, 13 px apart
+    >>> points = [[8, 4], [8, 12], [8, 20], [21, 8], [21, 16], [21, 24]]
+    >>> aniso = anigeo.group(image, points, stop_ratio=3)
+    >>> [c.indices.tolist() for c in aniso.curves], [c.closed for c in aniso.curves]
+    ([[0, 1, 2], [3, 4, 5]], [False, False])
+    >>> euclid = anigeo.group(image, points, metric="euclidean", stop_ratio=3)
+    >>> [c.indices.tolist() for c in euclid.curves]
+    [[0, 1, 2, 5, 4, 3]]
+
+    Table 1 as printed (no ``stop_ratio``) always links free ends, here
+    closing one loop over both lines:
+
+    >>> [c.closed for c in anigeo.group(image, points, metric="euclidean").curves]
+    [True]
     """
     img = _check_image(image)
     pts = check_grouping_points(points, img.shape)
@@ -593,6 +703,15 @@ def fragment_endpoints(
     TypeError, ValueError
         For a bad image or parameter (negative ``sigma``, non-finite
         ``threshold``, ...); the message names the argument.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import anigeo
+    >>> image = np.zeros((30, 30))
+    >>> image[8, 3:27] = image[21, 3:27] = 1.0
+    >>> anigeo.fragment_endpoints(image, sigma=0).tolist()
+    [[8.0, 3.0], [8.0, 26.0], [21.0, 3.0], [21.0, 26.0]]
     """
     import skimage.filters
     import skimage.morphology
