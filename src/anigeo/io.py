@@ -101,9 +101,26 @@ class OutputSet:
 
     Examples
     --------
-    >>> with OutputSet([out / "a.npy", out / "a.png"]) as outs:  # doctest: +SKIP
-    ...     np.save(outs.path(out / "a.npy"), a)
-    ...     fig.savefig(outs.path(out / "a.png"))
+    Both files appear together, or neither does:
+
+    >>> import tempfile, pathlib
+    >>> import numpy as np
+    >>> from anigeo.io import OutputSet
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     out = pathlib.Path(d)
+    ...     with OutputSet([out / "a.npy", out / "b.npy"]) as outs:
+    ...         np.save(outs.path(out / "a.npy"), np.zeros(3))
+    ...         np.save(outs.path(out / "b.npy"), np.ones(3))
+    ...     print(sorted(p.name for p in out.iterdir()))
+    ...     try:
+    ...         with OutputSet([out / "c.npy", out / "d.npy"]) as outs:
+    ...             np.save(outs.path(out / "c.npy"), np.zeros(3))
+    ...             raise RuntimeError("failed before d.npy")
+    ...     except RuntimeError:
+    ...         pass
+    ...     print(sorted(p.name for p in out.iterdir()))
+    ['a.npy', 'b.npy']
+    ['a.npy', 'b.npy']
     """
 
     def __init__(self, outputs=(), *, inputs=(), overwrite: bool = False, signals: bool = True):

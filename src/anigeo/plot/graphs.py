@@ -52,6 +52,18 @@ def delaunay_graph(
     Returns
     -------
     matplotlib Axes
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import anigeo
+    >>> from anigeo.plot import delaunay_graph
+    >>> metric = anigeo.Metric.constant(np.eye(2), (41, 41))
+    >>> prop = anigeo.fast_marching(metric, [[8, 8], [8, 32], [32, 8], [32, 32], [20, 21]])
+    >>> vd = anigeo.voronoi_diagram(prop)
+    >>> ax = delaunay_graph(vd)  # in a new pyplot-free figure
+    >>> len(ax.collections[0].get_segments()), len(ax.images)  # one curve per edge; the cells
+    (8, 1)
     """
     from ..voronoi.diagram import VoronoiDiagram
 

@@ -55,6 +55,20 @@ def grouping_overlay(
     Returns
     -------
     matplotlib Axes
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import anigeo
+    >>> from anigeo.plot import grouping_overlay, subplots
+    >>> image = np.zeros((30, 30))
+    >>> image[8, 3:27] = image[21, 3:27] = 1.0
+    >>> points = [[8, 4], [8, 12], [8, 20], [21, 8], [21, 16], [21, 24]]
+    >>> grouping = anigeo.group(image, points, metric="isotropic", stop_ratio=3)
+    >>> fig, ax = subplots()
+    >>> ax = grouping_overlay(grouping, ax, image=image)
+    >>> len(ax.images), len(ax.lines)  # the image; two curves and the points
+    (1, 3)
     """
     from ..grouping.grouping import Grouping
 

@@ -30,6 +30,18 @@ def boundaries(labels: np.ndarray) -> np.ndarray:
     Returns
     -------
     bool ndarray, shape (n0, n1)
+
+    Examples
+    --------
+    Two cells split between columns 19 and 20: the boundary is one column.
+
+    >>> import numpy as np
+    >>> from anigeo.plot import boundaries
+    >>> labels = np.zeros((30, 40), np.int32)
+    >>> labels[:, 20:] = 1
+    >>> b = boundaries(labels)
+    >>> int(b.sum()), bool(b[:, 20].all())
+    (30, True)
     """
     lab = label_map(labels)
     b = np.zeros(lab.shape, dtype=bool)
@@ -119,6 +131,17 @@ def distance(
     Returns
     -------
     matplotlib Axes
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import anigeo
+    >>> from anigeo.plot import distance, subplots
+    >>> prop = anigeo.fast_marching(anigeo.Metric.constant(np.eye(2), (30, 30)), [[5, 5], [24, 20]])
+    >>> fig, ax = subplots()
+    >>> ax = distance(prop, ax, levels=4, title="distance")
+    >>> len(ax.images), len(ax.lines), ax.get_title()  # map and cell boundaries; seeds
+    (2, 1, 'distance')
     """
     from ..marching.propagation import Propagation
 

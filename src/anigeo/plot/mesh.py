@@ -43,6 +43,20 @@ def mesh(
     Returns
     -------
     matplotlib Axes
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import anigeo
+    >>> from anigeo.plot import mesh as plot_mesh
+    >>> from anigeo.plot import subplots
+    >>> metric = anigeo.Metric.constant(np.eye(2), (20, 20))
+    >>> m = anigeo.mesh(domain=anigeo.Domain.from_mask(np.ones((20, 20), bool)), metric=metric,
+    ...                 size=6.0)
+    >>> fig, ax = subplots()
+    >>> ax = plot_mesh(m, ax, metric=metric, ellipses=2)
+    >>> len(ax.patches), len(ax.lines) > 0  # 2 x 2 unit balls; edges and points
+    (4, True)
     """
     from ..meshing.mesher import Mesh
     from ..metric import Metric

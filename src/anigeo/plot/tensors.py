@@ -50,6 +50,16 @@ def tensors(
     Returns
     -------
     matplotlib Axes
+
+    Examples
+    --------
+    >>> import anigeo
+    >>> from anigeo.plot import subplots, tensors
+    >>> metric = anigeo.Metric.from_eigen(0.3, 4.0, 1.0, shape=(30, 40))
+    >>> fig, ax = subplots()
+    >>> ax = tensors(metric, ax=ax, step=5)
+    >>> len(ax.collections[0].get_offsets())  # 6 x 8 ellipses
+    48
     """
     if not isinstance(field, TensorField):
         raise TypeError(f"field must be a TensorField or Metric, got {type(field).__name__}")
