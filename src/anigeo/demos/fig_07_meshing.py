@@ -4,13 +4,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import matplotlib.pyplot as plt
 import numpy as np
 
 from ..meshing.domain import Domain
 from ..meshing.mesher import mesh
 from ..metric import Metric
 from ..plot import mesh as plot_mesh
-from ..plot import save_figure, subplots
+from ..plot import save_figure
 
 
 def _square(n: int) -> Domain:
@@ -31,7 +32,7 @@ def fig7_rho(out: Path, quick: bool) -> list[Path]:
         np.arctan2(jj - 0.5, ii - 0.5), 1 / (0.01 + 0.4 * r) ** 2, 1 / (0.03 + 1.2 * r) ** 2
     )
     rhos = (2.0, 1.6, 1.4, 1.2) if not quick else (2.0, 1.2)
-    fig, axes = subplots(1, len(rhos), figsize=(3.2 * len(rhos), 3.4))
+    fig, axes = plt.subplots(1, len(rhos), figsize=(3.2 * len(rhos), 3.4))
     for ax, r in zip(np.atleast_1d(axes), rhos, strict=True):
         m = mesh(dom, metric, rho=r, max_points=3000)
         plot_mesh(m, ax, title=f"ρ* = {r}: {m.n_points} points")
@@ -55,7 +56,7 @@ def fig8_farthest(out: Path, quick: bool) -> list[Path]:
             0.0, 1 / (s / 6 + s * np.abs(ii - 0.5)) ** 2, 1 / (2 * s) ** 2
         ),
     }
-    fig, axes = subplots(1, len(fields), figsize=(3.2 * len(fields), 3.4))
+    fig, axes = plt.subplots(1, len(fields), figsize=(3.2 * len(fields), 3.4))
     for ax, (name, metric) in zip(axes, fields.items(), strict=True):
         m = mesh(dom, metric, size="unit", max_points=4000)
         plot_mesh(m, ax, metric=metric, ellipses=3, title=f"{name}: {m.n_points} points")
@@ -78,7 +79,7 @@ def fig9_horse(out: Path, quick: bool) -> list[Path]:
         metric = Metric.constant(np.eye(2) / 16, mask.shape)
         label = "isotropic field"
     m = mesh(dom, metric, size="unit", rho=1.6, max_points=6000)
-    fig, ax = subplots(figsize=(7, 7 * mask.shape[0] / mask.shape[1]))
+    fig, ax = plt.subplots(figsize=(7, 7 * mask.shape[0] / mask.shape[1]))
     plot_mesh(m, ax, background=mask, title=f"horse, {label}: {m.n_points} points")
     return [save_figure(fig, out / "fig09_meshing_horse.png")]
 
