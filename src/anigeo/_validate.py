@@ -181,7 +181,7 @@ def renamed_arguments(**renames: str):
     ``@renamed_arguments(max_radius="max_distance")`` lets a caller pass the
     old name ``max_radius``; a :class:`DeprecationWarning` names the new one.
     Passing both is a TypeError. The aliases go in the next release
-    (docs/design.md, "Conventions").
+    (docs/design.md, "Deprecation policy").
     """
 
     def wrap(func):

@@ -5,6 +5,8 @@ in the destination folders, renamed into place together once all of them are
 written, removed on an error, SIGINT or SIGTERM. A failed or interrupted
 command therefore leaves its outputs complete or absent, never a part of them.
 Single-file writers use :func:`atomic_write`, a one-file set.
+
+See docs/design.md, "Input and output".
 """
 
 from __future__ import annotations

@@ -6,6 +6,8 @@ commands registered here. Errors in the input
 print one line on stderr and exit with status 2, never a traceback (an
 unexpected internal error prints one line too and exits with status 1).
 Outputs go through :class:`anigeo.io.OutputSet`: complete or absent.
+
+See docs/design.md, "Command line and demos".
 """
 
 from __future__ import annotations

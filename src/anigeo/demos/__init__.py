@@ -6,6 +6,8 @@ writes ``outdir / f"{name}.png"`` (and possibly more PNG files) and returns
 their paths. ``anigeo demo`` relies on that name to refuse existing figures
 before it starts. ``quick`` asks for smaller grids (used by the tests).
 Modules are run in name order.
+
+See docs/design.md, "Command line and demos".
 """
 
 from __future__ import annotations

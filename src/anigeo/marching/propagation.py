@@ -1,13 +1,12 @@
 """Riemannian fast marching: distance maps, Voronoi labels, local updates.
 
-See docs/design.md, "Fast marching" (one subsection per device below).
-
 The scheme is the causal Eulerian discretisation built on Selling's
 decomposition of ``D = H⁻¹`` (Mirebeau 2019): at each pixel ``D = Σ ρ_k v_k v_kᵀ``
 with three integer offsets ``v_k``, and ``U`` solves
 ``Σ ρ_k max(0, U - min(U(x ± v_k)))² = h²``. It is monotone and causal for every
 anisotropy, so a Dijkstra-like ordering is exact for the discrete system and
-the error does not blow up with the anisotropy ratio.
+the error does not blow up with the anisotropy ratio. docs/design.md, "Fast
+marching", has a subsection per device used here.
 """
 
 from __future__ import annotations
@@ -762,8 +761,7 @@ def fast_marching(
 
     Examples
     --------
-    A metric with eigenvalue 4 along ``i`` (``θ = 0``) and 1 along ``j``: a
-    step along ``i`` costs twice as much.
+    Eigenvalue 4 along ``i`` (``θ = 0``), 1 along ``j``: ``i`` steps cost double.
 
     >>> import numpy as np
     >>> import anigeo
@@ -776,8 +774,7 @@ def fast_marching(
 
     >>> domain = np.ones((41, 41), bool)
     >>> domain[20, :35] = False
-    >>> iso = anigeo.Metric.constant(np.eye(2), (41, 41))
-    >>> prop = anigeo.fast_marching(iso, [10, 10], domain=domain)
+    >>> prop = anigeo.fast_marching(metric.with_anisotropy(0.0), [10, 10], domain=domain)
     >>> bool(prop.distance[30, 10] > 40), bool(np.isinf(prop.distance[20, 10]))
     (True, True)
     """

@@ -1,6 +1,6 @@
 """Metrics: SPD tensor fields, and their design from images, domains and surfaces.
 
-The first stage of the data flow (docs/design.md): every later package takes
+The first stage of the data flow (docs/design.md, "Data flow"): every later package takes
 a :class:`Metric`. ``tensor`` holds the fields; ``image`` the structure tensor
 and the grouping chain of paper §3 (eqs. 8-9); ``completion`` the Laplace
 completion of sparse fields; ``shape`` the medial-axis and boundary-distance

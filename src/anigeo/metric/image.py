@@ -14,6 +14,8 @@ The grouping chain of the paper is split in stages that can be called alone::
     H = eigen_mapping(Td, eta=0.05)                  # eq. 9, ψ(μ) = 1 / (η + |μ|)
 
 and :func:`grouping_metric` runs it in one call.
+
+See docs/design.md, "Metric design".
 """
 
 from __future__ import annotations

@@ -1,4 +1,7 @@
-"""Metrics for meshing planar domains: medial-axis and boundary-distance sizes (paper §4)."""
+"""Metrics for meshing planar domains: medial-axis and boundary-distance sizes (paper §4).
+
+See docs/design.md, "Medial-axis and boundary-distance metrics".
+"""
 
 from __future__ import annotations
 

@@ -1,4 +1,7 @@
-"""Metrics of surfaces given as height maps or parametrisations (first fundamental form)."""
+"""Metrics of surfaces given as height maps or parametrisations (first fundamental form).
+
+See docs/design.md, "Surface metrics".
+"""
 
 from __future__ import annotations
 

@@ -1,9 +1,10 @@
 """Fields of symmetric 2x2 tensors on a grid: :class:`TensorField` and :class:`Metric`.
 
 Tensors are stored as three float64 arrays ``H00, H01, H11`` of the grid's shape,
-in the ``(i, j)`` = ``(row, column)`` axes (docs/design.md, "Conventions"). A :class:`Metric` is a
+in the ``(i, j)`` = ``(row, column)`` axes. A :class:`Metric` is a
 :class:`TensorField` whose tensors are all symmetric positive definite; it defines
-the length of a curve as ``∫ sqrt(γ'ᵀ H(γ) γ') dt`` (paper eq. 1).
+the length of a curve as ``∫ sqrt(γ'ᵀ H(γ) γ') dt`` (paper eq. 1). See
+docs/design.md, "Metrics" and "Indexing and units".
 """
 
 from __future__ import annotations

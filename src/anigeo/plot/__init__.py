@@ -1,4 +1,7 @@
-"""Pictures of anigeo results with matplotlib (PNG files for the CLI and the demo)."""
+"""Pictures of anigeo results with matplotlib (PNG files for the CLI and the demo).
+
+No matplotlib backend is chosen or changed here (docs/design.md, "Plotting").
+"""
 
 from .graphs import delaunay_graph
 from .grouping import grouping_overlay

@@ -2,7 +2,8 @@
 
 ``diagram`` extracts cells, double points, vertices and the Delaunay complex
 from a propagation's labels, incrementally after local updates; ``sampling``
-inserts seeds at the farthest point with local updates. See docs/design.md.
+inserts seeds at the farthest point with local updates. See docs/design.md,
+"Voronoi diagram" and "Farthest point sampling".
 """
 
 from .diagram import VoronoiDiagram, voronoi_diagram

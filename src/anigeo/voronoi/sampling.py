@@ -12,6 +12,8 @@ Seeds own distinct pixels and keep half a pixel apart: the marching cannot
 tell apart two seeds inside one pixel (their cells would share its value), so
 a second seed there would be a duplicate in all but name; the number of seeds
 a domain can take is its number of pixels.
+
+See docs/design.md, "Farthest point sampling".
 """
 
 from __future__ import annotations
