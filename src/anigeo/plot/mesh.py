@@ -2,14 +2,10 @@
 
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from .._validate import image_like, instance  # noqa: E402
-from .maps import finish_axes  # noqa: E402
+from .._validate import image_like, instance
+from .maps import finish_axes, new_axes
 
 
 def mesh(
@@ -47,6 +43,20 @@ def mesh(
     Returns
     -------
     matplotlib Axes
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import anigeo
+    >>> from anigeo.plot import mesh as plot_mesh
+    >>> from anigeo.plot import subplots
+    >>> metric = anigeo.Metric.constant(np.eye(2), (20, 20))
+    >>> m = anigeo.mesh(domain=anigeo.Domain.from_mask(np.ones((20, 20), bool)), metric=metric,
+    ...                 size=6.0)
+    >>> fig, ax = subplots()
+    >>> ax = plot_mesh(m, ax, metric=metric, ellipses=2)
+    >>> len(ax.patches), len(ax.lines) > 0  # 2 x 2 unit balls; edges and points
+    (4, True)
     """
     from ..meshing import Mesh
     from ..metric import Metric
@@ -62,7 +72,7 @@ def mesh(
     P = mesh.points / h  # pixel units, to sit on images
     if ax is None:
         shp = mesh.shape or (np.ptp(P[:, 0]) + 1, np.ptp(P[:, 1]) + 1)
-        _, ax = plt.subplots(figsize=(5, 5 * shp[0] / max(shp[1], 1) + 0.3))
+        ax = new_axes((5, 5 * shp[0] / max(shp[1], 1) + 0.3))
     if background is not None:
         ax.imshow(np.asarray(background, float), cmap="gray", interpolation="nearest", alpha=0.35)
     if curved and mesh.curved_edges:
