@@ -4,14 +4,14 @@ Each stage is a module of its own (docs/design.md, Meshing): the boundary
 seeds (:mod:`.boundary`), Table 2's refinement (:mod:`.refine`), the assembly
 or repair of the triangles (:mod:`.assemble`), the optimisation
 (:mod:`.optimise`). This function checks the inputs, runs the stages and
-writes the :class:`~.options.MeshStats` once, at the end.
+completes, at the end, the :class:`~.options.MeshStats` the refiner counted into.
 """
 
 from __future__ import annotations
 
 import time
 import warnings
-from dataclasses import asdict
+from dataclasses import replace
 
 import numpy as np
 
@@ -21,7 +21,7 @@ from .assemble import assemble
 from .assemble import curved_edges as edge_paths
 from .domain import Domain
 from .optimise import optimise
-from .options import TIME_LIMIT, MeshOptions, MeshStats
+from .options import TIME_LIMIT, MeshOptions
 from .quality import _metric_sampler, straight_rho
 from .refine import _Mesher
 from .result import Mesh
@@ -197,7 +197,7 @@ def mesh(
     h = domain.spacing
     sampler = _metric_sampler(metric, h)
     P, T, loops, assembly = assemble(ref.points * h, ref.vor, ref.loops, sampler)
-    counts = asdict(ref.counts)
+    counts = {}
     flips = moves = None
     if opts.smooth:
         P, T, flips, moves = optimise(
@@ -212,7 +212,8 @@ def mesh(
                 at |= np.isin(T, hit).any(axis=1)
             counts["slivers"] = int(bad.sum())
             counts["slivers_exempt"] = int((bad & at).sum())
-    stats = MeshStats(
+    stats = replace(
+        ref.counts,
         **counts,
         **assembly,
         size_unresolved=unresolved,

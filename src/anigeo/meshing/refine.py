@@ -49,29 +49,13 @@ from ..marching import fast_marching
 from ..voronoi import voronoi_diagram
 from .assemble import assemble
 from .boundary import _Boundary, marchable_points
+from .options import MeshStats
 from .quality import _metric_circumcenter, _metric_sampler, straight_rho
 from .slivers import SMALL, _Exemptions
 
 #: Largest number of insertions made from one Voronoi diagram (independent
 #: far-apart triangles; see ``_Mesher._refine_step``).
 BATCH = 64
-
-
-@dataclass
-class _Counts:
-    """The refiner's counters: the :class:`~.options.MeshStats` fields it owns."""
-
-    inserted_vertices: int = 0
-    boundary_splits: int = 0
-    isolated_fixes: int = 0
-    overlap_fixes: int = 0
-    rejected_encroaching: int = 0
-    rejected_degenerate: int = 0
-    output_checks: int = 0
-    output_insertions: int = 0
-    stop: str = "converged"
-    slivers: int | None = None
-    slivers_exempt: int | None = None
 
 
 @dataclass
@@ -88,7 +72,7 @@ class Refinement:
     vor: object
     corners: np.ndarray
     sharp_corners: list
-    counts: _Counts
+    counts: MeshStats
 
 
 class _Mesher:
@@ -102,7 +86,8 @@ class _Mesher:
         self.h = domain.spacing
         # With a size target and smoothing, the optimiser replaces the output checks.
         self.output_checks = not (options.smooth and options.target is not None)
-        self.counts = _Counts()
+        # The refiner fills the counters it owns; mesh() adds the rest.
+        self.counts = MeshStats()
         self.sampler = _metric_sampler(metric, 1.0)  # pixel coordinates
         self.bnd = _Boundary(domain, self.sampler, self.h)
         # Straight-edge checks start once Table 2's geodesic loop has converged.
