@@ -454,6 +454,7 @@ row("plot.distance", "background", lambda: ap.distance(prop(), background=np.one
 row("plot.boundaries", "1-D", lambda: ap.boundaries(np.ones(5, int)), E, r"labels")
 row("plot.boundaries", "float", lambda: ap.boundaries(np.full((4, 4), 0.5)), T, r"labels")
 row("plot.save_figure", "not a figure", lambda: ap.save_figure(None, "/tmp/x.png"), T, r"fig")
+row("plot.subplots", "rows 0", lambda: ap.subplots(0), E, r"rows")
 row("plot.mesh", "None", lambda: ap.mesh(None), T, r"mesh must be")
 row("plot.mesh", "ellipses -1", lambda: ap.mesh(a_mesh(), metric=metric(), ellipses=-1), E, "ell")
 row("plot.tensors", "array", lambda: ap.tensors(np.ones((N, N))), T, r"field must be")

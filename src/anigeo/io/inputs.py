@@ -5,6 +5,7 @@ See docs/design.md, "Input and output".
 
 from __future__ import annotations
 
+import contextlib
 import re
 from pathlib import Path
 
@@ -266,5 +267,3 @@ def _header_order(cells: list[str], where: str, lineno: int) -> tuple[int, int]:
         f"{where} line {lineno}: unknown header {','.join(cells)!r} "
         "(expected i,j or row,col or x,y)"
     )
-
-

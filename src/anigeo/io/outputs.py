@@ -428,5 +428,3 @@ def refuse_overwrite(inputs, outputs) -> None:
             raise ValueError(
                 f"output {str(o)!r} would overwrite the input {ins[Path(o).resolve()]!r}"
             )
-
-

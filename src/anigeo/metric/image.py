@@ -353,6 +353,21 @@ def image_size_metric(
     Returns
     -------
     Metric, shape (n0, n1)
+
+    Examples
+    --------
+    A vertical edge (between columns 19 and 20): unit length ``h_min`` across
+    it, ``h_max`` along it and far from it.
+
+    >>> import numpy as np
+    >>> from anigeo import image_size_metric
+    >>> image = np.zeros((40, 40))
+    >>> image[:, 20:] = 1.0
+    >>> H = image_size_metric(image, h_min=1.0, h_max=5.0)
+    >>> lam1, lam2, e1 = H.eigen()
+    >>> unit = 1 / np.sqrt(np.array([lam1[20, 19], lam2[20, 19], lam1[20, 2]]))
+    >>> np.round(unit, 3).tolist(), np.abs(e1[20, 19]).round(3).tolist()  # e1 across the edge
+    ([1.0, 5.0, 5.0], [0.0, 1.0])
     """
     img = image_array(image)
     sp = grid_spacing(spacing)
