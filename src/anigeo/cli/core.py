@@ -51,17 +51,19 @@ def overwrite_option(fn):
 
 
 def metric_input_options(fn):
-    """Options of the commands that read a metric: --epsilon, --invert, --spacing, --domain."""
+    """Options of the commands that read a metric: --floor, --invert, --spacing, --domain."""
     for opt in reversed(
         [
             click.option(
+                "--floor",
                 "--epsilon",
+                "epsilon",
                 default=0.01,
                 show_default=True,
-                help="For an image input: W = epsilon + gray level.",
+                help="For an image input: W = floor + gray level (--epsilon: old name).",
             ),
             click.option(
-                "--invert", is_flag=True, help="For an image input: W = epsilon + 1 - gray level."
+                "--invert", is_flag=True, help="For an image input: W = floor + 1 - gray level."
             ),
             click.option(
                 "--spacing", default=1.0, show_default=True, help="Physical size of a pixel."

@@ -44,7 +44,12 @@ from .core import overwrite_option
 @click.option("--eps", default=0.05, show_default=True, help="Confidence threshold epsilon.")
 @click.option("--eta", default=0.005, show_default=True, help="eta of psi(mu) = 1/(eta+|mu|).")
 @click.option(
-    "--epsilon", default=0.05, show_default=True, help="Cost floor of the isotropic metric."
+    "--iso-floor",
+    "--epsilon",
+    "epsilon",
+    default=0.05,
+    show_default=True,
+    help="Cost floor of the isotropic metric (--epsilon: old name).",
 )
 @click.option(
     "--threshold",
