@@ -1,4 +1,6 @@
-"""Numba kernels that build the Selling stencils of a metric on a domain (DESIGN §3).
+"""Numba kernels that build the Selling stencils of a metric on a domain.
+
+See docs/design.md, "Selling decomposition".
 
 Per pixel: the obtuse superbase of ``D = H⁻¹`` and Selling's weights
 (:func:`build_stencils`), the FALLBACK / NEARFB state bits where a stencil
