@@ -543,12 +543,13 @@ def _segment_length(a0, a1, b0, b1, h00, h01, h11):
 
 
 @njit(cache=True)
-def shortcut(path, inside, h00, h01, h11, window, out):
+def shortcut(path, inside, walls, h00, h01, h11, window, patience, out):
     """Shorten a traced polyline where a straight segment inside the domain is shorter.
 
     From each kept point, the farthest point at most ``window`` points ahead
-    whose straight segment lies in the domain and is no longer, in the metric,
-    than the traced part it replaces becomes the next kept point. Every path
+    whose straight segment lies in the domain (checked only if ``walls``) and
+    is no longer, in the metric, than the traced part it replaces becomes the
+    next kept point; the scan ahead stops after ``patience`` misses in a row. Every path
     is at least as long as the distance, so this only removes the detours a
     discrete descent makes (meanders where the flow flips at a jump of the
     metric, staircases of the pixel descent); the ends are kept. Writes the
@@ -567,16 +568,22 @@ def shortcut(path, inside, h00, h01, h11, window, out):
     i = 0
     while i < L - 1:
         nxt = i + 1
-        for j in range(min(L - 1, i + window), i + 1, -1):
+        misses = 0
+        for j in range(i + 2, min(L - 1, i + window) + 1):
             traced = cum[j] - cum[i]
-            if traced <= 0.0:
-                continue
             direct = _segment_length(path[i, 0], path[i, 1], path[j, 0], path[j, 1], h00, h01, h11)
-            if direct <= traced * (1.0 - 1e-9) and segment_inside(
-                path[i, 0], path[i, 1], path[j, 0], path[j, 1], inside
+            if direct <= traced * (1.0 - 1e-9) and (
+                not walls or segment_inside(path[i, 0], path[i, 1], path[j, 0], path[j, 1], inside)
             ):
                 nxt = j
-                break
+                misses = 0
+            else:
+                # Along a good stretch every chord is longer than the curve:
+                # stop looking after a few misses in a row (the cost per point
+                # stays bounded) rather than scanning the whole window.
+                misses += 1
+                if misses >= patience:
+                    break
         out[m, 0] = path[nxt, 0]
         out[m, 1] = path[nxt, 1]
         m += 1

@@ -39,6 +39,8 @@ _LAMBDA_MAX: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 #: How many traced points ahead a straightening shortcut may reach (at the
 #: default step of 1/2 px, 32 px): bounds the cost per point.
 SHORTCUT_WINDOW = 64
+#: The scan ahead for a shortcut stops after this many longer chords in a row.
+SHORTCUT_PATIENCE = 8
 
 
 def _lambda_min(metric: Metric) -> float:
@@ -280,7 +282,10 @@ def _straight_ball(ball: float) -> float:
 def _straighten(path: np.ndarray, inside: np.ndarray, comps) -> np.ndarray:
     """The polyline with its detours cut by straight in-domain chords (K.shortcut)."""
     kept = np.empty((path.shape[0], 2))
-    k = K.shortcut(np.ascontiguousarray(path), inside, *comps, SHORTCUT_WINDOW, kept)
+    walls = not inside.all()
+    k = K.shortcut(
+        np.ascontiguousarray(path), inside, walls, *comps, SHORTCUT_WINDOW, SHORTCUT_PATIENCE, kept
+    )
     return kept[:k]
 
 
