@@ -602,6 +602,16 @@ def path_metric_length(path, h00, h01, h11):
     return total
 
 
+@njit(cache=True, inline="always")
+def _push(hk, hv, pos, size, key, p):
+    """Insert ``p`` with ``key`` into the heap, or lower its key; returns the new size."""
+    if pos[p] >= 0:
+        _sift_up(hk, hv, pos, pos[p], key, p)
+        return size
+    _sift_up(hk, hv, pos, size, key, p)
+    return size + 1
+
+
 @njit(cache=True)
 def graph_path(dist, lab, inside, h00, h01, h11, target, si, sj, ball, x0, x1, offsets, ulim, out):
     """Shortest path to the seed on the graph of straight pixel-to-pixel segments.
@@ -637,11 +647,7 @@ def graph_path(dist, lab, inside, h00, h01, h11, target, si, sj, ball, x0, x1, o
             c = _segment_length(x0, x1, i, j, h00, h01, h11)
             if c < g[p]:
                 g[p] = c
-                if pos[p] >= 0:
-                    _sift_up(hk, hv, pos, pos[p], c, p)
-                else:
-                    _sift_up(hk, hv, pos, size, c, p)
-                    size += 1
+                size = _push(hk, hv, pos, size, c, p)
     goal = -1
     best = np.inf
     while size > 0:
@@ -676,11 +682,7 @@ def graph_path(dist, lab, inside, h00, h01, h11, target, si, sj, ball, x0, x1, o
             if c < g[q] and segment_inside(pi, pj, qi, qj, inside):
                 g[q] = c
                 parent[q] = p
-                if pos[q] >= 0:
-                    _sift_up(hk, hv, pos, pos[q], c, q)
-                else:
-                    _sift_up(hk, hv, pos, size, c, q)
-                    size += 1
+                size = _push(hk, hv, pos, size, c, q)
     if goal < 0:
         return 0
     # Walk back from the goal, then reverse into out: (x0, x1), pixels..., seed.
