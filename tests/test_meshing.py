@@ -69,8 +69,16 @@ def test_horse_valid():
     metric = Metric.constant(np.eye(2) / 9, mask.shape)
     m = mesh(metric, dom, rho=1.5, size="unit")
     m.check()
-    assert m.stats.n_triangles == m.n_triangles
-    assert m.stats.repaired_triangles >= 0
+    # The straight mesh covers the traced contour's area to within its chords,
+    # with a unit count near the ideal area / (√3/4 · 3²) and usable shapes.
+    a = m.points[m.triangles]
+    e1, e2 = a[:, 1] - a[:, 0], a[:, 2] - a[:, 0]
+    area = 0.5 * np.abs(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]).sum()
+    assert abs(area - dom.area) <= 0.01 * dom.area
+    ideal = dom.area / (np.sqrt(3) / 4 * 9)
+    assert 0.7 * ideal <= m.n_triangles <= 1.3 * ideal
+    q = mesh_quality(m, metric)
+    assert q.q_mean >= 0.85 and q.angle_p5 >= 25
 
 
 def test_deterministic():
@@ -97,7 +105,7 @@ def test_one_pixel_domain():
     mask[3, 3] = True
     m = mesh(Metric.constant(np.eye(2), mask.shape), Domain.from_mask(mask), size="unit")
     m.check()  # documented: the diamond of its contour, 3 boundary points, 1 triangle
-    assert m.n_triangles >= 1
+    assert (m.n_points, m.n_triangles) == (3, 1)
 
 
 def test_bad_arguments():
