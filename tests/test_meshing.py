@@ -201,6 +201,9 @@ def test_repair_is_metric_cdt_and_valid():
     assert not m.stats.raw_valid  # else the repair below is not exercised at all
     assert m.stats.repair == "metric_cdt"
     assert m.stats.repaired_triangles < m.n_triangles
+    words = m.stats.repair_summary()
+    assert "not a valid triangulation" in words and m.stats.raw_error in words
+    assert f"{m.stats.repaired_triangles} of {m.n_triangles} triangles differ" in words
 
 
 def test_metric_cdt_constant_metric_is_metric_delaunay():

@@ -178,8 +178,8 @@ def mesh_cmd(
         click.echo(f"warning: {w.message}", err=True)
     click.echo(
         f"wrote {out} and {png_path}: {m.n_points} points, {m.n_triangles} triangles, "
-        f"mean Q {q.q_mean:.3f}, min angle {q.angle_min:.1f}°, "
-        f"repaired {m.stats.repaired_triangles}"
+        f"mean Q {q.q_mean:.3f}, min angle {q.angle_min:.1f}° in the metric; "
+        f"{m.stats.repair_summary()}"
     )
 
 

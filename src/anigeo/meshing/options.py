@@ -254,3 +254,45 @@ class MeshStats(DictAccess):
     n_points: int = 0
     n_triangles: int = 0
     seconds: float = 0.0
+
+    def repair_summary(self) -> str:
+        """What the assembly did, in words: the raw complex kept, or why and how it was repaired.
+
+        The raw output of the refinement is the geodesic Delaunay complex, the
+        triangles dual to the Voronoi vertices. Where cells are only a few
+        pixels wide the grid Voronoi diagram can miss a vertex or see two, and
+        that complex is then not a valid triangulation with straight edges;
+        the points are re-triangulated by a constrained Delaunay triangulation
+        in the local metric (docs/design.md, Meshing).
+
+        Returns
+        -------
+        str
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import anigeo
+        >>> metric = anigeo.Metric.constant(np.eye(2) / 25, (40, 40))
+        >>> anigeo.mesh(metric, np.ones((40, 40), bool), rho=1.5).stats.repair_summary()
+        'the geodesic Delaunay complex was a valid triangulation and is the mesh as it stands'
+        """
+        if self.raw_valid or self.repair is None:
+            return (
+                "the geodesic Delaunay complex was a valid triangulation "
+                "and is the mesh as it stands"
+            )
+        why = f" ({self.raw_error})" if self.raw_error else ""
+        out = (
+            "the geodesic Delaunay complex was not a valid triangulation"
+            f"{why}, as happens where Voronoi cells are only a few pixels wide; "
+            "the points were re-triangulated by a constrained Delaunay triangulation "
+            f"in the local metric: {self.repaired_triangles} of {self.n_triangles} "
+            "triangles differ from the complex"
+        )
+        if self.dropped_points:
+            out += (
+                f", and {self.dropped_points} point(s) between a boundary chord and its "
+                "curve were left out"
+            )
+        return out
