@@ -1,0 +1,303 @@
+"""Meshing real masks (issue 11): anigeo against gmsh on the same traced contour.
+
+Run ``python benchmarks/meshing_real.py [--masks horse,coins,...] [--metrics
+uniform,medial,image] [--size 8]``. Each mask is traced by
+:meth:`anigeo.Domain.from_mask` (the half-pixel contour); anigeo meshes it
+with ``size="unit"`` under
+
+- ``uniform``: the isotropic metric of edge length ``--size`` px;
+- ``medial``: :func:`anigeo.medial_axis_metric` (sizes from the skeleton);
+- ``image``: :func:`anigeo.image_size_metric` of the image the mask came from
+  (masks with an image only).
+
+The peer is gmsh (PyPI ``gmsh``, the ``bench`` extra) on the *same* traced
+contours (one closed spline through each contour's vertices), with a uniform
+size of ``--size`` px (Frontal-Delaunay, the default 2-D algorithm), for the
+uniform metric only: gmsh takes a metric on a pixel grid only as a background
+view, which this script does not build (its anisotropic mode is not compared).
+
+Measured per mesh, in the mesh's own metric (:func:`anigeo.mesh_quality`):
+triangles against the ideal count ``∫ sqrt(det H) dA / (√3/4)`` over the
+domain's pixels; mean Q, 5th-percentile and minimum metric angle; the minimum
+angle without triangles at a contour corner sharper than 20° (the interior
+angle between the two boundary edges at a boundary vertex, in the metric:
+the mask's own corners, which no mesh can improve); IoU of the rasterised mesh
+(pixel centres inside a triangle) against the mask; seconds; whether the raw
+geodesic Delaunay complex was valid. The targets of issue 11 are checked at
+the end.
+
+Masks: the horse silhouette (native and 3x upscaled: bilinear, threshold
+0.5), coins (Otsu on a Gaussian-smoothed image; components over 200 px), a
+retinal vessel map (Frangi filter of the green channel at 512², threshold),
+scanned text (Otsu, inverted), and seeded binary blobs. None of the meshing
+constants was tuned on them: every mask here is held out.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+import warnings
+
+import numpy as np
+from scipy import ndimage
+
+import anigeo
+from anigeo import Domain, Metric, mesh, mesh_quality
+
+
+# ------------------------------------------------------------------ masks
+def _largest(mask: np.ndarray, min_px: int) -> np.ndarray:
+    lab, n = ndimage.label(mask)
+    if n == 0:
+        return mask
+    sizes = ndimage.sum(mask, lab, index=np.arange(1, n + 1))
+    keep = np.flatnonzero(sizes >= min_px) + 1
+    return np.isin(lab, keep)
+
+
+def masks(names):
+    """``{name: (mask, image or None)}`` for the requested names."""
+    import skimage.data as data
+    import skimage.filters as filters
+    import skimage.transform as tr
+
+    out = {}
+    for name in names:
+        if name == "horse":
+            out[name] = (~data.horse(), None)
+        elif name == "horse3x":
+            m = (~data.horse()).astype(float)
+            up = tr.resize(m, (m.shape[0] * 3, m.shape[1] * 3), order=1, anti_aliasing=False)
+            out[name] = (up >= 0.5, None)
+        elif name == "coins":
+            img = data.coins().astype(float) / 255
+            sm = filters.gaussian(img, 2)
+            out[name] = (_largest(sm > filters.threshold_otsu(sm), 200), img)
+        elif name == "vessels":
+            rgb = data.retina()
+            g = tr.resize(rgb[..., 1].astype(float) / 255, (512, 512), anti_aliasing=True)
+            v = filters.frangi(g, sigmas=(1, 2, 3), black_ridges=True)
+            fov = tr.resize(rgb[..., 0] > 20, (512, 512), order=0) > 0
+            v = np.where(ndimage.binary_erosion(fov, iterations=10), v, 0)
+            out[name] = (_largest(v > np.percentile(v, 90), 100), g)
+        elif name == "text":
+            img = data.text().astype(float) / 255
+            out[name] = (_largest(img < filters.threshold_otsu(img), 20), img)
+        elif name == "blobs":
+            m = data.binary_blobs(256, blob_size_fraction=0.15, volume_fraction=0.4, rng=3)
+            out[name] = (_largest(m, 50), None)
+        else:
+            raise SystemExit(f"unknown mask {name!r}")
+    # A margin of background, so that no contour (nor gmsh's spline through
+    # it) reaches the grid's edge.
+    return {
+        k: (np.pad(m, PAD), None if im is None else np.pad(im, PAD, mode="edge"))
+        for k, (m, im) in out.items()
+    }
+
+
+PAD = 4
+
+
+# ------------------------------------------------------------------ metrics
+def make_metric(kind: str, mask: np.ndarray, image, size: float):
+    if kind == "uniform":
+        return Metric.constant(np.eye(2) / size**2, mask.shape)
+    if kind == "medial":
+        return anigeo.medial_axis_metric(mask)
+    if kind == "image":
+        if image is None:
+            return None
+        return anigeo.image_size_metric(image, h_min=2.0, h_max=4 * size)
+    raise SystemExit(f"unknown metric {kind!r}")
+
+
+def ideal_count(metric: Metric, mask: np.ndarray) -> float:
+    det = metric.h00 * metric.h11 - metric.h01**2
+    return float(np.sqrt(np.maximum(det, 0))[mask].sum() / (math.sqrt(3) / 4))
+
+
+# ------------------------------------------------------------------ measures
+def iou(P: np.ndarray, T: np.ndarray, mask: np.ndarray) -> float:
+    """IoU of the pixel centres inside some triangle against the mask."""
+    from skimage.draw import polygon
+
+    cov = np.zeros(mask.shape, dtype=bool)
+    for t in T:
+        rr, cc = polygon(P[t, 0], P[t, 1], shape=mask.shape)
+        cov[rr, cc] = True
+    inter = (cov & mask).sum()
+    return float(inter / max((cov | mask).sum(), 1))
+
+
+def min_angle_off_corners(P, T, metric: Metric, limit: float = 20.0):
+    """Smallest metric angle without triangles at boundary vertices sharper than ``limit``.
+
+    Angles are :func:`anigeo.mesh_quality`'s (each triangle in the metric at
+    its centroid). A boundary vertex's interior angle is the sum of its
+    triangles' angles there; below ``limit`` the mask itself has a corner that
+    sharp, which bounds every mesh of it.
+    """
+    from anigeo.meshing.quality import _metric_sampler, _tri_measures
+
+    _, ang, _ = _tri_measures(P, T, _metric_sampler(metric, 1.0))
+    ang_at = np.zeros(len(P))
+    for k in range(3):
+        np.add.at(ang_at, T[:, k], ang[:, k])
+    edges = np.sort(np.concatenate([T[:, [0, 1]], T[:, [1, 2]], T[:, [2, 0]]]), axis=1)
+    uniq, cnt = np.unique(edges, axis=0, return_counts=True)
+    on_b = np.zeros(len(P), dtype=bool)
+    on_b[uniq[cnt == 1].ravel()] = True
+    sharp = on_b & (ang_at < limit)
+    keep = ~sharp[T].any(axis=1)
+    return float(ang[keep].min()) if keep.any() else float("nan"), int(sharp.sum())
+
+
+# ------------------------------------------------------------------ gmsh
+def run_gmsh(dom: Domain, size: float):
+    """gmsh on the traced polylines of ``dom`` with a uniform size (pixels)."""
+    import gmsh
+
+    gmsh.initialize()
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.model.add("mask")
+        t0 = time.perf_counter()
+        geo = gmsh.model.geo
+        loops_by_comp: dict[int, list[int]] = {}
+        # The outer curve of each component first: gmsh's first loop bounds the surface.
+        for curve in sorted(dom.curves, key=lambda c: c.is_hole):
+            comp = curve.component
+            pts = np.asarray(curve.points, float)
+            # One closed spline through the contour's vertices, so that gmsh is
+            # free to place boundary nodes at the size (a polyline of 1 px
+            # segments would force one node per vertex).
+            tags = [geo.addPoint(float(q[1]), float(-q[0]), 0.0, size) for q in pts]
+            spline = geo.addSpline(tags + tags[:1])
+            loops_by_comp.setdefault(int(comp), []).append(geo.addCurveLoop([spline]))
+        for loops in loops_by_comp.values():
+            geo.addPlaneSurface(loops)
+        geo.synchronize()
+        gmsh.option.setNumber("Mesh.MeshSizeMin", size)
+        gmsh.option.setNumber("Mesh.MeshSizeMax", size)
+        gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
+        gmsh.model.mesh.generate(2)
+        secs = time.perf_counter() - t0
+        tags, coords, _ = gmsh.model.mesh.getNodes()
+        xyz = coords.reshape(-1, 3)
+        index = {int(t): k for k, t in enumerate(tags)}
+        tris = []
+        for _, _, enodes in zip(*gmsh.model.mesh.getElements(2), strict=True):
+            tris.append(np.array([index[int(v)] for v in enodes], dtype=np.int64).reshape(-1, 3))
+    finally:
+        gmsh.finalize()
+    T = np.concatenate(tris)
+    P = np.stack([-xyz[:, 1], xyz[:, 0]], axis=1)  # back to (i, j)
+    used = np.unique(T)
+    remap = -np.ones(len(P), dtype=np.int64)
+    remap[used] = np.arange(len(used))
+    return P[used], remap[T], secs
+
+
+# ------------------------------------------------------------------ report
+def measure(P, T, metric, mask, ideal):
+    q = mesh_quality((P, T), metric)
+    amin_x, n_sharp = min_angle_off_corners(P, T, metric)
+    return {
+        "tris": int(len(T)),
+        "ratio": len(T) / ideal,
+        "q": q.q_mean,
+        "p5": q.angle_p5,
+        "min": q.angle_min,
+        "min_x": amin_x,
+        "sharp": n_sharp,
+        "iou": iou(P, T, mask),
+    }
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--masks", default="horse,horse3x,coins,vessels,text,blobs")
+    ap.add_argument("--metrics", default="uniform,medial,image")
+    ap.add_argument("--size", type=float, default=8.0, help="uniform edge length, px")
+    ap.add_argument("--max-points", type=int, default=20000)
+    ap.add_argument("--no-gmsh", action="store_true")
+    args = ap.parse_args(argv)
+    warm = np.zeros((30, 30), bool)
+    warm[5:25, 5:25] = True
+    mesh(Metric.constant(np.eye(2) / 16, warm.shape), Domain.from_mask(warm), size="unit")
+
+    rows = []
+    for name, (mask, image) in masks(args.masks.split(",")).items():
+        dom = Domain.from_mask(mask)
+        for kind in args.metrics.split(","):
+            metric = make_metric(kind, mask, image, args.size)
+            if metric is None:
+                continue
+            ideal = ideal_count(metric, mask)
+            t0 = time.perf_counter()
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                m = mesh(metric, dom, size="unit", max_points=args.max_points)
+            secs = time.perf_counter() - t0
+            r = measure(m.points, m.triangles, metric, mask, ideal)
+            r.update(
+                mask=name,
+                metric=kind,
+                mesher="anigeo",
+                sec=secs,
+                raw=m.stats.raw_valid,
+                stop=m.stats.stop,
+                warn=len(caught),
+            )
+            rows.append(r)
+            print(_line(r), flush=True)
+            if kind == "uniform" and not args.no_gmsh:
+                try:
+                    G, GT, tg = run_gmsh(dom, args.size)
+                except ImportError:
+                    continue
+                g = measure(G, GT, metric, mask, ideal)
+                g.update(mask=name, metric=kind, mesher="gmsh", sec=tg, raw=None, stop="-", warn=0)
+                rows.append(g)
+                print(_line(g), flush=True)
+
+    print("\ntargets (anigeo): mean Q >= 0.90, p5 >= 30, min* >= 20 (or >= gmsh's), IoU >= 0.99,")
+    print("  count <= 1.3 ideal; min* = min angle off mask corners sharper than 20 degrees")
+    by_key = {(r["mask"], r["metric"], r["mesher"]): r for r in rows}
+    for r in rows:
+        if r["mesher"] != "anigeo":
+            continue
+        g = by_key.get((r["mask"], r["metric"], "gmsh"))
+        checks = {
+            "Q": r["q"] >= 0.90,
+            "p5": r["p5"] >= 30,
+            "min*": r["min_x"] >= 20 or (g is not None and r["min_x"] >= g["min_x"]),
+            "IoU": r["iou"] >= 0.99,
+            "count": r["ratio"] <= 1.3,
+        }
+        if g is not None:
+            checks["min vs gmsh"] = r["min_x"] >= g["min_x"]
+            checks[f"time x{r['sec'] / g['sec']:.1f}"] = True
+        print(
+            f"  {r['mask']:8s} {r['metric']:8s} "
+            + ", ".join(f"{k} {'ok' if v else 'FAIL'}" for k, v in checks.items())
+        )
+    n = sum(r["mesher"] == "anigeo" for r in rows)
+    bad = sum(r["mesher"] == "anigeo" and not r["raw"] for r in rows)
+    print(f"  raw geodesic Delaunay complex invalid (repaired) on {bad} of {n} meshes")
+
+
+def _line(r):
+    return (
+        f"{r['mask']:8s} {r['metric']:8s} {r['mesher']:6s} tris {r['tris']:6d} "
+        f"/ideal {r['ratio']:5.2f}  Q {r['q']:.3f}  p5 {r['p5']:5.1f}  min {r['min']:5.1f}  "
+        f"min* {r['min_x']:5.1f} ({r['sharp']} sharp)  IoU {r['iou']:.4f}  {r['sec']:6.2f} s  "
+        f"raw valid {r['raw']}  stop {r['stop']}"
+    )
+
+
+if __name__ == "__main__":
+    main()
