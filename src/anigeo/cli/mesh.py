@@ -107,6 +107,14 @@ def parse_size(text):
 @click.option(
     "--out", "out", required=True, type=click.Path(), help="Mesh file (.vtk .vtu .msh .obj ...)."
 )
+@click.option(
+    "--msh-version",
+    "msh_version",
+    type=click.Choice(["2.2", "4.1"]),
+    default="2.2",
+    show_default=True,
+    help="gmsh file version of a .msh --out.",
+)
 @overwrite_option
 def mesh_cmd(
     domain_path,
@@ -119,13 +127,15 @@ def mesh_cmd(
     smooth,
     boundary_tol,
     out,
+    msh_version,
     overwrite,
 ):
     """Anisotropic triangle mesh of DOMAIN (mask image or polygon JSON).
 
-    Writes the mesh (format from --out's extension, image the same way up) and
-    a PNG picture beside it, named after it (mesh.vtk -> mesh.vtk.png); the
-    two appear together or not at all.
+    Writes the mesh (format from --out's extension, image the same way up;
+    in .msh, .vtk and .vtu boundary edges tagged per curve and triangles per
+    component) and a PNG picture beside it, named after it (mesh.vtk ->
+    mesh.vtk.png); the two appear together or not at all.
     """
     import warnings
 
@@ -165,7 +175,7 @@ def mesh_cmd(
                 smooth=smooth,
                 boundary_tol=None if boundary_tol == 0 else boundary_tol,
             )
-        m.write(outs.path(out))
+        m.write(outs.path(out), msh_version=msh_version)
         from ..plot import subplots
 
         fig, ax = subplots(figsize=(6, 6 * domain.shape[0] / max(domain.shape[1], 1) + 0.3))
