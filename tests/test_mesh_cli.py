@@ -46,6 +46,12 @@ def test_mesh_cli_polygon_json(tmp_path, capsys):
     assert main(["mesh", str(path), "--rho", "1.5", "--out", str(out)]) == 0
     m = meshio.read(out)
     assert len(m.cells_dict["triangle"]) >= 2
+    # boundary lines and triangles tagged, with names (tests/test_mesh_io.py has the rest)
+    assert len(m.cells_dict["line"]) >= 4
+    assert {k: v.tolist() for k, v in m.field_data.items()} == {
+        "boundary_0": [1, 1],
+        "domain_0": [1, 2],
+    }
     assert out.with_name(out.name + ".png").exists()
 
 

@@ -240,3 +240,18 @@ def test_cli_msh_version(tmp_path, capfd):
     back = meshio.read(out)
     assert sorted(back.field_data) == ["boundary_0", "domain_0"]
     assert "Warning" not in capfd.readouterr().err
+
+
+def test_gmsh_reads_a_surface_without_interior_nodes(tmp_path):
+    # every node of the square is on its boundary: the surface entity still exists
+    gmsh = pytest.importorskip("gmsh")
+    path = _square().write(tmp_path / "square.msh", msh_version="4.1")
+    gmsh.initialize(readConfigFiles=False, interruptible=False)
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.open(str(path))
+        assert gmsh.model.getPhysicalGroups() == [(1, 1), (2, 1)]
+        _, tags, _ = gmsh.model.mesh.getElements(2, 1)
+        assert sum(len(t) for t in tags) == 2
+    finally:
+        gmsh.finalize()
