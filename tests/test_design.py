@@ -273,7 +273,8 @@ def test_boundary_distance_metric_grades_from_walls():
     mask = np.ones((50, 50), bool)
     H = boundary_distance_metric(mask, h_min=1.0, h_max=6.0, growth=0.5)
     h = 1 / np.sqrt(H.h00)
-    assert h[0, 25] == pytest.approx(1.5) and h[25, 25] == pytest.approx(6.0)
+    # d is measured to the wall half a pixel beyond the border row: d = 0.5 there
+    assert h[0, 25] == pytest.approx(1.25) and h[25, 25] == pytest.approx(6.0)
     Ha = boundary_distance_metric(mask, h_min=1.0, h_max=6.0, growth=0.5, aspect=3.0)
     lam1, lam2, e1 = Ha.eigen()
     assert abs(e1[5, 25, 0]) > 0.99  # near the top wall the small length is along i

@@ -10,6 +10,7 @@ from scipy import ndimage
 
 from .._validate import grid_mask, grid_spacing, positive_number
 from ._common import _psd
+from ._medial_kernels import scale_axis_sources
 from .image import structure_tensor
 from .tensor import Metric, TensorField
 
@@ -44,6 +45,7 @@ def medial_axis_metric(
     across: float = 4.0,
     sigma: float = 2.0,
     min_size: float = 1.0,
+    scale_axis: float = 1.35,
     spacing: float = 1.0,
 ) -> Metric:
     """A metric stretched along the medial axis of a domain (paper Fig. 9).
@@ -51,9 +53,15 @@ def medial_axis_metric(
     The axis direction ``t`` is that of the level lines of the distance to the
     boundary (the structure tensor of the distance map pooled over ``sigma``;
     in an elongated part they run parallel to the walls, hence to the medial
-    axis). The local half-width ``R`` is the distance-to-boundary at the
-    nearest medial-axis pixel (``skimage.morphology.medial_axis``), smoothed
-    over ``sigma``. The grid border counts as boundary.
+    axis). The local half-width ``R`` is the radius of a medial ball
+    (``skimage.morphology.medial_axis``): each pixel ``x`` takes the ball
+    ``(q, r_q)`` that maximises ``r_q - |x - q| / s``, ``s = scale_axis``,
+    then ``R`` is smoothed over ``sigma``. The small balls of the spurs that a
+    raster boundary grows at every staircase step (or pixel of noise) lose to
+    the ball of the part they sit in, so ``R`` does not depend on the
+    resolution of the mask (the scale axis of Giesen et al., 2009: a ball is
+    dropped when, both scaled by ``s``, it lies inside another). The grid
+    border counts as boundary.
     The unit lengths are ``h_across`` across the axis and
     ``h_along = a · h_across`` along it, so a unit mesh has triangles
     stretched along the shape.
@@ -76,6 +84,14 @@ def medial_axis_metric(
         Pooling of the direction field and smoothing of ``R``, pixels.
     min_size : float
         Floor of ``h_across``, physical units (thin parts of the domain).
+    scale_axis : float
+        Scale factor ``s >= 1`` (dimensionless). A ball of radius ``r`` is
+        overruled by a ball of radius ``R > r`` when their centres are less
+        than ``s (R - r)`` apart: ``s = 1`` keeps the medial axis (each pixel
+        takes the ball it lies deepest in), larger values also give the
+        ``R`` of a thick part to thinner parts near it. The default 1.35 was
+        chosen by measurement (docs/design.md): triangle counts within 1.15x
+        from 1x to 5x the resolution of the same shape.
     spacing : float
         Physical size of a pixel. The metric is per physical unit (a pixel
         step ``e`` has length ``spacing · sqrt(eᵀ H e)``, as in
@@ -111,6 +127,9 @@ def medial_axis_metric(
         raise ValueError(f"aspect must be >= 1, got {aspect!r}")
     acr = positive_number(across, "across")
     s = positive_number(sigma, "sigma", allow_zero=True)
+    sa = positive_number(scale_axis, "scale_axis")
+    if sa < 1:
+        raise ValueError(f"scale_axis must be >= 1, got {scale_axis!r}")
     sp = grid_spacing(spacing)
     hmin = positive_number(min_size, "min_size") / sp  # pixels from here on
     # A False frame makes the grid border part of the boundary.
@@ -126,7 +145,14 @@ def medial_axis_metric(
     # pixels on even widths) to give tangents.
     d = ndimage.distance_transform_edt(padded)[1:-1, 1:-1]
     t00, t01, t11 = _orientation_tensor(d, max(s, 1.0))
-    (R,) = _extend_nearest([np.maximum(dist, 0.5)], skel)
+    si, sj = np.nonzero(skel)
+    rr = np.maximum(dist[si, sj], 0.5)
+    src = scale_axis_sources(m, si.astype(np.int64), sj.astype(np.int64), rr, sa, 64)
+    # Outside the domain (and in any part the sweeps did not reach) R is that of
+    # the nearest assigned pixel, so that the smoothing does not pull it down at
+    # the walls.
+    assigned = src >= 0
+    (R,) = _extend_nearest([np.where(assigned, rr[np.maximum(src, 0)], 0.5)], assigned)
     if s > 0:
         R = ndimage.gaussian_filter(R, s, mode="nearest")
     conf = TensorField._from_components(*_psd(t00, t01, t11), "axis tensor")
@@ -154,9 +180,12 @@ def boundary_distance_metric(
     """A metric graded by the distance to the walls of a domain.
 
     The unit length across the walls is ``h(x) = min(h_max, h_min + growth · d(x))``
-    with ``d`` the Euclidean distance (physical units) to the nearest pixel outside
-    ``mask``: small elements near the walls, growing linearly (rate
-    ``growth``) toward the interior.
+    with ``d`` the Euclidean distance (physical units) to the wall, the 0.5
+    level line of ``mask`` (that of :meth:`anigeo.Domain.from_mask`): the
+    distance to the nearest pixel outside ``mask`` less half a pixel, so that
+    the same shape at another resolution (and ``spacing``) gets the same
+    field. Small elements near the walls, growing linearly (rate ``growth``)
+    toward the interior.
 
     Parameters
     ----------
@@ -188,9 +217,9 @@ def boundary_distance_metric(
     >>> from anigeo import boundary_distance_metric
     >>> mask = np.ones((40, 40), bool)
     >>> H = boundary_distance_metric(mask, h_min=1.0, h_max=4.0, growth=0.5)
-    >>> # 1/h² with h = 1 + 0.5 d: d = 1 px on the border row, h = h_max = 4 inside
+    >>> # 1/h² with h = 1 + 0.5 d: d = 0.5 px on the border row, h = h_max = 4 inside
     >>> round(float(H.h00[0, 20]), 3), float(H.h00[20, 20])
-    (0.444, 0.0625)
+    (0.64, 0.0625)
     """
     m = grid_mask(mask)
     if not m.any():
@@ -210,6 +239,8 @@ def boundary_distance_metric(
         if m.all():
             raise ValueError("mask has no wall pixel (all True) and border_is_wall is False")
         d = ndimage.distance_transform_edt(m)
+    # From pixel centres to the wall halfway between inside and outside pixels.
+    d = d - 0.5
     h = np.minimum(hi, lo + g * d * sp)
     if a == 1:
         return Metric.isotropic(1.0 / h)

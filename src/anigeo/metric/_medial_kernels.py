@@ -1,0 +1,81 @@
+"""Numba kernel of the scale-axis pruning of a medial axis.
+
+See docs/design.md, "Medial-axis and boundary-distance metrics".
+
+Nothing here checks its input: :func:`anigeo.metric.medial_axis_metric` does.
+
+Every inside pixel ``x`` receives the medial ball ``(q, r_q)`` that maximises
+``r_q - |x - q| / s`` over the axis pixels ``q`` (a cone of slope ``1/s`` on
+each ball): ``r_q - |p - q| / s > r_p`` says that the ball of ``p`` scaled by
+``s`` lies inside the ball of ``q`` scaled by ``s``, so ``p`` is not on the
+scale axis. The maximiser is propagated as in a vector distance transform
+(the source's coordinates travel, the distance is exact Euclidean to it), in
+raster sweeps through inside pixels only (balls do not merge across a wall),
+until nothing changes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True, inline="always")
+def _offer(i, j, ni, nj, src, val, si, sj, rr, inv_s):
+    """Offer the source of pixel ``(ni, nj)`` to ``(i, j)``; True if it is taken."""
+    k = src[ni, nj]
+    if k < 0:
+        return False
+    di = i - si[k]
+    dj = j - sj[k]
+    v = rr[k] - np.sqrt(di * di + dj * dj) * inv_s
+    if v > val[i, j] + 1e-9:
+        val[i, j] = v
+        src[i, j] = k
+        return True
+    return False
+
+
+@njit(cache=True)
+def scale_axis_sources(inside, si, sj, rr, s, max_sweeps):
+    """Index (into ``si, sj, rr``) of each pixel's dominant ball, -1 outside.
+
+    ``inside`` is the domain, ``(si[k], sj[k])`` the axis pixels and ``rr[k]``
+    their radii (pixels), ``s >= 1`` the scale factor.
+    """
+    n0, n1 = inside.shape
+    src = np.full((n0, n1), -1, np.int64)
+    val = np.full((n0, n1), -np.inf)
+    for k in range(si.shape[0]):
+        src[si[k], sj[k]] = k
+        val[si[k], sj[k]] = rr[k]
+    inv_s = 1.0 / s
+    for _ in range(max_sweeps):
+        changed = False
+        # top to bottom: from the row above and the left, then from the right
+        for i in range(n0):
+            for j in range(n1):
+                if not inside[i, j]:
+                    continue
+                for di, dj in ((-1, -1), (-1, 0), (-1, 1), (0, -1)):
+                    ni, nj = i + di, j + dj
+                    if 0 <= ni < n0 and 0 <= nj < n1 and inside[ni, nj]:
+                        changed |= _offer(i, j, ni, nj, src, val, si, sj, rr, inv_s)
+            for j in range(n1 - 2, -1, -1):
+                if inside[i, j] and inside[i, j + 1]:
+                    changed |= _offer(i, j, i, j + 1, src, val, si, sj, rr, inv_s)
+        # bottom to top: from the row below and the right, then from the left
+        for i in range(n0 - 1, -1, -1):
+            for j in range(n1 - 1, -1, -1):
+                if not inside[i, j]:
+                    continue
+                for di, dj in ((1, 1), (1, 0), (1, -1), (0, 1)):
+                    ni, nj = i + di, j + dj
+                    if 0 <= ni < n0 and 0 <= nj < n1 and inside[ni, nj]:
+                        changed |= _offer(i, j, ni, nj, src, val, si, sj, rr, inv_s)
+            for j in range(1, n1):
+                if inside[i, j] and inside[i, j - 1]:
+                    changed |= _offer(i, j, i, j - 1, src, val, si, sj, rr, inv_s)
+        if not changed:
+            break
+    return src
