@@ -416,6 +416,20 @@ row(
     r"aspect",
 )
 row(
+    "medial_axis_metric",
+    "scale_axis 0.5",
+    lambda: dsn.medial_axis_metric(np.ones((N, N), bool), scale_axis=0.5),
+    E,
+    r"scale_axis",
+)
+row(
+    "medial_axis_metric",
+    "scale_axis nan",
+    lambda: dsn.medial_axis_metric(np.ones((N, N), bool), scale_axis=NAN),
+    E,
+    r"scale_axis",
+)
+row(
     "boundary_distance_metric",
     "h_max < h_min",
     lambda: dsn.boundary_distance_metric(np.ones((N, N), bool), h_min=4, h_max=2),

@@ -61,6 +61,10 @@ def test_mesh_cli_polygon_json(tmp_path, capsys):
         (["mesh", "{img}", "--smooth", "-2"], "--smooth must be"),
         (["mesh", "{img}", "--boundary-tol", "-1"], "--boundary-tol must be"),
         (["mesh", "{json}"], "'shape' and 'rings'"),
+        (["mesh", "{img}", "--metric", "medial", "--scale-axis", "0.5"], "--scale-axis must be"),
+        (["mesh", "{img}", "--metric", "medial", "--aspect", "0.5"], "--aspect must be"),
+        (["mesh", "{img}", "--metric", "medial", "--min-size", "0"], "--min-size must be"),
+        (["mesh", "{img}", "--across", "3"], "--across only apply to --metric medial"),
         (["mesh", "{img}", "--out-ext", ".xyz"], "unknown mesh file extension"),
     ],
 )
@@ -101,3 +105,15 @@ def test_mesh_cli_never_overwrites_its_input(tmp_path, ring_png, capsys):
     assert main(["mesh", str(clash), "--out", str(tmp_path / "m.vtk")]) == 2
     assert "would overwrite the input" in capsys.readouterr().err
     assert clash.read_bytes() == before and not (tmp_path / "m.vtk").exists()
+
+
+def test_mesh_cli_medial_options_reach_the_metric(tmp_path, ring_png, capsys):
+    """--across and --scale-axis are medial_axis_metric's arguments: more across, more triangles."""
+    counts = []
+    for across in ("2", "6"):
+        out = tmp_path / f"ring{across}.vtk"
+        args = ["mesh", str(ring_png), "--metric", "medial", "--across", across]
+        args += ["--scale-axis", "1.2", "--min-size", "0.25", "--spacing", "0.25"]
+        assert main(args + ["--out", str(out)]) == 0
+        counts.append(len(meshio.read(out).cells_dict["triangle"]))
+    assert counts[1] > 1.5 * counts[0]

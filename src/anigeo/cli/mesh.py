@@ -40,13 +40,34 @@ def load_domain(path: str, spacing: float):
     return Domain.from_mask(mask, spacing=spacing)
 
 
-def build_metric(spec: str, domain, spacing: float) -> Metric:
+#: ``anigeo mesh`` options that go to :func:`anigeo.medial_axis_metric`: CLI name -> argument.
+MEDIAL_OPTIONS = {
+    "--aspect": "aspect",
+    "--across": "across",
+    "--min-size": "min_size",
+    "--scale-axis": "scale_axis",
+}
+
+
+def build_metric(spec: str, domain, spacing: float, medial=None) -> Metric:
+    """The metric of ``--metric SPEC``; ``medial`` holds the medial options given."""
+    medial = {k: v for k, v in (medial or {}).items() if v is not None}
+    if medial and spec != "medial":
+        names = ", ".join(o for o, a in MEDIAL_OPTIONS.items() if a in medial)
+        raise ValueError(f"{names} only apply to --metric medial, got --metric {spec!r}")
     if spec == "uniform":
         return Metric.constant(np.eye(2), domain.shape)
     if spec == "medial":
         from ..metric import medial_axis_metric
 
-        return medial_axis_metric(domain.mask, spacing=spacing)
+        try:
+            return medial_axis_metric(domain.mask, spacing=spacing, **medial)
+        except ValueError as exc:  # name the option, not the argument
+            msg = str(exc)
+            for opt, arg in MEDIAL_OPTIONS.items():
+                if msg.startswith(arg + " "):
+                    msg = opt + msg[len(arg) :]
+            raise ValueError(msg) from None
     if spec.startswith("image:"):
         img = load_image(spec[len("image:") :], as_gray=True)
         if img.shape != domain.shape:
@@ -83,6 +104,34 @@ def parse_size(text):
     show_default=True,
     help="uniform | image:PATH | medial | FILE.npz",
 )
+@click.option(
+    "--aspect",
+    type=float,
+    default=None,
+    help="--metric medial: length ratio along / across the axis, >= 1 (default 3).",
+)
+@click.option(
+    "--across",
+    type=float,
+    default=None,
+    help="--metric medial: unit lengths across the local width (default 4).",
+)
+@click.option(
+    "--min-size",
+    "min_size",
+    type=float,
+    default=None,
+    help="--metric medial: floor of the unit length across, physical units (default 1).",
+)
+@click.option(
+    "--scale-axis",
+    "scale_axis",
+    type=float,
+    default=None,
+    help="--metric medial: scale-axis factor s >= 1; a medial ball gives way to a "
+    "larger one whose centre is less than s times the radius gap away, so raster "
+    "steps and noise do not set the size (default 1.35; 1: plain medial axis).",
+)
 @click.option("--rho", type=float, default=None, help="Quality bound ρ* (default √2).")
 @click.option("--size", "size", default=None, help="Target metric edge length, or 'unit'.")
 @click.option("--spacing", default=1.0, show_default=True, help="Physical size of a pixel.")
@@ -111,6 +160,10 @@ def parse_size(text):
 def mesh_cmd(
     domain_path,
     metric_spec,
+    aspect,
+    across,
+    min_size,
+    scale_axis,
     rho,
     size,
     spacing,
@@ -151,7 +204,8 @@ def mesh_cmd(
     )
     with outs:
         domain = load_domain(domain_path, spacing)
-        metric = build_metric(metric_spec, domain, domain.spacing)
+        medial = dict(aspect=aspect, across=across, min_size=min_size, scale_axis=scale_axis)
+        metric = build_metric(metric_spec, domain, domain.spacing, medial)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             m = run_mesh(

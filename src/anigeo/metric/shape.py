@@ -37,6 +37,30 @@ def _metric_from_lengths(theta, h_along, h_across) -> Metric:
     return Metric.from_eigen(theta, 1.0 / h_along**2, 1.0 / h_across**2)
 
 
+def _scale_axis_balls(m: np.ndarray, scale: float):
+    """Medial balls of a mask and, per pixel, the ball that dominates it.
+
+    Returns ``((si, sj), rr, src)``: the medial-axis pixels, their radii
+    (pixels, at least 0.5) and for every pixel the index of the ball
+    maximising ``rr - |x - centre| / scale`` (-1 outside ``m``). A ball that
+    is not its own pixel's maximiser is off the scale axis.
+    """
+    from skimage.morphology import medial_axis
+
+    # A False frame makes the grid border part of the boundary. skimage breaks
+    # ties at random unless given a seed: fix it, so that the metric (and every
+    # mesh built on it) is the same from run to run.
+    padded = np.pad(m, 1, constant_values=False)
+    skel, dist = medial_axis(padded, return_distance=True, rng=0)
+    skel, dist = skel[1:-1, 1:-1], dist[1:-1, 1:-1]
+    if not skel.any():  # a one-pixel-wide domain: the domain is its own axis
+        skel = m.copy()
+    si, sj = np.nonzero(skel)
+    rr = np.maximum(dist[si, sj], 0.5)
+    src = scale_axis_sources(m, si.astype(np.int64), sj.astype(np.int64), rr, scale, 64)
+    return (si, sj), rr, src
+
+
 def medial_axis_metric(
     mask,
     *,
@@ -117,8 +141,6 @@ def medial_axis_metric(
     >>> round(float(H.h00[15, 30] / H.h11[15, 30]), 1)  # (h_along / h_across)²
     9.0
     """
-    from skimage.morphology import medial_axis
-
     m = grid_mask(mask)
     if not m.any():
         raise ValueError("mask is empty (no True pixel)")
@@ -132,22 +154,13 @@ def medial_axis_metric(
         raise ValueError(f"scale_axis must be >= 1, got {scale_axis!r}")
     sp = grid_spacing(spacing)
     hmin = positive_number(min_size, "min_size") / sp  # pixels from here on
-    # A False frame makes the grid border part of the boundary.
     padded = np.pad(m, 1, constant_values=False)
-    # skimage breaks ties at random unless given a seed: fix it, so that the metric
-    # (and every mesh built on it) is the same from run to run.
-    skel, dist = medial_axis(padded, return_distance=True, rng=0)
-    skel, dist = skel[1:-1, 1:-1], dist[1:-1, 1:-1]
-    if not skel.any():  # a one-pixel-wide domain: the domain is its own axis
-        skel = m.copy()
     # The axis direction is the direction of the walls, i.e. of the level lines
     # of the distance map; the skeleton itself is too broken (gaps of several
     # pixels on even widths) to give tangents.
     d = ndimage.distance_transform_edt(padded)[1:-1, 1:-1]
     t00, t01, t11 = _orientation_tensor(d, max(s, 1.0))
-    si, sj = np.nonzero(skel)
-    rr = np.maximum(dist[si, sj], 0.5)
-    src = scale_axis_sources(m, si.astype(np.int64), sj.astype(np.int64), rr, sa, 64)
+    (si, sj), rr, src = _scale_axis_balls(m, sa)
     # Outside the domain (and in any part the sweeps did not reach) R is that of
     # the nearest assigned pixel, so that the smoothing does not pull it down at
     # the walls.

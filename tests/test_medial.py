@@ -1,0 +1,89 @@
+"""Raster independence of the shape metrics (issue 11, item 1).
+
+The same physical shape at two resolutions (``spacing`` scaled) must ask for
+about the same mesh: ideal counts ``∫ sqrt(det H) dA / (√3/4)`` close, no
+spur of the rasterised boundary setting the local size. The family-wide
+figures are in benchmarks/medial_resolution.py and docs/design.md.
+"""
+
+import numpy as np
+import pytest
+from skimage import data
+
+from anigeo import boundary_distance_metric, medial_axis_metric
+from anigeo.metric.shape import _scale_axis_balls
+
+
+def _ideal(H, mask, spacing):
+    det = np.maximum(H.h00 * H.h11 - H.h01**2, 0.0)
+    return float(np.sqrt(det)[mask].sum() * spacing**2 / (np.sqrt(3) / 4))
+
+
+def _ellipse_with_slot(n):
+    y, x = (np.mgrid[0:n, 0:n] + 0.5) / n
+    m = ((x - 0.5) / 0.42) ** 2 + ((y - 0.5) / 0.25) ** 2 < 1
+    return m & ~((np.abs(y - 0.5) < 0.04) & (x > 0.3))
+
+
+def _band(n, half_width, angle=25.0):
+    """A band at ``angle`` degrees; also the coordinate ``u`` along it."""
+    i, j = np.mgrid[0:n, 0 : 2 * n] + 0.5
+    c, s = np.cos(np.deg2rad(angle)), np.sin(np.deg2rad(angle))
+    u = (j - n) * c + (i - n / 2) * s
+    v = -(j - n) * s + (i - n / 2) * c
+    return (np.abs(v) < half_width) & (np.abs(u) < 0.8 * n), u
+
+
+def test_same_shape_at_two_resolutions_asks_for_the_same_mesh():
+    counts, bd = [], []
+    for n in (60, 180):
+        mask, h = _ellipse_with_slot(n), 6.0 / n  # the same 6 x 6 shape
+        # a floor of one pixel: a spur would show instead of hiding behind it
+        counts.append(_ideal(medial_axis_metric(mask, spacing=h, min_size=h), mask, h))
+        H = boundary_distance_metric(mask, h_min=0.1, h_max=1.0, growth=0.2, spacing=h)
+        bd.append(_ideal(H, mask, h))
+    assert max(counts) / min(counts) < 1.3, counts
+    assert max(bd) / min(bd) < 1.1, bd
+
+
+def test_staircase_spurs_do_not_set_the_half_width():
+    # A band of half-width 12.3 px upscaled 3x by repetition: a staircase of
+    # 3-pixel steps, each of which grows a spur on the plain medial axis.
+    coarse, u = _band(40, 4.1)
+    rep = np.ones((3, 3), bool)
+    mask, u = np.kron(coarse, rep), np.kron(u, np.ones((3, 3))) * 3
+    R0 = 12.3
+    middle = np.abs(u) < 0.8 * 120 - 40  # away from the band's ends
+
+    def small_balls_kept(scale):
+        (si, sj), rr, src = _scale_axis_balls(mask, scale)
+        kept = src[si, sj] == np.arange(si.size)
+        return int((kept & middle[si, sj] & (rr < 0.5 * R0)).sum()), rr[src[mask & middle]]
+
+    n_plain, _ = small_balls_kept(1.0)
+    n_scale, R = small_balls_kept(1.35)
+    assert n_plain > 50  # the spurs are there on the medial axis ...
+    assert n_scale == 0  # ... and none of their balls survives on the scale axis
+    assert R.min() > 0.8 * R0  # every pixel of the band takes the band's half-width
+
+
+@pytest.mark.parametrize("case", ["horse", "noisy ellipse"])
+def test_medial_metric_is_spd_and_finite_on_the_domain(case):
+    if case == "horse":
+        mask = data.horse() == 0
+    else:
+        rng = np.random.default_rng(1)
+        mask = _ellipse_with_slot(120) ^ (rng.random((120, 120)) < 0.02)
+    H = medial_axis_metric(mask, spacing=0.5)
+    lam1, lam2, _ = H.eigen()
+    assert np.isfinite(H.h00).all() and np.isfinite(H.h01).all() and np.isfinite(H.h11).all()
+    assert (np.minimum(lam1, lam2)[mask] > 0).all()
+
+
+def test_scale_axis_one_is_the_plain_medial_axis_and_below_one_an_error():
+    mask = np.zeros((31, 60), bool)
+    mask[10:21, 2:58] = True
+    H = medial_axis_metric(mask, scale_axis=1.0)
+    assert np.isfinite(H.h00).all()
+    with pytest.raises(ValueError, match="scale_axis"):
+        medial_axis_metric(mask, scale_axis=0.9)
