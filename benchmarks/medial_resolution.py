@@ -41,6 +41,7 @@ from skimage import data, filters, transform
 from skimage.morphology import medial_axis
 
 import anigeo
+from anigeo.meshing.check import MeshError
 from anigeo.metric.shape import (
     _extend_nearest,
     _metric_from_lengths,
@@ -98,10 +99,17 @@ def ellipse(n, slot):
 
 
 def noisy(mask, frac=0.3, seed=0):
-    """Flip ``frac`` of the pixels on either side of the boundary."""
+    """Flip ``frac`` of the pixels on either side of the boundary.
+
+    The largest component is kept and its holes filled, so that the noise
+    roughens the boundary without adding specks the mesh would have to follow.
+    """
     rng = np.random.default_rng(seed)
     band = (mask ^ ndimage.binary_erosion(mask)) | (ndimage.binary_dilation(mask) ^ mask)
-    return mask ^ (band & (rng.random(mask.shape) < frac))
+    m = mask ^ (band & (rng.random(mask.shape) < frac))
+    lab, _ = ndimage.label(m)
+    m = lab == np.argmax(np.bincount(lab.ravel())[1:]) + 1
+    return ndimage.binary_fill_holes(m)
 
 
 def coins():
@@ -135,14 +143,17 @@ def run_mesh(H, mask, spacing, tol):
     t = time.perf_counter()
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        m = anigeo.mesh(
-            H,
-            anigeo.Domain.from_mask(mask, spacing=spacing),
-            size="unit",
-            max_points=100_000,
-            time_limit=300.0,
-            boundary_tol=tol,
-        )
+        try:
+            m = anigeo.mesh(
+                H,
+                anigeo.Domain.from_mask(mask, spacing=spacing),
+                size="unit",
+                max_points=100_000,
+                time_limit=300.0,
+                boundary_tol=tol,
+            )
+        except MeshError:  # the mesher's own failure, not the metric's
+            return "error", time.perf_counter() - t, False
     cap = any("max_points" in str(w.message) or "time" in str(w.message) for w in caught)
     return m.n_triangles, time.perf_counter() - t, cap
 
@@ -184,7 +195,9 @@ def main():
             if not args.no_mesh:
                 n, t_mesh, cap = run_mesh(H, mask, sp, round(1.0 / sp))
                 n1, _, cap1 = run_mesh(H, mask, sp, 1.0)
-                vals["tri"], vals["tri1"] = n, n1
+                for key, val in (("tri", n), ("tri1", n1)):
+                    if val != "error":
+                        vals[key] = val
                 tri, tri1 = f"{n}{'*' if cap else ''}", f"{n1}{'*' if cap1 else ''}"
             for k, v in vals.items():
                 cols[k].append(v)
