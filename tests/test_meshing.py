@@ -283,3 +283,21 @@ def test_boundary_tol_holds_from_chord_to_curve(params):
 
     out = check_mesh(json.loads(params))
     assert out["mesh.loops"] is None, out["mesh.loops"]
+
+
+def test_speckled_mask_meshes():
+    # A one-pixel speck in diagonal contact with a notch of the main component:
+    # the chord that skips the notch (within boundary_tol) ran through the
+    # speck's seed and the repair could not recover it (MeshError).
+    from scipy import ndimage
+
+    rng = np.random.default_rng(36)
+    n = int(rng.integers(20, 50))
+    mask = ndimage.gaussian_filter(rng.random((n, n)), 2) > 0.5
+    band = (mask ^ ndimage.binary_erosion(mask)) | (ndimage.binary_dilation(mask) ^ mask)
+    mask ^= band & (rng.random(mask.shape) < 0.3)
+    metric = Metric.constant(np.eye(2) / float(rng.uniform(2, 6)) ** 2, mask.shape)
+    dom = Domain.from_mask(mask)
+    m = mesh(metric, dom, size="unit", max_points=3000)
+    m.check()
+    assert len(m.boundary_loops) == len(dom.curves)

@@ -63,8 +63,20 @@ def marchable_points(mask: np.ndarray, pts: np.ndarray) -> np.ndarray:
     return out
 
 
+#: Pixels a chord must keep from every other boundary curve: where two curves
+#: of a mask pass within ``boundary_tol`` of each other (a speck next to a
+#: notch, components in diagonal contact), a chord that skips the notch can
+#: run through the other curve's seeds and no triangulation has both.
+CHORD_CLEARANCE = 0.25
+
+
 def _fit_chords(
-    s: np.ndarray, pts: np.ndarray, length: float, seeds: np.ndarray, tol: float
+    s: np.ndarray,
+    pts: np.ndarray,
+    length: float,
+    seeds: np.ndarray,
+    tol: float,
+    others=None,
 ) -> np.ndarray:
     """Add boundary seeds until every chord lies within ``tol`` pixels of its sub-curve.
 
@@ -72,7 +84,9 @@ def _fit_chords(
     ``length`` (pixels); ``seeds`` are the arc lengths of its seeds. Each
     sub-curve whose farthest sample is more than ``tol`` from its chord gets
     that sample as a seed (Douglas-Peucker), until none is left. Returns the
-    sorted arc lengths.
+    sorted arc lengths. With ``others``, a ``scipy.spatial.cKDTree`` of the
+    other curves' points, a sub-curve whose chord passes within :data:`CHORD_CLEARANCE` of one of
+    them is split the same way.
 
     This bounds the distance from the samples to their chord. When the
     samples include every vertex of the polyline (:meth:`_Curve.fit_samples`)
@@ -93,10 +107,30 @@ def _fit_chords(
         order = np.lexsort((dev, sub))  # by sub-curve, then deviation: the last is the worst
         last = order[np.flatnonzero(np.append(np.diff(sub[order]) != 0, True))]
         add = last[dev[last] > tol]
+        if others is not None:
+            add = np.union1d(add, _crowded(last, sub, dev, ends, others))
         if add.size == 0:
             break
         seeds = np.unique(np.concatenate([seeds, s[add]]))
     return seeds
+
+
+def _crowded(last, sub, dev, ends, tree) -> np.ndarray:
+    """The worst samples of the sub-curves whose chord passes too near ``tree``'s points."""
+    a, b = ends, np.roll(ends, -1, axis=0)
+    mid, half = 0.5 * (a + b), 0.5 * np.hypot(*(b - a).T)
+    others = tree.data
+    out = []
+    worst = {int(sub[i]): i for i in last}
+    for c, near in enumerate(tree.query_ball_point(mid, half + CHORD_CLEARANCE)):
+        if not near or c not in worst or dev[worst[c]] <= 0.0:
+            continue
+        q = others[near]
+        u = b[c] - a[c]
+        t = np.clip(((q - a[c]) @ u) / max(float(u @ u), 1e-300), 0.0, 1.0)
+        if np.hypot(*(q - a[c] - t[:, None] * u).T).min() < CHORD_CLEARANCE:
+            out.append(worst[c])
+    return np.asarray(out, dtype=np.int64)
 
 
 def _piece_params(length: float, size: float, ga: float | None, gb: float | None) -> np.ndarray:
@@ -176,6 +210,7 @@ class _Boundary:
         self.corner_angles: dict[int, float] = {}  # corner seed -> metric interior angle, deg
         self.corner_edges: dict[int, float] = {}  # corner seed -> shorter input edge, px
         self.curves: list[_Curve] = []
+        self._other_trees: dict = {}
         first = 0
         for k, c in enumerate(domain.curves):
             cv = _Curve(c, k, first, step=0.5)
@@ -190,6 +225,21 @@ class _Boundary:
         self.samp_b = np.zeros(len(self.samp_pts), dtype=np.int64)
         self.samp_mask = np.zeros(domain.mask.size, dtype=bool)
         self.samp_mask[self.samp_pix] = True
+
+    def _others(self, ci: int):
+        """A k-d tree of the samples and vertices of every curve but ``ci``, or None.
+
+        Built once per curve: boundary insertions add seeds, not curve points.
+        """
+        if len(self.curves) < 2:
+            return None
+        tree = self._other_trees.get(ci)
+        if tree is None:
+            from scipy.spatial import cKDTree
+
+            pts = [c.fit_samples()[1] for k, c in enumerate(self.curves) if k != ci]
+            tree = self._other_trees[ci] = cKDTree(np.concatenate(pts))
+        return tree
 
     def _pixel_of(self, pts: np.ndarray) -> np.ndarray:
         """Flat index of the pixel :func:`marchable_points` seeds for each point."""
@@ -209,7 +259,7 @@ class _Boundary:
         """
         cv = self.curves[ci]
         have = np.asarray(cv.params, dtype=np.float64)
-        fit = _fit_chords(*cv.fit_samples(), cv.curve.length, have, tol)
+        fit = _fit_chords(*cv.fit_samples(), cv.curve.length, have, tol, self._others(ci))
         return np.setdiff1d(fit, have)
 
     def point_at(self, ci: int, s: float) -> np.ndarray:
@@ -269,7 +319,7 @@ class _Boundary:
                 # boundary polygon non-degenerate.
                 svals = np.array([0.0, c.length / 3, 2 * c.length / 3])
             if tol is not None:
-                svals = _fit_chords(*cv.fit_samples(), c.length, svals, tol)
+                svals = _fit_chords(*cv.fit_samples(), c.length, svals, tol, self._others(k))
             for s in svals:
                 pts.append(c.at(float(s)))
                 info.append((k, float(s)))
