@@ -1028,7 +1028,7 @@ def check_domain(p: dict) -> dict:
 MESH_SPACE = Space(
     n0=Int(16, 36),
     n1=Int(16, 36),
-    source=Choice(("polygons", "polygons", "mask")),
+    source=Choice(("polygons", "polygons", "mask", "speckled")),
     layout=Choice(("one", "hole", "two", "two_holes")),
     vertices=Int(4, 10),
     field=Choice(("constant", "smooth", "piecewise")),
@@ -1081,9 +1081,15 @@ def make_mesh_case(p: dict):
         truth["area_tol"] = 1e-9 * truth["area"]
     else:
         mask = random_mask(shape, "blobs", rng)
-        lab, n = ndimage.label(mask)
-        sizes = np.bincount(lab.ravel())[1:]
-        mask = np.isin(lab, 1 + np.flatnonzero(sizes >= 4))  # specks are not the point here
+        if p["source"] == "speckled":
+            # Flip a third of the pixels on either side of the contour: specks,
+            # pinholes and diagonal contacts next to notches (noisy segmentations).
+            band = (mask ^ ndimage.binary_erosion(mask)) | (ndimage.binary_dilation(mask) ^ mask)
+            mask = mask ^ (band & (rng.random(shape) < 0.3))
+        else:
+            lab, n = ndimage.label(mask)
+            sizes = np.bincount(lab.ravel())[1:]
+            mask = np.isin(lab, 1 + np.flatnonzero(sizes >= 4))  # specks: "speckled"
         if not mask.any():
             mask[shape[0] // 2 - 2 : shape[0] // 2 + 2, shape[1] // 2 - 2 : shape[1] // 2 + 2] = 1
         dom = Domain.from_mask(mask)
