@@ -22,6 +22,7 @@ curve of metric length ``U(x)`` can have, so it never loops.
 
 from __future__ import annotations
 
+import functools
 import warnings
 import weakref
 
@@ -33,8 +34,7 @@ from . import _geodesic_kernels as K
 
 __all__ = ["geodesic", "descent_field", "path_length"]
 
-_LAMBDA_MIN: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
-_LAMBDA_MAX: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+_EIG_RANGE: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 #: How many traced points ahead a straightening shortcut may reach (at the
 #: default step of 1/2 px, 32 px): bounds the cost per point.
@@ -43,25 +43,21 @@ SHORTCUT_WINDOW = 64
 SHORTCUT_PATIENCE = 8
 
 
-def _lambda_min(metric: Metric) -> float:
-    """Smallest eigenvalue of ``H`` over the grid (cached per metric)."""
-    v = _LAMBDA_MIN.get(metric)
+def _eig_range(metric: Metric) -> tuple[float, float]:
+    """Smallest and largest eigenvalue of ``H`` over the grid (cached per metric)."""
+    v = _EIG_RANGE.get(metric)
     if v is None:
         a, b, c = metric.h00, metric.h01, metric.h11
-        lam = 0.5 * (a + c) - np.sqrt(0.25 * (a - c) ** 2 + b * b)
-        v = float(max(lam.min(), 1e-300))
-        _LAMBDA_MIN[metric] = v
+        mid, rad = 0.5 * (a + c), np.sqrt(0.25 * (a - c) ** 2 + b * b)
+        v = (float(max((mid - rad).min(), 1e-300)), float((mid + rad).max()))
+        _EIG_RANGE[metric] = v
     return v
 
 
-def _lambda_max(metric: Metric) -> float:
-    """Largest eigenvalue of ``H`` over the grid (cached per metric)."""
-    v = _LAMBDA_MAX.get(metric)
-    if v is None:
-        a, b, c = metric.h00, metric.h01, metric.h11
-        v = float((0.5 * (a + c) + np.sqrt(0.25 * (a - c) ** 2 + b * b)).max())
-        _LAMBDA_MAX[metric] = v
-    return v
+@functools.cache
+def _offsets(reach: int) -> np.ndarray:
+    """:func:`K.primitive_offsets` of ``reach`` (a few sizes per session)."""
+    return K.primitive_offsets(reach)
 
 
 def descent_field(prop) -> np.ndarray:
@@ -211,20 +207,24 @@ def geodesic(prop, point, *, seed: int | None = None, flow=None, step: float = 0
     s = prop.seeds[target]
     # A curve of metric length U is at most U / (h sqrt(λ_min)) pixels long;
     # allow 50 % slack for the discrete descent and a few pixels near the ends.
-    lmax = u0 / (prop.spacing * np.sqrt(_lambda_min(prop.metric)))
-    max_steps = int(np.ceil((1.5 * lmax + 4.0) / step)) + 8
+    lam_min, lam_max = _eig_range(prop.metric)
+    max_px = u0 / (prop.spacing * np.sqrt(lam_min))
+    max_steps = int(np.ceil((1.5 * max_px + 4.0) / step)) + 8
     # The discrete descent that may finish the path moves at least one pixel
     # per point, so the same bound holds it too.
     out = np.empty((2 * max_steps + 2, 2))
-    inside = np.ones(prop.shape, dtype=bool) if prop.domain is None else prop.domain
+    walls = prop.domain is not None
+    inside = np.ascontiguousarray(prop.domain) if walls else np.ones(prop.shape, dtype=bool)
+    comps = tuple(
+        np.ascontiguousarray(a) for a in (prop.metric.h00, prop.metric.h01, prop.metric.h11)
+    )
+    ball = _straight_ball(prop.seed_balls[target])
     m, reached = K.trace(
         np.ascontiguousarray(flow),
         np.ascontiguousarray(lab),
         np.ascontiguousarray(dist),
-        np.ascontiguousarray(inside),
-        np.ascontiguousarray(prop.metric.h00),
-        np.ascontiguousarray(prop.metric.h01),
-        np.ascontiguousarray(prop.metric.h11),
+        inside,
+        *comps,
         float(prop.spacing),
         target,
         float(s[0]),
@@ -232,24 +232,22 @@ def geodesic(prop, point, *, seed: int | None = None, flow=None, step: float = 0
         x0,
         x1,
         step,
-        _straight_ball(prop.seed_balls[target]),
+        ball,
         int(np.ceil(prop.stencil.reach)),
         max_steps,
         out,
     )
-    m_ = prop.metric
-    comps = tuple(np.ascontiguousarray(a) for a in (m_.h00, m_.h01, m_.h11))
-    path = _straighten(out[:m], inside, comps)
+    path = _straighten(out[:m], inside, walls, comps)
     h = prop.spacing
     length = K.path_metric_length(path, *comps) * h
-    if not reached or length > DETOUR_RATIO * u0 + np.sqrt(_lambda_max(m_)) * h:
+    if not reached or length > DETOUR_RATIO * u0 + np.sqrt(lam_max) * h:
         # The descent lost its way. Where an anisotropic metric jumps, U can lie
         # below the length of every path (design.md, "Jumps of the metric"), so
         # its gradient points along no path: the shortest path on the graph of
         # straight segments, within the cell's sublevel set of U, if shorter.
-        alt = _graph_path(prop, lab, dist, inside, comps, target, s, (x0, x1), u0)
+        alt = _graph_path(prop, lab, dist, inside, comps, target, s, ball, (x0, x1), u0)
         if alt is not None:
-            alt = _straighten(alt, inside, comps)
+            alt = _straighten(alt, inside, walls, comps)
             alt_length = K.path_metric_length(alt, *comps) * h
             if not reached or alt_length < length:
                 path, length, reached = alt, alt_length, True
@@ -263,8 +261,9 @@ def geodesic(prop, point, *, seed: int | None = None, flow=None, step: float = 0
     return _densify(path, step)
 
 
-#: A descent whose metric length exceeds ``DETOUR_RATIO · U`` (plus two pixels'
-#: worth) is checked against the graph shortest path (:func:`_graph_path`).
+#: A descent whose metric length exceeds ``DETOUR_RATIO · U`` (plus one pixel
+#: in the metric's most expensive direction) is checked against the graph
+#: shortest path (:func:`_graph_path`).
 DETOUR_RATIO = 1.1
 
 
@@ -279,17 +278,16 @@ def _straight_ball(ball: float) -> float:
     return float(ball) if ball <= 1.5 else max(float(ball) - 0.5 * np.sqrt(2.0), 1.5)
 
 
-def _straighten(path: np.ndarray, inside: np.ndarray, comps) -> np.ndarray:
+def _straighten(path: np.ndarray, inside: np.ndarray, walls: bool, comps) -> np.ndarray:
     """The polyline with its detours cut by straight in-domain chords (K.shortcut)."""
     kept = np.empty((path.shape[0], 2))
-    walls = not inside.all()
     k = K.shortcut(
         np.ascontiguousarray(path), inside, walls, *comps, SHORTCUT_WINDOW, SHORTCUT_PATIENCE, kept
     )
     return kept[:k]
 
 
-def _graph_path(prop, lab, dist, inside, comps, target, s, start, u0):
+def _graph_path(prop, lab, dist, inside, comps, target, s, ball, start, u0):
     """:func:`K.graph_path` on the window of the cell's pixels with ``U <= 1.05 U(start) + 1``."""
     ulim = 1.05 * u0 + prop.spacing
     sub = (lab == target) & (dist <= ulim)
@@ -304,10 +302,7 @@ def _graph_path(prop, lab, dist, inside, comps, target, s, start, u0):
     j0 = max(int(min(jj[0], np.floor(pts[:, 1].min()))) - 1, 0)
     j1 = min(int(max(jj[-1], np.ceil(pts[:, 1].max()))) + 2, n1)
     win = (slice(i0, i1), slice(j0, j1))
-    reach = max(int(np.ceil(prop.stencil.reach)), 1)
-    offsets = _OFFSETS.get(reach)
-    if offsets is None:
-        offsets = _OFFSETS.setdefault(reach, K.primitive_offsets(reach))
+    offsets = _offsets(max(int(np.ceil(prop.stencil.reach)), 1))
     out = np.empty(((i1 - i0) * (j1 - j0) + 2, 2))
     cnt = K.graph_path(
         np.ascontiguousarray(dist[win]),
@@ -317,7 +312,7 @@ def _graph_path(prop, lab, dist, inside, comps, target, s, start, u0):
         target,
         float(s[0] - i0),
         float(s[1] - j0),
-        _straight_ball(prop.seed_balls[target]),
+        ball,
         float(start[0] - i0),
         float(start[1] - j0),
         offsets,
@@ -327,9 +322,6 @@ def _graph_path(prop, lab, dist, inside, comps, target, s, start, u0):
     if cnt == 0:
         return None
     return out[:cnt] + np.array([i0, j0], dtype=np.float64)
-
-
-_OFFSETS: dict = {}
 
 
 def _densify(path: np.ndarray, step: float) -> np.ndarray:
