@@ -205,6 +205,28 @@ def _largest_root(terms):
     raise AssertionError("no terms")
 
 
+def _edge_length(offs, wts, di, dj):
+    """``h |e|_H`` of a fallback edge ``e = (di, dj)``, as the kernel computes it.
+
+    D/h² is rebuilt from the stored weights: ``|e|² = eᵀ (D/h²)⁻¹ e = h² eᵀ H e``.
+    Each term ``w v_a v_b`` is rounded to float32 as the kernel computes it
+    (float32 weight times int8 offsets), a 6e-8 relative error that a 1e-9
+    comparison would otherwise see.
+    """
+
+    def term(w, a, b):
+        return float(np.float32(np.float32(w) * np.float32(a)) * np.float32(b))
+
+    d00 = d01 = d11 = 0.0
+    for (v0, v1), w in zip(offs, wts, strict=True):
+        d00 += term(w, v0, v0)
+        d01 += term(w, v0, v1)
+        d11 += term(w, v1, v1)
+    det = d00 * d11 - d01 * d01
+    # (D/h²)⁻¹ by the adjugate, as the kernel writes it.
+    return float(np.sqrt((d11 * di * di - 2.0 * d01 * di * dj + d00 * dj * dj) / det))
+
+
 def _update(x, U, accepted, reads, fallback, offs, wts, mask):
     """The scheme's value at ``x`` from its accepted neighbours (inf if none)."""
     terms = []
@@ -214,25 +236,10 @@ def _update(x, U, accepted, reads, fallback, offs, wts, mask):
             terms.append((min(vals), w))
     best = _largest_root(terms) if terms else np.inf
     if fallback[x]:
-        # D/h² rebuilt from the stored weights: |e|² = eᵀ (D/h²)⁻¹ e = h² eᵀ H e.
-        # Each term w v_a v_b is rounded to float32 as the kernel computes it
-        # (float32 weight times int8 offsets), a 6e-8 relative error that the
-        # 1e-9 comparison would otherwise see.
-        def term(w, a, b):
-            return float(np.float32(np.float32(w) * np.float32(a)) * np.float32(b))
-
-        d00 = d01 = d11 = 0.0
-        for (v0, v1), w in zip(offs[x], wts[x], strict=True):
-            d00 += term(w, v0, v0)
-            d01 += term(w, v0, v1)
-            d11 += term(w, v1, v1)
-        det = d00 * d11 - d01 * d01
         for di, dj in NEIGHBOURS_8:
             q = (x[0] + di, x[1] + dj)
             if _inside(mask, *q) and accepted[q]:
-                # (D/h²)⁻¹ by the adjugate, as the kernel writes it.
-                e2 = d11 * di * di - 2.0 * d01 * di * dj + d00 * dj * dj
-                best = min(best, U[q] + float(np.sqrt(e2 / det)))
+                best = min(best, U[q] + _edge_length(offs[x], wts[x], di, dj))
     return best
 
 
@@ -336,3 +343,71 @@ def voronoi_labels(H, seeds, *, mask=None, spacing: float = 1.0):
         with np.errstate(invalid="ignore"):  # inf - inf where no seed is reached
             gap = np.where(np.isfinite(order[0]), order[1] - order[0], 0.0)
     return labels, gap
+
+
+def second_order(H, seeds, U1, labels, *, mask=None, spacing: float = 1.0, tau: float = 0.3):
+    """The second-order pass, written plainly, on a given first-order result.
+
+    ``U1`` and ``labels`` are the library's order-1 distance map and labels
+    (taking them as input keeps the ``U1(q) < U1(y)`` tests, which decide who
+    is upwind, identical; the labels only say which seed's frozen metric a
+    factorised pixel uses, and this reference does not factorise). Pixels
+    are visited by increasing ``U1``; along each offset the best upwind
+    neighbour ``q`` gives the first-order term, and the second-order
+    ``(9/4) w (U - (4 U(q) - U(q2)) / 3)²`` replaces it when
+    ``q2 = q + (q - y)`` is upwind of ``q`` through ``q``'s own clear offset,
+    has a smaller ``U2``, and the second difference is at most ``tau`` times
+    the first (with the first-order value at ``y``).
+    """
+    H = np.asarray(H, dtype=np.float64)
+    n0, n1 = H.shape[:2]
+    mask = np.ones((n0, n1), dtype=bool) if mask is None else np.asarray(mask, dtype=bool)
+    offs, wts = _stencils(H, spacing)
+    reads, fallback = _neighbourhoods(mask, offs, wts)
+    start = {}
+    for s in seeds:
+        for x, v in _seed_ball(H, mask, tuple(s), spacing).items():
+            start[x] = min(start.get(x, np.inf), v)
+    U2 = {}
+    order = sorted((U1[x], x) for x in reads if np.isfinite(U1[x]))
+    for u1y, y in order:
+        # A start value the march did not lower (it lowers by at least 1e-13
+        # relative; the two codes round the start value differently).
+        if y in start and abs(start[y] - u1y) <= 1e-14 * u1y:
+            U2[y] = u1y
+            continue
+        first, second = [], []
+        for w, ends in reads[y]:
+            best, bq = np.inf, None
+            for q in ends:
+                if U1[q] < u1y and U2[q] < best:
+                    best, bq = U2[q], q
+            if bq is None:
+                continue
+            first.append((best, w))
+            step = (bq[0] - y[0], bq[1] - y[1])
+            q2 = (bq[0] + step[0], bq[1] + step[1])
+            own = [ends for (v, (ww, ends)) in zip(offs[bq], reads[bq], strict=True)
+                   if ww != 0.0 and tuple(v) in (step, (-step[0], -step[1]))]  # fmt: skip
+            ok = bool(own) and q2 in own[0]
+            ok = ok and U1[q2] < U1[bq] and U2[q2] <= U2[bq]
+            second.append((4.0 * U2[bq] - U2[q2]) / 3.0 if ok else None)
+            second[-1] = (second[-1], U2[bq] - U2[q2] if ok else 0.0)
+        val = _largest_root(first) if first else np.inf
+        if any(m2 is not None for m2, _ in second):
+            terms = []
+            for (m, w), (m2, d0) in zip(first, second, strict=True):
+                d1 = val - m
+                smooth = m2 is not None and d1 > 0 and abs(d1 - d0) <= tau * max(d1, d0)
+                terms.append((m2, 2.25 * w) if smooth else (m, w))
+            val = _largest_root(terms)
+        if fallback[y]:
+            for di, dj in NEIGHBOURS_8:
+                q = (y[0] + di, y[1] + dj)
+                if _inside(mask, *q) and U1[q] < u1y:
+                    val = min(val, U2[q] + _edge_length(offs[y], wts[y], di, dj))
+        U2[y] = max(val, 0.0) if np.isfinite(val) else u1y
+    out = np.full((n0, n1), np.inf)
+    for x, u in U2.items():
+        out[x] = u
+    return out

@@ -225,21 +225,29 @@ def random_case(params, n=40, holes=True):
     return metric, dom, np.array(seeds)
 
 
+@pytest.mark.parametrize("order", [1, 2])
 @settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(metric_params)
-def test_local_update_equals_full_recompute(params):
+@given(params=metric_params)
+def test_local_update_equals_full_recompute(order, params):
     metric, dom, seeds = random_case(params)
-    p = fast_marching(metric, seeds[:1], domain=dom)
+    p = fast_marching(metric, seeds[:1], domain=dom, order=order)
     for k, s in enumerate(seeds[1:]):
         before = p.distance.copy()
         p.add_seed(s)
-        if k > 0:  # the first insertion also drops the single-seed factorisation
+        # Order 1 is monotone: a new seed only lowers distances. (Not order 2: a
+        # term that turns first order at the new Voronoi edge may raise a value.)
+        if k > 0 and order == 1:  # the first insertion also drops the factorisation
             assert (p.distance <= before).all()
-    full = fast_marching(metric, seeds, domain=dom)
+    full = fast_marching(metric, seeds, domain=dom, order=order)
     fin = np.isfinite(full.distance)
     assert (np.isfinite(p.distance) == fin).all()
     tol = 1e-9 * full.distance[fin].max()
     assert np.abs(p.distance[fin] - full.distance[fin]).max() <= tol
+    # Undo goes back exactly, one insertion at a time.
+    ref = fast_marching(metric, seeds[:2], domain=dom, order=order).distance
+    for _ in range(len(seeds) - 2):
+        p.undo()
+    assert np.abs(p.distance[fin] - ref[fin]).max() <= tol
 
 
 @settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])

@@ -137,7 +137,7 @@ def test_fast_marching_matches_naive(kind, ratio):
     metric = _metric(kind, ratio, rng)
     seeds = seed_pixels(rng, 2)
     for pts in (seeds[:1], seeds):
-        lib = fast_marching(metric, pts, factoring=0, spacing=0.5).distance
+        lib = fast_marching(metric, pts, factoring=0, spacing=0.5, order=1).distance
         ref = naive.fast_marching(tensors(metric), pts, spacing=0.5)
         assert _compare(lib, ref) <= 1e-9
 
@@ -149,9 +149,31 @@ def test_fast_marching_with_mask_matches_naive(kind, ratio):
     mask = random_mask(rng)
     seeds = seed_pixels(rng, 2, mask)
     for pts in (seeds[:1], seeds):
-        lib = fast_marching(metric, pts, domain=mask, factoring=0).distance
+        lib = fast_marching(metric, pts, domain=mask, factoring=0, order=1).distance
         ref = naive.fast_marching(tensors(metric), pts, mask=mask)
         assert _compare(lib, ref) <= 1e-9
+
+
+@pytest.mark.parametrize(("kind", "ratio"), CASES)
+def test_second_order_matches_naive(kind, ratio):
+    """The second-order pass against its plain writing, on the library's order 1."""
+    rng = np.random.default_rng(200 + int(ratio) + (kind == "smooth"))
+    metric = _metric(kind, ratio, rng)
+    mask = random_mask(rng)
+    seeds = seed_pixels(rng, 2, mask)
+    for pts, dom in ((seeds[:1], None), (seeds, None), (seeds, mask)):
+        kw = dict(domain=dom, factoring=0, spacing=0.5)
+        one = fast_marching(metric, pts, order=1, **kw)
+        lib = fast_marching(metric, pts, order=2, **kw)
+        assert np.array_equal(lib.labels, one.labels)
+        ref = naive.second_order(
+            tensors(metric), pts, one.distance, one.labels, mask=dom, spacing=0.5
+        )
+        assert _compare(lib.distance, ref) <= 1e-9
+        # A different scheme: order 2 moved the values outside the seed balls
+        # (which cover much of these small grids).
+        fin = np.isfinite(ref)
+        assert (lib.distance[fin] != one.distance[fin]).mean() > 0.1
 
 
 def test_segment_test_sees_thin_walls():

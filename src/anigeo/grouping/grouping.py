@@ -547,7 +547,7 @@ def group(
     else:
         if H is None:
             H = _build_metric(img, method, sigma, sigma_grad, eps, eta, iso_floor, iso_kind)
-        prop = fast_marching(H, pts, spacing=spacing)
+        prop = fast_marching(H, pts, spacing=spacing, order=1)  # as tuned (design.md)
         vor = voronoi_diagram(prop)
         cand = np.asarray(vor.edges, dtype=np.int64).reshape(-1, 2)
         clen = np.asarray(vor.edge_lengths, dtype=np.float64).reshape(-1)

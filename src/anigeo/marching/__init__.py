@@ -8,8 +8,10 @@ See docs/design.md, "Fast marching" and "Geodesics".
 
 from .geodesics import descent_field, geodesic, path_length
 from .propagation import (
+    DEFAULT_ORDER,
     FACTORING_FRACTION,
     FACTORING_METRIC_TOL,
+    ORDER2_TAU,
     SEED_RADIUS,
     Propagation,
     Stencil,
@@ -23,6 +25,8 @@ __all__ = [
     "SEED_RADIUS",
     "FACTORING_FRACTION",
     "FACTORING_METRIC_TOL",
+    "ORDER2_TAU",
+    "DEFAULT_ORDER",
     "geodesic",
     "descent_field",
     "path_length",

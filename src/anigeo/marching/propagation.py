@@ -19,6 +19,7 @@ import numpy as np
 from .._validate import domain_mask, grid_points, grid_spacing, instance, positive_number
 from ..metric import Metric
 from . import _kernels as K
+from . import _order2_kernels as O2
 from . import _stencil_kernels as SK
 
 __all__ = [
@@ -28,6 +29,8 @@ __all__ = [
     "SEED_RADIUS",
     "FACTORING_FRACTION",
     "FACTORING_METRIC_TOL",
+    "ORDER2_TAU",
+    "DEFAULT_ORDER",
 ]
 
 #: Pixels within this many pixels of a seed get the exact local distance
@@ -51,6 +54,15 @@ FACTORING_FRACTION = 0.125
 #: 1.5); the ball shrinks to stay clear of pixels beyond it (docs/design.md,
 #: "Source factorisation").
 FACTORING_METRIC_TOL = float(np.log(1.5))
+
+#: The second-order difference along an offset is used only where the second
+#: difference of ``U`` there is at most this fraction of the first (the
+#: solution is smooth at the stencil's scale); first order elsewhere: near the
+#: seed, at Voronoi edges and behind walls (docs/design.md, "Second order").
+ORDER2_TAU = 0.3
+
+#: Order of the scheme when :func:`fast_marching` is not told.
+DEFAULT_ORDER = 2
 
 
 # --------------------------------------------------------------------------- stencil
@@ -151,6 +163,27 @@ class Stencil:
         return self._reach
 
     @property
+    def order2_mask(self) -> np.ndarray:
+        """uint8 (n,): the second-order terms each pixel may use (built on first use)."""
+        if not hasattr(self, "_order2_mask"):
+            n0, n1 = self.shape
+            mask = np.empty(n0 * n1, np.uint8)
+            O2.second_order_mask(
+                n0,
+                n1,
+                self.offsets,
+                self.ostride,
+                self.weights,
+                self.wstride,
+                self.state0,
+                self.blocked,
+                self.bstride,
+                mask,
+            )
+            self._order2_mask = mask
+        return self._order2_mask
+
+    @property
     def nbytes(self) -> int:
         return sum(
             a.nbytes
@@ -221,11 +254,14 @@ class Propagation:
     (0, 1, False)
     """
 
-    def __init__(self, metric: Metric, domain, spacing: float, stencil: Stencil, factoring):
+    def __init__(
+        self, metric: Metric, domain, spacing: float, stencil: Stencil, factoring, order: int = 1
+    ):
         self.metric = metric
         self.domain = domain
         self.spacing = spacing
         self.factoring = factoring
+        self.order = order
         self._stencil = stencil
         n = metric.shape[0] * metric.shape[1]
         self._dist = np.full(n, np.inf)
@@ -244,6 +280,10 @@ class Propagation:
         self._seed_ball = np.empty(0)
         self._history: list[tuple] = []
         self._last_changed = _EMPTY_I64
+        # Order 2: the second-order values, swept in the causal order of the
+        # first-order ones (_dist), which keep deciding labels and local updates.
+        self._dist2 = self._dist if order == 1 else np.full(n, np.inf)
+        self._done = np.empty(0, dtype=np.int64)  # resweep scratch, grown on demand
 
     # ----------------------------------------------------------------- views
     @property
@@ -253,7 +293,7 @@ class Propagation:
 
     @property
     def distance(self) -> np.ndarray:
-        v = self._dist.reshape(self.shape)
+        v = self._dist2.reshape(self.shape)
         v.flags.writeable = False
         return v
 
@@ -325,7 +365,7 @@ class Propagation:
         >>> round(d, 1), pixel  # exact: sqrt(29² + 39²) = 48.6 (a first-order scheme)
         (49.1, (29, 39))
         """
-        d = np.where(np.isfinite(self._dist), self._dist, -np.inf)
+        d = np.where(np.isfinite(self._dist2), self._dist2, -np.inf)
         p = int(np.argmax(d))
         return float(d[p]), tuple(int(v) for v in np.unravel_index(p, self.shape))
 
@@ -351,7 +391,7 @@ class Propagation:
         out = np.empty(self.shape + (2,))
         K.upwind_flow(
             *self.shape,
-            self._dist,
+            self._dist2,
             self._state,
             st.offsets,
             st.ostride,
@@ -391,8 +431,10 @@ class Propagation:
             "_seed_h",
             "_seed_r2",
             "_seed_ball",
+            "_done",
         ):
             setattr(new, name, getattr(self, name).copy())
+        new._dist2 = new._dist if self.order == 1 else self._dist2.copy()
         new._history = list(self._history)
         return new
 
@@ -443,8 +485,12 @@ class Propagation:
             return self._all_inside
         return self.domain.ravel()
 
-    def _march(self, pix, val, lab, log: bool, stop_value: float = np.inf):
-        """Run the kernel, growing the heap and the log when it asks for room."""
+    def _march(self, pix, val, lab, log: bool, stop_value: float = np.inf, rec=_EMPTY_I64):
+        """Run the kernel, growing the heap and the log when it asks for room.
+
+        Returns the log of a logged run, else the number of pixels accepted
+        (written in order to ``rec`` when it is not empty).
+        """
         st = self._stencil
         n_extra = pix.shape[0]
         if self._hk.shape[0] < n_extra + 64:
@@ -452,10 +498,10 @@ class Propagation:
         cap = max(256, 2 * n_extra)
         li, ld, lv = np.empty(cap, np.int64), np.empty(cap), np.empty(cap)
         ll, ls = np.empty(cap, np.int32), np.empty(cap, np.uint8)
-        hsize, nlog = 0, 0
+        hsize, nlog, nrec = 0, 0, 0
         seed_r2 = self._seed_r2 if self.factoring > 0 else np.zeros(self.n_seeds)
         while True:
-            code, hsize, nlog, _ = K.march(
+            code, hsize, nlog, npop = K.march(
                 *self.shape,
                 self._dist,
                 self._vdist,
@@ -489,7 +535,10 @@ class Propagation:
                 self._seed_h,
                 self.spacing,
                 seed_r2,
+                rec,
+                nrec,
             )
+            nrec += npop
             pix, val, lab = pix[:0], val[:0], lab[:0]  # resumed runs start nothing new
             if code == K.HEAP_FULL:
                 self._grow_heap(2 * self._hk.shape[0])
@@ -502,7 +551,7 @@ class Propagation:
         if code == K.STOPPED:
             K.clear_heap(self._hv, hsize, self._pos)
         if not log:
-            return None
+            return nrec
         K.clear_logged(self._state, li, nlog)
         return tuple(a[:nlog].copy() for a in (li, ld, lv, ll, ls))
 
@@ -534,8 +583,66 @@ class Propagation:
                 for (si, sj), h in zip(pts, hs, strict=True)
             ]
             self._seed_r2 = np.square(np.array(radii, dtype=np.float64))
-        self._march(pix, val, lab, log=False, stop_value=stop_value)
+        if self.order == 1:
+            self._march(pix, val, lab, log=False, stop_value=stop_value)
+        else:
+            rec = np.empty(self._dist.shape[0], dtype=np.int64)
+            nrec = self._march(pix, val, lab, log=False, stop_value=stop_value, rec=rec)
+            # Pixels left in the front (stop_value) keep their tentative value.
+            self._dist2[:] = self._dist
+            O2.update_pixels(rec[:nrec], *self.shape, self._dist, self._dist2, *self._order2_args())
         self._last_changed = _EMPTY_I64
+
+    def _order2_args(self) -> tuple:
+        """The arguments the second-order kernels take after ``(dist1, dist2)``."""
+        st = self._stencil
+        seed_r2 = self._seed_r2 if self.factoring > 0 else np.zeros(self.n_seeds)
+        return (
+            self._lab,
+            self._state,
+            st.offsets,
+            st.ostride,
+            st.weights,
+            st.wstride,
+            st.blocked,
+            st.bstride,
+            st.order2_mask,
+            ORDER2_TAU,
+            self._seeds,
+            self._seed_h,
+            self.spacing,
+            seed_r2,
+        )
+
+    def _resweep(self, changed: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Second-order values after a local update; returns their log ``(idx, old)``."""
+        st = self._stencil
+        cap = max(256, 4 * changed.shape[0])
+        while True:
+            if self._done.shape[0] < cap:
+                self._done = np.empty(cap, dtype=np.int64)
+            if self._hk.shape[0] < cap:
+                self._grow_heap(cap)
+            li, lv = np.empty(cap, np.int64), np.empty(cap)
+            nlog, ok = O2.resweep(
+                changed,
+                *self.shape,
+                self._dist,
+                self._dist2,
+                *self._order2_args(),
+                st.rptr,
+                st.rent,
+                st.shared,
+                self._hk,
+                self._hv,
+                self._pos,
+                self._done,
+                li,
+                lv,
+            )
+            if ok:
+                return li[:nlog].copy(), lv[:nlog].copy()
+            cap *= 2
 
     def add_seed(self, point, *, keep_undo: bool = True) -> int:
         """Insert a seed and update the distance map locally (paper §2).
@@ -582,7 +689,7 @@ class Propagation:
             # scheme that several seeds use: redo the first seed plainly (once,
             # O(grid)), keeping the factorised state for undo.
             snapshot = tuple(a.copy() for a in (self._dist, self._vdist, self._lab, self._state))
-            snapshot += (self.factoring,)
+            snapshot += (self.factoring, None if self.order == 1 else self._dist2.copy())
             self._dist.fill(np.inf)
             self._vdist.fill(np.inf)
             self._lab.fill(-1)
@@ -595,14 +702,19 @@ class Propagation:
         self._seed_ball = np.concatenate([self._seed_ball, balls])
         log = self._march(pix, val, lab, log=True)
         self._last_changed = log[0]
+        if self.order == 2:
+            log2 = self._resweep(log[0])
+            self._last_changed = np.union1d(log[0], log2[0])
+        else:
+            log2 = None
+        log = log + (log2, snapshot)
         if snapshot is not None:
-            log = log + (snapshot,)
             self._last_changed = np.arange(self._dist.shape[0])
         if keep_undo:
             self._history.append(log)
         else:
             self._history.clear()
-        return int(log[0].shape[0])
+        return int(self._last_changed.shape[0])
 
     def undo(self) -> None:
         """Revert the last :meth:`add_seed` exactly (bit for bit).
@@ -627,15 +739,19 @@ class Propagation:
         if not self._history:
             raise RuntimeError("nothing to undo: no add_seed(keep_undo=True) since the last march")
         entry = self._history.pop()
-        li, ld, lv, ll, ls = entry[:5]
+        li, ld, lv, ll, ls, log2, snapshot = entry
+        if log2 is not None:
+            self._dist2[log2[0][::-1]] = log2[1][::-1]
         K.restore(self._dist, self._vdist, self._lab, self._state, li, ld, lv, ll, ls)
         self._seeds = self._seeds[:-1].copy()
         self._seed_h = self._seed_h[:-1].copy()
         self._seed_ball = self._seed_ball[:-1].copy()
         self._last_changed = li
-        if len(entry) == 6:  # back to the factorised single-seed state
-            d, v, lab, st, self.factoring = entry[5]
+        if snapshot is not None:  # back to the factorised single-seed state
+            d, v, lab, st, self.factoring, d2 = snapshot
             self._dist[:], self._vdist[:], self._lab[:], self._state[:] = d, v, lab, st
+            if d2 is not None:
+                self._dist2[:] = d2
             self._last_changed = np.arange(self._dist.shape[0])
 
 
@@ -647,6 +763,7 @@ def fast_marching(
     spacing: float = 1.0,
     factoring: float | None = None,
     stop_value: float | None = None,
+    order: int | None = None,
 ) -> Propagation:
     """Geodesic distance map and Voronoi labels of ``seeds`` under a Riemannian metric.
 
@@ -690,6 +807,14 @@ def fast_marching(
         Stop the front at this distance (for pictures of the propagation);
         pixels beyond keep ``inf`` or a tentative value. A number >= 0
         (``inf``, like None, does not stop).
+    order : {1, 2}, optional
+        Order of the scheme (default :data:`DEFAULT_ORDER`). Order 1 is the
+        monotone Selling scheme; order 2 sweeps second-order one-sided
+        differences along the offsets in the causal order that order 1 found,
+        where the solution is smooth (first order near seeds, Voronoi edges
+        and walls), and costs about 1.3x the time. On a smooth varying metric
+        its error falls like ``h²`` instead of ``h`` (docs/design.md, "Second
+        order"). The labels are order 1's in both cases.
 
     Returns
     -------
@@ -739,6 +864,9 @@ def fast_marching(
     stop = np.inf
     if stop_value is not None:
         stop = positive_number(stop_value, "stop_value", allow_zero=True, allow_inf=True)
-    prop = Propagation(metric, dom, h, get_stencil(metric, dom, h), factoring)
+    order = DEFAULT_ORDER if order is None else order
+    if isinstance(order, bool) or order not in (1, 2):
+        raise ValueError(f"order must be 1 or 2, got {order!r}")
+    prop = Propagation(metric, dom, h, get_stencil(metric, dom, h), factoring, int(order))
     prop._run_full(pts, stop)
     return prop

@@ -143,7 +143,11 @@ class _Mesher:
         o = self.opt
         pts, info = self.bnd.initial_seeds(o.target, o.max_points, o.boundary_tol)
         fm_pts = marchable_points(self.dom.mask, np.array(pts))
-        self.prop = fast_marching(self.metric, fm_pts, domain=self.dom.mask, spacing=self.h)
+        # Order 1: the refinement decides from labels and Voronoi vertices, and
+        # its cost is in thousands of local updates (docs/design.md, "Second order").
+        self.prop = fast_marching(
+            self.metric, fm_pts, domain=self.dom.mask, spacing=self.h, order=1
+        )
         if len(pts) > len(self._pts):
             self._pts = np.zeros((len(pts) + 16, 2))
         for idx, (p, (k, s)) in enumerate(zip(pts, info, strict=True)):

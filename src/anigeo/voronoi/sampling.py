@@ -297,7 +297,9 @@ def farthest_point_sampling(
             f"count={count} is more than the {n_pixels} pixels of the domain: seeds must "
             "lie in distinct pixels (the grid cannot resolve two seeds in one pixel)"
         )
-    prop = fast_marching(metric, pts, domain=dom, spacing=spacing)
+    # Order 1: farthest point sampling is a chain of local updates, and its
+    # monotone scheme keeps each update's region the new cell.
+    prop = fast_marching(metric, pts, domain=dom, spacing=spacing, order=1)
 
     from tqdm import tqdm
 
