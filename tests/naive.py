@@ -345,7 +345,7 @@ def voronoi_labels(H, seeds, *, mask=None, spacing: float = 1.0):
     return labels, gap
 
 
-def second_order(H, seeds, U1, labels, *, mask=None, spacing: float = 1.0, tau: float = 0.3):
+def second_order(H, seeds, U1, labels, *, mask=None, spacing: float = 1.0, tau: float = 0.5):
     """The second-order pass, written plainly, on a given first-order result.
 
     ``U1`` and ``labels`` are the library's order-1 distance map and labels

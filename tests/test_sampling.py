@@ -23,11 +23,11 @@ def test_matches_brute_force():
     prop = farthest_point_sampling(metric, 25, start=(10.0, 10.0))
     seeds = [np.array([10.0, 10.0])]
     for _ in range(24):
-        full = fast_marching(metric, np.array(seeds))
+        full = fast_marching(metric, np.array(seeds), order=1)
         d = np.where(np.isfinite(full.distance), full.distance, -np.inf)
         seeds.append(np.array(np.unravel_index(np.argmax(d), d.shape), float))
     assert np.array_equal(prop.seeds, np.array(seeds))
-    full = fast_marching(metric, prop.seeds)
+    full = fast_marching(metric, prop.seeds, order=1)
     np.testing.assert_allclose(prop.distance, full.distance, rtol=1e-12, atol=1e-12)
     # labels may differ only where two seeds tie (equal distances)
     assert (prop.labels != full.labels).mean() < 0.005
@@ -40,7 +40,9 @@ def test_count_and_decreasing_radius():
     assert prop.n_seeds == 40
     assert len(np.unique(prop.seeds, axis=0)) == 40
     assert not prop.can_undo  # keep_undo=False: no history kept
-    radii = [fast_marching(metric, prop.seeds[:k]).max_distance()[0] for k in (5, 10, 20, 40)]
+    radii = [
+        fast_marching(metric, prop.seeds[:k], order=1).max_distance()[0] for k in (5, 10, 20, 40)
+    ]
     assert all(a > b for a, b in zip(radii, radii[1:], strict=False))
 
 
@@ -49,7 +51,7 @@ def test_max_distance_stop():
     metric = _metric(n, 2)
     prop = farthest_point_sampling(metric, max_distance=12.0)
     assert prop.max_distance()[0] <= 12.0
-    before = fast_marching(metric, prop.seeds[:-1]).max_distance()[0]
+    before = fast_marching(metric, prop.seeds[:-1], order=1).max_distance()[0]
     assert before > 12.0
     capped = farthest_point_sampling(metric, 5, max_distance=12.0)
     assert capped.n_seeds == 5
@@ -66,7 +68,7 @@ def test_vertex_candidates():
     assert dom[near[:, 0], near[:, 1]].all()
     d = voronoi_diagram(prop)
     assert d.isolated_seeds().size == 0
-    u = fast_marching(metric, prop.seeds, domain=dom).max_distance()[0]
+    u = fast_marching(metric, prop.seeds, domain=dom, order=1).max_distance()[0]
     ref = farthest_point_sampling(metric, 30, domain=dom).max_distance()[0]
     assert u < 1.2 * ref
 

@@ -146,9 +146,9 @@ def geodesic(prop, point, *, seed: int | None = None, flow=None, step: float = 0
     >>> inside = ndimage.map_coordinates(domain * 1.0, path.T, order=1)  # bilinear mask
     >>> bool(path[:, 1].max() > 29.5), bool(inside.min() >= 0.5)
     (True, True)
-    >>> # two straight legs of sqrt(20² + 10²); the first-order distance is a little above
+    >>> # two straight legs of sqrt(20² + 10²) around the wall's end: 44.72
     >>> round(anigeo.path_length(metric, path), 2), round(float(prop.distance[30, 10]), 1)
-    (44.72, 45.8)
+    (44.72, 44.9)
     """
     # Duck-typed like voronoi_diagram (the tests pass exact maps): name what is missing.
     need = ("shape", "domain", "labels", "distance", "seeds", "n_seeds", "metric", "spacing")

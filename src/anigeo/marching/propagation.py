@@ -11,16 +11,13 @@ marching", has a subsection per device used here.
 
 from __future__ import annotations
 
-import weakref
-from dataclasses import dataclass
-
 import numpy as np
 
 from .._validate import domain_mask, grid_points, grid_spacing, instance, positive_number
 from ..metric import Metric
 from . import _kernels as K
 from . import _order2_kernels as O2
-from . import _stencil_kernels as SK
+from .stencil import Stencil, clear_stencil_cache, get_stencil  # noqa: F401  (re-exported)
 
 __all__ = [
     "fast_marching",
@@ -59,157 +56,10 @@ FACTORING_METRIC_TOL = float(np.log(1.5))
 #: difference of ``U`` there is at most this fraction of the first (the
 #: solution is smooth at the stencil's scale); first order elsewhere: near the
 #: seed, at Voronoi edges and behind walls (docs/design.md, "Second order").
-ORDER2_TAU = 0.3
+ORDER2_TAU = 0.5
 
 #: Order of the scheme when :func:`fast_marching` is not told.
 DEFAULT_ORDER = 2
-
-
-# --------------------------------------------------------------------------- stencil
-@dataclass(eq=False)
-class Stencil:
-    """Selling stencils of a metric on a domain, with the reverse-neighbour table.
-
-    Built once per (metric, domain, spacing) and shared by every propagation on
-    them. When all pixels share the same offsets (isotropic and constant
-    metrics) a single stencil is stored and the reverse table is that stencil;
-    otherwise 18 bytes per pixel for the stencils and about 4 + 2·6 bytes per
-    pixel for the reverse table.
-    """
-
-    shape: tuple[int, int]
-    spacing: float
-    offsets: np.ndarray  # int8 (n or 1, 3, 2)
-    weights: np.ndarray  # float32 (n or 1, 3), rho_k / h^2
-    state0: np.ndarray  # uint8 (n,), FAR / OUTSIDE, FALLBACK and NEARFB bits
-    rptr: np.ndarray  # int32 (n + 1,), or (1,) when shared
-    rent: np.ndarray  # int8 (nnz, 2); the 6 common entries when shared
-    shared: bool
-    blocked: np.ndarray  # uint8 (n,) offsets crossing a wall, bit 2k + s; (1,) zero if none
-
-    @property
-    def bstride(self) -> int:
-        return 0 if self.blocked.shape[0] == 1 else 1
-
-    @property
-    def ostride(self) -> int:
-        return 0 if self.offsets.shape[0] == 1 else 1
-
-    @property
-    def wstride(self) -> int:
-        return 0 if self.weights.shape[0] == 1 else 1
-
-    @classmethod
-    def build(cls, metric: Metric, domain: np.ndarray | None, spacing: float) -> Stencil:
-        n0, n1 = metric.shape
-        n = n0 * n1
-        offsets = np.empty((n, 3, 2), dtype=np.int8)
-        # float32 weights: a 6e-8 relative change of the metric, far below the
-        # scheme's error, for 12 bytes per pixel less.
-        weights = np.empty((n, 3), dtype=np.float32)
-        status = np.empty(n, dtype=np.int8)
-        SK.build_stencils(
-            metric.h00.ravel(),
-            metric.h01.ravel(),
-            metric.h11.ravel(),
-            spacing,
-            offsets,
-            weights,
-            status,
-        )
-        bad = np.flatnonzero(status)
-        if bad.size:
-            idx = tuple(int(v) for v in np.unravel_index(bad[0], metric.shape))
-            why = (
-                "is too anisotropic for the Selling stencil (offsets longer than 127 px)"
-                if status[bad[0]] == 1
-                else "is too badly conditioned: its Selling decomposition misses H⁻¹"
-            )
-            raise ValueError(f"metric at pixel {idx} {why}")
-        shared = bool(SK.all_offsets_equal(offsets))
-        if shared:
-            offsets = offsets[:1].copy()
-            if (weights == weights[0]).all():
-                weights = weights[:1].copy()
-        inside = np.ones(n, dtype=bool) if domain is None else domain.ravel()
-        blocked = np.empty(n, np.uint8)
-        st = cls(
-            (n0, n1), spacing, offsets, weights, np.empty(n, np.uint8), None, None, shared, blocked
-        )
-        nblocked = SK.init_state(
-            n0, n1, inside, offsets, st.ostride, weights, st.wstride, st.state0, blocked
-        )
-        if nblocked == 0:
-            st.blocked = np.zeros(1, np.uint8)
-        if shared:
-            # The common stencil is symmetric, so it is its own reverse.
-            o = offsets[0].astype(np.int64)
-            st.rent = np.concatenate([o, -o]).astype(np.int8)
-            st.rptr = np.zeros(1, dtype=np.int32)
-        else:
-            if 6 * n >= 2**31:
-                raise ValueError(f"grid {metric.shape} is too large for the reverse table")
-            st.rptr, st.rent = SK.build_reverse(
-                n0, n1, st.offsets, st.weights, st.state0, st.blocked, st.bstride
-            )
-        return st
-
-    @property
-    def reach(self) -> float:
-        """Length in pixels of the longest stencil offset (computed once)."""
-        if not hasattr(self, "_reach"):
-            o = self.offsets.astype(np.float64)
-            self._reach = float(np.sqrt((o * o).sum(axis=-1).max()))
-        return self._reach
-
-    @property
-    def order2_mask(self) -> np.ndarray:
-        """uint8 (n,): the second-order terms each pixel may use (built on first use)."""
-        if not hasattr(self, "_order2_mask"):
-            n0, n1 = self.shape
-            mask = np.empty(n0 * n1, np.uint8)
-            O2.second_order_mask(
-                n0,
-                n1,
-                self.offsets,
-                self.ostride,
-                self.weights,
-                self.wstride,
-                self.state0,
-                self.blocked,
-                self.bstride,
-                mask,
-            )
-            self._order2_mask = mask
-        return self._order2_mask
-
-    @property
-    def nbytes(self) -> int:
-        return sum(
-            a.nbytes
-            for a in (self.offsets, self.weights, self.state0, self.rptr, self.rent, self.blocked)
-        )
-
-
-_STENCIL_CACHE: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
-
-
-def get_stencil(metric: Metric, domain: np.ndarray | None, spacing: float) -> Stencil:
-    """The cached :class:`Stencil` of ``(metric, domain, spacing)``, built on first use."""
-    key = (spacing, None if domain is None else hash(np.packbits(domain).tobytes()))
-    per_metric = _STENCIL_CACHE.setdefault(metric, {})
-    st = per_metric.get(key)
-    if st is None:
-        st = Stencil.build(metric, domain, spacing)
-        if len(per_metric) >= 2:  # bound memory: keep the two latest domains
-            per_metric.pop(next(iter(per_metric)))
-        per_metric[key] = st
-    return st
-
-
-def clear_stencil_cache() -> None:
-    """Forget every cached stencil (benchmarks use it to time stencil construction)."""
-    _STENCIL_CACHE.clear()
 
 
 # --------------------------------------------------------------------------- propagation
@@ -362,8 +212,8 @@ class Propagation:
         >>> import anigeo
         >>> prop = anigeo.fast_marching(anigeo.Metric.constant(np.eye(2), (30, 40)), [0, 0])
         >>> d, pixel = prop.max_distance()
-        >>> round(d, 1), pixel  # exact: sqrt(29² + 39²) = 48.6 (a first-order scheme)
-        (49.1, (29, 39))
+        >>> round(d, 1), pixel  # exact: sqrt(29² + 39²) = 48.60 (order 1 gives 49.1)
+        (48.6, (29, 39))
         """
         d = np.where(np.isfinite(self._dist2), self._dist2, -np.inf)
         p = int(np.argmax(d))
