@@ -37,6 +37,8 @@ from ._scheme import (  # noqa: F401  (re-exported: the stencil builder and geod
     _root,
     _sift_up,
     clear_heap,
+    edge_length,
+    edge_tensor,
 )
 
 
@@ -361,16 +363,7 @@ def march(
                 # Short 8-neighbour edges where the long stencil leaves the domain:
                 # U(q) + |y - q|_H(y) bounds the distance from above, so the minimum
                 # keeps the scheme monotone and reaches every connected pixel.
-                d00 = 0.0
-                d01 = 0.0
-                d11 = 0.0
-                for k in range(3):
-                    v0 = offsets[yo, k, 0]
-                    v1 = offsets[yo, k, 1]
-                    d00 += weights[yw, k] * v0 * v0
-                    d01 += weights[yw, k] * v0 * v1
-                    d11 += weights[yw, k] * v1 * v1
-                det = d00 * d11 - d01 * d01
+                d00, d01, d11, det = edge_tensor(offsets, yo, weights, yw)
                 for tt in range(8):
                     ei = _NB8[tt, 0]
                     ej = _NB8[tt, 1]
@@ -381,9 +374,7 @@ def march(
                     q = qi * n1 + qj
                     if (state[q] & STATUS) != ACCEPTED:
                         continue
-                    c8 = dist[q] + np.sqrt(
-                        (d11 * ei * ei - 2.0 * d01 * ei * ej + d00 * ej * ej) / det
-                    )
+                    c8 = dist[q] + edge_length(d00, d01, d11, det, ei, ej)
                     if c8 < cand:
                         cand = c8
                         vcand = c8

@@ -32,6 +32,8 @@ from ._scheme import (
     _pop_root,
     _root,
     _sift_up,
+    edge_length,
+    edge_tensor,
 )
 
 
@@ -260,16 +262,7 @@ def update_pixels(
         if sy & FALLBACK:
             # The march's 8-neighbour edges, read from U2: where the long stencil
             # leaves the domain they may be the only upwind neighbours.
-            e00 = 0.0
-            e01 = 0.0
-            e11 = 0.0
-            for k in range(3):
-                o0 = offsets[yo, k, 0]
-                o1 = offsets[yo, k, 1]
-                e00 += weights[yw, k] * o0 * o0
-                e01 += weights[yw, k] * o0 * o1
-                e11 += weights[yw, k] * o1 * o1
-            det = e00 * e11 - e01 * e01
+            d00, d01, d11, det = edge_tensor(offsets, yo, weights, yw)
             for tt in range(8):
                 ei = _NB8[tt, 0]
                 ej = _NB8[tt, 1]
@@ -280,7 +273,7 @@ def update_pixels(
                 q = qi * n1 + qj
                 if (state[q] & STATUS) == OUTSIDE or not (dist1[q] < u1y):
                     continue
-                c8 = dist2[q] + np.sqrt((e11 * ei * ei - 2.0 * e01 * ei * ej + e00 * ej * ej) / det)
+                c8 = dist2[q] + edge_length(d00, d01, d11, det, ei, ej)
                 if c8 < val:
                     val = c8
         dist2[y] = max(val, 0.0) if val < np.inf else u1y

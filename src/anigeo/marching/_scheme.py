@@ -134,3 +134,29 @@ def _root(m0, w0, m1, w1, m2, w2):
             c += w2 * m2 * m2
             val = (b + np.sqrt(max(b * b - a * c, 0.0))) / a
     return val
+
+
+# --------------------------------------------------------------------------- fallback edges
+@njit(cache=True, inline="always", error_model="numpy")
+def edge_tensor(offsets, yo, weights, yw):
+    """``(d00, d01, d11, det)`` of ``D/h² = Σ w_k v_k v_kᵀ`` rebuilt from the stencil at ``y``.
+
+    The 8-neighbour fallback edge ``e`` then costs ``sqrt(eᵀ (D/h²)⁻¹ e)`` =
+    ``h |e|_H`` (:func:`edge_length`). Called for FALLBACK pixels only.
+    """
+    d00 = 0.0
+    d01 = 0.0
+    d11 = 0.0
+    for k in range(3):
+        v0 = offsets[yo, k, 0]
+        v1 = offsets[yo, k, 1]
+        d00 += weights[yw, k] * v0 * v0
+        d01 += weights[yw, k] * v0 * v1
+        d11 += weights[yw, k] * v1 * v1
+    return d00, d01, d11, d00 * d11 - d01 * d01
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def edge_length(d00, d01, d11, det, ei, ej):
+    """Length of the edge ``(ei, ej)`` in the tensor of :func:`edge_tensor` (the adjugate)."""
+    return np.sqrt((d11 * ei * ei - 2.0 * d01 * ei * ej + d00 * ej * ej) / det)

@@ -239,18 +239,7 @@ class Propagation:
         """
         st = self._stencil
         out = np.empty(self.shape + (2,))
-        K.upwind_flow(
-            *self.shape,
-            self._dist2,
-            self._state,
-            st.offsets,
-            st.ostride,
-            st.weights,
-            st.wstride,
-            st.blocked,
-            st.bstride,
-            out,
-        )
+        K.upwind_flow(*self.shape, self._dist2, self._state, *st.kernel_args, out)
         return out
 
     def copy(self) -> Propagation:
@@ -450,12 +439,7 @@ class Propagation:
         return (
             self._lab,
             self._state,
-            st.offsets,
-            st.ostride,
-            st.weights,
-            st.wstride,
-            st.blocked,
-            st.bstride,
+            *st.kernel_args,
             st.order2_mask,
             ORDER2_TAU,
             self._seeds,

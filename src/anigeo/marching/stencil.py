@@ -111,6 +111,18 @@ class Stencil:
         return st
 
     @property
+    def kernel_args(self) -> tuple:
+        """``(offsets, ostride, weights, wstride, blocked, bstride)``, as the kernels take them."""
+        return (
+            self.offsets,
+            self.ostride,
+            self.weights,
+            self.wstride,
+            self.blocked,
+            self.bstride,
+        )
+
+    @property
     def reach(self) -> float:
         """Length in pixels of the longest stencil offset (computed once)."""
         if not hasattr(self, "_reach"):
