@@ -32,10 +32,12 @@ RANK = {
     "meshing": 5,
     "plot": 6,
     "demos": 7,
-    "cli": 8,
+    "tasks": 8,
+    "batch": 9,
+    "cli": 10,
     # The facade anigeo/__init__.py imports anything below cli; sharing cli's
     # rank, neither may import the other.
-    "": 8,
+    "": 10,
 }
 
 #: Modules every package may import, private names included: the shared base.

@@ -6,31 +6,9 @@ import sys
 from pathlib import Path
 
 import click
-import numpy as np
 
-from ..io import OutputSet, load_image, load_metric, parse_point, read_points_csv
-from ..marching.propagation import fast_marching
-from ..metric import Metric, isotropic_image_metric
-
-
-def load_metric_input(path: str, epsilon: float, invert: bool) -> Metric:
-    """A ``.npz`` metric, or an image turned into the isotropic cost metric."""
-    if Path(path).suffix.lower() == ".npz":
-        return load_metric(path)
-    if epsilon <= 0:
-        raise ValueError(f"--epsilon must be > 0, got {epsilon}")
-    # W = epsilon + f, with f the gray image rescaled to [0, 1] (1 - f with --invert).
-    kind = "bright" if invert else "dark"
-    return isotropic_image_metric(load_image(path, as_gray=True), floor=epsilon, kind=kind)
-
-
-def gather_seeds(seed: tuple[str, ...], seeds_file: str | None) -> np.ndarray:
-    pts = [parse_point(s, "--seed") for s in seed]
-    if seeds_file:
-        pts.extend(map(tuple, read_points_csv(seeds_file, "--seeds")))
-    if not pts:
-        raise ValueError("give at least one seed with --seed i,j or --seeds FILE.csv")
-    return np.array(pts, dtype=float)
+from ..io import OutputSet
+from ..tasks import run_distance
 
 
 def show_progress() -> bool:
@@ -57,7 +35,7 @@ def metric_input_options(fn):
             click.option(
                 "--floor",
                 "--epsilon",
-                "epsilon",
+                "floor",
                 default=0.01,
                 show_default=True,
                 help="For an image input: W = floor + gray level (--epsilon: old name).",
@@ -70,7 +48,7 @@ def metric_input_options(fn):
             ),
             click.option(
                 "--domain",
-                "domain_path",
+                "domain",
                 type=click.Path(),
                 help="Mask image (nonzero = inside) restricting the propagation.",
             ),
@@ -78,17 +56,6 @@ def metric_input_options(fn):
     ):
         fn = opt(fn)
     return fn
-
-
-def load_metric_and_domain(path: str, epsilon: float, invert: bool, domain_path: str | None):
-    """The metric of ``path`` and the optional mask of ``domain_path`` (nonzero = inside)."""
-    metric = load_metric_input(path, epsilon, invert)
-    domain = None
-    if domain_path:
-        domain = load_image(domain_path, as_gray=True) > 0.5
-        if domain.shape != metric.shape:
-            raise ValueError(f"--domain has shape {domain.shape}, the metric {metric.shape}")
-    return metric, domain
 
 
 @click.command("distance")
@@ -107,40 +74,29 @@ def load_metric_and_domain(path: str, epsilon: float, invert: bool, domain_path:
 )
 @metric_input_options
 @overwrite_option
-def distance_cmd(
-    input_path, seed, seeds_file, out, epsilon, invert, spacing, domain_path, overwrite
-):
+def distance_cmd(input_path, out, overwrite, **options):
     """Geodesic distance map and Voronoi labels from seeds.
 
-    INPUT is a gray image (turned into the isotropic metric W = epsilon + f)
+    INPUT is a gray image (turned into the isotropic metric W = floor + f)
     or a metric saved as .npz (keys H, or H00, H01, H11).
     """
-    from ..plot import distance as plot_distance
-    from ..plot import save_figure
-
     out = Path(out)
-    names = ("distance.npy", "labels.npy", "distance.png")
-    outs = OutputSet(
-        [out / n for n in names],
-        inputs=[input_path, seeds_file, domain_path],
+    names = {"distance": "distance.npy", "labels": "labels.npy", "picture": "distance.png"}
+    result = run_distance(
+        input_path,
+        {role: out / name for role, name in names.items()},
         overwrite=overwrite,
+        progress=show_progress(),
+        **options,
     )
-    with outs:
-        metric, domain = load_metric_and_domain(input_path, epsilon, invert, domain_path)
-        seeds = gather_seeds(seed, seeds_file)
-        prop = fast_marching(metric, seeds, domain=domain, spacing=spacing)
-        np.save(outs.path(out / "distance.npy"), prop.distance)
-        np.save(outs.path(out / "labels.npy"), prop.labels)
-        from ..plot import subplots
+    echo_result(result)
 
-        fig, ax = subplots(figsize=(6, 6))
-        plot_distance(prop, ax, levels=12, title=f"geodesic distance, {prop.n_seeds} seeds")
-        save_figure(fig, outs.path(out / "distance.png"))
-    finite = np.isfinite(prop.distance)
-    click.echo(
-        f"wrote {out}/distance.npy, labels.npy, distance.png "
-        f"(max distance {prop.distance[finite].max():.4g}, {int((~finite).sum())} pixels unreached)"
-    )
+
+def echo_result(result) -> None:
+    """A task's line on stdout, its warnings after it on stderr."""
+    click.echo(result.message)
+    for w in result.warnings:
+        click.echo(f"warning: {w}", err=True)
 
 
 @click.command("demo")

@@ -2,14 +2,12 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import click
-import numpy as np
 
-from ..io import OutputSet, load_image, load_metric, read_points_csv
-from .core import overwrite_option
+from ..tasks import run_group
+from .core import echo_result, overwrite_option, show_progress
 
 
 @click.command("group")
@@ -46,7 +44,7 @@ from .core import overwrite_option
 @click.option(
     "--iso-floor",
     "--epsilon",
-    "epsilon",
+    "iso_floor",
     default=0.05,
     show_default=True,
     help="Cost floor of the isotropic metric (--epsilon: old name).",
@@ -66,103 +64,23 @@ from .core import overwrite_option
 )
 @click.option("--invert", is_flag=True, help="--auto: fragments are dark on a bright background.")
 @overwrite_option
-def group_cmd(
-    image_path,
-    points_file,
-    auto,
-    metric,
-    out,
-    sigma,
-    sigma_grad,
-    eps,
-    eta,
-    epsilon,
-    threshold,
-    stop_ratio,
-    invert,
-    overwrite,
-):
+def group_cmd(image_path, out, overwrite, **options):
     """Link points into non-crossing open or closed curves along the image's fragments.
 
     IMAGE is a gray image of sparse, broken curves. The points come from
     --points FILE (columns i,j, row,col or x,y, in pixels) or, with --auto, from the end
     points of the image's fragments.
     """
-    from ..grouping.grouping import fragment_endpoints, group
-    from ..plot import save_figure
-    from ..plot.grouping import grouping_overlay, grouping_svg
-
-    if bool(points_file) == bool(auto):
-        raise ValueError("give exactly one of --points FILE or --auto")
     out = Path(out)
-    is_npz = metric.lower().endswith(".npz")
-    outs = OutputSet(
-        [out / name for name in ("curves.svg", "curves.json", "overlay.png")],
-        inputs=[image_path, points_file, metric if is_npz else None],
+    names = {"svg": "curves.svg", "curves": "curves.json", "picture": "overlay.png"}
+    result = run_group(
+        image_path,
+        {role: out / name for role, name in names.items()},
         overwrite=overwrite,
+        progress=show_progress(),
+        **options,
     )
-    with outs:
-        img = load_image(image_path, as_gray=True)
-        if auto:
-            pts = fragment_endpoints(img, threshold=threshold, invert=invert)
-            if pts.shape[0] < 2:
-                raise ValueError(
-                    f"--auto found {pts.shape[0]} fragment end point(s) in {image_path!r}; "
-                    "need two (try --threshold or --invert, or give --points)"
-                )
-        else:
-            pts = read_points_csv(points_file, "--points")
-        if is_npz:
-            metric_arg = load_metric(metric)
-            if metric_arg.shape != img.shape:
-                raise ValueError(f"--metric has shape {metric_arg.shape}, the image {img.shape}")
-        elif metric in ("anisotropic", "isotropic", "euclidean"):
-            metric_arg = metric
-        else:
-            raise ValueError(
-                f"--metric must be anisotropic, isotropic, euclidean or a .npz file, got {metric!r}"
-            )
-        g = group(
-            img,
-            pts,
-            metric=metric_arg,
-            sigma=sigma,
-            sigma_grad=sigma_grad,
-            eps=eps,
-            eta=eta,
-            iso_floor=epsilon,
-            stop_ratio=stop_ratio,
-        )
-
-        outs.path(out / "curves.svg").write_text(grouping_svg(g, img.shape))
-        data = g.to_dict()
-        data["image"] = str(image_path)
-        data["shape"] = list(img.shape)
-        data["parameters"] = {
-            "sigma": sigma,
-            "sigma_grad": sigma_grad,
-            "eps": eps,
-            "eta": eta,
-            "epsilon": epsilon,
-            "stop_ratio": stop_ratio,
-        }
-        outs.path(out / "curves.json").write_text(json.dumps(data, indent=1))
-        from ..plot import subplots
-
-        fig, ax = subplots(figsize=(7, 7 * img.shape[0] / max(img.shape[1], 1)))
-        n_closed = sum(c.closed for c in g.curves)
-        grouping_overlay(
-            g,
-            ax,
-            image=img,
-            title=f"{g.method}: {len(g.curves)} curves ({n_closed} closed), {g.n_points} points",
-        )
-        save_figure(fig, outs.path(out / "overlay.png"))
-    iso = int(np.asarray(g.isolated).size)
-    click.echo(
-        f"wrote {out}/curves.svg, curves.json, overlay.png: {len(g.curves)} curves "
-        f"({n_closed} closed) from {g.n_points} points, {iso} isolated"
-    )
+    echo_result(result)
 
 
 COMMANDS = [group_cmd]
