@@ -436,6 +436,7 @@ def group(
     spacing: float = 1.0,
     stop_ratio: float | None = None,
     paths: bool = True,
+    on_step=None,
 ) -> Grouping:
     """Group points into non-intersecting open or closed curves (paper Table 1).
 
@@ -481,6 +482,9 @@ def group(
     paths : bool
         Extract each kept edge's geodesic path (needed for the curves'
         polylines; False leaves the polylines as straight point chains).
+    on_step : callable, optional
+        Called with the name of each step as it starts (``"metric"``,
+        ``"marching"``, ``"paths"``), e.g. to show progress.
 
     Returns
     -------
@@ -539,6 +543,7 @@ def group(
     if stop_ratio is not None and not (_is_number(stop_ratio) and stop_ratio > 0):
         raise ValueError(f"stop_ratio must be a positive number or None, got {stop_ratio!r}")
 
+    step = on_step or (lambda name: None)
     prop = None
     edge_paths: dict = {}
     if method == "euclidean":
@@ -546,7 +551,9 @@ def group(
         clen = clen * float(spacing)
     else:
         if H is None:
+            step("metric")
             H = _build_metric(img, method, sigma, sigma_grad, eps, eta, iso_floor, iso_kind)
+        step("marching")
         prop = fast_marching(H, pts, spacing=spacing)
         vor = voronoi_diagram(prop)
         cand = np.asarray(vor.edges, dtype=np.int64).reshape(-1, 2)
@@ -562,6 +569,8 @@ def group(
     edges, lengths = cand[kept], clen[kept]
 
     failed = []
+    if method != "euclidean" and paths:
+        step("paths")
     for a, b in edges:
         a, b = int(a), int(b)
         if method == "euclidean" or not paths:

@@ -388,7 +388,14 @@ class _Mesher:
         if self.opt.progress:
             from tqdm import tqdm
 
-            self.bar = tqdm(desc="anigeo mesh", unit="pt", initial=len(self.points))
+            # out of max_points, the one bound known ahead; a run that converges
+            # sooner closes the bar at the points it kept
+            self.bar = tqdm(
+                desc="anigeo mesh",
+                initial=len(self.points),
+                total=self.opt.max_points,
+                bar_format="{desc}: {n_fmt} points, at most {total_fmt} |{bar}| [{elapsed}]",
+            )
         try:
             while True:
                 if self._full():
@@ -422,6 +429,9 @@ class _Mesher:
                 break
         finally:
             if self.bar is not None:
+                if self.counts.stop == "converged":
+                    self.bar.total = self.bar.n
+                    self.bar.bar_format = "{desc}: {n_fmt} points |{bar}| [{elapsed}]"
                 self.bar.close()
         vor = voronoi_diagram(self.prop)
         if self.opt.rho is not None and self.output_checks:

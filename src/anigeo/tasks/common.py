@@ -115,14 +115,14 @@ class Steps:
         from tqdm import tqdm
 
         self._names = list(names)
+        self._desc = desc
         self.done = 0
         self._bar = tqdm(
             total=len(self._names),
             desc=desc,
-            unit="step",
             delay=BAR_DELAY,
             disable=not progress,
-            bar_format="{desc}: {postfix} {n_fmt}/{total_fmt} |{bar}| [{elapsed}]",
+            bar_format="{desc} |{bar}| {n_fmt}/{total_fmt} steps [{elapsed}]",
         )
 
     def __call__(self, name: str) -> None:
@@ -130,7 +130,7 @@ class Steps:
         if name not in self._names:
             raise KeyError(f"{name!r} is not a step of this bar")
         k = self._names.index(name)
-        self._bar.set_postfix_str(name, refresh=False)
+        self._bar.set_description_str(f"{self._desc}: {name}", refresh=False)
         self._bar.update(k - self._bar.n)
         self.done = k + 1
 
@@ -139,6 +139,7 @@ class Steps:
 
     def __exit__(self, *exc) -> None:
         if exc[0] is None:
+            self._bar.set_description_str(f"{self._desc}: done", refresh=False)
             self._bar.update(len(self._names) - self._bar.n)
         self._bar.close()
 

@@ -111,7 +111,7 @@ def run_group(
         inputs=[image_path, points_file, metric if is_npz else None],
         overwrite=overwrite,
     )
-    names = ["reading", "grouping", "drawing"]
+    names = ["reading", "metric", "marching", "paths", "drawing"]
     with recorded_warnings() as caught, Steps("anigeo group", names, progress) as step, outs:
         step("reading")
         img = load_image(image_path, as_gray=True)
@@ -129,7 +129,6 @@ def run_group(
             metric_arg = load_metric(metric)
             if metric_arg.shape != img.shape:
                 raise ValueError(f"--metric has shape {metric_arg.shape}, the image {img.shape}")
-        step("grouping")
         g = group(
             img,
             pts,
@@ -140,6 +139,7 @@ def run_group(
             eta=eta,
             iso_floor=iso_floor,
             stop_ratio=stop_ratio,
+            on_step=step,
         )
         n_closed = sum(c.closed for c in g.curves)
         step("drawing")
