@@ -6,6 +6,7 @@ See docs/design.md, "Tasks and batches".
 from __future__ import annotations
 
 import contextlib
+import threading
 import warnings
 from collections.abc import Iterator
 from dataclasses import asdict, dataclass, field
@@ -121,27 +122,45 @@ class Steps:
             total=len(self._names),
             desc=desc,
             delay=BAR_DELAY,
+            mininterval=0,  # steps are few: show each one once the delay is over
             disable=not progress,
             bar_format="{desc} |{bar}| {n_fmt}/{total_fmt} steps [{elapsed}]",
         )
+        # a step can last long (a 4096² march): show the bar when the delay is
+        # over, not only when the next step starts
+        self._lock = threading.Lock()
+        self._timer = None
+        if progress:
+            self._timer = threading.Timer(BAR_DELAY + 0.05, self._show)
+            self._timer.daemon = True
+            self._timer.start()
+
+    def _show(self) -> None:
+        with self._lock:
+            if not self._bar.disable:
+                self._bar.update(0)
 
     def __call__(self, name: str) -> None:
         """Close the step running and start ``name``."""
         if name not in self._names:
             raise KeyError(f"{name!r} is not a step of this bar")
         k = self._names.index(name)
-        self._bar.set_description_str(f"{self._desc}: {name}", refresh=False)
-        self._bar.update(k - self._bar.n)
+        with self._lock:
+            self._bar.set_description_str(f"{self._desc}: {name}", refresh=False)
+            self._bar.update(k - self._bar.n)
         self.done = k + 1
 
     def __enter__(self) -> Steps:
         return self
 
     def __exit__(self, *exc) -> None:
-        if exc[0] is None:
-            self._bar.set_description_str(f"{self._desc}: done", refresh=False)
-            self._bar.update(len(self._names) - self._bar.n)
-        self._bar.close()
+        if self._timer is not None:
+            self._timer.cancel()
+        with self._lock:
+            if exc[0] is None:
+                self._bar.set_description_str(f"{self._desc}: done", refresh=False)
+                self._bar.update(len(self._names) - self._bar.n)
+            self._bar.close()
 
 
 @contextlib.contextmanager

@@ -111,7 +111,10 @@ def check_mesh(
     across=None,
     min_size=None,
     scale_axis=None,
+    rho=None,
     size=None,
+    max_points=20000,
+    time_limit=600.0,
     smooth=None,
     boundary_tol=1.0,
     **_,
@@ -127,13 +130,31 @@ def check_mesh(
     ...
     ValueError: --aspect only apply to --metric medial, got --metric 'uniform'
     """
-    parse_size(size)
+    from ..meshing import MeshOptions
+
+    size = parse_size(size)
     if smooth is not None and smooth < 0:
         raise ValueError(f"--smooth must be >= 0 iterations, got {smooth}")
     if not boundary_tol >= 0:
         raise ValueError(f"--boundary-tol must be >= 0 pixels (0: off), got {boundary_tol}")
     medial = dict(aspect=aspect, across=across, min_size=min_size, scale_axis=scale_axis)
     check_metric_spec(metric, {k: v for k, v in medial.items() if v is not None})
+    # the mesher's own checks of the rest (rho, max_points, time_limit), named as options
+    try:
+        MeshOptions(
+            rho=rho,
+            size=size,
+            max_points=max_points,
+            time_limit=time_limit,
+            smooth=smooth,
+            boundary_tol=boundary_tol or None,
+        )
+    except (TypeError, ValueError) as exc:
+        msg = str(exc)
+        for arg in ("rho", "max_points", "time_limit"):
+            if msg.startswith(arg + " "):
+                msg = "--" + arg.replace("_", "-") + msg[len(arg) :]
+        raise ValueError(msg) from None
 
 
 def run_mesh(
@@ -211,7 +232,10 @@ def run_mesh(
         across=across,
         min_size=min_size,
         scale_axis=scale_axis,
+        rho=rho,
         size=size,
+        max_points=max_points,
+        time_limit=time_limit,
         smooth=smooth,
         boundary_tol=boundary_tol,
     )
