@@ -33,7 +33,7 @@ RANK = {
     "plot": 6,
     "demos": 7,
     "tasks": 8,
-    "batch": 9,
+    "batches": 9,
     "cli": 10,
     # The facade anigeo/__init__.py imports anything below cli; sharing cli's
     # rank, neither may import the other.

@@ -485,6 +485,25 @@ row(
 )
 
 
+# batch: every one fails before any input runs (no output folder is made)
+ba = anigeo.batch
+row("batch", "command", lambda: ba("shade", "x.png", "out", workers=0), E, r"command must be one")
+row("batch", "workers -1", lambda: ba("mesh", "x.png", "out", workers=-1), E, r"workers must be")
+row(
+    "batch",
+    "option",
+    lambda: ba("mesh", "x.png", "out", workers=0, colour=1),
+    T,
+    r"no option colour",
+)
+row(
+    "batch", "pattern", lambda: ba("mesh", "no/such/*.png", "out", workers=0), E, r"matches no file"
+)
+row("batch", "format", lambda: ba("mesh", "x.png", "out", workers=0, format="xyz"), E, r"\.xyz")
+row("batch", "seed", lambda: ba("distance", "x.png", "out", workers=0), E, r"at least one seed")
+row("batch", "both", lambda: ba("mesh", "x", "o", workers=2, scheduler="tcp://h:1"), E, r"not both")
+
+
 @pytest.mark.parametrize("func, call, exc, match", R)
 def test_bad_input(func, call, exc, match):
     try:
@@ -543,6 +562,7 @@ def test_table_covers_every_public_function():
     names = {p.values[0].split(".")[0] for p in R}
     names |= {p.values[0] for p in R}
     results = {"Curve", "Grouping", "Propagation", "VoronoiDiagram", "MeshStats", "MeshQuality"}
+    results |= {"BatchReport", "BatchEntry"}
     exported = set(anigeo.__all__) - results
     exported |= {"Propagation.add_seed", "VoronoiDiagram.edge_path", "Mesh.write"}
     exported |= {f"plot.{n}" for n in anigeo.plot.__all__}

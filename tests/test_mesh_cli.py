@@ -63,7 +63,7 @@ def test_mesh_cli_polygon_json(tmp_path, capsys):
         (["mesh", "{img}", "--size", "big"], "--size must be"),
         (["mesh", "{img}", "--size", "-1"], "--size must be"),
         (["mesh", "{img}", "--rho", "0.2"], "rho must be"),
-        (["mesh", "{img}", "--time-limit", "0"], "time_limit"),
+        (["mesh", "{img}", "--time-limit", "0"], "--time-limit must be"),
         (["mesh", "{img}", "--smooth", "-2"], "--smooth must be"),
         (["mesh", "{img}", "--boundary-tol", "-1"], "--boundary-tol must be"),
         (["mesh", "{json}"], "'shape' and 'rings'"),

@@ -1,6 +1,7 @@
 """anigeo: anisotropic geodesics on 2D grids (Bougleux, Peyré & Cohen, ECCV 2008)."""
 
 from ._version import __version__ as __version__  # re-exported: anigeo.__version__
+from .batches import BatchEntry, BatchReport, batch
 from .grouping import Curve, Grouping, fragment_endpoints, group
 from .marching import Propagation, fast_marching, geodesic, path_length
 from .meshing import Domain, Mesh, MeshOptions, MeshQuality, MeshStats, mesh, mesh_quality
@@ -27,6 +28,7 @@ __all__ += ["farthest_point_sampling"]
 __all__ += ["group", "Grouping", "Curve", "fragment_endpoints"]  # grouping (paper §3)
 __all__ += ["Domain", "Mesh", "mesh", "mesh_quality"]  # meshing (paper §4)
 __all__ += ["MeshOptions", "MeshStats", "MeshQuality"]
+__all__ += ["batch", "BatchReport", "BatchEntry"]  # many inputs on Dask
 __all__ += [  # metric design (paper §3)
     "structure_tensor",
     "confidence_region",

@@ -21,6 +21,7 @@ import click
 
 from .._version import __version__
 from ..io import Terminated
+from ..tasks.compiling import on_first_compile
 
 
 class UsageFailure(Exception):
@@ -44,11 +45,15 @@ def _register() -> None:
 
 _register()
 
+from .core import say_compiling  # noqa: E402 - after the commands, as they import this package
+
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``anigeo`` script; returns the exit status."""
     try:
-        cli.main(args=argv, prog_name="anigeo", standalone_mode=False)
+        with on_first_compile(say_compiling):
+            # a command's ctx.exit(n) comes back as the return value here
+            status = cli.main(args=argv, prog_name="anigeo", standalone_mode=False)
     except click.exceptions.Exit as exc:
         return int(exc.exit_code)
     except click.exceptions.Abort:
@@ -72,7 +77,7 @@ def main(argv: list[str] | None = None) -> int:
             file=sys.stderr,
         )
         return 1
-    return 0
+    return status if isinstance(status, int) else 0
 
 
 def _one_line(exc: BaseException) -> str:

@@ -9,12 +9,22 @@ import click
 
 from ..io import OutputSet
 from ..tasks import run_distance
+from ..tasks.compiling import COMPILING
 
 
 def show_progress() -> bool:
     """Progress bars only on a terminal: in a pipe or a log they would be noise, and an
     error must stay the only line on stderr."""
     return sys.stderr.isatty()
+
+
+def say_compiling() -> None:
+    """Say, once, that numba is compiling (called on its first cache miss; see
+    anigeo.tasks.compiling). On a terminal only, as the progress bars."""
+    if show_progress():
+        from tqdm import tqdm
+
+        tqdm.write(COMPILING, file=sys.stderr)
 
 
 def overwrite_option(fn):
