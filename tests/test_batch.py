@@ -288,3 +288,36 @@ def test_without_dask_the_batch_says_what_to_install(tmp_path, inputs, monkeypat
 def test_unknown_option_names_the_options(tmp_path, inputs):
     with pytest.raises(TypeError, match=r"mesh has no option colour; its options: metric"):
         anigeo.batch("mesh", str(inputs / "rect.png"), tmp_path, workers=0, colour="red")
+
+
+def test_file_options_travel_as_absolute_paths(tmp_path, monkeypatch):
+    from anigeo.batches.runner import _absolute
+
+    monkeypatch.chdir(tmp_path)
+    for name in ("s.csv", "m.npz", "img.png", "medial"):
+        (tmp_path / name).write_text("x")
+    assert _absolute("seeds_file", "s.csv") == str(tmp_path / "s.csv")
+    assert _absolute("domain", "img.png") == str(tmp_path / "img.png")
+    assert _absolute("metric", "m.npz") == str(tmp_path / "m.npz")
+    assert _absolute("metric", "image:img.png") == f"image:{tmp_path / 'img.png'}"
+    assert _absolute("metric", "medial") == "medial"  # a metric's name, not the file
+    assert _absolute("seed", ["1,1"]) == ["1,1"] and _absolute("rho", 1.5) == 1.5
+    assert _absolute("points_file", "missing.csv") == "missing.csv"  # the task names it
+
+
+def test_file_options_per_input_through_stem(tmp_path, capsys):
+    img = np.zeros((20, 24))
+    img[10, 2:22] = 1.0
+    for name, pts in (("a", "10,3\n10,12\n10,20\n"), ("b", "10,4\n10,18\n")):
+        np.save(tmp_path / f"{name}.npy", img)
+        (tmp_path / f"{name}.csv").write_text(pts)
+    out = tmp_path / "o"
+    args = ["batch", "group", str(tmp_path / "*.npy"), "--out", str(out), "--workers", "0"]
+    assert main([*args, "--points", str(tmp_path / "{stem}.csv"), "--metric", "euclidean"]) == 0
+    report = json.loads((out / REPORT_NAME).read_text())
+    assert [e["figures"]["points"] for e in report["entries"]] == [3, 2]
+    assert report["options"]["points_file"].endswith("{stem}.csv")
+    # a missing per-input file fails that input only
+    (tmp_path / "b.csv").unlink()
+    assert main([*args, "--points", str(tmp_path / "{stem}.csv"), "--overwrite"]) == 1
+    assert "b.csv" in capsys.readouterr().err

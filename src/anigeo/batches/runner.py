@@ -28,6 +28,12 @@ NEEDS_DASK = "anigeo batch needs dask.distributed: pip install 'anigeo[batch]'"
 
 _TASK_ARGS = ("outputs", "overwrite", "progress")
 
+#: Options that name a file (mesh's and group's --metric may: FILE.npz, image:PATH).
+FILE_OPTIONS = ("seeds_file", "points_file", "domain", "metric")
+
+#: In a file option, the input's stem: ``--points 'points/{stem}.csv'``.
+STEM = "{stem}"
+
 
 def cores() -> int:
     """Processors this process may run on."""
@@ -74,7 +80,7 @@ def expand_inputs(inputs) -> list[str]:
     return files
 
 
-def _check_options(task, options: dict) -> None:
+def _check_names(task, options: dict) -> None:
     params = inspect.signature(task.run).parameters
     known = [p for p in list(params)[1:] if p not in _TASK_ARGS]
     unknown = sorted(set(options) - set(known))
@@ -82,14 +88,29 @@ def _check_options(task, options: dict) -> None:
         raise TypeError(
             f"{task.name} has no option {', '.join(unknown)}; its options: {', '.join(known)}"
         )
-    task.check(**options)
 
 
-def _plan(task, files: list[str], out: Path, fmt: str, option_files) -> list[dict]:
+def options_for(options: dict, stem: str) -> dict:
+    """The options of one input: ``{stem}`` in a file option replaced by the input's stem.
+
+    Examples
+    --------
+    >>> from anigeo.batches.runner import options_for
+    >>> options_for({"points_file": "points/{stem}.csv", "eps": 0.05}, "frame007")
+    {'points_file': 'points/frame007.csv', 'eps': 0.05}
+    """
+    return {
+        k: v.replace(STEM, stem) if k in FILE_OPTIONS and isinstance(v, str) else v
+        for k, v in options.items()
+    }
+
+
+def _plan(task, files: list[str], out: Path, fmt: str, options: dict) -> list[dict]:
     """One job per input: its files by role; stems must be distinct and clash with no input."""
     jobs, by_stem = [], {}
     report = (out / REPORT_NAME).resolve()
-    inputs = {Path(p).resolve(): p for p in [*files, *option_files] if p}
+    named = [v for f in files for v in options_for(options, Path(f).stem).values() if _is_path(v)]
+    inputs = {Path(p).resolve(): p for p in [*files, *named] if p}
     for f in files:
         stem = Path(f).stem
         if stem in by_stem:
@@ -105,8 +126,32 @@ def _plan(task, files: list[str], out: Path, fmt: str, option_files) -> list[dic
                 raise ValueError(f"output {str(p)!r} would overwrite the input {inputs[r]!r}")
             if r == report:
                 raise ValueError(f"output {str(p)!r} would overwrite the batch's report")
-        jobs.append({"input": f, "outputs": {k: str(v) for k, v in outputs.items()}})
+        jobs.append(
+            {
+                "input": f,
+                "outputs": {k: str(v) for k, v in outputs.items()},
+                "options": {k: _absolute(k, v) for k, v in options_for(options, stem).items()},
+            }
+        )
     return jobs
+
+
+def _is_path(value) -> bool:
+    return isinstance(value, (str, Path)) and bool(str(value))
+
+
+def _absolute(key: str, value):
+    """A file option with its path made absolute: workers may run in another folder, or
+    on another machine. ``--metric`` names a file only as ``FILE.npz`` or ``image:PATH``."""
+    if key not in FILE_OPTIONS or not isinstance(value, (str, Path)):
+        return value
+    text = str(value)
+    if key == "metric":
+        if text.startswith("image:"):
+            return "image:" + _absolute("domain", text[len("image:") :])
+        if not text.lower().endswith(".npz"):
+            return value
+    return str(Path(text).resolve()) if Path(text).is_file() else value
 
 
 def run_one(job: dict) -> dict:
@@ -195,7 +240,9 @@ def batch(
         :func:`anigeo.tasks.run_distance`, ``run_voronoi``, ``run_group``,
         ``run_mesh`` (``seed=["10,5"]``, ``metric="medial"``, ``rho=1.5``, ...);
         for ``mesh`` also ``format``, the meshes' file extension
-        (default ``"vtk"``).
+        (default ``"vtk"``). A file option (``seeds_file``, ``points_file``,
+        ``domain``, a ``metric`` file) may hold ``{stem}``, replaced by each
+        input's stem: ``points_file="points/{stem}.csv"``.
 
     Returns
     -------
@@ -240,7 +287,12 @@ def batch(
         raise ValueError(f"workers must be an integer >= 0, got {workers!r}")
     if scheduler is not None and workers is not None:
         raise ValueError("give workers or scheduler, not both")
-    _check_options(task, options)
+    _check_names(task, options)
+    # options wrong whatever the input fail here, before any input runs; options
+    # naming a file per input ({stem}) are checked on the first input's
+    templated = any(STEM in str(options[k]) for k in FILE_OPTIONS if k in options)
+    if not templated:
+        task.check(**options)
     use_dask = scheduler is not None or workers != 0
     if use_dask:
         try:
@@ -249,8 +301,9 @@ def batch(
             raise ImportError(NEEDS_DASK) from None
     files = expand_inputs(inputs)
     out = Path(out)
-    option_files = [v for v in options.values() if isinstance(v, (str, Path))]
-    jobs = _plan(task, files, out, fmt, option_files)
+    if templated:
+        task.check(**options_for(options, Path(files[0]).stem))
+    jobs = _plan(task, files, out, fmt, options)
     old = previous_entries(out / REPORT_NAME)
     entries: dict[str, dict] = {}
     todo = []
@@ -282,7 +335,6 @@ def batch(
             command=command,
             path=str(Path(job["input"]).resolve()),
             outputs={k: str(Path(v).resolve()) for k, v in job["outputs"].items()},
-            options=options,
             overwrite=overwrite,
         )
         job["shown_outputs"] = [str(p) for p in paths]

@@ -32,7 +32,9 @@ def batch_group() -> None:
     its own files in DIR, and DIR/batch-report.json records every input's
     status, error, time and key figures. A failing input does not stop the
     others; a second run skips the inputs whose files exist (they are
-    written together or not at all). Needs dask.distributed:
+    written together or not at all). A file option (--seeds, --points,
+    --domain, --metric FILE) may hold {stem}, each input's stem:
+    --points 'points/{stem}.csv'. Needs dask.distributed:
     pip install 'anigeo[batch]'.
     """
 
@@ -86,7 +88,8 @@ def _batch_command(single: click.Command) -> click.Command:
                 scheduler=scheduler,
                 overwrite=overwrite,
                 progress=show_progress(),
-                on_compile=say_compiling,
+                # with workers=0 the tasks run here, where main()'s own listener speaks
+                on_compile=say_compiling if workers != 0 else None,
                 **options,
             )
         except ImportError as exc:  # no Dask: say what to install, on one line
