@@ -135,7 +135,7 @@ def test_cli_batch_on_a_scheduler_equals_the_single_command(tmp_path, inputs, mo
             assert np.array_equal(z["distance"], np.load(single / "distance.npy"))
             assert np.array_equal(z["labels"], np.load(single / "labels.npy"))
     report = json.loads((out / REPORT_NAME).read_text())
-    assert report["scheduler"] == cluster.scheduler_address
+    assert report["scheduler"] == cluster.scheduler_address and report["workers"] == 2
     assert [e["figures"]["seeds"] for e in report["entries"]] == [1, 1, 1]
 
 

@@ -340,7 +340,8 @@ def batch(
         job["shown_outputs"] = [str(p) for p in paths]
         todo.append(job)
 
-    n_workers = 0 if not use_dask else (workers if workers is not None else cores())
+    # a scheduler's workers are counted once the client sees them
+    n_workers = [0 if not use_dask else (workers if workers is not None else cores())]
 
     def report_now() -> BatchReport:
         rows = []
@@ -353,7 +354,7 @@ def batch(
             command,
             dict(options, **({"format": fmt} if command == "mesh" else {})),
             str(out),
-            n_workers,
+            n_workers[0],
             scheduler,
             time.perf_counter() - t_start,
             rows,
@@ -391,7 +392,7 @@ def batch(
                 for job in todo:
                     done(job, run_one(job))
         else:
-            _run_on_dask(todo, workers, scheduler, n_workers, on_compile, done)
+            n_workers[0] = _run_on_dask(todo, scheduler, n_workers[0], on_compile, done)
     finally:
         bar.close()
         for job in todo:
@@ -408,7 +409,8 @@ def batch(
     return report
 
 
-def _run_on_dask(todo, workers, scheduler, n_workers, on_compile, done) -> None:
+def _run_on_dask(todo, scheduler, n_workers, on_compile, done) -> int:
+    """Run the jobs on a new LocalCluster of ``n_workers`` or on ``scheduler``; the workers."""
     import logging
 
     from distributed import Client, LocalCluster, as_completed
@@ -437,6 +439,7 @@ def _run_on_dask(todo, workers, scheduler, n_workers, on_compile, done) -> None:
                     on_compile()
 
             client.subscribe_topic(COMPILING_TOPIC, compiling)
+            n_workers = len(client.scheduler_info().get("workers", {})) or n_workers
             futures = {}
             for job in todo:
                 fut = client.submit(run_one, job, pure=False)
@@ -456,6 +459,7 @@ def _run_on_dask(todo, workers, scheduler, n_workers, on_compile, done) -> None:
     finally:
         if cluster is not None:
             cluster.close()
+    return n_workers
 
 
 __all__ = ["batch", "expand_inputs", "run_one"]

@@ -7,6 +7,7 @@ import sys
 import click
 
 from ..batches import REPORT_NAME, batch
+from ..tasks.common import plural
 from .core import distance_cmd, overwrite_option, say_compiling, show_progress
 from .group import group_cmd
 from .mesh import mesh_cmd
@@ -98,7 +99,8 @@ def _batch_command(single: click.Command) -> click.Command:
         done = f"{c['ok']} of {len(report.entries)} inputs done"
         if c["skipped"]:
             done += f" ({c['skipped']} skipped: complete from an earlier run)"
-        where = f"{report.workers} worker process(es)" if report.workers else "this process"
+        where = plural(report.workers, "worker process", "worker processes")
+        where = where if report.workers else "this process"
         if report.scheduler:
             where = f"the scheduler at {report.scheduler}"
         click.echo(

@@ -2,19 +2,12 @@
 
 from __future__ import annotations
 
-import os
-
 import click
 
+from ..batches.runner import cores
+from ..tasks.common import plural
 from ..tasks.compiling import warmup
 from .core import show_progress
-
-
-def _cores() -> int:
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # not on Linux
-        return os.cpu_count() or 1
 
 
 @click.command("warmup")
@@ -22,7 +15,8 @@ def _cores() -> int:
     "--jobs",
     type=click.IntRange(min=1),
     default=None,
-    help="Processes to compile in (default: 2, or 1 on a single core).",
+    help="Processes to compile in (default: 2, or 1 on a single core); each compiles "
+    "the kernels its commands share again, so that more rarely helps.",
 )
 def warmup_cmd(jobs):
     """Compile the numba kernels of every command now, once for all later runs.
@@ -32,10 +26,11 @@ def warmup_cmd(jobs):
     installed modules, or in NUMBA_CACHE_DIR) and every command starts at
     once. Run it again after upgrading anigeo or numba.
     """
-    jobs = jobs or min(2, _cores())
+    jobs = jobs or min(2, cores())
     seconds = warmup(jobs=jobs, progress=show_progress())
     times = ", ".join(f"{name} {s:.1f} s" for name, s in seconds.items())
-    click.echo(f"kernels ready in the numba cache ({times}, in {jobs} process(es))")
+    where = plural(jobs, "process", "processes")
+    click.echo(f"kernels ready in the numba cache ({times}, in {where})")
 
 
 COMMANDS = [warmup_cmd]

@@ -132,8 +132,10 @@ def warmup(*, jobs: int = 1, progress: bool = False) -> dict[str, float]:
     Parameters
     ----------
     jobs : int
-        Processes to compile in; the cases share most kernels, so that more
-        than 2 rarely helps.
+        Processes to compile in. The cases share most kernels, which each
+        process compiles again: on an idle 2-core machine 2 processes took
+        61 s against 94 s for one (26% more processor time), and more
+        rarely help.
     progress : bool
         Show a bar over the cases.
 
