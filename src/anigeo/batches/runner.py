@@ -64,7 +64,7 @@ def expand_inputs(inputs) -> list[str]:
     files: list[str] = []
     for item in inputs:
         item = str(item)
-        if glob.has_magic(item):
+        if any(c in item for c in "*?["):
             matches = sorted(glob.glob(item))
             if not matches:
                 raise ValueError(f"INPUTS pattern {item!r} matches no file")
