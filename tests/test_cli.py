@@ -49,9 +49,27 @@ def test_distance_from_npz_and_csv(tmp_path):
     assert set(np.unique(lab)) == {0, 1}
 
 
+def test_distance_order_option(tmp_path):
+    """--order picks the scheme: the files equal the API's distance of that order."""
+    from anigeo import fast_marching
+
+    m = Metric.from_eigen(0.5, 9.0, 1.0, shape=(30, 30))
+    save_metric(tmp_path / "m.npz", m)
+    maps = {}
+    for order in (1, 2):
+        out = tmp_path / f"o{order}"
+        args = ["distance", str(tmp_path / "m.npz"), "--seed", "15.5,14", "--out", str(out)]
+        assert main([*args, "--order", str(order)]) == 0
+        maps[order] = np.load(out / "distance.npy")
+        api = fast_marching(m, [15.5, 14], order=order).distance
+        assert np.array_equal(maps[order], api)
+    assert not np.array_equal(maps[1], maps[2])
+
+
 @pytest.mark.parametrize(
     "args, needle",
     [
+        (["distance", "{img}", "--seed", "1,1", "--order", "3"], "--order"),
         (["distance", "missing.png", "--seed", "1,1"], "does not exist"),
         (["distance", "{img}", "--seed", "1"], "--seed must be 'i,j'"),
         (["distance", "{img}", "--seed", "100,1"], "outside the grid"),

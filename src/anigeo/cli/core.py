@@ -82,6 +82,13 @@ def metric_input_options(fn):
     type=click.Path(),
     help="Output folder: distance.npy, labels.npy, distance.png.",
 )
+@click.option(
+    "--order",
+    type=click.IntRange(1, 2),
+    default=2,
+    show_default=True,
+    help="Order of the fast marching scheme (2: second order where the solution is smooth).",
+)
 @metric_input_options
 @overwrite_option
 def distance_cmd(input_path, out, overwrite, **options):

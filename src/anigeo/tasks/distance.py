@@ -91,6 +91,7 @@ def run_distance(
     invert: bool = False,
     spacing: float = 1.0,
     domain=None,
+    order: int = 2,
     overwrite: bool = False,
     progress: bool = False,
 ) -> TaskResult:
@@ -113,6 +114,8 @@ def run_distance(
         As ``--floor``, ``--invert``, ``--spacing``.
     domain : str or Path, optional
         Mask image (nonzero = inside) restricting the propagation.
+    order : {1, 2}
+        Order of the fast marching scheme (:func:`anigeo.fast_marching`).
     overwrite : bool
         Replace existing outputs.
     progress : bool
@@ -138,6 +141,8 @@ def run_distance(
     (1, 0, 0.28)
     """
     check_metric_options(floor, spacing)
+    if isinstance(order, bool) or order not in (1, 2):
+        raise ValueError(f"--order must be 1 or 2, got {order!r}")
     paths = {role: Path(p) for role, p in outputs.items()}
     outs = OutputSet(paths.values(), inputs=[input_path, seeds_file, domain], overwrite=overwrite)
     names = ["reading", "marching", "drawing"]
@@ -146,7 +151,7 @@ def run_distance(
         metric, mask = load_metric_and_domain(input_path, floor, invert, domain)
         seeds = gather_seeds(seed, seeds_file)
         step("marching")
-        prop = fast_marching(metric, seeds, domain=mask, spacing=spacing)
+        prop = fast_marching(metric, seeds, domain=mask, spacing=spacing, order=order)
         if "distance" in paths:
             np.save(outs.path(paths["distance"]), prop.distance)
         if "labels" in paths:
