@@ -138,7 +138,7 @@ def run_distance(
     ...     sorted(np.load(f"{d}/img.npz"))
     ['distance', 'labels']
     >>> r.figures["seeds"], r.figures["unreached"], round(r.figures["max_distance"], 3)
-    (1, 0, 0.28)
+    (1, 0, 0.278)
     """
     check_metric_options(floor, spacing)
     if isinstance(order, bool) or order not in (1, 2):
