@@ -23,6 +23,22 @@ Categories (:data:`CATEGORIES`):
 ``"clutter"``
     Well separated curves under heavy pixel noise and many short random
     strokes that carry no point.
+``"curvy"``
+    One or two curves of high curvature: open curves whose radius of
+    curvature comes down to about the point spacing (turns of up to ~60°
+    between consecutive points), or star-shaped closed curves with 3-5 lobes.
+``"many"``
+    Five to nine short open curves (3-8 points each) a little more than one
+    spacing apart, each sampled at its own spacing (0.8-1.25 times the
+    nominal one): many free ends that Table 1 would link to each other.
+``"touching"``
+    Two curves that touch (a tangential contact, 0-1 px apart, no crossing),
+    with a point of each at the contact: the two points are often closer than
+    the grid resolves (0.5 px).
+
+Every scene can be rendered with dashes (``render="dashes"``, the default)
+or as isolated dots at the dash centres (``render="dots"``), which carry no
+orientation: the same points, the same ground truth.
 
 Everything is drawn from a seeded :class:`numpy.random.Generator`, so
 ``make_scene(category, seed=s)`` is reproducible.
@@ -38,9 +54,31 @@ import numpy as np
 from scipy import ndimage
 from scipy.spatial import cKDTree
 
-__all__ = ["CATEGORIES", "Scene", "make_scene", "scene_set", "dashed_image", "score", "hausdorff"]
+__all__ = [
+    "CATEGORIES",
+    "RENDERINGS",
+    "Scene",
+    "scene_from_curves",
+    "make_scene",
+    "scene_set",
+    "dashed_image",
+    "score",
+    "hausdorff",
+]
 
-CATEGORIES = ("separated", "parallel", "tangent", "sparse", "clutter")
+CATEGORIES = (
+    "separated",
+    "parallel",
+    "tangent",
+    "sparse",
+    "clutter",
+    "curvy",
+    "many",
+    "touching",
+)
+
+#: Image renderings of a scene's curves (``make_scene(render=...)``).
+RENDERINGS = ("dashes", "dots")
 
 
 @dataclass
@@ -107,10 +145,14 @@ def _smooth_curvature(rng, length: float, kmax: float, n_modes: int = 3):
     return kappa
 
 
-def _open_curve(rng, start, theta0, length, kmax, ds=0.25):
-    """Arc-length sampled open curve (M, 2) and its unit normals, from a curvature law."""
+def _open_curve(rng, start, theta0, length, kmax, ds=0.25, kappa=None):
+    """Arc-length sampled open curve (M, 2) and its unit normals, from a curvature law.
+
+    ``kappa``: the law ``κ(s)`` (default: :func:`_smooth_curvature` of ``kmax``).
+    """
     s = np.arange(0.0, length + ds, ds)
-    kappa = _smooth_curvature(rng, length, kmax)(s)
+    law = _smooth_curvature(rng, length, kmax) if kappa is None else kappa
+    kappa = law(s)
     theta = theta0 + np.concatenate([[0.0], np.cumsum(0.5 * (kappa[1:] + kappa[:-1]) * ds)])
     tang = np.stack([np.cos(theta), np.sin(theta)], axis=1)
     steps = 0.5 * (tang[1:] + tang[:-1]) * ds
@@ -193,22 +235,31 @@ def dashed_image(
     return np.clip(img, 0.0, 1.0)
 
 
-def _dash_points(xy, closed, spacing, dash, rng, jitter):
+def _dash_points(xy, closed, spacing, dash, rng, jitter, anchor=None):
     """Points every ``spacing`` along a curve and the dash (sub-polyline) centred on each.
 
-    Returns the points (K, 2), the dashes, and the true polyline between the
-    first and last point (whole loop if closed).
+    ``anchor`` (an arc length) puts one dash centre there. Returns the points
+    (K, 2), the dashes, their centres on the curve (K, 2), and the true
+    polyline between the first and last point (whole loop if closed).
     """
     s = _arclength(xy, closed)
     total = s[-1]
     if closed:
         k = max(int(round(total / spacing)), 3)
         step = total / k
-        centres = rng.uniform(0, step) + step * np.arange(k)
+        phase = rng.uniform(0, step)
+        if anchor is not None:
+            phase = float(anchor) % step
+        centres = phase + step * np.arange(k)
     else:
         k = max(int((total - dash) // spacing) + 1, 2)
         span = (k - 1) * spacing
         first = dash / 2 + rng.uniform(0, max(total - dash - span, 0.0))
+        if anchor is not None:
+            # The anchored centre, then as many steps either way as fit.
+            lo, hi = dash / 2, total - dash / 2
+            first = float(anchor) - spacing * np.floor((float(anchor) - lo) / spacing)
+            k = max(int((hi - first) // spacing) + 1, 2)
         centres = first + spacing * np.arange(k)
     pts_loop = np.vstack([xy, xy[:1]]) if closed else xy
 
@@ -216,13 +267,14 @@ def _dash_points(xy, closed, spacing, dash, rng, jitter):
         t = np.mod(t, total) if closed else np.clip(t, 0, total)
         return np.stack([np.interp(t, s, pts_loop[:, 0]), np.interp(t, s, pts_loop[:, 1])], -1)
 
-    pts = at(centres) + rng.normal(0.0, jitter, (len(centres), 2))
+    on_curve = at(centres)
+    pts = on_curve + rng.normal(0.0, jitter, (len(centres), 2))
     dashes = [at(np.arange(c - dash / 2, c + dash / 2 + 1e-9, 0.4)) for c in centres]
     if closed:
         true_line = at(np.arange(0, total, 0.5))
     else:
         true_line = at(np.arange(centres[0], centres[-1] + 1e-9, 0.5))
-    return pts, dashes, true_line
+    return pts, dashes, on_curve, true_line
 
 
 # --------------------------------------------------------------------------- layouts
@@ -268,7 +320,7 @@ def _layout_parallel(rng, n, count, sep, margin):
 
 
 def _layout_tangent(rng, n, gap, margin):
-    """Two crossing-free curves nearly tangent, minimal distance ``gap`` pixels."""
+    """Two crossing-free curves nearly tangent, minimal distance ``gap`` pixels (≥ 0)."""
     for _ in range(400):
         if rng.random() < 0.5:
             # Two closed curves (circles with a slight wobble) almost touching.
@@ -291,7 +343,7 @@ def _layout_tangent(rng, n, gap, margin):
             other = base + off[:, None] * normal
             curves, closed = [base, _resample(other, 0.25)], [False, False]
         if all(_inside(c, n, margin) for c in curves):
-            if abs(_min_dist(curves[0], curves[1]) - gap) < 0.5 * gap:
+            if abs(_min_dist(curves[0], curves[1]) - gap) < max(0.5 * gap, 0.3):
                 return curves, closed
     raise RuntimeError("could not lay out tangent curves")
 
@@ -307,16 +359,101 @@ def _clutter_strokes(rng, n, count, length=(4.0, 9.0)):
     return out
 
 
+def _self_avoiding(xy, spacing, closed=False) -> bool:
+    """No two parts of a curve come within 1.2 spacings unless they are within 2 along it."""
+    s = _arclength(xy, closed)[: xy.shape[0]]
+    pairs = cKDTree(xy).query_pairs(1.2 * spacing, output_type="ndarray")
+    if pairs.size == 0:
+        return True
+    sep = np.abs(s[pairs[:, 0]] - s[pairs[:, 1]])
+    if closed:
+        sep = np.minimum(sep, s[-1] - sep)
+    return bool((sep <= 2.0 * spacing).all())
+
+
+def _layout_curvy(rng, n, spacing, margin):
+    """One or two high-curvature curves, farther than two spacings apart."""
+    count = int(rng.integers(1, 3))
+    for _ in range(400):
+        curves, closed = [], []
+        for _c in range(count):
+            for _t in range(200):
+                if rng.random() < 0.35:
+                    lobes = int(rng.integers(3, 6))
+                    r = rng.uniform(0.2, 0.3) * n
+                    centre = rng.uniform(margin + 1.4 * r, n - 1 - margin - 1.4 * r, 2)
+                    amp = rng.uniform(0.18, 0.3)
+                    phi = np.linspace(0, 2 * np.pi, max(int(2 * np.pi * r * 2 / 0.25), 64))
+                    rad = r * (1 + amp * np.cos(lobes * phi[:-1] + rng.uniform(0, 2 * np.pi)))
+                    ring = centre + rad[:, None] * np.stack(
+                        [np.cos(phi[:-1]), np.sin(phi[:-1])], axis=1
+                    )
+                    xy, cl = _resample(ring, 0.25, closed=True), True
+                else:
+                    # A meander θ(s) = θ0 + A sin(2πs/λ + φ): |κ| up to 2πA/λ,
+                    # i.e. turns of 0.6-1.1 rad (35-63°) per spacing at the bends.
+                    amp = rng.uniform(0.8, 1.4)
+                    wavelength = 2 * np.pi * amp * spacing / rng.uniform(0.6, 1.1)
+                    phase = rng.uniform(0, 2 * np.pi)
+                    k = 2 * np.pi / wavelength
+
+                    def law(t, amp=amp, k=k, phase=phase):
+                        return amp * k * np.cos(k * t + phase)
+
+                    length = rng.uniform(7.0, 12.0) * spacing
+                    start = rng.uniform(margin, n - 1 - margin, 2)
+                    xy, _ = _open_curve(
+                        rng, start, rng.uniform(0, 2 * np.pi), length, 0.0, kappa=law
+                    )
+                    cl = False
+                if (
+                    _inside(xy, n, margin)
+                    and _self_avoiding(xy, spacing, cl)
+                    and all(_min_dist(xy, c) > 2.0 * spacing for c in curves)
+                ):
+                    curves.append(xy)
+                    closed.append(cl)
+                    break
+        if len(curves) == count:
+            return curves, closed
+    raise RuntimeError("could not lay out curvy curves; enlarge the image")
+
+
+def _layout_many(rng, n, spacing, margin):
+    """Five to nine short open curves, pairwise more than 1.1 spacings apart."""
+    count = int(rng.integers(5, 10))
+    for _ in range(400):
+        curves = []
+        for _c in range(count):
+            for _t in range(300):
+                length = rng.uniform(2.6, 7.5) * spacing
+                xy, _ = _random_open(rng, n, margin, length, kmax=1.0 / (3.0 * spacing))
+                if _inside(xy, n, margin) and all(_min_dist(xy, c) > 1.1 * spacing for c in curves):
+                    curves.append(xy)
+                    break
+        if len(curves) == count:
+            return curves, [False] * count
+    raise RuntimeError("could not lay out many open curves; enlarge the image")
+
+
+def _contact(a, b) -> tuple[float, float]:
+    """Arc lengths on ``a`` and ``b`` of their closest pair of samples."""
+    d, j = cKDTree(b).query(a)
+    i = int(np.argmin(d))
+    return float(_arclength(a)[i]), float(_arclength(b)[int(j[i])])
+
+
 # --------------------------------------------------------------------------- public
 def make_scene(
     category: str,
     *,
     seed: int = 0,
-    size: int = 192,
+    size: int | None = None,
     spacing: float = 18.0,
-    dash: float = 10.0,
+    dash: float | None = None,
     noise: float = 0.05,
     jitter: float = 0.3,
+    render: str = "dashes",
 ) -> Scene:
     """Draw one random scene of a category.
 
@@ -326,23 +463,45 @@ def make_scene(
         One of :data:`CATEGORIES`.
     seed : int
         Seed of the random generator (the scene is a function of the arguments).
-    size : int
-        Image side ``n``, pixels (≥ 96).
+    size : int, optional
+        Image side ``n``, pixels (≥ 96). Default: 192 px at a spacing of 18 px,
+        in proportion at other spacings (so the curves hold as many points).
     spacing : float
         Arc length between consecutive points, pixels (doubled for ``"sparse"``).
-    dash : float
+    dash : float, optional
         Dash length, pixels; the gap between dashes is ``spacing - dash``.
+        Default: ``spacing * 5 / 9`` (10 px at 18 px).
     noise : float
         Pixel noise standard deviation (gray levels; 0.35 for ``"clutter"``).
     jitter : float
         Standard deviation of the point positions around the dash centres, px.
+    render : {"dashes", "dots"}
+        Draw each point's stretch of curve as a dash, or only a dot at the dash
+        centre (no orientation in the image). The points and the ground truth
+        do not depend on it.
 
     Returns
     -------
     Scene
+
+    Examples
+    --------
+    >>> from anigeo.grouping.scenes import make_scene
+    >>> a = make_scene("many", seed=1)
+    >>> b = make_scene("many", seed=1, render="dots")
+    >>> a.image.shape, len(a.curves), bool((a.points == b.points).all())
+    ((192, 192), 8, True)
     """
     if category not in CATEGORIES:
         raise ValueError(f"category must be one of {CATEGORIES}, got {category!r}")
+    if render not in RENDERINGS:
+        raise ValueError(f"render must be one of {RENDERINGS}, got {render!r}")
+    if not (np.isfinite(spacing) and spacing > 0):
+        raise ValueError(f"spacing must be a positive number of pixels, got {spacing!r}")
+    if size is None:
+        size = max(96, int(round(192 * spacing / 18.0)))
+    if dash is None:
+        dash = spacing * 5.0 / 9.0
     if int(size) < 96:
         raise ValueError(f"size must be >= 96 pixels, got {size}")
     if not 0 < dash < spacing:
@@ -351,8 +510,10 @@ def make_scene(
     rng = np.random.default_rng([int(seed), CATEGORIES.index(category)])
     margin = 8.0
     gap = spacing - dash
-    info = {"dash": dash, "gap": gap, "noise": noise, "jitter": jitter}
+    info = {"dash": dash, "gap": gap, "noise": noise, "jitter": jitter, "render": render}
     clutter = []
+    anchors = None
+    factors = None
     if category == "separated":
         curves, closed = _layout_separated(
             rng, n, int(rng.integers(2, 4)), spacing, 2.2 * spacing, margin
@@ -370,7 +531,7 @@ def make_scene(
         dash = 0.6 * dash
         info.update(dash=dash, gap=spacing - dash)
         curves, closed = _layout_separated(rng, n, 2, spacing, 1.3 * spacing, margin, 0.5)
-    else:  # clutter
+    elif category == "clutter":
         noise = max(noise, 0.35)
         info["noise"] = noise
         curves, closed = _layout_separated(
@@ -378,25 +539,162 @@ def make_scene(
         )
         clutter = _clutter_strokes(rng, n, count=int(0.004 * n * n))
         info["clutter_strokes"] = len(clutter)
+    elif category == "curvy":
+        curves, closed = _layout_curvy(rng, n, spacing, margin)
+    elif category == "many":
+        curves, closed = _layout_many(rng, n, spacing, margin)
+        factors = rng.uniform(0.8, 1.25, len(curves))
+    else:  # touching
+        tg = rng.uniform(0.0, 1.0)
+        info["separation"] = tg
+        curves, closed = _layout_tangent(rng, n, tg, margin)
+        anchors = _contact(curves[0], curves[1])
+    info["spacings"] = [
+        spacing * float(f) for f in (np.ones(len(curves)) if factors is None else factors)
+    ]
+    return _draw(
+        curves,
+        closed,
+        n,
+        spacing,
+        dash,
+        noise,
+        jitter,
+        render,
+        rng,
+        clutter,
+        anchors,
+        info,
+        category,
+        seed,
+    )
 
-    all_pts, all_dashes, lines, groups = [], [], [], []
+
+def _draw(
+    curves,
+    closed,
+    shape,
+    spacing,
+    dash,
+    noise,
+    jitter,
+    render,
+    rng,
+    clutter,
+    anchors,
+    info,
+    category,
+    seed,
+) -> Scene:
+    """Points, dashes (or dots), image and ground truth of laid-out curves."""
+    steps = info["spacings"]
+    all_pts, all_dashes, all_dots, lines, groups = [], [], [], [], []
     k0 = 0
-    for xy, cl in zip(curves, closed, strict=True):
-        pts, dashes, line = _dash_points(xy, cl, spacing, dash, rng, jitter)
+    for c, (xy, cl) in enumerate(zip(curves, closed, strict=True)):
+        anchor = None if anchors is None else anchors[c]
+        pts, dashes, centres, line = _dash_points(
+            xy, cl, steps[c], dash * steps[c] / spacing, rng, jitter, anchor
+        )
         all_pts.append(pts)
         all_dashes.extend(dashes)
+        all_dots.extend(centres[:, None, :])
         lines.append(line)
         groups.append(np.arange(k0, k0 + len(pts)))
         k0 += len(pts)
-    points = np.clip(np.concatenate(all_pts), 0.0, n - 1.0)
+    shp = (int(shape), int(shape)) if np.ndim(shape) == 0 else tuple(int(v) for v in shape)
+    points = np.clip(np.concatenate(all_pts), 0.0, np.array(shp, float) - 1.0)
     # Random point order so that nothing can lean on the index order.
     perm = rng.permutation(points.shape[0])
     inv = np.empty_like(perm)
     inv[perm] = np.arange(perm.size)
     points = points[perm]
     groups = [inv[g] for g in groups]
-    image = dashed_image(n, all_dashes + clutter, noise=noise, rng=rng)
+    strokes = all_dashes if render == "dashes" else all_dots
+    image = dashed_image(shp, strokes + list(clutter), noise=noise, rng=rng)
     return Scene(image, points, groups, list(closed), lines, category, int(seed), spacing, info)
+
+
+def scene_from_curves(
+    curves,
+    closed,
+    shape,
+    *,
+    spacing: float,
+    dash: float | None = None,
+    noise: float = 0.05,
+    jitter: float = 0.3,
+    render: str = "dashes",
+    seed: int = 0,
+) -> Scene:
+    """A scene of given curves (a drawing's contours, say), drawn like :func:`make_scene`'s.
+
+    Parameters
+    ----------
+    curves : list of array_like, shape (M, 2)
+        Polylines ``(i, j)`` in pixels, densely sampled or not (they are
+        resampled every 0.25 px).
+    closed : list of bool
+        Whether each polyline is a closed curve.
+    shape : int or (int, int)
+        Image shape, pixels.
+    spacing, dash, noise, jitter, render
+        As :func:`make_scene`.
+    seed : int
+        Seed of the points' phase and jitter, the point order and the noise.
+
+    Returns
+    -------
+    Scene
+        Category ``"custom"``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from anigeo.grouping.scenes import scene_from_curves
+    >>> t = np.linspace(0, 2 * np.pi, 200, endpoint=False)
+    >>> circle = 50 + 30 * np.stack([np.cos(t), np.sin(t)], axis=1)
+    >>> sc = scene_from_curves([circle], [True], 100, spacing=15.0)
+    >>> sc.n_points, sc.closed, sc.image.shape
+    (13, [True], (100, 100))
+    """
+    if render not in RENDERINGS:
+        raise ValueError(f"render must be one of {RENDERINGS}, got {render!r}")
+    if not (np.isfinite(spacing) and spacing > 0):
+        raise ValueError(f"spacing must be a positive number of pixels, got {spacing!r}")
+    dash = spacing * 5.0 / 9.0 if dash is None else float(dash)
+    if not 0 < dash < spacing:
+        raise ValueError(f"need 0 < dash < spacing, got dash={dash}, spacing={spacing}")
+    if len(curves) != len(closed) or not curves:
+        raise ValueError("give one closed flag per curve, and at least one curve")
+    lines = [
+        _resample(np.asarray(c, dtype=np.float64).reshape(-1, 2), 0.25, closed=bool(cl))
+        for c, cl in zip(curves, closed, strict=True)
+    ]
+    rng = np.random.default_rng([int(seed), len(CATEGORIES)])
+    info = {
+        "dash": dash,
+        "gap": spacing - dash,
+        "noise": noise,
+        "jitter": jitter,
+        "render": render,
+        "spacings": [float(spacing)] * len(lines),
+    }
+    return _draw(
+        lines,
+        [bool(c) for c in closed],
+        shape,
+        spacing,
+        dash,
+        noise,
+        jitter,
+        render,
+        rng,
+        [],
+        None,
+        info,
+        "custom",
+        seed,
+    )
 
 
 def scene_set(per_category: int = 20, *, seed: int = 0, categories=CATEGORIES, **kwargs):
@@ -444,6 +742,27 @@ def _densify(poly, step=0.5):
     return np.concatenate(out)
 
 
+def _exact_curves(scene: Scene, pred: set[tuple[int, int]]) -> int:
+    """How many true curves the edges ``pred`` recover exactly."""
+    owner = np.full(scene.n_points, -1)
+    for k, idx in enumerate(scene.curves):
+        owner[np.asarray(idx, dtype=int)] = k
+    touching: list[set] = [set() for _ in scene.curves]
+    for a, b in pred:
+        touching[owner[a]].add((a, b))
+        if owner[b] != owner[a]:
+            touching[owner[b]].add((a, b))
+    count = 0
+    for k, (idx, cl) in enumerate(zip(scene.curves, scene.closed, strict=True)):
+        seq = list(idx) + ([idx[0]] if cl and len(idx) > 2 else [])
+        true = {
+            (min(int(a), int(b)), max(int(a), int(b)))
+            for a, b in zip(seq[:-1], seq[1:], strict=True)
+        }
+        count += touching[k] == true
+    return count
+
+
 def score(scene: Scene, edges, curves=None) -> dict:
     """Compare a grouping with the scene's ground truth.
 
@@ -462,7 +781,10 @@ def score(scene: Scene, edges, curves=None) -> dict:
     dict
         ``tp``, ``n_pred``, ``n_true`` (edge counts), ``precision``,
         ``recall``, ``f1``, ``exact`` (the kept edges are exactly the true
-        consecutive pairs), and with ``curves`` also ``hausdorff``: for each
+        consecutive pairs), ``curves_exact`` and ``n_curves`` (how many of the
+        true curves are recovered exactly: the kept edges touching their
+        points are exactly their consecutive pairs, closing pair included),
+        and with ``curves`` also ``hausdorff``: for each
         true curve, the symmetric Hausdorff distance (pixels) to the
         recovered curve holding most of its points, averaged over the true
         curves. A true curve none of whose points is on a recovered curve is
@@ -482,6 +804,8 @@ def score(scene: Scene, edges, curves=None) -> dict:
         "recall": rec,
         "f1": f1,
         "exact": pred == true,
+        "curves_exact": _exact_curves(scene, pred),
+        "n_curves": len(scene.curves),
     }
     if curves is not None:
         owner = np.full(scene.n_points, -1)
