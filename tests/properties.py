@@ -1171,11 +1171,15 @@ def check_mesh(p: dict) -> dict:
 GROUP_SPACE = Space(
     n0=Int(20, 40),
     n1=Int(20, 40),
-    n_lines=Int(1, 3),
+    n_lines=Int(0, 3),
     n_clutter=Int(0, 12),
     metric=Choice(("anisotropic", "isotropic", "field", "euclidean")),
     ratio=Float(1.0, 30.0, log=True),
     noise=Float(0.0, 0.2),
+    render=Choice(("dashes", "dots", "flat")),
+    n_close=Int(0, 3),
+    n_fragments=Int(0, 3),
+    stop=Choice(("default", "none", "median")),
 )
 
 
@@ -1195,9 +1199,12 @@ def segments_cross(p: np.ndarray, q: np.ndarray) -> bool:
 
 
 def make_group(p: dict):
-    """Image, points and metric argument of the grouping case ``p`` (:data:`GROUP_SPACE`).
+    """Image, points, metric and keywords of the grouping case ``p`` (:data:`GROUP_SPACE`).
 
-    Straight dashed lines (dash centres as points) plus random clutter points.
+    Straight dashed lines (dash centres as points; drawn as dashes, as dots or
+    not at all) plus random clutter points, ``n_close`` points within 0.5 px
+    of another (duplicates included), and ``n_fragments`` random pairs
+    declared as fragments (each point in at most two).
     """
     from anigeo.grouping.scenes import dashed_image
 
@@ -1212,61 +1219,81 @@ def make_group(p: dict):
         for t in np.linspace(0, 1, n):
             c = a + t * (b - a)
             pts.append(c)
-            dashes.append(c + np.arange(-1.5, 1.6, 0.4)[:, None] * u)
+            half = 1.5 if p["render"] == "dashes" else 0.0
+            dashes.append(c + np.arange(-half, half + 0.1, 0.4)[:, None] * u)
     for _ in range(p["n_clutter"]):
         pts.append(rng.uniform(0, np.array(shape) - 1))
+    while len(pts) < 2:
+        pts.append(rng.uniform(0, np.array(shape) - 1))
+    for _ in range(p["n_close"]):
+        q = pts[int(rng.integers(len(pts)))]
+        pts.append(q + (rng.uniform(-0.3, 0.3, 2) if rng.random() < 0.7 else 0.0))
     pts = np.clip(np.array(pts), 0, np.array(shape) - 1)
-    # The API refuses points closer than 0.5 px: keep the first of each cluster.
-    keep = []
-    for k, q in enumerate(pts):
-        if all(np.hypot(*(q - pts[j])) >= 0.75 for j in keep):
-            keep.append(k)
-    pts = pts[keep]
-    if len(pts) < 2:
-        pts = np.array([[1.0, 1.0], [shape[0] - 2.0, shape[1] - 2.0]])
-    img = dashed_image(shape, dashes, noise=p["noise"], rng=rng)
+    img = dashed_image(shape, dashes if p["render"] != "flat" else [], noise=p["noise"], rng=rng)
     metric = p["metric"]
     if metric == "field":
         metric = random_metric(shape, "smooth", p["ratio"], rng)
-    return img, pts, metric
+    frag, deg = [], np.zeros(len(pts), int)
+    for _ in range(p["n_fragments"]):
+        a, b = (int(v) for v in rng.choice(len(pts), 2, replace=False))
+        if deg[a] < 2 and deg[b] < 2 and (min(a, b), max(a, b)) not in frag:
+            frag.append((min(a, b), max(a, b)))
+            deg[a] += 1
+            deg[b] += 1
+    kw = {"fragments": frag}
+    if p["stop"] == "none":
+        kw["stop_ratio"] = None  # Table 1 exactly
+    elif p["stop"] == "median":
+        kw["stop_rule"] = "median"
+    return img, pts, metric, kw
 
 
 def check_group(p: dict) -> dict:
-    """``anigeo.group``: degree ≤ 2, and no two kept edges' paths cross.
+    """``anigeo.group``: no exception, degree ≤ 2, fragments kept, no crossing paths.
+
+    Every valid case must run (issue 13: an image without orientation, a flat
+    image, close points and fragments included).
 
     Returns
     -------
     dict
         ``group.degree`` (every point in at most two kept edges),
+        ``group.fragments`` (every declared fragment between two nodes is kept),
         ``group.crossing`` (no proper crossing between the paths of two kept
-        edges that share no point, nor between two curves' polylines).
+        edges that share no node (merged points are one node, where curves
+        may touch), nor between two curves' polylines away from such nodes;
+        fragments, traced on their own, are left out).
     """
     from anigeo import group
 
-    img, pts, metric = make_group(p)
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", RuntimeWarning)
-            g = group(img, pts, metric=metric)
-    except ValueError as exc:
-        if "confidence region is empty" in str(exc):
-            return {}  # a clear refusal of an image without structure: no property applies
-        raise
+    img, pts, metric, kw = make_group(p)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        g = group(img, pts, metric=metric, **kw)
     deg = np.bincount(np.asarray(g.edges, dtype=np.int64).ravel(), minlength=len(pts))
     out = {"group.degree": _fail(deg.max(initial=0) <= 2, f"a point has degree {deg.max()}")}
+    kept = g.edge_set()
+    lost = [f for f in kw["fragments"] if g.nodes[f[0]] != g.nodes[f[1]] and f not in kept]
+    out["group.fragments"] = _fail(not lost, f"declared fragments {lost} not kept")
     msg = None
-    items = [(tuple(map(int, e)), np.asarray(g.edge_paths[tuple(map(int, e))])) for e in g.edges]
+    frag = set(kw["fragments"])
+    items = [
+        (tuple(map(int, e)), np.asarray(g.edge_paths[tuple(map(int, e))]))
+        for e in g.edges
+        if tuple(map(int, e)) not in frag
+    ]
     for x in range(len(items)):
         for y in range(x + 1, len(items)):
             (ea, pa), (eb, pb) = items[x], items[y]
-            if set(ea) & set(eb):
+            if {int(g.nodes[v]) for v in ea} & {int(g.nodes[v]) for v in eb}:
                 continue
             if segments_cross(pa, pb):
                 msg = f"paths of edges {ea} and {eb} cross"
                 break
         if msg:
             break
-    if msg is None:
+    merged = np.bincount(g.nodes)[g.nodes] > 1
+    if msg is None and not merged.any() and not frag:
         for x, c in enumerate(g.curves):
             for c2 in g.curves[x + 1 :]:
                 if segments_cross(np.asarray(c.polyline), np.asarray(c2.polyline)):

@@ -243,7 +243,19 @@ row("group", "image nan", lambda: grp(np.full((N, N), NAN), P3), E, r"image.*non
 row("group", "image 3-D", lambda: grp(np.ones((N, N, 3)), P3), E, r"image must be a 2-D")
 row("group", "image str", lambda: grp("img", P3), T, r"image")
 row("group", "one point", lambda: grp(image(), P3[:1]), E, r"points.*at least two")
-row("group", "points dup", lambda: grp(image(), [P3[0], P3[0]]), E, r"points\[0\].*points\[1\]")
+row(
+    "group",
+    "points dup, raise",
+    lambda: grp(image(), [P3[0], P3[0]], close_points="raise"),
+    E,
+    r"points\[0\].*points\[1\]",
+)
+row("group", "close_points", lambda: grp(image(), P3, close_points="x"), E, r"close_points")
+row("group", "fragments range", lambda: grp(image(), P3, fragments=[(0, 3)]), E, r"fragments\[0\]")
+row("group", "fragments str", lambda: grp(image(), P3, fragments="ab"), E, r"fragments")
+row("group", "fragments float", lambda: grp(image(), P3, fragments=[(0, 0.5)]), T, r"fragments")
+row("group", "stop_rule", lambda: grp(image(), P3, stop_rule="often"), E, r"stop_rule")
+row("group", "iso_kind", lambda: grp(image(), P3, iso_kind="x"), E, r"iso_kind")
 row("group", "points nan", lambda: grp(image(), [P3[0], (NAN, 1)]), E, r"points\[1\].*finite")
 row("group", "points off", lambda: grp(image(), [P3[0], (99, 1)]), E, r"points\[1\]")
 row("group", "metric name", lambda: grp(image(), P3, metric="fancy"), E, r"metric must be")
@@ -475,6 +487,14 @@ row("plot.tensors", "array", lambda: ap.tensors(np.ones((N, N))), T, r"field mus
 row("plot.tensors", "step 0", lambda: ap.tensors(metric(), step=0), E, r"step")
 row("plot.tensors", "normalize", lambda: ap.tensors(metric(), normalize="x"), E, r"normalize")
 row("plot.grouping_overlay", "None", lambda: ap.grouping_overlay(None), T, r"grouping must be")
+row("plot.grouping_figure", "None", lambda: ap.grouping_figure(None, image()), T, r"grouping must")
+row(
+    "plot.grouping_figure",
+    "dpi 1",
+    lambda: ap.grouping_figure(a_grouping(), image(), dpi=1),
+    E,
+    r"dpi must lie in",
+)
 row("plot.delaunay_graph", "None", lambda: ap.delaunay_graph(None), T, r"diagram must be")
 row(
     "plot.delaunay_graph",
@@ -497,6 +517,13 @@ def test_bad_input(func, call, exc, match):
 # --------------------------------------------------------------------------- accepted
 def test_accepted_inputs():
     """Hostile-looking inputs with a documented, correct answer rather than an error."""
+    # Duplicate points and points closer than 0.5 px merge into one node.
+    g = anigeo.group(image(), [P3[0], P3[0], P3[1], (8.2, 8.1)], metric="euclidean")
+    assert g.nodes.tolist() == [0, 0, 1, 1] and g.degree().max() <= 2
+    # A flat image has no orientation: the anisotropic metric becomes isotropic.
+    with pytest.warns(anigeo.grouping.OrientationWarning, match="isotropic"):
+        g = anigeo.group(np.zeros((N, N)), P3)
+    assert g.design.isotropic_share == 1.0 and len(g.curves) == 1
     # A disconnected domain: the part without a seed is unreached (inf, label -1).
     dom = np.ones((N, N), bool)
     dom[:, 7:9] = False

@@ -97,12 +97,15 @@ def test_parallel_dashed_lines_anisotropic_right_euclidean_wrong(parallel_lines)
     true = {(k, k + 1) for k in range(na - 1)} | {(na + k, na + k + 1) for k in range(len(b) - 1)}
     ends = {0, na - 1, na, len(pts) - 1}
 
-    g = group(img, pts, metric="anisotropic", **PARAMS)
+    g = group(img, pts, metric="anisotropic", stop_ratio=None, **PARAMS)
     kept = g.edge_set()
     assert true <= kept, "every consecutive pair along a line is linked"
     cross = {e for e in kept if line[e[0]] != line[e[1]]}
     # Table 1 never stops: the only cross-line edges join the lines' free ends.
-    assert all(e[0] in ends and e[1] in ends for e in cross)
+    assert cross and all(e[0] in ends and e[1] in ends for e in cross)
+    # The default stopping rule leaves at most one U-turn between the lines' ends.
+    default = group(img, pts, metric="anisotropic", **PARAMS).edge_set()
+    assert true <= default and len(default - true) <= 1
 
     ge = group(img, pts, metric="euclidean")
     wrong = {e for e in ge.edge_set() if line[e[0]] != line[e[1]]}
@@ -111,20 +114,59 @@ def test_parallel_dashed_lines_anisotropic_right_euclidean_wrong(parallel_lines)
     assert any(len(set(line[c.indices])) == 2 for c in ge.curves)
 
 
-def test_stop_ratio_leaves_far_ends_open():
+def test_stop_rules_leave_far_ends_open():
     rng = np.random.default_rng(4)
     a, da = dashes_along((20, 10), (20, 100), 18.0, 10.0)
     b, db = dashes_along((70, 10), (70, 100), 18.0, 10.0)
     img = dashed_image((90, 112), da + db, noise=0.03, rng=rng)
     pts = np.vstack([a, b])
-    g = group(img, pts, metric="anisotropic", **PARAMS)
+    g = group(img, pts, metric="anisotropic", stop_ratio=None, **PARAMS)
     assert len(g.curves) == 1 and g.curves[0].closed  # Table 1 links the free ends
-    g2 = group(img, pts, metric="anisotropic", stop_ratio=3.0, **PARAMS)
-    assert [c.indices.tolist() for c in g2.curves] == [
-        list(range(len(a))),
-        list(range(len(a), len(pts))),
-    ]
-    assert not any(c.closed for c in g2.curves)
+    lines = [list(range(len(a))), list(range(len(a), len(pts)))]
+    for kw in ({}, {"stop_rule": "median", "stop_ratio": 3.0}, {"stop_ratio": 3.0}):
+        g2 = group(img, pts, metric="anisotropic", **kw, **PARAMS)
+        assert [c.indices.tolist() for c in g2.curves] == lines, kw
+        assert not any(c.closed for c in g2.curves)
+
+
+@pytest.mark.parametrize("metric", ["anisotropic", "isotropic", "euclidean"])
+def test_stop_ratio_none_is_table1_exactly(metric):
+    # The kept edges are Table 1 run on the returned candidates, in its order.
+    sc = make_scene("many", seed=3)
+    g = group(sc.image, sc.points, metric=metric, stop_ratio=None, paths=False, **PARAMS)
+    kept = greedy_selection(sc.n_points, g.candidate_edges, g.candidate_lengths)
+    assert g.edges.tolist() == g.candidate_edges[kept].tolist()
+    deg = g.degree()
+    # Table 1 never stops: no two free ends (degree < 2) are left Delaunay neighbours.
+    free = {(a, b) for a, b in g.candidate_edges.tolist() if deg[a] < 2 and deg[b] < 2}
+    assert not (free - g.edge_set())
+    # The default stops, and leaves more than one open curve.
+    default = group(sc.image, sc.points, metric=metric, paths=False, **PARAMS)
+    assert len(default.edges) < len(g.edges)
+    assert sum(not c.closed for c in default.curves) >= 2
+
+
+def test_local_stop_rule_refuses_long_links():
+    # A chain 0-1-2 with 1 px steps, a chain 3-4 with 1 px, and a 5 px link 2-3.
+    edges = [(0, 1), (1, 2), (3, 4), (2, 3)]
+    lengths = [1.0, 1.0, 1.0, 5.0]
+    assert greedy_selection(5, edges, lengths).tolist() == [0, 1, 2, 3]
+    assert greedy_selection(5, edges, lengths, stop_ratio=4.0).tolist() == [0, 1, 2]
+    assert greedy_selection(5, edges, lengths, stop_ratio=6.0).tolist() == [0, 1, 2, 3]
+    # The reference of an end is its longest kept edge: 2 px steps admit the link at 2.5.
+    lengths = [2.0, 2.0, 2.0, 5.0]
+    assert greedy_selection(5, edges, lengths, stop_ratio=2.4).tolist() == [0, 1, 2]
+    assert greedy_selection(5, edges, lengths, stop_ratio=2.6).tolist() == [0, 1, 2, 3]
+    # The median rule of earlier releases: a cut of the kept lengths.
+    kept = greedy_selection(5, edges, [1.0, 1.0, 1.0, 5.0], stop_ratio=3, stop_rule="median")
+    assert kept.tolist() == [0, 1, 2]
+    # Fixed edges use up degree and are never compared.
+    kept = greedy_selection(5, edges, lengths, stop_ratio=2.0, fixed=[(1, 2)])
+    assert kept.tolist() == [0, 2]
+    with pytest.raises(ValueError, match="stop_rule"):
+        greedy_selection(5, edges, lengths, stop_ratio=2.0, stop_rule="global")
+    with pytest.raises(ValueError, match="point 1 is in 3 fixed edges"):
+        greedy_selection(5, edges, lengths, fixed=[(0, 1), (1, 2), (1, 3)])
 
 
 def test_dashed_circle_closes():
@@ -178,8 +220,6 @@ def test_metric_instance_and_scores():
     ("points", "match"),
     [
         ([[10.0, 10.0]], "at least two points"),
-        ([[10.0, 10.0], [30.0, 20.0], [10.0, 10.0]], r"points\[0\] and points\[2\] are duplicates"),
-        ([[10.0, 10.0], [10.2, 10.1]], "0.224 px apart"),
         ([[10.0, 10.0], [-1.0, 3.0]], r"points\[1\] .* outside the image"),
         ([[10.0, 10.0], [5.0, 64.0]], r"points\[1\] .* outside the image"),
         ([[10.0, 10.0], [np.nan, 3.0]], "not finite"),
@@ -190,6 +230,21 @@ def test_bad_points(points, match):
     img = np.zeros((40, 64))
     with pytest.raises(ValueError, match=match):
         group(img, points, metric="euclidean")
+
+
+@pytest.mark.parametrize(
+    ("points", "match"),
+    [
+        ([[10.0, 10.0], [30.0, 20.0], [10.0, 10.0]], r"points\[0\] and points\[2\] are duplicates"),
+        ([[10.0, 10.0], [10.2, 10.1]], "0.224 px apart"),
+    ],
+)
+def test_close_points_raise_on_request(points, match):
+    img = np.zeros((40, 64))
+    with pytest.raises(ValueError, match=match):
+        group(img, points, metric="euclidean", close_points="raise")
+    g = group(img, points, metric="euclidean")  # the default merges them
+    assert g.nodes.max() == len(points) - 2
 
 
 def test_bad_metric_and_parameters():
@@ -207,6 +262,12 @@ def test_bad_metric_and_parameters():
         group(img, pts, sigma="wide")
     with pytest.raises(ValueError, match="stop_ratio"):
         group(img, pts, metric="euclidean", stop_ratio=-1)
+    with pytest.raises(ValueError, match="stop_rule"):
+        group(img, pts, metric="euclidean", stop_rule="global")
+    with pytest.raises(ValueError, match="close_points"):
+        group(img, pts, metric="euclidean", close_points="snap")
+    with pytest.raises(ValueError, match="iso_kind"):
+        group(img, pts, metric="isotropic", iso_kind="edges")
 
 
 def test_fragment_endpoints_finds_dash_ends():
@@ -261,11 +322,18 @@ def test_cli_group_errors(tmp_path, capsys):
     assert main(["group", str(img), "--out", str(tmp_path / "o")]) == 2
     assert "exactly one of --points" in capsys.readouterr().err
     csv = tmp_path / "p.csv"
-    csv.write_text("1,1\n1,1\n")
+    csv.write_text("1,1\n30,1\n")
     assert main(["group", str(img), "--points", str(csv), "--metric", "euclidean"]) == 2
     err = capsys.readouterr().err
-    assert "duplicates" in err and "Traceback" not in err
+    assert "outside the image" in err and "Traceback" not in err
+    assert len(err.strip().splitlines()) == 1
     assert main(["group", str(img), "--points", str(csv), "--metric", "bogus"]) == 2
+    capsys.readouterr()
+    csv.write_text("1,1\n3,1\n")
+    for bad in (["--stop-ratio", "often"], ["--dpi", "5"]):
+        assert main(["group", str(img), "--points", str(csv), *bad]) == 2
+        err = capsys.readouterr().err
+        assert bad[0] in err and len(err.strip().splitlines()) == 1
 
 
 def test_demo_fig6_quick(tmp_path):

@@ -41,6 +41,7 @@ DRAW_ALL = textwrap.dedent(
         P.delaunay_graph(vd),
         P.tensors(metric),
         P.grouping_overlay(g, image=image),
+        P.grouping_figure(g, image)[0].axes[0],
         P.mesh(m),
     ]
     assert P.boundaries(prop.labels).any()

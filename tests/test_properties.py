@@ -63,10 +63,11 @@ def test_domain_from_polygons(params):
     assert_properties("domain", params)
 
 
-@settings(max_examples=30, deadline=None, suppress_health_check=SLOW)
+@settings(max_examples=40, deadline=None, suppress_health_check=SLOW)
 @given(P.GROUP_SPACE.strategy())
 def test_grouping(params):
-    """Degree ≤ 2 and no crossing paths, for the image metrics and a random field."""
+    """Random valid scenes never raise (dashes, dots, flat images, close points,
+    fragments, every stopping rule); degree ≤ 2, fragments kept, no crossing paths."""
     assert_properties("group", params)
 
 

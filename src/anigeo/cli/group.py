@@ -8,8 +8,18 @@ from pathlib import Path
 import click
 import numpy as np
 
+from ..grouping.grouping import STOP_RATIO
 from ..io import OutputSet, load_image, load_metric, read_points_csv
 from .core import overwrite_option
+
+
+def _stop_ratio(value: str) -> float | None:
+    if value.strip().lower() == "none":
+        return None
+    try:
+        return float(value)
+    except ValueError:
+        raise ValueError(f"--stop-ratio must be a number or 'none', got {value!r}") from None
 
 
 @click.command("group")
@@ -20,7 +30,8 @@ from .core import overwrite_option
 @click.option(
     "--auto",
     is_flag=True,
-    help="Find the points as the end points of the image's fragments (fragment_endpoints).",
+    help="Find the points as the end points of the image's fragments, and link the two "
+    "ends of each fragment (fragment_endpoints(..., pairs=True)).",
 )
 @click.option(
     "--metric",
@@ -59,10 +70,16 @@ from .core import overwrite_option
 )
 @click.option(
     "--stop-ratio",
+    default=str(STOP_RATIO),
+    show_default=True,
+    help="Not in the paper: refuse edges longer than this times the edges already at "
+    "their ends (leaves far-apart free ends open); 'none': Table 1 exactly.",
+)
+@click.option(
+    "--dpi",
     default=None,
-    type=float,
-    help="Not in the paper: stop at edges longer than this times the median kept edge "
-    "(leaves far-apart free ends open). Default: Table 1 exactly.",
+    type=int,
+    help="overlay.png at image size x dpi/100 (default: 800 px or more on the longer side).",
 )
 @click.option("--invert", is_flag=True, help="--auto: fragments are dark on a bright background.")
 @overwrite_option
@@ -79,6 +96,7 @@ def group_cmd(
     epsilon,
     threshold,
     stop_ratio,
+    dpi,
     invert,
     overwrite,
 ):
@@ -88,12 +106,17 @@ def group_cmd(
     --points FILE (columns i,j, row,col or x,y, in pixels) or, with --auto, from the end
     points of the image's fragments.
     """
+    import warnings
+
     from ..grouping.grouping import fragment_endpoints, group
     from ..plot import save_figure
-    from ..plot.grouping import grouping_overlay, grouping_svg
+    from ..plot.grouping import grouping_figure, grouping_svg
 
     if bool(points_file) == bool(auto):
         raise ValueError("give exactly one of --points FILE or --auto")
+    stop_ratio = _stop_ratio(stop_ratio)
+    if dpi is not None and not 10 <= dpi <= 2400:
+        raise ValueError(f"--dpi must lie in [10, 2400], got {dpi}")
     out = Path(out)
     is_npz = metric.lower().endswith(".npz")
     outs = OutputSet(
@@ -101,10 +124,17 @@ def group_cmd(
         inputs=[image_path, points_file, metric if is_npz else None],
         overwrite=overwrite,
     )
-    with outs:
+    with outs, warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
         img = load_image(image_path, as_gray=True)
+        colour = load_image(image_path, as_gray=False)
+        if colour.ndim == 3 and np.ptp(colour, axis=2).max() > 1e-3:
+            warnings.warn(
+                f"{image_path} is a colour image: grouped on its gray levels", stacklevel=1
+            )
+        fragments = None
         if auto:
-            pts = fragment_endpoints(img, threshold=threshold, invert=invert)
+            pts, fragments = fragment_endpoints(img, threshold=threshold, invert=invert, pairs=True)
             if pts.shape[0] < 2:
                 raise ValueError(
                     f"--auto found {pts.shape[0]} fragment end point(s) in {image_path!r}; "
@@ -126,6 +156,7 @@ def group_cmd(
             img,
             pts,
             metric=metric_arg,
+            fragments=fragments,
             sigma=sigma,
             sigma_grad=sigma_grad,
             eps=eps,
@@ -147,21 +178,24 @@ def group_cmd(
             "stop_ratio": stop_ratio,
         }
         outs.path(out / "curves.json").write_text(json.dumps(data, indent=1))
-        from ..plot import subplots
-
-        fig, ax = subplots(figsize=(7, 7 * img.shape[0] / max(img.shape[1], 1)))
         n_closed = sum(c.closed for c in g.curves)
-        grouping_overlay(
+        n_gaps = len(g.gap_fills()) if fragments is not None else None
+        gaps = "" if n_gaps is None else f", {n_gaps} gap-fills dashed"
+        fig, dpi = grouping_figure(
             g,
-            ax,
-            image=img,
-            title=f"{g.method}: {len(g.curves)} curves ({n_closed} closed), {g.n_points} points",
+            img,
+            dpi=dpi,
+            title=f"{g.method}: {len(g.curves)} curves ({n_closed} closed), "
+            f"{g.n_points} points{gaps}",
         )
-        save_figure(fig, outs.path(out / "overlay.png"))
+        save_figure(fig, outs.path(out / "overlay.png"), dpi=dpi, tight=False)
+    for w in caught:
+        click.echo(f"warning: {' '.join(str(w.message).split())}", err=True)
     iso = int(np.asarray(g.isolated).size)
+    filled = "" if n_gaps is None else f", {n_gaps} gap-fills"
     click.echo(
         f"wrote {out}/curves.svg, curves.json, overlay.png: {len(g.curves)} curves "
-        f"({n_closed} closed) from {g.n_points} points, {iso} isolated"
+        f"({n_closed} closed) from {g.n_points} points, {iso} isolated{filled}"
     )
 
 

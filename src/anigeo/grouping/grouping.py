@@ -1,6 +1,10 @@
-"""Perceptual grouping of sparse points along curves (paper §3, Table 1).
+"""Perceptual grouping of sparse points along curves (paper §3, Table 1): the API.
 
-See docs/design.md, "Grouping".
+See docs/design.md, "Grouping". The work is split along the data flow:
+:mod:`.design` builds the metric (the §3 chain, adapted when the image has no
+orientation), :mod:`.graph` holds Table 1, its stopping rules and the curves,
+:mod:`.fragments` the fragments of an image; this module validates the input
+and joins them.
 
 Given an image of noisy, broken curves and points on them, :func:`group`
 builds a metric from the image, the geodesic Delaunay complex of the points
@@ -15,7 +19,9 @@ Metrics:
     The full §3 chain (:func:`anigeo.grouping_metric`): structure
     tensor, confidence region, Laplace completion, eigenvalue mapping
     ``ψ(μ) = 1 / (η + |μ|)``. Geodesics prefer to run along the curves, so
-    points link with good continuation.
+    points link with good continuation. Where the image has no orientation
+    at the points (dots), the scale comes from the point spacing, then the
+    metric blends toward the isotropic one (:func:`.design.design_metric`).
 ``"isotropic"``
     Cohen's minimal-path baseline (:func:`anigeo.isotropic_image_metric`):
     ``H = W² Id`` with a cost ``W`` low on bright curve pixels.
@@ -34,10 +40,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._validate import grid_points, grid_spacing, image_array, positive_number, renamed_arguments
-from ..marching.propagation import fast_marching
+from .._validate import grid_points, grid_spacing, image_array, renamed_arguments
+from ..marching import fast_marching, geodesic
 from ..metric import Metric
 from ..voronoi import voronoi_diagram
+from . import graph
+from .design import MetricDesign, design_metric
+from .fragments import ImageContentWarning, fragment_endpoints, sparse_curve_check
+from .graph import chain_curves, euclidean_delaunay_edges, greedy_selection
 
 __all__ = [
     "Curve",
@@ -47,13 +57,23 @@ __all__ = [
     "chain_curves",
     "euclidean_delaunay_edges",
     "fragment_endpoints",
+    "STOP_RATIO",
+    "STOP_RULE",
 ]
 
 METHODS = ("anisotropic", "isotropic", "euclidean")
 
 #: Points closer than this (pixels) cannot be told apart on the grid: their
-#: seeds would fall in the same pixel and one Voronoi cell could vanish.
+#: seeds would fall in the same pixel and one Voronoi cell could vanish. With
+#: ``close_points="merge"`` they become one node (docs/design.md, "Grouping").
 MIN_POINT_DISTANCE = 0.5
+
+#: Default stopping rule of :func:`group` (not in the paper; ``stop_ratio=None``
+#: is Table 1 exactly). Chosen on the tuning seeds of benchmarks/grouping.py.
+STOP_RULE = "local"
+STOP_RATIO = 1.75
+
+CLOSE_POINTS = ("merge", "raise")
 
 
 @dataclass
@@ -80,7 +100,7 @@ class Curve:
     >>> image = np.zeros((30, 30))
     >>> image[8, 3:27] = image[21, 3:27] = 1.0  # two lines, 13 px apart
     >>> points = [[8, 4], [8, 12], [8, 20], [21, 8], [21, 16], [21, 24]]
-    >>> curve = anigeo.group(image, points, metric="isotropic", stop_ratio=3).curves[1]
+    >>> curve = anigeo.group(image, points, metric="isotropic").curves[1]
     >>> curve.indices.tolist(), curve.closed, curve.n_points, round(curve.length, 1)
     ([3, 4, 5], False, 3, 15.3)
     """
@@ -104,7 +124,7 @@ class Curve:
         >>> image = np.zeros((30, 30))
         >>> image[8, 3:27] = image[21, 3:27] = 1.0  # two lines, 13 px apart
         >>> points = [[8, 4], [8, 12], [8, 20], [21, 8], [21, 16], [21, 24]]
-        >>> grouping = anigeo.group(image, points, metric="isotropic", stop_ratio=3)
+        >>> grouping = anigeo.group(image, points, metric="isotropic")
         >>> grouping.curves[1].edges().tolist()
         [[3, 4], [4, 5]]
         """
@@ -124,12 +144,14 @@ class Grouping:
     method : str
         ``"anisotropic"``, ``"isotropic"``, ``"euclidean"`` or ``"metric"``.
     candidate_edges : ndarray int, shape (E, 2)
-        The Delaunay edges ``(i, j)``, ``i < j``, sorted by increasing length.
+        The Delaunay edges ``(i, j)``, ``i < j``, sorted by increasing length
+        (between the first points of merged nodes, see ``nodes``).
     candidate_lengths : ndarray float64, shape (E,)
         Their lengths ``d(x_i, x_j)``, physical units (pixels x ``spacing``;
         for the Euclidean method, Euclidean lengths x ``spacing``).
     edges : ndarray int, shape (K, 2)
-        The kept edges, ``i < j``, in their order of insertion (Table 1).
+        The kept edges, ``i < j``, in their order of insertion: the fragments
+        first, then Table 1's.
     lengths : ndarray float64, shape (K,)
         Their geodesic lengths, physical units.
     curves : list of Curve
@@ -143,6 +165,14 @@ class Grouping:
     edge_paths : dict
         ``(i, j) -> (L, 2)`` geodesic polyline from ``x_i`` to ``x_j`` of each
         kept edge (only when paths were computed).
+    fragments : ndarray int, shape (F, 2)
+        The declared fragments kept as edges, ``i < j`` (the rest of
+        ``edges`` are gap-fills, :meth:`gap_fills`).
+    nodes : ndarray int, shape (N,)
+        Node (seed of the marching) of every point: points closer than 0.5 px
+        share one, numbered by their first point.
+    design : MetricDesign or None
+        How the anisotropic metric was built (scale, isotropic share).
 
     Examples
     --------
@@ -151,7 +181,7 @@ class Grouping:
     >>> image = np.zeros((30, 30))
     >>> image[8, 3:27] = image[21, 3:27] = 1.0  # two lines, 13 px apart
     >>> points = [[8, 4], [8, 12], [8, 20], [21, 8], [21, 16], [21, 24]]
-    >>> grouping = anigeo.group(image, points, metric="isotropic", stop_ratio=3)
+    >>> grouping = anigeo.group(image, points, metric="isotropic")
     >>> grouping.method, grouping.n_points, len(grouping.curves), grouping.isolated.tolist()
     ('isotropic', 6, 2, [])
     >>> grouping.candidate_edges.shape[0] > grouping.edges.shape[0]
@@ -169,10 +199,31 @@ class Grouping:
     metric: Metric | None = None
     propagation: object | None = None
     edge_paths: dict = field(default_factory=dict, repr=False)
+    fragments: np.ndarray = field(default_factory=lambda: np.empty((0, 2), np.int64))
+    nodes: np.ndarray | None = None
+    design: MetricDesign | None = None
 
     @property
     def n_points(self) -> int:
         return int(self.points.shape[0])
+
+    def gap_fills(self) -> np.ndarray:
+        """The kept edges that are not declared fragments, shape (G, 2), in insertion order.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import anigeo
+        >>> image = np.zeros((30, 30))
+        >>> image[8, 3:27] = 1.0
+        >>> points = [[8, 3], [8, 12], [8, 15], [8, 26]]  # two fragments, a 3 px gap
+        >>> g = anigeo.group(image, points, metric="isotropic", fragments=[(0, 1), (2, 3)])
+        >>> g.edges.tolist(), g.gap_fills().tolist()
+        ([[0, 1], [2, 3], [1, 2]], [[1, 2]])
+        """
+        frag = {(int(a), int(b)) for a, b in self.fragments}
+        keep = [k for k, (a, b) in enumerate(self.edges.tolist()) if (a, b) not in frag]
+        return self.edges[keep].reshape(-1, 2)
 
     def degree(self) -> np.ndarray:
         """Degree of every point in the kept graph, shape (N,), values in {0, 1, 2}.
@@ -184,7 +235,7 @@ class Grouping:
         >>> image = np.zeros((30, 30))
         >>> image[8, 3:27] = image[21, 3:27] = 1.0  # two lines, 13 px apart
         >>> points = [[8, 4], [8, 12], [8, 20], [21, 8], [21, 16], [21, 24]]
-        >>> anigeo.group(image, points, metric="isotropic", stop_ratio=3).degree().tolist()
+        >>> anigeo.group(image, points, metric="isotropic").degree().tolist()
         [1, 2, 1, 1, 2, 1]
         """
         return np.bincount(self.edges.ravel(), minlength=self.n_points)
@@ -199,7 +250,7 @@ class Grouping:
         >>> image = np.zeros((30, 30))
         >>> image[8, 3:27] = image[21, 3:27] = 1.0  # two lines, 13 px apart
         >>> points = [[8, 4], [8, 12], [8, 20], [21, 8], [21, 16], [21, 24]]
-        >>> sorted(anigeo.group(image, points, metric="isotropic", stop_ratio=3).edge_set())
+        >>> sorted(anigeo.group(image, points, metric="isotropic").edge_set())
         [(0, 1), (1, 2), (3, 4), (4, 5)]
         """
         return {(int(a), int(b)) for a, b in self.edges}
@@ -214,7 +265,7 @@ class Grouping:
         >>> image = np.zeros((30, 30))
         >>> image[8, 3:27] = image[21, 3:27] = 1.0  # two lines, 13 px apart
         >>> points = [[8, 4], [8, 12], [8, 20], [21, 8], [21, 16], [21, 24]]
-        >>> anigeo.group(image, points, metric="isotropic", stop_ratio=3).labels().tolist()
+        >>> anigeo.group(image, points, metric="isotropic").labels().tolist()
         [0, 0, 0, 1, 1, 1]
         """
         lab = np.full(self.n_points, -1, dtype=np.int64)
@@ -233,9 +284,11 @@ class Grouping:
         >>> image = np.zeros((30, 30))
         >>> image[8, 3:27] = image[21, 3:27] = 1.0  # two lines, 13 px apart
         >>> points = [[8, 4], [8, 12], [8, 20], [21, 8], [21, 16], [21, 24]]
-        >>> d = anigeo.group(image, points, metric="isotropic", stop_ratio=3).to_dict()
-        >>> sorted(d), len(d["curves"]), d["curves"][0]["closed"]
-        (['curves', 'edges', 'isolated', 'lengths', 'method', 'points'], 2, False)
+        >>> d = anigeo.group(image, points, metric="isotropic").to_dict()
+        >>> sorted(d)
+        ['curves', 'edges', 'fragments', 'isolated', 'lengths', 'method', 'points']
+        >>> len(d["curves"]), d["curves"][0]["closed"]
+        (2, False)
         >>> len(json.dumps(d)) > 0
         True
         """
@@ -244,6 +297,7 @@ class Grouping:
             "points": self.points.tolist(),
             "edges": self.edges.tolist(),
             "lengths": [float(v) for v in self.lengths],
+            "fragments": self.fragments.tolist(),
             "isolated": [int(v) for v in self.isolated],
             "curves": [
                 {
@@ -257,156 +311,90 @@ class Grouping:
         }
 
 
-# --------------------------------------------------------------------------- Table 1
-def greedy_selection(n_points: int, edges, lengths) -> np.ndarray:
-    """The greedy edge selection of Table 1.
-
-    Edges are visited by increasing length (ties: lower ``i``, then lower
-    ``j``); an edge is kept when both its ends have degree < 2, and their
-    degrees then grow by one. Nothing else is checked, exactly as in the paper.
-
-    Parameters
-    ----------
-    n_points : int
-    edges : array_like int, shape (E, 2)
-        Candidate edges (point index pairs).
-    lengths : array_like float, shape (E,)
-        Their lengths ``d(x_i, x_j)``.
-
-    Returns
-    -------
-    ndarray int, shape (K,)
-        Indices into ``edges`` of the kept edges, in their order of insertion.
-    """
-    e = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
-    d = np.asarray(lengths, dtype=np.float64).reshape(-1)
-    if d.shape[0] != e.shape[0]:
-        raise ValueError(f"lengths has {d.shape[0]} entries for {e.shape[0]} edges")
-    if e.size and (e.min() < 0 or e.max() >= n_points):
-        raise ValueError(f"edges must index points in [0, {n_points - 1}]")
-    lo, hi = np.minimum(e[:, 0], e[:, 1]), np.maximum(e[:, 0], e[:, 1])
-    order = np.lexsort((hi, lo, d))
-    deg = np.zeros(n_points, dtype=np.int64)
-    kept = []
-    for k in order:
-        a, b = e[k]
-        if a == b or not np.isfinite(d[k]):
-            continue
-        if deg[a] < 2 and deg[b] < 2:
-            kept.append(k)
-            deg[a] += 1
-            deg[b] += 1
-    return np.asarray(kept, dtype=np.int64)
-
-
-def chain_curves(n_points: int, edges) -> tuple[list[tuple[np.ndarray, bool]], np.ndarray]:
-    """Split a graph of maximal degree 2 into ordered chains and cycles.
-
-    Parameters
-    ----------
-    n_points : int
-    edges : array_like int, shape (K, 2)
-
-    Returns
-    -------
-    curves : list of (ndarray int, bool)
-        Point indices in order and whether the curve is closed. Open chains
-        start at their lower-index end; cycles start at their lowest index and
-        go toward its lower-index neighbour (a canonical order).
-    isolated : ndarray int
-        Points of degree 0.
-    """
-    e = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
-    nbr: list[list[int]] = [[] for _ in range(n_points)]
-    for a, b in e:
-        nbr[a].append(int(b))
-        nbr[b].append(int(a))
-    if any(len(v) > 2 for v in nbr):
-        bad = next(k for k, v in enumerate(nbr) if len(v) > 2)
-        raise ValueError(f"point {bad} has degree {len(nbr[bad])} > 2")
-    seen = np.zeros(n_points, dtype=bool)
-    curves: list[tuple[np.ndarray, bool]] = []
-
-    def walk(start, first):
-        seq = [start, first]
-        seen[start] = seen[first] = True
-        prev, cur = start, first
-        while True:
-            nxt = [v for v in nbr[cur] if v != prev]
-            if not nxt or nxt[0] == start:
-                return seq, bool(nxt)
-            prev, cur = cur, nxt[0]
-            seen[cur] = True
-            seq.append(cur)
-
-    for s in range(n_points):
-        if not seen[s] and len(nbr[s]) == 1:
-            seq, _ = walk(s, nbr[s][0])
-            curves.append((np.asarray(seq, dtype=np.int64), False))
-    for s in range(n_points):
-        if not seen[s] and len(nbr[s]) == 2:
-            seq, closed = walk(s, min(nbr[s]))
-            curves.append((np.asarray(seq, dtype=np.int64), closed))
-    isolated = np.flatnonzero([len(v) == 0 for v in nbr]).astype(np.int64)
-    return curves, isolated
-
-
 # --------------------------------------------------------------------------- inputs
 def _is_number(v) -> bool:
     return isinstance(v, (int, float, np.integer, np.floating)) and bool(np.isfinite(v))
 
 
-# --------------------------------------------------------------------------- Delaunay
-def euclidean_delaunay_edges(points) -> tuple[np.ndarray, np.ndarray]:
-    """Edges of the Euclidean Delaunay triangulation and their lengths.
-
-    Parameters
-    ----------
-    points : ndarray float, shape (N, 2), N ≥ 2
-
-    Returns
-    -------
-    edges : ndarray int, shape (E, 2)
-        Pairs ``i < j``, sorted lexicographically.
-    lengths : ndarray float64, shape (E,)
-        Euclidean lengths, pixels.
-
-    Notes
-    -----
-    Collinear (or two) points have no triangulation: their Delaunay graph is
-    then the path through the points sorted along the line.
-    """
-    from scipy.spatial import Delaunay, QhullError
-
-    pts = np.asarray(points, dtype=np.float64)
-    edges = None
-    if pts.shape[0] >= 3:
-        try:
-            tri = Delaunay(pts)
-            s = tri.simplices
-            e = np.concatenate([s[:, [0, 1]], s[:, [1, 2]], s[:, [2, 0]]])
-            edges = np.unique(np.sort(e, axis=1), axis=0)
-        except QhullError:
-            edges = None
-    if edges is None:  # degenerate: collinear points
-        c = pts - pts.mean(axis=0)
-        direction = np.linalg.svd(c, full_matrices=False)[2][0]
-        order = np.argsort(c @ direction, kind="stable")
-        edges = np.sort(np.stack([order[:-1], order[1:]], axis=1), axis=1)
-        edges = edges[np.lexsort((edges[:, 1], edges[:, 0]))]
-    lengths = np.linalg.norm(pts[edges[:, 0]] - pts[edges[:, 1]], axis=1)
-    return edges.astype(np.int64), lengths
+def _fragment_pairs(fragments, n_points: int) -> np.ndarray:
+    """Validated fragments: (F, 2) int, ``i < j``, each point in at most two."""
+    if fragments is None:
+        return np.empty((0, 2), dtype=np.int64)
+    try:
+        arr = np.asarray(fragments)
+    except (TypeError, ValueError):
+        raise TypeError(f"fragments must be pairs of point indices, got {fragments!r}") from None
+    if arr.size == 0:
+        return np.empty((0, 2), dtype=np.int64)
+    if arr.ndim != 2 or arr.shape[1] != 2:
+        raise ValueError(f"fragments must have shape (F, 2), got {arr.shape}")
+    if arr.dtype.kind not in "iu":
+        if arr.dtype.kind != "f" or not np.all(np.isfinite(arr)) or np.any(arr != np.round(arr)):
+            raise TypeError(f"fragments must hold integer point indices, got dtype {arr.dtype}")
+    f = arr.astype(np.int64)
+    bad = (f < 0) | (f >= n_points)
+    if bad.any():
+        k = int(np.flatnonzero(bad.any(axis=1))[0])
+        raise ValueError(
+            f"fragments[{k}] = {f[k].tolist()} is not a pair of indices in [0, {n_points - 1}]"
+        )
+    loop = f[:, 0] == f[:, 1]
+    if loop.any():
+        k = int(np.flatnonzero(loop)[0])
+        raise ValueError(f"fragments[{k}] = {f[k].tolist()} joins a point to itself")
+    f = np.sort(f, axis=1)
+    seen: set[tuple[int, int]] = set()
+    for k, pair in enumerate(map(tuple, f.tolist())):
+        if pair in seen:
+            raise ValueError(f"fragments[{k}] = {list(pair)} is given twice")
+        seen.add(pair)
+    deg = np.bincount(f.ravel(), minlength=n_points)
+    if (deg > 2).any():
+        p = int(np.flatnonzero(deg > 2)[0])
+        raise ValueError(f"fragments: point {p} ends {deg[p]} fragments, at most 2 can meet")
+    return f
 
 
-def _build_metric(img, method, sigma, sigma_grad, eps, eta, iso_floor, iso_kind) -> Metric:
+def _build_metric(img, pts, method, sigma, sigma_grad, eps, eta, iso_floor, iso_kind, adapt):
     from .. import metric as design
 
+    if method == "anisotropic":
+        return design_metric(
+            img,
+            pts,
+            sigma=sigma,
+            sigma_grad=sigma_grad,
+            eps=eps,
+            eta=eta,
+            iso_floor=iso_floor,
+            iso_kind=iso_kind,
+            adapt=adapt,
+        )
     kw = {"sigma": sigma}
     if sigma_grad is not None:
         kw["sigma_grad"] = sigma_grad
-    if method == "anisotropic":
-        return design.grouping_metric(img, eps=eps, eta=eta, **kw)
-    return design.isotropic_image_metric(img, floor=iso_floor, kind=iso_kind, **kw)
+    return design.isotropic_image_metric(img, floor=iso_floor, kind=iso_kind, **kw), None
+
+
+def _pair_geodesic(H: Metric, a, b, spacing: float):
+    """Geodesic path (a -> b) and length between two points that are not Delaunay neighbours.
+
+    A fragment need not be a Delaunay edge; one march from ``a`` on a box
+    around both points (a margin of half their distance, 16 px at least)
+    gives it.
+    """
+    from scipy import ndimage
+
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    pad = max(16.0, 0.5 * float(np.linalg.norm(a - b)))
+    lo = np.maximum(np.floor(np.minimum(a, b) - pad), 0).astype(int)
+    hi = np.minimum(np.ceil(np.maximum(a, b) + pad), np.array(H.shape) - 1).astype(int)
+    box = (slice(lo[0], hi[0] + 1), slice(lo[1], hi[1] + 1))
+    sub = Metric(np.stack([H.h00[box], H.h01[box], H.h11[box]], axis=-1))
+    prop = fast_marching(sub, a - lo, spacing=spacing)
+    length = float(ndimage.map_coordinates(prop.distance, (b - lo)[:, None], order=1)[0])
+    path = geodesic(prop, b - lo)[::-1] + lo
+    return path, length
 
 
 def _join_paths(indices, closed, paths) -> np.ndarray:
@@ -427,6 +415,7 @@ def group(
     points,
     *,
     metric="anisotropic",
+    fragments=None,
     sigma: float = 1.5,
     sigma_grad: float | None = 1.5,
     eps: float = 0.05,
@@ -434,7 +423,10 @@ def group(
     iso_floor: float = 0.05,
     iso_kind: str = "gradient",
     spacing: float = 1.0,
-    stop_ratio: float | None = None,
+    stop_ratio: float | None = STOP_RATIO,
+    stop_rule: str = STOP_RULE,
+    adapt: bool = True,
+    close_points: str = "merge",
     paths: bool = True,
 ) -> Grouping:
     """Group points into non-intersecting open or closed curves (paper Table 1).
@@ -443,12 +435,18 @@ def group(
     ----------
     image : array_like, shape (n0, n1)
         Gray image of the (noisy, broken) curves; only used to build the
-        metric (its polarity does not matter to the anisotropic metric).
+        metric (its polarity does not matter to the anisotropic metric). An
+        image that does not look like sparse curves (a photo, text) gives an
+        :class:`~anigeo.grouping.ImageContentWarning`.
     points : array_like, shape (N, 2)
-        Points ``(i, j)`` in pixels, N ≥ 2, inside the image, pairwise at
-        least 0.5 px apart.
+        Points ``(i, j)`` in pixels, N ≥ 2, inside the image.
     metric : {"anisotropic", "isotropic", "euclidean"} or Metric
         See the module docstring. A :class:`Metric` must have the image's shape.
+    fragments : array_like int, shape (F, 2), optional
+        Pairs of point indices that must be linked: the two ends of a
+        fragment seen in the image (``fragment_endpoints(..., pairs=True)``).
+        They are kept before Table 1 runs and use up their ends' degree;
+        their geodesics are traced too. A point ends at most two fragments.
     sigma : float
         Width of the Gaussian pooling the structure tensor (eq. 8), pixels;
         also the pooling of the isotropic baseline's gradient cost.
@@ -463,21 +461,41 @@ def group(
         ``η`` of the eigenvalue mapping ``ψ(μ) = 1 / (η + |μ|)`` (eq. 9), in the
         units of the (normalised) structure tensor; smaller is more anisotropic.
     iso_floor : float
-        Floor of the isotropic baseline's cost ``W`` (``metric="isotropic"``;
-        ``floor`` of :func:`anigeo.isotropic_image_metric`). Formerly
-        ``epsilon``, which still works this release, with a warning.
+        Floor of the isotropic cost ``W`` (``metric="isotropic"``, and the
+        anisotropic metric's fallback; ``floor`` of
+        :func:`anigeo.isotropic_image_metric`). Formerly ``epsilon``, which
+        still works this release, with a warning.
     iso_kind : {"gradient", "bright", "dark"}
-        Cost of the isotropic baseline (see
-        :func:`anigeo.isotropic_image_metric`): low on strong pooled
-        gradients (polarity free), or on bright / dark pixels.
+        Cost of the isotropic metric (see :func:`anigeo.isotropic_image_metric`):
+        low on strong pooled gradients (polarity free), or on bright / dark pixels.
     spacing : float
         Physical pixel size; geodesic lengths are in these units.
-    stop_ratio : float, optional
-        Not in the paper (None, the default, is Table 1 exactly): also stop
-        the greedy insertion at edges longer than ``stop_ratio`` times the
-        median length of the edges Table 1 keeps. Table 1 never stops, so the
-        free ends of open curves always end up linked to some other free end;
-        a ratio of about 3 leaves such far-apart ends open.
+    stop_ratio : float or None
+        Not in the paper: None is Table 1 exactly, which never stops, so the
+        free ends of open curves always end up linked to some other free end.
+        With a ratio (default :data:`STOP_RATIO`), the ``"local"`` rule
+        refuses an edge longer than ``stop_ratio`` times the geometric mean
+        of its ends' reference lengths (the longest edge already kept at an
+        end, fragments aside, or else its shortest candidate edge); the
+        ``"median"`` rule drops the kept edges longer than ``stop_ratio``
+        times their median. The default was chosen on a benchmark
+        (docs/design.md, "Grouping").
+    stop_rule : {"local", "median"}
+    adapt : bool
+        Not in the paper (``metric="anisotropic"``). When the image has no
+        reliable orientation at the points at ``sigma_grad`` (median
+        anisotropy of the structure tensor below 0.5, e.g. isolated dots),
+        take the tensor's scale from the point spacing, and where that is not
+        enough either blend toward the isotropic metric, with an
+        :class:`~anigeo.grouping.OrientationWarning`; an image never makes
+        the metric fail. False: the §3 chain as printed (an empty
+        confidence region is a ``ValueError``).
+    close_points : {"merge", "raise"}
+        Points closer than 0.5 px (duplicates included) cannot be told apart
+        on the grid. ``"merge"``: they become one node of the marching and of
+        Table 1, which may take two edges per point; the node's edges are then
+        handed to its points by good continuation (curves that touch there
+        each keep their own point). ``"raise"``: a ``ValueError``.
     paths : bool
         Extract each kept edge's geodesic path (needed for the curves'
         polylines; False leaves the polylines as straight point chains).
@@ -489,8 +507,8 @@ def group(
     Raises
     ------
     ValueError, TypeError
-        For a bad image, points (outside the image, duplicates, fewer than
-        two), metric name or shape, or parameters.
+        For a bad image, points (outside the image, fewer than two), fragments,
+        metric name or shape, or parameters.
 
     Examples
     --------
@@ -503,22 +521,30 @@ def group(
     >>> image = np.zeros((30, 30))
     >>> image[8, 3:27] = image[21, 3:27] = 1.0  # two lines, 13 px apart
     >>> points = [[8, 4], [8, 12], [8, 20], [21, 8], [21, 16], [21, 24]]
-    >>> aniso = anigeo.group(image, points, stop_ratio=3)
+    >>> aniso = anigeo.group(image, points)
     >>> [c.indices.tolist() for c in aniso.curves], [c.closed for c in aniso.curves]
     ([[0, 1, 2], [3, 4, 5]], [False, False])
-    >>> euclid = anigeo.group(image, points, metric="euclidean", stop_ratio=3)
+    >>> euclid = anigeo.group(image, points, metric="euclidean")
     >>> [c.indices.tolist() for c in euclid.curves]
     [[0, 1, 2, 5, 4, 3]]
 
-    Table 1 as printed (no ``stop_ratio``) always links free ends, here
+    Table 1 as printed (``stop_ratio=None``) always links free ends, here
     closing one loop over both lines:
 
-    >>> [c.closed for c in anigeo.group(image, points, metric="euclidean").curves]
+    >>> [c.closed for c in anigeo.group(image, points, metric="euclidean", stop_ratio=None).curves]
     [True]
     """
     img = image_array(image, channels=False)
+    if close_points not in CLOSE_POINTS:
+        raise ValueError(f"close_points must be one of {CLOSE_POINTS}, got {close_points!r}")
+    merge = close_points == "merge"
     pts = grid_points(
-        points, img.shape, name="points", min_count=2, min_gap=MIN_POINT_DISTANCE, region="image"
+        points,
+        img.shape,
+        name="points",
+        min_count=2,
+        min_gap=0.0 if merge else MIN_POINT_DISTANCE,
+        region="image",
     )
     if isinstance(metric, Metric):
         if metric.shape != img.shape:
@@ -538,50 +564,107 @@ def group(
         raise ValueError(f"sigma_grad must be a number >= 0 or None, got {sigma_grad!r}")
     if stop_ratio is not None and not (_is_number(stop_ratio) and stop_ratio > 0):
         raise ValueError(f"stop_ratio must be a positive number or None, got {stop_ratio!r}")
+    if stop_rule not in graph.STOP_RULES:
+        raise ValueError(f"stop_rule must be one of {graph.STOP_RULES}, got {stop_rule!r}")
+    if iso_kind not in ("gradient", "bright", "dark"):
+        raise ValueError(f"iso_kind must be 'gradient', 'bright' or 'dark', got {iso_kind!r}")
+    frag = _fragment_pairs(fragments, pts.shape[0])
+    if method in ("anisotropic", "isotropic"):
+        reasons = sparse_curve_check(img)
+        if reasons:
+            warnings.warn(
+                f"the image does not look like sparse curves: {'; '.join(reasons)}",
+                ImageContentWarning,
+                stacklevel=3,
+            )
 
-    prop = None
-    edge_paths: dict = {}
+    # Nodes: points closer than the grid resolves share one seed.
+    if merge:
+        node, first = graph.merge_close_points(pts, MIN_POINT_DISTANCE)
+    else:
+        node, first = np.arange(pts.shape[0]), np.arange(pts.shape[0])
+    seeds = pts[first]
+    n_nodes = first.shape[0]
+    capacity = 2 * np.bincount(node, minlength=n_nodes)
+    frag = frag[node[frag[:, 0]] != node[frag[:, 1]]]  # a fragment inside a node is a point
+    fixed = node[frag].reshape(-1, 2)
+
+    prop, vor, design = None, None, None
     if method == "euclidean":
-        cand, clen = euclidean_delaunay_edges(pts)
+        if n_nodes >= 2:
+            cand, clen = euclidean_delaunay_edges(seeds)
+        else:
+            cand, clen = np.empty((0, 2), np.int64), np.empty(0)
         clen = clen * float(spacing)
     else:
         if H is None:
-            H = _build_metric(img, method, sigma, sigma_grad, eps, eta, iso_floor, iso_kind)
-        prop = fast_marching(H, pts, spacing=spacing)
+            H, design = _build_metric(
+                img, pts, method, sigma, sigma_grad, eps, eta, iso_floor, iso_kind, adapt
+            )
+        prop = fast_marching(H, seeds, spacing=spacing)
         vor = voronoi_diagram(prop)
         cand = np.asarray(vor.edges, dtype=np.int64).reshape(-1, 2)
         clen = np.asarray(vor.edge_lengths, dtype=np.float64).reshape(-1)
     order = np.lexsort((cand[:, 1], cand[:, 0], clen))
     cand, clen = cand[order], clen[order]
-    kept = greedy_selection(pts.shape[0], cand, clen)
-    if stop_ratio is not None and kept.size:
-        # Edges come out by increasing length, so cutting the long tail of the
-        # kept edges is the same as stopping the greedy loop at that length.
-        limit = float(stop_ratio) * float(np.median(clen[kept]))
-        kept = kept[clen[kept] <= limit]
-    edges, lengths = cand[kept], clen[kept]
+    kept = greedy_selection(
+        n_nodes,
+        cand,
+        clen,
+        stop_ratio=stop_ratio,
+        stop_rule=stop_rule,
+        capacity=capacity,
+        fixed=fixed,
+    )
 
+    # Node edges: the fragments first, then Table 1's; lengths and paths of each.
+    cand_index = {(int(a), int(b)): k for k, (a, b) in enumerate(cand.tolist())}
+    node_edges = np.concatenate([fixed, cand[kept]]).astype(np.int64).reshape(-1, 2)
+    pinned = [(int(p), int(q)) for p, q in frag] + [(None, None)] * kept.size
+    if np.any(capacity > 2):
+        point_edges = graph.split_merged(pts, node, node_edges, pinned)
+    else:
+        point_edges = first[node_edges].reshape(-1, 2)
+    lengths = np.empty(node_edges.shape[0])
+    edge_paths: dict = {}
     failed = []
-    for a, b in edges:
-        a, b = int(a), int(b)
-        if method == "euclidean" or not paths:
-            edge_paths[(a, b)] = pts[[a, b]]
-            continue
-        try:
-            edge_paths[(a, b)] = np.asarray(vor.edge_path(a, b), dtype=np.float64)
-        except (ValueError, RuntimeError) as exc:
-            # Keep the grouping (it only needs the lengths); draw this edge
-            # through its double point instead, and say so.
-            w = np.asarray(vor.double_points[vor.edge_index(a, b)], dtype=np.float64)
-            edge_paths[(a, b)] = np.stack([pts[a], w, pts[b]])
-            failed.append(f"({a}, {b}): {exc}")
+    for k, ((u, v), (x, y)) in enumerate(
+        zip(node_edges.tolist(), point_edges.tolist(), strict=True)
+    ):
+        ci = cand_index.get((min(u, v), max(u, v)))
+        path = None
+        if ci is not None:
+            lengths[k] = clen[ci]
+        elif method == "euclidean":
+            lengths[k] = float(np.linalg.norm(pts[x] - pts[y])) * spacing
+        else:
+            path, lengths[k] = _pair_geodesic(H, pts[x], pts[y], spacing)
+        if path is None and (method == "euclidean" or not paths):
+            path = pts[[x, y]]
+        elif path is None:
+            try:
+                path = np.asarray(vor.edge_path(u, v), dtype=np.float64)
+            except (ValueError, RuntimeError) as exc:
+                # Keep the grouping (it only needs the lengths); draw this edge
+                # through its double point instead, and say so.
+                w = np.asarray(vor.double_points[vor.edge_index(u, v)], dtype=np.float64)
+                path = np.stack([seeds[u], w, seeds[v]])
+                failed.append(f"({x}, {y}): {exc}")
+            # A merged node's seed is its first point: end the path at the point itself.
+            path = path.copy()
+            path[0], path[-1] = pts[x], pts[y]
+        if x > y:
+            x, y, path = y, x, path[::-1]
+        edge_paths[(x, y)] = path
+        point_edges[k] = (x, y)
     if failed:
         warnings.warn(
             f"geodesic path extraction failed for {len(failed)} kept edge(s), drawn as straight "
             f"segments through their double point; first: {failed[0]}",
             RuntimeWarning,
-            stacklevel=2,
+            stacklevel=3,
         )
+    edges = point_edges
     length_of = {(int(a), int(b)): float(d) for (a, b), d in zip(edges, lengths, strict=True)}
     chains, isolated = chain_curves(pts.shape[0], edges)
     curves = []
@@ -592,120 +675,19 @@ def group(
             for a, b in zip(seq[:-1].tolist(), seq[1:].tolist(), strict=True)
         )
         curves.append(Curve(idx, closed, _join_paths(idx.tolist(), closed, edge_paths), total))
-    return Grouping(pts, method, cand, clen, edges, lengths, curves, isolated, H, prop, edge_paths)
-
-
-# --------------------------------------------------------------------------- endpoints
-def fragment_endpoints(
-    image,
-    *,
-    source: str = "image",
-    sigma: float = 1.0,
-    threshold: float | None = None,
-    invert: bool = False,
-    min_size: int = 6,
-    tensor_sigma: float = 2.0,
-    eps: float = 0.05,
-) -> np.ndarray:
-    """End points of the salient fragments of an image (points for :func:`group`).
-
-    The image is turned into a binary map of fragments, which is thinned to
-    one-pixel skeletons (``skimage.morphology.skeletonize``); a skeleton
-    pixel with exactly one 8-neighbour on the skeleton is an end point, and a
-    skeleton reduced to a single pixel gives one point.
-
-    Parameters
-    ----------
-    image : array_like, shape (n0, n1)
-        Gray image.
-    source : {"image", "confidence"}
-        ``"image"``: threshold the gray levels after a Gaussian smoothing of
-        width ``sigma`` (bright fragments; see ``invert``). ``"confidence"``:
-        threshold the edge energy ``trace T`` of the structure tensor inside
-        the confidence region ``{α(T) > 1 - eps}`` (polarity free; dashes
-        appear as their two flanks merged by ``tensor_sigma``).
-    sigma : float
-        Smoothing before thresholding, pixels (``source="image"``); 0 for none.
-    threshold : float, optional
-        Threshold on the (smoothed) map. Default: Otsu's threshold of the map.
-        For ``source="confidence"``, a fraction of the largest edge energy.
-    invert : bool
-        Fragments are dark on a bright background (``source="image"``).
-    min_size : int
-        Connected components of the binary map smaller than this many pixels
-        are dropped as noise.
-    tensor_sigma, eps : float
-        Structure tensor pooling width (pixels, > 0) and confidence threshold
-        (in (0, 1)) (``source="confidence"``).
-
-    Returns
-    -------
-    ndarray float64, shape (k, 2)
-        End points ``(i, j)`` in pixels, sorted by row then column. Closed
-        fragments (skeletons without an end) contribute no point.
-
-    Raises
-    ------
-    TypeError, ValueError
-        For a bad image or parameter (negative ``sigma``, non-finite
-        ``threshold``, ...); the message names the argument.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> import anigeo
-    >>> image = np.zeros((30, 30))
-    >>> image[8, 3:27] = image[21, 3:27] = 1.0
-    >>> anigeo.fragment_endpoints(image, sigma=0).tolist()
-    [[8.0, 3.0], [8.0, 26.0], [21.0, 3.0], [21.0, 26.0]]
-    """
-    import skimage.filters
-    import skimage.morphology
-    from scipy import ndimage
-
-    img = image_array(image, channels=False)
-    if source not in ("image", "confidence"):
-        raise ValueError(f"source must be 'image' or 'confidence', got {source!r}")
-    sigma = positive_number(sigma, "sigma", allow_zero=True)
-    tensor_sigma = positive_number(tensor_sigma, "tensor_sigma")
-    eps = positive_number(eps, "eps")
-    if not eps < 1:
-        raise ValueError(f"eps must lie in (0, 1), got {eps!r}")
-    if threshold is not None:
-        try:
-            threshold = float(threshold)
-        except (TypeError, ValueError):
-            raise TypeError(f"threshold must be a number or None, got {threshold!r}") from None
-        if not np.isfinite(threshold):
-            raise ValueError(f"threshold must be finite, got {threshold!r}")
-    if isinstance(min_size, bool) or not isinstance(min_size, (int, np.integer)) or min_size < 0:
-        raise ValueError(f"min_size must be a number of pixels >= 0, got {min_size!r}")
-    if source == "image":
-        f = 1.0 - img if invert else img
-        if sigma > 0:
-            f = ndimage.gaussian_filter(f, sigma)
-        thr = skimage.filters.threshold_otsu(f) if threshold is None else threshold
-        mask = f > thr
-    else:  # "confidence"
-        from .. import metric as design
-
-        T = design.structure_tensor(img, sigma=tensor_sigma, sigma_grad=max(sigma, 0.5))
-        region = np.asarray(design.confidence_region(T, eps=eps), dtype=bool)
-        energy = T.h00 + T.h11
-        if threshold is None:
-            thr = skimage.filters.threshold_otsu(energy)
-        else:
-            thr = threshold * float(energy.max())
-        mask = region & (energy > thr)
-    if min_size > 1:
-        # By hand rather than remove_small_objects, whose keyword changed in skimage 0.26.
-        lab, _ = ndimage.label(mask, structure=np.ones((3, 3)))
-        sizes = np.bincount(lab.ravel())
-        keep = sizes >= int(min_size)
-        keep[0] = False
-        mask = keep[lab]
-    skel = skimage.morphology.skeletonize(mask)
-    nb = ndimage.convolve(skel.astype(np.int32), np.ones((3, 3), np.int32), mode="constant") - 1
-    ends = skel & (nb <= 1)
-    ij = np.argwhere(ends).astype(np.float64)
-    return ij[np.lexsort((ij[:, 1], ij[:, 0]))] if ij.size else np.empty((0, 2))
+    return Grouping(
+        pts,
+        method,
+        first[cand].reshape(-1, 2),
+        clen,
+        edges,
+        lengths,
+        curves,
+        isolated,
+        H,
+        prop,
+        edge_paths,
+        fragments=np.sort(frag, axis=1).reshape(-1, 2),
+        nodes=node,
+        design=design,
+    )

@@ -170,7 +170,7 @@ def distance(
     return grid_axes(ax, prop.shape, title)
 
 
-def save_figure(fig, path, dpi: int = 110) -> Path:
+def save_figure(fig, path, dpi: int = 110, *, tight: bool = True) -> Path:
     """Save a figure atomically (PNG unless the suffix names another format) and close it.
 
     Parameters
@@ -181,6 +181,9 @@ def save_figure(fig, path, dpi: int = 110) -> Path:
         Destination; written complete or not at all (:func:`anigeo.io.atomic_write`).
     dpi : int
         Resolution.
+    tight : bool
+        Crop the figure to its drawn content (``bbox_inches="tight"``);
+        False keeps its size, ``figsize x dpi`` pixels.
 
     Returns
     -------
@@ -202,7 +205,12 @@ def save_figure(fig, path, dpi: int = 110) -> Path:
         raise TypeError(f"fig must be a matplotlib Figure, got {type(fig).__name__}")
     path = Path(path)
     with atomic_write(path) as tmp:
-        fig.savefig(tmp, dpi=dpi, bbox_inches="tight", format=path.suffix.lstrip(".") or "png")
+        fig.savefig(
+            tmp,
+            dpi=dpi,
+            bbox_inches="tight" if tight else None,
+            format=path.suffix.lstrip(".") or "png",
+        )
     # Only a figure that pyplot manages needs closing (to free it); looking pyplot
     # up in sys.modules avoids importing it, which would resolve a backend.
     pyplot = sys.modules.get("matplotlib.pyplot")

@@ -1,0 +1,241 @@
+"""Metric design for grouping: the §3 chain at a scale the image can carry.
+
+See docs/design.md, "Grouping". The paper's chain (structure tensor,
+confidence region, completion, eigen mapping; :func:`anigeo.grouping_metric`)
+needs orientation in the image at the tensor's scale: dashes give it, a
+drawing of isolated dots does not (the tensor of a dot is isotropic and the
+confidence region is empty). :func:`design_metric` measures that orientation
+where it matters, at the points, and when it is missing first takes a scale
+from the point spacing (blurred dots become ridges), then blends toward the
+isotropic metric, with an :class:`OrientationWarning`. It never raises on a
+valid image.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..metric import Metric, grouping_metric, isotropic_image_metric, structure_tensor
+from .fragments import GroupingWarning
+
+__all__ = [
+    "OrientationWarning",
+    "MetricDesign",
+    "design_metric",
+    "RELIABLE_ANISOTROPY",
+    "ISOTROPIC_ANISOTROPY",
+    "DATA_SCALE",
+]
+
+#: Median anisotropy ``α(T)`` at the points (the larger of two poolings, σ and
+#: 2σ; 0 at points on no image feature) from which the image's orientation is
+#: used as it is. Measured at the default scale on tuning scenes (seed 100):
+#: dashes 0.52-0.99 (short dashes at 12 px spacing the lowest), fragment tips
+#: 0.57-0.61 (a broken line, the vessel map), dots 0.07-0.09, dots in clutter
+#: 0.41-0.48.
+RELIABLE_ANISOTROPY = 0.5
+
+#: Median anisotropy at or below which the metric is the isotropic one; the
+#: isotropic share grows linearly in between. Not tuned: no tuning scene falls
+#: between the two after the data scale (a safety margin, not a fit).
+ISOTROPIC_ANISOTROPY = 0.25
+
+#: Data scale: ``sigma_grad = DATA_SCALE x`` the median distance from a point
+#: to its second nearest point (the spacing along a curve), ``sigma`` half of
+#: it. Tuned on the dot renderings of the tuning seeds (0.4, 0.5, 0.6 tried:
+#: F1 0.910, 0.924, 0.924; exact curves 0.63, 0.55, 0.49; 0.4 has the best sum).
+DATA_SCALE = 0.4
+
+
+class OrientationWarning(GroupingWarning):
+    """The image holds no reliable orientation at the given scale; the metric was adapted."""
+
+
+@dataclass
+class MetricDesign:
+    """What :func:`design_metric` did.
+
+    Attributes
+    ----------
+    sigma, sigma_grad : float
+        The structure tensor's scale used, pixels.
+    anisotropy : float
+        Median anisotropy of the structure tensor at the points at that scale.
+    isotropic_share : float
+        Weight of the isotropic metric in the blend, in [0, 1] (0: the §3 chain).
+    note : str or None
+        The warning issued, if any.
+    """
+
+    sigma: float
+    sigma_grad: float
+    anisotropy: float
+    isotropic_share: float
+    note: str | None = None
+
+
+def _on_features(img, points, sigma) -> np.ndarray:
+    """Whether each point lies on an image feature (within 1 px), either polarity.
+
+    A feature pixel of the image smoothed by ``sigma`` stands out from the
+    median by more than 3 robust standard deviations (1.4826 MAD). Points on
+    dashes or dots do; points on noise or a flat image do not, and there the
+    anisotropy of the tensor, however large, says nothing.
+    """
+    from scipy import ndimage
+
+    f = ndimage.gaussian_filter(img, max(float(sigma), 0.5))
+    med = float(np.median(f))
+    mad = 1.4826 * float(np.median(np.abs(f - med)))
+    feature = ndimage.maximum_filter(np.abs(f - med) > max(3.0 * mad, 1e-12), size=3)
+    ij = np.clip(np.rint(points).astype(np.int64), 0, np.array(img.shape) - 1)
+    return feature[ij[:, 0], ij[:, 1]]
+
+
+def _anisotropy_at(img, points, sigma, sigma_grad, support) -> float:
+    """Median anisotropy of the structure tensor at the points; 0 off the features.
+
+    At each point the larger of the tensor's anisotropy pooled over ``sigma``
+    and over ``2 sigma``: at the tip of a fragment (``fragment_endpoints``)
+    the wider pooling reaches the fragment's flanks, while a dot stays
+    isotropic at any pooling.
+    """
+    from scipy import ndimage
+
+    vals = np.zeros(points.shape[0])
+    for s in (sigma, 2.0 * sigma):
+        alpha = structure_tensor(img, sigma=s, sigma_grad=sigma_grad).anisotropy()
+        vals = np.maximum(vals, ndimage.map_coordinates(alpha, points.T, order=1, mode="nearest"))
+    return float(np.median(np.where(support, vals, 0.0)))
+
+
+def point_spacing(points) -> float:
+    """Median distance from a point to its second nearest point (first if only two), pixels.
+
+    Examples
+    --------
+    >>> from anigeo.grouping.design import point_spacing
+    >>> point_spacing([[0, 0], [0, 10], [0, 20], [0, 30], [0, 40]])  # ends: 20, others: 10
+    10.0
+    """
+    from scipy.spatial import cKDTree
+
+    pts = np.asarray(points, dtype=np.float64)
+    k = min(3, pts.shape[0])
+    d, _ = cKDTree(pts).query(pts, k=k)
+    return float(np.median(d[:, k - 1]))
+
+
+def _normalised(H: Metric) -> np.ndarray:
+    """Components of ``H`` divided by its mean area scale ``sqrt(det H)``."""
+    lam1, lam2, _ = H.eigen()
+    scale = float(np.mean(np.sqrt(np.abs(lam1 * lam2))))
+    return np.stack([H.h00, H.h01, H.h11], axis=-1) / max(scale, 1e-300)
+
+
+def design_metric(
+    img,
+    points,
+    *,
+    sigma: float,
+    sigma_grad: float | None,
+    eps: float,
+    eta: float,
+    iso_floor: float,
+    iso_kind: str,
+    adapt: bool = True,
+) -> tuple[Metric, MetricDesign]:
+    """The anisotropic grouping metric of an image, adapted when it has no orientation.
+
+    Parameters
+    ----------
+    img : ndarray float, shape (n0, n1)
+        Validated gray image.
+    points : ndarray float, shape (N, 2)
+        Validated points, pixels.
+    sigma, sigma_grad, eps, eta : float
+        Of :func:`anigeo.grouping_metric` (``sigma_grad`` None: its default).
+    iso_floor, iso_kind
+        Of :func:`anigeo.isotropic_image_metric`, for the blend.
+    adapt : bool
+        False: the §3 chain at the given scale, as the paper (it raises
+        ``ValueError`` when the confidence region is empty).
+
+    Returns
+    -------
+    Metric
+    MetricDesign
+
+    Examples
+    --------
+    A row of isolated dots: no orientation at 1.5 px, so the scale comes from
+    their spacing (10 px), with a warning.
+
+    >>> import warnings
+    >>> import numpy as np
+    >>> from anigeo.grouping.design import design_metric
+    >>> image = np.zeros((40, 80))
+    >>> points = np.array([[20.0, j] for j in range(10, 71, 10)])
+    >>> image[20, 10:71:10] = 1.0
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     H, how = design_metric(image, points, sigma=1.5, sigma_grad=1.5, eps=0.05,
+    ...                            eta=0.005, iso_floor=0.05, iso_kind="gradient")
+    >>> how.sigma_grad, how.isotropic_share, caught[0].category.__name__
+    (4.0, 0.0, 'OrientationWarning')
+    """
+    sg = 1.0 if sigma_grad is None else float(sigma_grad)
+    chain = {"eps": eps, "eta": eta}
+    support = _on_features(img, points, sigma)
+    if not adapt:
+        H = grouping_metric(img, sigma=sigma, sigma_grad=sg, **chain)
+        return H, MetricDesign(sigma, sg, _anisotropy_at(img, points, sigma, sg, support), 0.0)
+    rho = rho_given = _anisotropy_at(img, points, sigma, sg, support)
+    s_use, sg_use, notes = sigma, sg, []
+    if rho < RELIABLE_ANISOTROPY:
+        gap = point_spacing(points)
+        sg_data = DATA_SCALE * gap
+        if sg_data > sg:
+            rho_data = _anisotropy_at(img, points, 0.5 * sg_data, sg_data, support)
+            if rho_data > rho:
+                notes.append(
+                    f"used sigma_grad={sg_data:.3g}, sigma={0.5 * sg_data:.3g} px from the point "
+                    f"spacing ({gap:.3g} px; median anisotropy {rho_data:.2f} there)"
+                )
+                s_use, sg_use, rho = 0.5 * sg_data, sg_data, rho_data
+    span = RELIABLE_ANISOTROPY - ISOTROPIC_ANISOTROPY
+    share = float(np.clip((RELIABLE_ANISOTROPY - rho) / span, 0.0, 1.0))
+    H_aniso = None
+    if share < 1.0:
+        try:
+            H_aniso = grouping_metric(img, sigma=s_use, sigma_grad=sg_use, **chain)
+        except ValueError as exc:  # an empty confidence region, a flat image
+            share = 1.0
+            notes.append(f"the anisotropic chain failed ({exc})")
+    if share > 0:
+        notes.append(
+            "used the isotropic metric"
+            if share == 1.0
+            else f"blended {share:.0%} toward the isotropic metric"
+        )
+    H = H_aniso
+    if share > 0:
+        H_iso = isotropic_image_metric(
+            img, floor=iso_floor, kind=iso_kind, sigma=s_use, sigma_grad=sg_use
+        )
+        if H_aniso is None:
+            H = H_iso
+        else:
+            H = Metric((1 - share) * _normalised(H_aniso) + share * _normalised(H_iso))
+    note = None
+    if notes:
+        note = (
+            f"the image has no reliable orientation at the points at sigma_grad={sg:g} px "
+            f"(median anisotropy {rho_given:.2f}, below "
+            f"{RELIABLE_ANISOTROPY}): " + "; ".join(notes)
+        )
+        warnings.warn(note, OrientationWarning, stacklevel=3)
+    return H, MetricDesign(s_use, sg_use, rho, share, note)

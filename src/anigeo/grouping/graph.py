@@ -1,0 +1,406 @@
+"""The graph side of grouping: Table 1, its stopping rules, curves, merged points.
+
+See docs/design.md, "Grouping". Everything here works on point indices and
+edge lengths; the metric, the marching and the image live elsewhere.
+
+* :func:`greedy_selection`: Table 1 of the paper (edges by increasing
+  length, kept while both ends have degree < 2), with the additions of
+  :func:`anigeo.group`: edges declared beforehand (fragments), nodes that
+  may take more than two edges (merged points) and a stopping rule.
+* :func:`chain_curves`: a graph of maximal degree 2 as ordered chains and cycles.
+* :func:`euclidean_delaunay_edges`: the Euclidean baseline's candidates.
+* :func:`merge_close_points` and :func:`split_merged`: points closer than
+  the grid resolves become one node, and the node's edges are handed back to
+  its points.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+
+__all__ = [
+    "STOP_RULES",
+    "greedy_selection",
+    "chain_curves",
+    "euclidean_delaunay_edges",
+    "merge_close_points",
+    "split_merged",
+]
+
+#: Stopping rules of :func:`greedy_selection` (see its ``stop_rule``).
+STOP_RULES = ("local", "median")
+
+
+# --------------------------------------------------------------------------- Table 1
+def _check_edges(n_points, edges, lengths):
+    e = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
+    d = np.asarray(lengths, dtype=np.float64).reshape(-1)
+    if d.shape[0] != e.shape[0]:
+        raise ValueError(f"lengths has {d.shape[0]} entries for {e.shape[0]} edges")
+    if e.size and (e.min() < 0 or e.max() >= n_points):
+        raise ValueError(f"edges must index points in [0, {n_points - 1}]")
+    return e, d
+
+
+def greedy_selection(
+    n_points: int,
+    edges,
+    lengths,
+    *,
+    stop_ratio: float | None = None,
+    stop_rule: str = "local",
+    capacity=None,
+    fixed=None,
+) -> np.ndarray:
+    """The greedy edge selection of Table 1, optionally with a stopping rule.
+
+    Edges are visited by increasing length (ties: lower ``i``, then lower
+    ``j``); an edge is kept when both its ends have degree < 2, and their
+    degrees then grow by one. With the defaults nothing else is checked,
+    exactly as in the paper.
+
+    Parameters
+    ----------
+    n_points : int
+    edges : array_like int, shape (E, 2)
+        Candidate edges (point index pairs).
+    lengths : array_like float, shape (E,)
+        Their lengths ``d(x_i, x_j)``.
+    stop_ratio : float, optional
+        Not in the paper (None: Table 1 exactly). ``"local"`` rule: an edge
+        is refused when it is longer than ``stop_ratio`` times the geometric
+        mean of its two ends' reference lengths; an end's reference is the
+        longest edge Table 1 has already kept there (fixed edges aside), or
+        else its shortest candidate edge. ``"median"`` rule: the kept edges
+        longer than ``stop_ratio`` times the median kept length are dropped
+        at the end (the rule of earlier releases).
+    stop_rule : {"local", "median"}
+    capacity : array_like int, shape (N,), optional
+        Largest degree of each point (default 2 everywhere).
+    fixed : array_like int, shape (F, 2), optional
+        Edges kept before the loop (they use up degree and are never
+        dropped, and their lengths are never compared); a candidate joining
+        two points already joined is skipped.
+
+    Returns
+    -------
+    ndarray int, shape (K,)
+        Indices into ``edges`` of the kept candidate edges, in their order of
+        insertion (the fixed edges are not included).
+
+    Examples
+    --------
+    A star centre 0 with three spokes: the two shortest spokes win, then the
+    outer points link (Table 1 never stops); with a stopping rule the long
+    outer links are refused.
+
+    >>> from anigeo.grouping.graph import greedy_selection
+    >>> edges = [(0, 1), (0, 2), (0, 3), (1, 3), (2, 3)]
+    >>> greedy_selection(4, edges, [1.0, 1.1, 1.2, 5.0, 5.5]).tolist()
+    [0, 1, 3, 4]
+    >>> greedy_selection(4, edges, [1.0, 1.1, 1.2, 5.0, 5.5], stop_ratio=2).tolist()
+    [0, 1]
+    """
+    e, d = _check_edges(n_points, edges, lengths)
+    if stop_rule not in STOP_RULES:
+        raise ValueError(f"stop_rule must be one of {STOP_RULES}, got {stop_rule!r}")
+    cap = np.full(n_points, 2, np.int64) if capacity is None else np.asarray(capacity, np.int64)
+    if cap.shape != (n_points,):
+        raise ValueError(f"capacity must have shape ({n_points},), got {cap.shape}")
+    deg = np.zeros(n_points, dtype=np.int64)
+    joined: set[tuple[int, int]] = set()
+    if fixed is not None:
+        f, _ = _check_edges(n_points, fixed, np.zeros(len(np.reshape(fixed, (-1, 2)))))
+        for a, b in f:
+            deg[a] += 1
+            deg[b] += 1
+            joined.add((min(a, b), max(a, b)))
+        if (deg > cap).any():
+            bad = int(np.flatnonzero(deg > cap)[0])
+            raise ValueError(f"point {bad} is in {deg[bad]} fixed edges, more than {cap[bad]}")
+    lo, hi = np.minimum(e[:, 0], e[:, 1]), np.maximum(e[:, 0], e[:, 1])
+    order = np.lexsort((hi, lo, d))
+    local = stop_ratio is not None and stop_rule == "local"
+    if local:
+        # An end's fallback reference: its shortest candidate edge.
+        nearest = np.full(n_points, np.inf)
+        ok = np.isfinite(d) & (lo != hi)
+        np.minimum.at(nearest, lo[ok], d[ok])
+        np.minimum.at(nearest, hi[ok], d[ok])
+        longest = np.zeros(n_points)
+        ratio = float(stop_ratio)
+    kept = []
+    for k in order:
+        a, b = int(lo[k]), int(hi[k])
+        if a == b or not np.isfinite(d[k]) or (a, b) in joined:
+            continue
+        if deg[a] >= cap[a] or deg[b] >= cap[b]:
+            continue
+        if local:
+            ra = longest[a] if longest[a] > 0 else nearest[a]
+            rb = longest[b] if longest[b] > 0 else nearest[b]
+            if d[k] > ratio * np.sqrt(ra * rb):
+                continue
+            longest[a] = max(longest[a], d[k])
+            longest[b] = max(longest[b], d[k])
+        kept.append(k)
+        joined.add((a, b))
+        deg[a] += 1
+        deg[b] += 1
+    out = np.asarray(kept, dtype=np.int64)
+    if stop_ratio is not None and stop_rule == "median" and out.size:
+        # Edges come out by increasing length, so cutting the long tail of the
+        # kept edges is the same as stopping the loop at that length.
+        limit = float(stop_ratio) * float(np.median(d[out]))
+        out = out[d[out] <= limit]
+    return out
+
+
+def chain_curves(n_points: int, edges) -> tuple[list[tuple[np.ndarray, bool]], np.ndarray]:
+    """Split a graph of maximal degree 2 into ordered chains and cycles.
+
+    Parameters
+    ----------
+    n_points : int
+    edges : array_like int, shape (K, 2)
+
+    Returns
+    -------
+    curves : list of (ndarray int, bool)
+        Point indices in order and whether the curve is closed. Open chains
+        start at their lower-index end; cycles start at their lowest index and
+        go toward its lower-index neighbour (a canonical order).
+    isolated : ndarray int
+        Points of degree 0.
+
+    Examples
+    --------
+    >>> from anigeo.grouping.graph import chain_curves
+    >>> curves, isolated = chain_curves(6, [(3, 1), (1, 0), (4, 5)])
+    >>> [(c.tolist(), closed) for c, closed in curves], isolated.tolist()
+    ([([0, 1, 3], False), ([4, 5], False)], [2])
+    """
+    e = np.asarray(edges, dtype=np.int64).reshape(-1, 2)
+    nbr: list[list[int]] = [[] for _ in range(n_points)]
+    for a, b in e:
+        nbr[a].append(int(b))
+        nbr[b].append(int(a))
+    if any(len(v) > 2 for v in nbr):
+        bad = next(k for k, v in enumerate(nbr) if len(v) > 2)
+        raise ValueError(f"point {bad} has degree {len(nbr[bad])} > 2")
+    seen = np.zeros(n_points, dtype=bool)
+    curves: list[tuple[np.ndarray, bool]] = []
+
+    def walk(start, first):
+        seq = [start, first]
+        seen[start] = seen[first] = True
+        prev, cur = start, first
+        while True:
+            nxt = [v for v in nbr[cur] if v != prev]
+            if not nxt or nxt[0] == start:
+                return seq, bool(nxt)
+            prev, cur = cur, nxt[0]
+            seen[cur] = True
+            seq.append(cur)
+
+    for s in range(n_points):
+        if not seen[s] and len(nbr[s]) == 1:
+            seq, _ = walk(s, nbr[s][0])
+            curves.append((np.asarray(seq, dtype=np.int64), False))
+    for s in range(n_points):
+        if not seen[s] and len(nbr[s]) == 2:
+            seq, closed = walk(s, min(nbr[s]))
+            curves.append((np.asarray(seq, dtype=np.int64), closed))
+    isolated = np.flatnonzero([len(v) == 0 for v in nbr]).astype(np.int64)
+    return curves, isolated
+
+
+# --------------------------------------------------------------------------- Delaunay
+def euclidean_delaunay_edges(points) -> tuple[np.ndarray, np.ndarray]:
+    """Edges of the Euclidean Delaunay triangulation and their lengths.
+
+    Parameters
+    ----------
+    points : ndarray float, shape (N, 2), N ≥ 2
+
+    Returns
+    -------
+    edges : ndarray int, shape (E, 2)
+        Pairs ``i < j``, sorted lexicographically.
+    lengths : ndarray float64, shape (E,)
+        Euclidean lengths, pixels.
+
+    Notes
+    -----
+    Collinear (or two) points have no triangulation: their Delaunay graph is
+    then the path through the points sorted along the line.
+
+    Examples
+    --------
+    >>> from anigeo.grouping.graph import euclidean_delaunay_edges
+    >>> edges, lengths = euclidean_delaunay_edges([[0, 0], [0, 4], [3, 0]])
+    >>> edges.tolist(), lengths.tolist()
+    ([[0, 1], [0, 2], [1, 2]], [4.0, 3.0, 5.0])
+    """
+    from scipy.spatial import Delaunay, QhullError
+
+    pts = np.asarray(points, dtype=np.float64)
+    edges = None
+    if pts.shape[0] >= 3:
+        try:
+            tri = Delaunay(pts)
+            s = tri.simplices
+            e = np.concatenate([s[:, [0, 1]], s[:, [1, 2]], s[:, [2, 0]]])
+            edges = np.unique(np.sort(e, axis=1), axis=0)
+        except QhullError:
+            edges = None
+    if edges is None:  # degenerate: collinear points
+        c = pts - pts.mean(axis=0)
+        direction = np.linalg.svd(c, full_matrices=False)[2][0]
+        order = np.argsort(c @ direction, kind="stable")
+        edges = np.sort(np.stack([order[:-1], order[1:]], axis=1), axis=1)
+        edges = edges[np.lexsort((edges[:, 1], edges[:, 0]))]
+    lengths = np.linalg.norm(pts[edges[:, 0]] - pts[edges[:, 1]], axis=1)
+    return edges.astype(np.int64), lengths
+
+
+# --------------------------------------------------------------------------- merged points
+def merge_close_points(points, min_gap: float) -> tuple[np.ndarray, np.ndarray]:
+    """Group points closer than ``min_gap`` (chains of such pairs included) into nodes.
+
+    Parameters
+    ----------
+    points : ndarray float, shape (N, 2)
+    min_gap : float
+        Pixels.
+
+    Returns
+    -------
+    node : ndarray int, shape (N,)
+        Node of every point; nodes are numbered by their first point.
+    first : ndarray int, shape (M,)
+        The first (lowest-index) point of every node: its seed. Two nodes'
+        first points are at least ``min_gap`` apart.
+
+    Examples
+    --------
+    >>> from anigeo.grouping.graph import merge_close_points
+    >>> node, first = merge_close_points([[0, 0], [5, 5], [0, 0.3], [0, 0.6]], 0.5)
+    >>> node.tolist(), first.tolist()
+    ([0, 1, 0, 0], [0, 1])
+    """
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+    from scipy.spatial import cKDTree
+
+    pts = np.asarray(points, dtype=np.float64)
+    n = pts.shape[0]
+    pairs = cKDTree(pts).query_pairs(min_gap, output_type="ndarray")
+    d = np.linalg.norm(pts[pairs[:, 0]] - pts[pairs[:, 1]], axis=1) if pairs.size else []
+    pairs = pairs[np.asarray(d) < min_gap] if pairs.size else pairs.reshape(0, 2)
+    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
+    _, comp = connected_components(graph, directed=False)
+    # Renumber the components by their first point, in point order.
+    first_of = {}
+    for k, c in enumerate(comp.tolist()):
+        first_of.setdefault(c, k)
+    firsts = sorted(first_of.values())
+    rank = {comp[f]: m for m, f in enumerate(firsts)}
+    node = np.array([rank[c] for c in comp.tolist()], dtype=np.int64)
+    return node, np.asarray(firsts, dtype=np.int64)
+
+
+def _turn_cost(p, a, b) -> float:
+    """0 for a straight passage a -> p -> b, 2 for going back the way it came."""
+    u, v = a - p, b - p
+    nu, nv = np.linalg.norm(u), np.linalg.norm(v)
+    if nu == 0 or nv == 0:
+        return 1.0
+    return 1.0 + float(u @ v) / (nu * nv)
+
+
+def split_merged(points, node, node_edges, fixed_member) -> np.ndarray:
+    """Hand the edges of merged nodes back to their points, two per point.
+
+    At a node of several points the incident edges are paired into passages
+    by good continuation (the pairing with the straightest turns; a fragment
+    edge stays with its declared point), and each passage, or lone edge, goes
+    to one point of the node.
+
+    Parameters
+    ----------
+    points : ndarray float, shape (N, 2)
+    node : ndarray int, shape (N,)
+        From :func:`merge_close_points`.
+    node_edges : ndarray int, shape (K, 2)
+        Kept edges between nodes (a node of m points may have up to 2m).
+    fixed_member : list of (int or None, int or None)
+        For every node edge, the point that must carry each of its ends
+        (fragments), or None.
+
+    Returns
+    -------
+    ndarray int, shape (K, 2)
+        The same edges between points.
+
+    Examples
+    --------
+    Points 1 and 2 coincide where two straight curves touch: each curve goes
+    straight through its own point.
+
+    >>> import numpy as np
+    >>> from anigeo.grouping.graph import split_merged
+    >>> pts = np.array([[0, -5], [0, 0], [0, 0.2], [0, 5], [-5, 0], [5, 0]], float)
+    >>> node = np.array([0, 1, 1, 2, 3, 4])
+    >>> edges = np.array([[0, 1], [1, 2], [1, 3], [1, 4]])  # node 1 has four edges
+    >>> split_merged(pts, node, edges, [(None, None)] * 4).tolist()
+    [[0, 1], [1, 3], [2, 4], [2, 5]]
+    """
+    pts = np.asarray(points, dtype=np.float64)
+    ne = np.asarray(node_edges, dtype=np.int64).reshape(-1, 2)
+    members: dict[int, list[int]] = {}
+    for p, m in enumerate(np.asarray(node).tolist()):
+        members.setdefault(m, []).append(p)
+    first = {m: v[0] for m, v in members.items()}
+    out = np.array([[first[a], first[b]] for a, b in ne.tolist()], dtype=np.int64).reshape(-1, 2)
+    ends: dict[int, list[tuple[int, int]]] = {}  # node -> [(edge, side)]
+    for k, (a, b) in enumerate(ne.tolist()):
+        ends.setdefault(a, []).append((k, 0))
+        ends.setdefault(b, []).append((k, 1))
+    for m, mem in members.items():
+        if len(mem) == 1 or m not in ends:
+            continue
+        inc = ends[m]
+        centre = pts[mem].mean(axis=0)
+        far = [pts[first[ne[k, 1 - s]]] for k, s in inc]
+        pinned = [fixed_member[k][s] for k, s in inc]
+        best, best_cost = None, np.inf
+        # Every assignment of the incident edges to the node's points, two at
+        # most per point; a node has few points and few edges.
+        if len(mem) ** len(inc) <= 4096:
+            choices = itertools.product(range(len(mem)), repeat=len(inc))
+        else:
+            choices = iter([tuple(min(t // 2, len(mem) - 1) for t in range(len(inc)))])
+        for assign in choices:
+            if any(assign.count(q) > 2 for q in range(len(mem))):
+                continue
+            if any(p is not None and mem[q] != p for q, p in zip(assign, pinned, strict=True)):
+                continue
+            cost = 0.0
+            for q in range(len(mem)):
+                mine = [t for t, x in enumerate(assign) if x == q]
+                if len(mine) == 2:
+                    cost += _turn_cost(centre, far[mine[0]], far[mine[1]])
+                elif len(mine) == 1:
+                    cost += 1.0  # a passage broken here costs a right-angle turn
+            # Ties: fill the lower points first.
+            cost += 1e-9 * sum(assign)
+            if cost < best_cost:
+                best, best_cost = assign, cost
+        if best is None:  # pinned ends over capacity cannot happen (checked upstream)
+            best = tuple(min(t // 2, len(mem) - 1) for t in range(len(inc)))
+        for (k, s), q in zip(inc, best, strict=True):
+            out[k, s] = mem[q]
+    return out
