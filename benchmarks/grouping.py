@@ -238,6 +238,12 @@ def main(argv=None) -> int:
             text, agg = table(rows, methods, by)
             payload["tables"][by] = agg
             print(f"\n## by {by}\n{text}")
+        for render in sorted({r["render"] for r in rows}):
+            for by in ("spacing", "category"):
+                mine = [r for r in rows if r["render"] == render]
+                text, agg = table(mine, methods, by)
+                payload["tables"][f"{by}, {render}"] = agg
+                print(f"\n## {render}, by {by}\n{text}")
         if {"anisotropic", "isotropic"} <= set(methods):
             print("\n## targets")
             for line in targets(rows):

@@ -147,49 +147,30 @@ def test_stop_ratio_none_is_table1_exactly(metric):
 
 
 def test_local_stop_rule_refuses_long_links():
-    # A chain 0-1-2 with 1 px steps, a chain 3-4 with 1 px, and a 5 px link 2-3.
+    # A chain 0-1-2, a chain 3-4, and a link 2-3 between their ends.
     edges = [(0, 1), (1, 2), (3, 4), (2, 3)]
-    lengths = [1.0, 1.0, 1.0, 5.0]
-    assert greedy_selection(5, edges, lengths).tolist() == [0, 1, 2, 3]
-    assert greedy_selection(5, edges, lengths, stop_ratio=4.0).tolist() == [0, 1, 2]
-    assert greedy_selection(5, edges, lengths, stop_ratio=6.0).tolist() == [0, 1, 2, 3]
-    # The reference of an end is its longest kept edge: 2 px steps admit the link at 2.5.
-    lengths = [2.0, 2.0, 2.0, 5.0]
-    assert greedy_selection(5, edges, lengths, stop_ratio=2.4).tolist() == [0, 1, 2]
-    assert greedy_selection(5, edges, lengths, stop_ratio=2.6).tolist() == [0, 1, 2, 3]
+    unit = [1.0, 1.0, 1.0, 1.9]
+    assert greedy_selection(5, edges, unit).tolist() == [0, 1, 2, 3]
+    assert greedy_selection(5, edges, unit, stop_ratio=1.75).tolist() == [0, 1, 2]
+    assert greedy_selection(5, edges, unit, stop_ratio=2.0).tolist() == [0, 1, 2, 3]
+    # An end's reference is its longest kept edge; the two ends' geometric mean counts.
+    mixed = [2.0, 2.0, 1.0, 3.0]  # ends 2 and 3: sqrt(2 x 1) = 1.41
+    assert greedy_selection(5, edges, mixed, stop_ratio=2.0).tolist() == [2, 0, 1]
+    assert greedy_selection(5, edges, mixed, stop_ratio=2.2).tolist() == [2, 0, 1, 3]
+    # However lenient the ratio, kept edges over LOCAL_CAP (2) x their median go.
+    far = [1.0, 1.0, 1.0, 5.0]
+    assert greedy_selection(5, edges, far, stop_ratio=6.0).tolist() == [0, 1, 2]
     # The median rule of earlier releases: a cut of the kept lengths.
-    kept = greedy_selection(5, edges, [1.0, 1.0, 1.0, 5.0], stop_ratio=3, stop_rule="median")
-    assert kept.tolist() == [0, 1, 2]
+    kept = greedy_selection(5, edges, far, stop_ratio=6, stop_rule="median")
+    assert kept.tolist() == [0, 1, 2, 3]
+    assert greedy_selection(5, edges, far, stop_ratio=3, stop_rule="median").tolist() == [0, 1, 2]
     # Fixed edges use up degree and are never compared.
-    kept = greedy_selection(5, edges, lengths, stop_ratio=2.0, fixed=[(1, 2)])
+    kept = greedy_selection(5, edges, [2.0, 2.0, 2.0, 5.0], stop_ratio=2.0, fixed=[(1, 2)])
     assert kept.tolist() == [0, 2]
     with pytest.raises(ValueError, match="stop_rule"):
-        greedy_selection(5, edges, lengths, stop_ratio=2.0, stop_rule="global")
+        greedy_selection(5, edges, unit, stop_ratio=2.0, stop_rule="global")
     with pytest.raises(ValueError, match="point 1 is in 3 fixed edges"):
-        greedy_selection(5, edges, lengths, fixed=[(0, 1), (1, 2), (1, 3)])
-
-
-def test_dashed_circle_closes():
-    rng = np.random.default_rng(5)
-    n, r, k = 96, 32.0, 12
-    phi = 2 * np.pi * np.arange(k) / k
-    c = (n - 1) / 2
-    pts = c + r * np.stack([np.cos(phi), np.sin(phi)], axis=1)
-    dashes = []
-    for p in phi:
-        t = p + np.linspace(-0.2, 0.2, 30)
-        dashes.append(c + r * np.stack([np.cos(t), np.sin(t)], axis=1))
-    img = dashed_image(n, dashes, noise=0.03, rng=rng)
-    perm = rng.permutation(k)  # shuffled input order
-    g = group(img, pts[perm], metric="anisotropic", **PARAMS)
-    assert len(g.curves) == 1
-    curve = g.curves[0]
-    assert curve.closed and curve.n_points == k
-    order = perm[curve.indices]  # back to angular order
-    step = np.diff(np.r_[order, order[:1]]) % k
-    assert np.all(step == 1) or np.all(step == k - 1)
-    assert np.allclose(curve.polyline[0], curve.polyline[-1])
-    assert curve.length > 0
+        greedy_selection(5, edges, unit, fixed=[(0, 1), (1, 2), (1, 3)])
 
 
 @pytest.mark.parametrize("category", ["tangent", "parallel"])

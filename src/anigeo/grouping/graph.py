@@ -32,6 +32,14 @@ __all__ = [
 #: Stopping rules of :func:`greedy_selection` (see its ``stop_rule``).
 STOP_RULES = ("local", "median")
 
+#: The ``"local"`` rule also drops kept edges longer than this many times the
+#: median kept length: two far-apart ends that are each other's nearest
+#: candidates pass any local test. Chosen on the vessel map of
+#: benchmarks/grouping_real.py (gap-fills over 25 px 11 -> 2, the longest
+#: 173 -> 40 px; cut gaps bridged 0.983 either way); no effect on the tuning
+#: scenes' anisotropic scores (1.5 to infinity tried).
+LOCAL_CAP = 2.0
+
 
 # --------------------------------------------------------------------------- Table 1
 def _check_edges(n_points, edges, lengths):
@@ -73,9 +81,10 @@ def greedy_selection(
         is refused when it is longer than ``stop_ratio`` times the geometric
         mean of its two ends' reference lengths; an end's reference is the
         longest edge Table 1 has already kept there (fixed edges aside), or
-        else its shortest candidate edge. ``"median"`` rule: the kept edges
-        longer than ``stop_ratio`` times the median kept length are dropped
-        at the end (the rule of earlier releases).
+        else its shortest candidate edge; kept edges longer than
+        :data:`LOCAL_CAP` times the median kept length are dropped too.
+        ``"median"`` rule: the kept edges longer than ``stop_ratio`` times
+        the median kept length are dropped (the rule of earlier releases).
     stop_rule : {"local", "median"}
     capacity : array_like int, shape (N,), optional
         Largest degree of each point (default 2 everywhere).
@@ -150,11 +159,11 @@ def greedy_selection(
         deg[a] += 1
         deg[b] += 1
     out = np.asarray(kept, dtype=np.int64)
-    if stop_ratio is not None and stop_rule == "median" and out.size:
+    if stop_ratio is not None and out.size:
         # Edges come out by increasing length, so cutting the long tail of the
         # kept edges is the same as stopping the loop at that length.
-        limit = float(stop_ratio) * float(np.median(d[out]))
-        out = out[d[out] <= limit]
+        cap = float(stop_ratio) if stop_rule == "median" else LOCAL_CAP
+        out = out[d[out] <= cap * float(np.median(d[out]))]
     return out
 
 

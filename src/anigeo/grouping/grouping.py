@@ -356,7 +356,7 @@ def _fragment_pairs(fragments, n_points: int) -> np.ndarray:
 
 
 def _build_metric(img, pts, method, sigma, sigma_grad, eps, eta, iso_floor, iso_kind, adapt):
-    from .. import metric as design
+    from ..metric import isotropic_image_metric
 
     if method == "anisotropic":
         return design_metric(
@@ -373,7 +373,7 @@ def _build_metric(img, pts, method, sigma, sigma_grad, eps, eta, iso_floor, iso_
     kw = {"sigma": sigma}
     if sigma_grad is not None:
         kw["sigma_grad"] = sigma_grad
-    return design.isotropic_image_metric(img, floor=iso_floor, kind=iso_kind, **kw), None
+    return isotropic_image_metric(img, floor=iso_floor, kind=iso_kind, **kw), None
 
 
 def _pair_geodesic(H: Metric, a, b, spacing: float):
@@ -476,7 +476,8 @@ def group(
         With a ratio (default :data:`STOP_RATIO`), the ``"local"`` rule
         refuses an edge longer than ``stop_ratio`` times the geometric mean
         of its ends' reference lengths (the longest edge already kept at an
-        end, fragments aside, or else its shortest candidate edge); the
+        end, fragments aside, or else its shortest candidate edge) or twice
+        the median kept length; the
         ``"median"`` rule drops the kept edges longer than ``stop_ratio``
         times their median. The default was chosen on a benchmark
         (docs/design.md, "Grouping").
