@@ -286,27 +286,37 @@ def _random_open(rng, n, margin, length, kmax):
     return _open_curve(rng, start, theta0, length, kmax)
 
 
-def _layout_separated(rng, n, count, spacing, min_sep, margin, closed_prob=0.4):
-    """``count`` curves pairwise farther apart than ``min_sep`` (rejection sampling)."""
+def _place(count, draw, ok, what, tries=200):
+    """``count`` curves by rejection sampling: ``draw() -> (xy, closed)``, kept when
+    ``ok(xy, closed, placed)``; all drawn again when one does not fit in ``tries``."""
     for _ in range(400):
         curves, closed = [], []
         for _c in range(count):
-            for _t in range(200):
-                if rng.random() < closed_prob:
-                    r = rng.uniform(0.12, 0.2) * n
-                    xy = _closed_curve(rng, rng.uniform(margin + r, n - 1 - margin - r, 2), r)
-                    cl = True
-                else:
-                    length = rng.uniform(0.45, 0.75) * n
-                    xy, _ = _random_open(rng, n, margin, length, kmax=1.0 / (0.35 * n))
-                    cl = False
-                if _inside(xy, n, margin) and all(_min_dist(xy, c) > min_sep for c in curves):
+            for _t in range(tries):
+                xy, cl = draw()
+                if ok(xy, cl, curves):
                     curves.append(xy)
                     closed.append(cl)
                     break
         if len(curves) == count:
             return curves, closed
-    raise RuntimeError("could not lay out separated curves; enlarge the image")
+    raise RuntimeError(f"could not lay out {what}; enlarge the image")
+
+
+def _layout_separated(rng, n, count, spacing, min_sep, margin, closed_prob=0.4):
+    """``count`` curves pairwise farther apart than ``min_sep`` (rejection sampling)."""
+
+    def draw():
+        if rng.random() < closed_prob:
+            r = rng.uniform(0.12, 0.2) * n
+            return _closed_curve(rng, rng.uniform(margin + r, n - 1 - margin - r, 2), r), True
+        length = rng.uniform(0.45, 0.75) * n
+        return _random_open(rng, n, margin, length, kmax=1.0 / (0.35 * n))[0], False
+
+    def ok(xy, cl, placed):
+        return _inside(xy, n, margin) and all(_min_dist(xy, c) > min_sep for c in placed)
+
+    return _place(count, draw, ok, "separated curves")
 
 
 def _layout_parallel(rng, n, count, sep, margin):
@@ -376,66 +386,53 @@ def _self_avoiding(xy, spacing, closed=False) -> bool:
 def _layout_curvy(rng, n, spacing, margin):
     """One or two high-curvature curves, farther than two spacings apart."""
     count = int(rng.integers(1, 3))
-    for _ in range(400):
-        curves, closed = [], []
-        for _c in range(count):
-            for _t in range(200):
-                if rng.random() < 0.35:
-                    lobes = int(rng.integers(3, 6))
-                    r = rng.uniform(0.2, 0.3) * n
-                    centre = rng.uniform(margin + 1.4 * r, n - 1 - margin - 1.4 * r, 2)
-                    amp = rng.uniform(0.18, 0.3)
-                    phi = np.linspace(0, 2 * np.pi, max(int(2 * np.pi * r * 2 / 0.25), 64))
-                    rad = r * (1 + amp * np.cos(lobes * phi[:-1] + rng.uniform(0, 2 * np.pi)))
-                    ring = centre + rad[:, None] * np.stack(
-                        [np.cos(phi[:-1]), np.sin(phi[:-1])], axis=1
-                    )
-                    xy, cl = _resample(ring, 0.25, closed=True), True
-                else:
-                    # A meander θ(s) = θ0 + A sin(2πs/λ + φ): |κ| up to 2πA/λ,
-                    # i.e. turns of 0.6-1.1 rad (35-63°) per spacing at the bends.
-                    amp = rng.uniform(0.8, 1.4)
-                    wavelength = 2 * np.pi * amp * spacing / rng.uniform(0.6, 1.1)
-                    phase = rng.uniform(0, 2 * np.pi)
-                    k = 2 * np.pi / wavelength
 
-                    def law(t, amp=amp, k=k, phase=phase):
-                        return amp * k * np.cos(k * t + phase)
+    def draw():
+        if rng.random() < 0.35:
+            lobes = int(rng.integers(3, 6))
+            r = rng.uniform(0.2, 0.3) * n
+            centre = rng.uniform(margin + 1.4 * r, n - 1 - margin - 1.4 * r, 2)
+            amp = rng.uniform(0.18, 0.3)
+            phi = np.linspace(0, 2 * np.pi, max(int(2 * np.pi * r * 2 / 0.25), 64))[:-1]
+            rad = r * (1 + amp * np.cos(lobes * phi + rng.uniform(0, 2 * np.pi)))
+            ring = centre + rad[:, None] * np.stack([np.cos(phi), np.sin(phi)], axis=1)
+            return _resample(ring, 0.25, closed=True), True
+        # A meander θ(s) = θ0 + A sin(2πs/λ + φ): |κ| up to 2πA/λ, i.e. turns of
+        # 0.6-1.1 rad (35-63°) per spacing at the bends.
+        amp = rng.uniform(0.8, 1.4)
+        wavelength = 2 * np.pi * amp * spacing / rng.uniform(0.6, 1.1)
+        phase = rng.uniform(0, 2 * np.pi)
+        k = 2 * np.pi / wavelength
 
-                    length = rng.uniform(7.0, 12.0) * spacing
-                    start = rng.uniform(margin, n - 1 - margin, 2)
-                    xy, _ = _open_curve(
-                        rng, start, rng.uniform(0, 2 * np.pi), length, 0.0, kappa=law
-                    )
-                    cl = False
-                if (
-                    _inside(xy, n, margin)
-                    and _self_avoiding(xy, spacing, cl)
-                    and all(_min_dist(xy, c) > 2.0 * spacing for c in curves)
-                ):
-                    curves.append(xy)
-                    closed.append(cl)
-                    break
-        if len(curves) == count:
-            return curves, closed
-    raise RuntimeError("could not lay out curvy curves; enlarge the image")
+        def law(t):
+            return amp * k * np.cos(k * t + phase)
+
+        length = rng.uniform(7.0, 12.0) * spacing
+        start = rng.uniform(margin, n - 1 - margin, 2)
+        return _open_curve(rng, start, rng.uniform(0, 2 * np.pi), length, 0.0, kappa=law)[0], False
+
+    def ok(xy, cl, placed):
+        return (
+            _inside(xy, n, margin)
+            and _self_avoiding(xy, spacing, cl)
+            and all(_min_dist(xy, c) > 2.0 * spacing for c in placed)
+        )
+
+    return _place(count, draw, ok, "curvy curves")
 
 
 def _layout_many(rng, n, spacing, margin):
     """Five to nine short open curves, pairwise more than 1.1 spacings apart."""
     count = int(rng.integers(5, 10))
-    for _ in range(400):
-        curves = []
-        for _c in range(count):
-            for _t in range(300):
-                length = rng.uniform(2.6, 7.5) * spacing
-                xy, _ = _random_open(rng, n, margin, length, kmax=1.0 / (3.0 * spacing))
-                if _inside(xy, n, margin) and all(_min_dist(xy, c) > 1.1 * spacing for c in curves):
-                    curves.append(xy)
-                    break
-        if len(curves) == count:
-            return curves, [False] * count
-    raise RuntimeError("could not lay out many open curves; enlarge the image")
+
+    def draw():
+        length = rng.uniform(2.6, 7.5) * spacing
+        return _random_open(rng, n, margin, length, kmax=1.0 / (3.0 * spacing))[0], False
+
+    def ok(xy, cl, placed):
+        return _inside(xy, n, margin) and all(_min_dist(xy, c) > 1.1 * spacing for c in placed)
+
+    return _place(count, draw, ok, "many open curves", tries=300)
 
 
 def _contact(a, b) -> tuple[float, float]:
@@ -554,42 +551,18 @@ def make_scene(
     info["spacings"] = [
         spacing * float(f) for f in (np.ones(len(curves)) if factors is None else factors)
     ]
-    return _draw(
-        curves,
-        closed,
-        n,
-        spacing,
-        dash,
-        noise,
-        jitter,
-        render,
-        rng,
-        clutter,
-        anchors,
-        info,
-        category,
-        seed,
-    )
+    return _draw(curves, closed, n, spacing, rng, info, category, seed, clutter, anchors)
 
 
-def _draw(
-    curves,
-    closed,
-    shape,
-    spacing,
-    dash,
-    noise,
-    jitter,
-    render,
-    rng,
-    clutter,
-    anchors,
-    info,
-    category,
-    seed,
-) -> Scene:
-    """Points, dashes (or dots), image and ground truth of laid-out curves."""
+def _draw(curves, closed, shape, spacing, rng, info, category, seed, clutter=(), anchors=None):
+    """Points, dashes (or dots), image and ground truth of laid-out curves.
+
+    ``info`` holds the drawing's ``dash``, ``noise``, ``jitter``, ``render``
+    and per-curve ``spacings``; ``anchors`` an arc length per curve where a
+    point must fall.
+    """
     steps = info["spacings"]
+    dash, noise, jitter, render = (info[k] for k in ("dash", "noise", "jitter", "render"))
     all_pts, all_dashes, all_dots, lines, groups = [], [], [], [], []
     k0 = 0
     for c, (xy, cl) in enumerate(zip(curves, closed, strict=True)):
@@ -681,22 +654,7 @@ def scene_from_curves(
         "render": render,
         "spacings": [float(spacing)] * len(lines),
     }
-    return _draw(
-        lines,
-        [bool(c) for c in closed],
-        shape,
-        spacing,
-        dash,
-        noise,
-        jitter,
-        render,
-        rng,
-        [],
-        None,
-        info,
-        "custom",
-        seed,
-    )
+    return _draw(lines, [bool(c) for c in closed], shape, spacing, rng, info, "custom", seed)
 
 
 def scene_set(per_category: int = 20, *, seed: int = 0, categories=CATEGORIES, **kwargs):
