@@ -6,6 +6,7 @@ from pathlib import Path
 
 import click
 
+from ..grouping.grouping import STOP_RATIO
 from ..tasks import run_group
 from .core import echo_result, overwrite_option, show_progress
 
@@ -18,7 +19,8 @@ from .core import echo_result, overwrite_option, show_progress
 @click.option(
     "--auto",
     is_flag=True,
-    help="Find the points as the end points of the image's fragments (fragment_endpoints).",
+    help="Find the points as the end points of the image's fragments, and link the two "
+    "ends of each fragment (fragment_endpoints(..., pairs=True)).",
 )
 @click.option(
     "--metric",
@@ -57,10 +59,16 @@ from .core import echo_result, overwrite_option, show_progress
 )
 @click.option(
     "--stop-ratio",
+    default=str(STOP_RATIO),
+    show_default=True,
+    help="Not in the paper: refuse edges longer than this times the edges already at "
+    "their ends (leaves far-apart free ends open); 'none': Table 1 exactly.",
+)
+@click.option(
+    "--dpi",
     default=None,
-    type=float,
-    help="Not in the paper: stop at edges longer than this times the median kept edge "
-    "(leaves far-apart free ends open). Default: Table 1 exactly.",
+    type=int,
+    help="overlay.png at image size x dpi/100 (default: 800 px or more on the longer side).",
 )
 @click.option("--invert", is_flag=True, help="--auto: fragments are dark on a bright background.")
 @overwrite_option

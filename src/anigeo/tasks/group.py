@@ -6,6 +6,7 @@ See docs/design.md, "Tasks and batches".
 from __future__ import annotations
 
 import json
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -16,7 +17,19 @@ from .common import Steps, TaskResult, plural, recorded_warnings, wrote
 METHODS = ("anisotropic", "isotropic", "euclidean")
 
 
-def check_group(*, points_file=None, auto=False, metric="anisotropic", **_) -> None:
+def stop_ratio_value(value):
+    """``--stop-ratio``: a number, or ``"none"`` / None for Table 1 exactly."""
+    if value is None or (isinstance(value, str) and value.strip().lower() == "none"):
+        return None
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"--stop-ratio must be a number or 'none', got {value!r}") from None
+
+
+def check_group(
+    *, points_file=None, auto=False, metric="anisotropic", stop_ratio=None, dpi=None, **_
+) -> None:
     """Everything :func:`run_group` can check before reading an image.
 
     Examples
@@ -34,6 +47,9 @@ def check_group(*, points_file=None, auto=False, metric="anisotropic", **_) -> N
         raise ValueError(
             f"--metric must be anisotropic, isotropic, euclidean or a .npz file, got {metric!r}"
         )
+    stop_ratio_value(stop_ratio)
+    if dpi is not None and not 10 <= dpi <= 2400:
+        raise ValueError(f"--dpi must lie in [10, 2400], got {dpi}")
     if points_file:
         read_points_csv(points_file, "--points")
 
@@ -51,7 +67,8 @@ def run_group(
     eta: float = 0.005,
     iso_floor: float = 0.05,
     threshold: float | None = None,
-    stop_ratio: float | None = None,
+    stop_ratio: float | str | None = "default",
+    dpi: int | None = None,
     invert: bool = False,
     overwrite: bool = False,
     progress: bool = False,
@@ -74,9 +91,14 @@ def run_group(
         ``"anisotropic"``, ``"isotropic"``, ``"euclidean"`` or a metric ``.npz``
         of the image's shape.
     sigma, sigma_grad, eps, eta, iso_floor, stop_ratio
-        As for :func:`anigeo.group`.
+        As for :func:`anigeo.group` (``stop_ratio``: ``"default"`` for its
+        default, ``"none"`` or None for Table 1 exactly).
+    dpi : int, optional
+        The picture at image size x dpi/100 (10 to 2400; default 800 px or
+        more on the longer side).
     threshold, invert
-        ``auto``: as for :func:`anigeo.fragment_endpoints`.
+        ``auto``: as for :func:`anigeo.fragment_endpoints`, which also gives the
+        fragments (each fragment's two ends are linked).
     overwrite, progress
         Replace existing outputs; show a step bar (after one second).
 
@@ -101,9 +123,12 @@ def run_group(
     >>> r.figures["curves"], r.figures["closed"], r.figures["isolated"]
     (2, 0, 0)
     """
-    from ..grouping.grouping import fragment_endpoints, group
+    from ..grouping.grouping import STOP_RATIO, fragment_endpoints, group
 
-    check_group(points_file=points_file, auto=auto, metric=metric)
+    if isinstance(stop_ratio, str) and stop_ratio == "default":
+        stop_ratio = STOP_RATIO
+    check_group(points_file=points_file, auto=auto, metric=metric, stop_ratio=stop_ratio, dpi=dpi)
+    stop_ratio = stop_ratio_value(stop_ratio)
     paths = {role: Path(p) for role, p in outputs.items()}
     is_npz = metric not in METHODS
     outs = OutputSet(
@@ -115,8 +140,14 @@ def run_group(
     with recorded_warnings() as caught, Steps("anigeo group", names, progress) as step, outs:
         step("reading")
         img = load_image(image_path, as_gray=True)
+        colour = load_image(image_path, as_gray=False)
+        if colour.ndim == 3 and np.ptp(colour, axis=2).max() > 1e-3:
+            warnings.warn(
+                f"{image_path} is a colour image: grouped on its gray levels", stacklevel=1
+            )
+        fragments = None
         if auto:
-            pts = fragment_endpoints(img, threshold=threshold, invert=invert)
+            pts, fragments = fragment_endpoints(img, threshold=threshold, invert=invert, pairs=True)
             if pts.shape[0] < 2:
                 raise ValueError(
                     f"--auto found {plural(pts.shape[0], 'fragment end point')} in "
@@ -133,6 +164,7 @@ def run_group(
             img,
             pts,
             metric=metric_arg,
+            fragments=fragments,
             sigma=sigma,
             sigma_grad=sigma_grad,
             eps=eps,
@@ -142,6 +174,7 @@ def run_group(
             on_step=step,
         )
         n_closed = sum(c.closed for c in g.curves)
+        n_gaps = len(g.gap_fills()) if fragments is not None else None
         step("drawing")
         if "svg" in paths:
             from ..plot.grouping import grouping_svg
@@ -161,27 +194,29 @@ def run_group(
             }
             outs.path(paths["curves"]).write_text(json.dumps(data, indent=1))
         if "picture" in paths:
-            from ..plot import save_figure, subplots
-            from ..plot.grouping import grouping_overlay
+            from ..plot import save_figure
+            from ..plot.grouping import grouping_figure
 
-            fig, ax = subplots(figsize=(7, 7 * img.shape[0] / max(img.shape[1], 1)))
+            gaps = "" if n_gaps is None else f", {plural(n_gaps, 'gap-fill')} dashed"
             title = (
                 f"{g.method}: {plural(len(g.curves), 'curve')} ({n_closed} closed), "
-                f"{plural(g.n_points, 'point')}"
+                f"{plural(g.n_points, 'point')}{gaps}"
             )
-            grouping_overlay(g, ax, image=img, title=title)
-            save_figure(fig, outs.path(paths["picture"]))
+            fig, fig_dpi = grouping_figure(g, img, dpi=dpi, title=title)
+            save_figure(fig, outs.path(paths["picture"]), dpi=fig_dpi, tight=False)
     figures = {
         "method": g.method,
         "points": int(g.n_points),
         "curves": len(g.curves),
         "closed": int(n_closed),
         "isolated": int(np.asarray(g.isolated).size),
+        "gap_fills": n_gaps,
     }
     iso = figures["isolated"]
     message = (
         f"{wrote(paths.values())}: {plural(figures['curves'], 'curve')} "
         f"({n_closed} closed) through {plural(figures['points'], 'point')}"
         + (f", {plural(iso, 'point')} on no curve" if iso else ", every point on a curve")
+        + ("" if n_gaps is None else f", {plural(n_gaps, 'gap-fill')}")
     )
     return TaskResult([str(p) for p in paths.values()], figures, message, caught)
