@@ -85,9 +85,8 @@ def metric_input_options(fn):
 @click.option(
     "--order",
     type=click.IntRange(1, 2),
-    default=2,
-    show_default=True,
-    help="Order of the fast marching scheme (2: second order where the solution is smooth).",
+    default=None,
+    help="Order of the fast marching scheme (default: 2 for one seed, 1 for several).",
 )
 @metric_input_options
 @overwrite_option

@@ -58,7 +58,11 @@ FACTORING_METRIC_TOL = float(np.log(1.5))
 #: seed, at Voronoi edges and behind walls (docs/design.md, "Second order").
 ORDER2_TAU = 0.5
 
-#: Order of the scheme when :func:`fast_marching` is not told.
+#: Order of the scheme when :func:`fast_marching` is not told, for one seed.
+#: Several seeds default to order 1: where fronts of different seeds meet, a
+#: second-order difference may straddle the Voronoi edge's kink, and on random
+#: smooth fields with 2 to 7 seeds 4 of 61 maps broke the 1-Lipschitz bound
+#: between neighbours (worst 2.9 steps, order 1: 1.28); docs/design.md, "Second order".
 DEFAULT_ORDER = 2
 
 
@@ -642,13 +646,15 @@ def fast_marching(
         pixels beyond keep ``inf`` or a tentative value. A number >= 0
         (``inf``, like None, does not stop).
     order : {1, 2}, optional
-        Order of the scheme (default :data:`DEFAULT_ORDER`). Order 1 is the
-        monotone Selling scheme; order 2 sweeps second-order one-sided
-        differences along the offsets in the causal order that order 1 found,
-        where the solution is smooth (first order near seeds, Voronoi edges
-        and walls), and costs about 1.3x the time. On a smooth varying metric
-        its error falls like ``h²`` instead of ``h`` (docs/design.md, "Second
-        order"). The labels are order 1's in both cases.
+        Order of the scheme; default :data:`DEFAULT_ORDER` (2) for one seed, 1
+        for several. Order 1 is the monotone Selling scheme; order 2 sweeps
+        second-order one-sided differences along the offsets in the causal
+        order that order 1 found, where the solution is smooth (first order
+        near seeds and walls), and costs about 1.3x the time. On a smooth
+        varying metric its error falls like ``h²`` instead of ``h``
+        (docs/design.md, "Second order"). With several seeds, order 2 is more
+        accurate on average but may break the 1-Lipschitz bound next to a
+        Voronoi edge, hence the default. The labels are order 1's in both cases.
 
     Returns
     -------
@@ -698,7 +704,8 @@ def fast_marching(
     stop = np.inf
     if stop_value is not None:
         stop = positive_number(stop_value, "stop_value", allow_zero=True, allow_inf=True)
-    order = DEFAULT_ORDER if order is None else order
+    if order is None:
+        order = DEFAULT_ORDER if pts.shape[0] == 1 else 1
     if isinstance(order, bool) or order not in (1, 2):
         raise ValueError(f"order must be 1 or 2, got {order!r}")
     prop = Propagation(metric, dom, h, get_stencil(metric, dom, h), factoring, int(order))

@@ -91,7 +91,7 @@ def run_distance(
     invert: bool = False,
     spacing: float = 1.0,
     domain=None,
-    order: int = 2,
+    order: int | None = None,
     overwrite: bool = False,
     progress: bool = False,
 ) -> TaskResult:
@@ -114,8 +114,9 @@ def run_distance(
         As ``--floor``, ``--invert``, ``--spacing``.
     domain : str or Path, optional
         Mask image (nonzero = inside) restricting the propagation.
-    order : {1, 2}
-        Order of the fast marching scheme (:func:`anigeo.fast_marching`).
+    order : {1, 2}, optional
+        Order of the fast marching scheme (:func:`anigeo.fast_marching`;
+        default 2 for one seed, 1 for several).
     overwrite : bool
         Replace existing outputs.
     progress : bool
@@ -141,7 +142,7 @@ def run_distance(
     (1, 0, 0.278)
     """
     check_metric_options(floor, spacing)
-    if isinstance(order, bool) or order not in (1, 2):
+    if order is not None and (isinstance(order, bool) or order not in (1, 2)):
         raise ValueError(f"--order must be 1 or 2, got {order!r}")
     paths = {role: Path(p) for role, p in outputs.items()}
     outs = OutputSet(paths.values(), inputs=[input_path, seeds_file, domain], overwrite=overwrite)
