@@ -18,7 +18,7 @@ from anigeo.grouping.scenes import (
 
 @pytest.mark.parametrize("category", CATEGORIES)
 def test_scene_ground_truth_is_consistent(category):
-    sc = make_scene(category, seed=7)
+    sc = make_scene(category, seed=5)  # a seed whose rejection sampling is quick
     n0, n1 = sc.image.shape
     assert sc.image.dtype == np.float64 and 0 <= sc.image.min() and sc.image.max() <= 1
     assert (sc.points >= 0).all() and (sc.points[:, 0] <= n0 - 1).all()

@@ -189,8 +189,9 @@ def group_cmd(
             f"{g.n_points} points{gaps}",
         )
         save_figure(fig, outs.path(out / "overlay.png"), dpi=dpi, tight=False)
-    for w in caught:
-        click.echo(f"warning: {' '.join(str(w.message).split())}", err=True)
+    # fragment_endpoints and group check the same image: say each thing once.
+    for message in dict.fromkeys(" ".join(str(w.message).split()) for w in caught):
+        click.echo(f"warning: {message}", err=True)
     iso = int(np.asarray(g.isolated).size)
     filled = "" if n_gaps is None else f", {n_gaps} gap-fills"
     click.echo(

@@ -232,10 +232,12 @@ def design_metric(
             H = Metric((1 - share) * _normalised(H_aniso) + share * _normalised(H_iso))
     note = None
     if notes:
+        off = float(np.mean(~support))
+        where = f"; {off:.0%} of the points lie on no image feature" if off >= 0.05 else ""
         note = (
             f"the image has no reliable orientation at the points at sigma_grad={sg:g} px "
-            f"(median anisotropy {rho_given:.2f}, below "
-            f"{RELIABLE_ANISOTROPY}): " + "; ".join(notes)
+            f"(median anisotropy {rho_given:.2f}, below {RELIABLE_ANISOTROPY}{where}): "
+            + "; ".join(notes)
         )
         warnings.warn(note, OrientationWarning, stacklevel=3)
     return H, MetricDesign(s_use, sg_use, rho, share, note)

@@ -200,6 +200,21 @@ def _min_dist(a, b):
     return float(cKDTree(b).query(a)[0].min())
 
 
+class _Placed(list):
+    """Curves placed so far, with one k-d tree of all their samples."""
+
+    _tree, _count = None, 0
+
+    def clear_of(self, xy, dist) -> bool:
+        """Whether every placed curve stays farther than ``dist`` from ``xy``."""
+        if not self:
+            return True
+        if self._tree is None or self._count != len(self):
+            self._tree, self._count = cKDTree(np.concatenate(self)), len(self)
+        d, _ = self._tree.query(xy, distance_upper_bound=dist * 1.0000001)
+        return bool(np.all(d > dist))
+
+
 # --------------------------------------------------------------------------- drawing
 def dashed_image(
     shape, dashes: list[np.ndarray], *, width: float = 0.8, noise: float = 0.0, rng=None
@@ -290,7 +305,7 @@ def _place(count, draw, ok, what, tries=200):
     """``count`` curves by rejection sampling: ``draw() -> (xy, closed)``, kept when
     ``ok(xy, closed, placed)``; all drawn again when one does not fit in ``tries``."""
     for _ in range(400):
-        curves, closed = [], []
+        curves, closed = _Placed(), []
         for _c in range(count):
             for _t in range(tries):
                 xy, cl = draw()
@@ -299,7 +314,7 @@ def _place(count, draw, ok, what, tries=200):
                     closed.append(cl)
                     break
         if len(curves) == count:
-            return curves, closed
+            return list(curves), closed
     raise RuntimeError(f"could not lay out {what}; enlarge the image")
 
 
@@ -314,7 +329,7 @@ def _layout_separated(rng, n, count, spacing, min_sep, margin, closed_prob=0.4):
         return _random_open(rng, n, margin, length, kmax=1.0 / (0.35 * n))[0], False
 
     def ok(xy, cl, placed):
-        return _inside(xy, n, margin) and all(_min_dist(xy, c) > min_sep for c in placed)
+        return _inside(xy, n, margin) and placed.clear_of(xy, min_sep)
 
     return _place(count, draw, ok, "separated curves")
 
@@ -415,7 +430,7 @@ def _layout_curvy(rng, n, spacing, margin):
         return (
             _inside(xy, n, margin)
             and _self_avoiding(xy, spacing, cl)
-            and all(_min_dist(xy, c) > 2.0 * spacing for c in placed)
+            and placed.clear_of(xy, 2.0 * spacing)
         )
 
     return _place(count, draw, ok, "curvy curves")
@@ -430,7 +445,7 @@ def _layout_many(rng, n, spacing, margin):
         return _random_open(rng, n, margin, length, kmax=1.0 / (3.0 * spacing))[0], False
 
     def ok(xy, cl, placed):
-        return _inside(xy, n, margin) and all(_min_dist(xy, c) > 1.1 * spacing for c in placed)
+        return _inside(xy, n, margin) and placed.clear_of(xy, 1.1 * spacing)
 
     return _place(count, draw, ok, "many open curves", tries=300)
 
