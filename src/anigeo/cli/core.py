@@ -111,7 +111,9 @@ def distance_cmd(input_path, out, overwrite, **options):
 def echo_result(result) -> None:
     """A task's line on stdout, its warnings after it on stderr."""
     click.echo(result.message)
-    for w in result.warnings:
+    # Several steps may check the same input (fragment_endpoints and group read
+    # one image): say each thing once.
+    for w in dict.fromkeys(" ".join(str(w).split()) for w in result.warnings):
         click.echo(f"warning: {w}", err=True)
 
 
