@@ -9,8 +9,9 @@ from ..grouping.scenes import make_scene, score
 from ..plot import save_figure, subplots
 from ..plot.grouping import grouping_overlay
 
-#: Metric-design parameters, the same as the grouping benchmark's.
-PARAMS = {"sigma": 1.5, "sigma_grad": 1.5, "eps": 0.05, "eta": 0.005}
+#: Metric-design parameters, the same as the grouping benchmark's; Table 1 as
+#: printed (no stopping rule), as in the paper's figure.
+PARAMS = {"sigma": 1.5, "sigma_grad": 1.5, "eps": 0.05, "eta": 0.005, "stop_ratio": None}
 
 #: The scene: dashed curves closer to each other than their dash gaps, where
 #: the isotropic metric links across them (a fixed seed of the benchmark's

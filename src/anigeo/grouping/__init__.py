@@ -5,7 +5,8 @@ The modules follow the data flow: ``design`` builds the metric from the image
 Table 1, its stopping rules and the curves, ``fragments`` reads fragments and
 their end points off an image, and ``grouping`` is the API joining them.
 ``scenes`` synthesises dashed-curve images with known answers, the built-in
-data of the demo and the benchmark. See docs/design.md, "Grouping".
+data of the demo and the benchmark, and ``scoring`` scores a grouping against
+them. See docs/design.md, "Grouping".
 """
 
 from .design import OrientationWarning
