@@ -146,3 +146,17 @@ def test_add_seed_then_undo_restores_order2_bit_for_bit():
     assert np.allclose(prop.distance, full.distance, rtol=1e-12, atol=0)
     prop.undo()
     assert np.array_equal(prop.distance, before)
+
+
+def test_defaulted_order_follows_the_seed_count_through_add_seed():
+    """One seed defaults to order 2, several to order 1: add_seed switches, undo goes back."""
+    case = pullback(97, "shear4")
+    prop = anigeo.fast_marching(case.metric, case.seed)
+    assert prop.order == 2
+    before = prop.distance.copy()
+    prop.add_seed([70.25, 20.5])
+    full = anigeo.fast_marching(case.metric, prop.seeds)
+    assert prop.order == full.order == 1
+    assert np.allclose(prop.distance, full.distance, rtol=1e-12, atol=0)
+    prop.undo()
+    assert prop.order == 2 and np.array_equal(prop.distance, before)

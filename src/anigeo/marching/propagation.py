@@ -116,6 +116,7 @@ class Propagation:
         self.spacing = spacing
         self.factoring = factoring
         self.order = order
+        self._order_default = False  # fast_marching(order=None) sets it
         self._stencil = stencil
         n = metric.shape[0] * metric.shape[1]
         self._dist = np.full(n, np.inf)
@@ -522,12 +523,20 @@ class Propagation:
         if pt.shape[0] != 1:
             raise ValueError(f"point must be a single (i, j) pair, got {pt.shape[0]} points")
         snapshot = None
+        # A defaulted order follows the seed count, as fast_marching would choose
+        # it: the first insertion turns a one-seed order-2 run into order 1.
+        switch = self._order_default and self.order == 2
+        if self.factoring > 0 or switch:
+            snapshot = tuple(a.copy() for a in (self._dist, self._vdist, self._lab, self._state))
+            d2 = None if self.order == 1 else self._dist2.copy()
+            snapshot += (self.factoring, d2, self.order)
+        if switch:
+            self.order = 1
+            self._dist2 = self._dist
         if self.factoring > 0:
             # Factorised single-seed values are not the fixed point of the plain
             # scheme that several seeds use: redo the first seed plainly (once,
             # O(grid)), keeping the factorised state for undo.
-            snapshot = tuple(a.copy() for a in (self._dist, self._vdist, self._lab, self._state))
-            snapshot += (self.factoring, None if self.order == 1 else self._dist2.copy())
             self._dist.fill(np.inf)
             self._vdist.fill(np.inf)
             self._lab.fill(-1)
@@ -585,11 +594,12 @@ class Propagation:
         self._seed_h = self._seed_h[:-1].copy()
         self._seed_ball = self._seed_ball[:-1].copy()
         self._last_changed = li
-        if snapshot is not None:  # back to the factorised single-seed state
-            d, v, lab, st, self.factoring, d2 = snapshot
+        if snapshot is not None:  # back to the factorised or order-2 single-seed state
+            d, v, lab, st, self.factoring, d2, order = snapshot
             self._dist[:], self._vdist[:], self._lab[:], self._state[:] = d, v, lab, st
-            if d2 is not None:
-                self._dist2[:] = d2
+            if order == 2:
+                self.order = 2
+                self._dist2 = d2.copy()
             self._last_changed = np.arange(self._dist.shape[0])
 
 
@@ -704,10 +714,12 @@ def fast_marching(
     stop = np.inf
     if stop_value is not None:
         stop = positive_number(stop_value, "stop_value", allow_zero=True, allow_inf=True)
+    defaulted = order is None
     if order is None:
         order = DEFAULT_ORDER if pts.shape[0] == 1 else 1
     if isinstance(order, bool) or order not in (1, 2):
         raise ValueError(f"order must be 1 or 2, got {order!r}")
     prop = Propagation(metric, dom, h, get_stencil(metric, dom, h), factoring, int(order))
+    prop._order_default = defaulted
     prop._run_full(pts, stop)
     return prop
