@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ._kernels import _pop_root, _sift_up
+from ._scheme import _pop_root, _sift_up
 
 
 @njit(cache=True, inline="always")

@@ -16,12 +16,11 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ._scheme import (  # noqa: F401  (re-exported: the stencil builder and geodesics use them)
+from ._scheme import (
     _NB8,
     ACCEPTED,
     DONE,
     FALLBACK,
-    FAR,
     HEAP_FULL,
     LOG_FULL,
     LOGGED,
@@ -36,7 +35,6 @@ from ._scheme import (  # noqa: F401  (re-exported: the stencil builder and geod
     _pop_root,
     _root,
     _sift_up,
-    clear_heap,
     edge_length,
     edge_tensor,
 )

@@ -29,20 +29,14 @@ from ._scheme import (
     OUTSIDE,
     SEEDPIX,
     STATUS,
+    _factor_corr,
+    _frozen,
     _pop_root,
     _root,
     _sift_up,
     edge_length,
     edge_tensor,
 )
-
-
-@njit(cache=True, inline="always", error_model="numpy")
-def _frozen(yi, yj, si, sj, a, b, c):
-    """Distance in pixels from the seed ``s`` in the metric ``[[a, b], [b, c]]``."""
-    di = yi - si
-    dj = yj - sj
-    return np.sqrt(max(a * di * di + 2.0 * b * di * dj + c * dj * dj, 0.0))
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -196,9 +190,7 @@ def update_pixels(
                     continue
                 uq = dist2[q]
                 if fac:
-                    uq += spacing * (
-                        ty - _frozen(qi, qj, si, sj, ha, hb, hc) - (gi * (yi - qi) + gj * (yj - qj))
-                    )
+                    uq += _factor_corr(yi, yj, qi, qj, si, sj, ha, hb, hc, spacing)
                 if uq < best:
                     best = uq
                     bs = sgn

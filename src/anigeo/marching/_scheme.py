@@ -88,6 +88,14 @@ def clear_heap(hv, hsize, pos):
 
 # --------------------------------------------------------------------------- local solve
 @njit(cache=True, inline="always", error_model="numpy")
+def _frozen(yi, yj, si, sj, a, b, c):
+    """Distance in pixels from the seed ``s`` in the metric ``[[a, b], [b, c]]``."""
+    di = yi - si
+    dj = yj - sj
+    return np.sqrt(max(a * di * di + 2.0 * b * di * dj + c * dj * dj, 0.0))
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def _factor_corr(yi, yj, qi, qj, si, sj, a, b, c, spacing):
     """Source-factorisation correction of the difference ``U(y) - U(q)``.
 
@@ -106,9 +114,7 @@ def _factor_corr(yi, yj, qi, qj, si, sj, a, b, c, spacing):
     if ty2 <= 0.0:
         return 0.0
     ty = np.sqrt(ty2)
-    bi = qi - si
-    bj = qj - sj
-    tq = np.sqrt(max(a * bi * bi + 2.0 * b * bi * bj + c * bj * bj, 0.0))
+    tq = _frozen(qi, qj, si, sj, a, b, c)
     return spacing * (ty - tq - (gi * (yi - qi) + gj * (yj - qj)) / ty)
 
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from ._kernels import _NB8, FALLBACK, FAR, NEARFB, OUTSIDE, STATUS
+from ._scheme import _NB8, FALLBACK, FAR, NEARFB, OUTSIDE, STATUS
 
 
 # --------------------------------------------------------------------------- Selling

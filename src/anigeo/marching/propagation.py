@@ -17,6 +17,7 @@ from .._validate import domain_mask, grid_points, grid_spacing, instance, positi
 from ..metric import Metric
 from . import _kernels as K
 from . import _order2_kernels as O2
+from ._scheme import clear_heap
 from .stencil import Stencil, clear_stencil_cache, get_stencil  # noqa: F401  (re-exported)
 
 __all__ = [
@@ -109,14 +110,21 @@ class Propagation:
     """
 
     def __init__(
-        self, metric: Metric, domain, spacing: float, stencil: Stencil, factoring, order: int = 1
+        self,
+        metric: Metric,
+        domain,
+        spacing: float,
+        stencil: Stencil,
+        factoring,
+        order: int = 1,
+        order_default: bool = False,
     ):
         self.metric = metric
         self.domain = domain
         self.spacing = spacing
         self.factoring = factoring
         self.order = order
-        self._order_default = False  # fast_marching(order=None) sets it
+        self._order_default = order_default  # chosen by fast_marching: follows the seed count
         self._stencil = stencil
         n = metric.shape[0] * metric.shape[1]
         self._dist = np.full(n, np.inf)
@@ -275,10 +283,10 @@ class Propagation:
             "_seed_h",
             "_seed_r2",
             "_seed_ball",
-            "_done",
         ):
             setattr(new, name, getattr(self, name).copy())
         new._dist2 = new._dist if self.order == 1 else self._dist2.copy()
+        new._done = np.empty(0, dtype=np.int64)  # resweep scratch, not state
         new._history = list(self._history)
         return new
 
@@ -343,7 +351,7 @@ class Propagation:
         li, ld, lv = np.empty(cap, np.int64), np.empty(cap), np.empty(cap)
         ll, ls = np.empty(cap, np.int32), np.empty(cap, np.uint8)
         hsize, nlog, nrec = 0, 0, 0
-        seed_r2 = self._seed_r2 if self.factoring > 0 else np.zeros(self.n_seeds)
+        seed_r2 = self._factored_r2()
         while True:
             code, hsize, nlog, npop = K.march(
                 *self.shape,
@@ -393,7 +401,7 @@ class Propagation:
             else:
                 break
         if code == K.STOPPED:
-            K.clear_heap(self._hv, hsize, self._pos)
+            clear_heap(self._hv, hsize, self._pos)
         if not log:
             return nrec
         K.clear_logged(self._state, li, nlog)
@@ -440,7 +448,6 @@ class Propagation:
     def _order2_args(self) -> tuple:
         """The arguments the second-order kernels take after ``(dist1, dist2)``."""
         st = self._stencil
-        seed_r2 = self._seed_r2 if self.factoring > 0 else np.zeros(self.n_seeds)
         return (
             self._lab,
             self._state,
@@ -450,8 +457,12 @@ class Propagation:
             self._seeds,
             self._seed_h,
             self.spacing,
-            seed_r2,
+            self._factored_r2(),
         )
+
+    def _factored_r2(self) -> np.ndarray:
+        """Squared factorisation radius per seed, as the kernels read it (0: plain scheme)."""
+        return self._seed_r2 if self.factoring > 0 else np.zeros(self.n_seeds)
 
     def _resweep(self, changed: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Second-order values after a local update; returns their log ``(idx, old)``."""
@@ -719,7 +730,7 @@ def fast_marching(
         order = DEFAULT_ORDER if pts.shape[0] == 1 else 1
     if isinstance(order, bool) or order not in (1, 2):
         raise ValueError(f"order must be 1 or 2, got {order!r}")
-    prop = Propagation(metric, dom, h, get_stencil(metric, dom, h), factoring, int(order))
-    prop._order_default = defaulted
+    stencil = get_stencil(metric, dom, h)
+    prop = Propagation(metric, dom, h, stencil, factoring, int(order), order_default=defaulted)
     prop._run_full(pts, stop)
     return prop
