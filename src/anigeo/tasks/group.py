@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..grouping.grouping import STOP_RATIO
 from ..io import OutputSet, load_image, load_metric, read_points_csv
 from .common import Steps, TaskResult, plural, recorded_warnings, wrote
 
@@ -67,7 +68,7 @@ def run_group(
     eta: float = 0.005,
     iso_floor: float = 0.05,
     threshold: float | None = None,
-    stop_ratio: float | str | None = "default",
+    stop_ratio: float | str | None = STOP_RATIO,
     dpi: int | None = None,
     invert: bool = False,
     overwrite: bool = False,
@@ -91,8 +92,8 @@ def run_group(
         ``"anisotropic"``, ``"isotropic"``, ``"euclidean"`` or a metric ``.npz``
         of the image's shape.
     sigma, sigma_grad, eps, eta, iso_floor, stop_ratio
-        As for :func:`anigeo.group` (``stop_ratio``: ``"default"`` for its
-        default, ``"none"`` or None for Table 1 exactly).
+        As for :func:`anigeo.group` (``stop_ratio``: also ``"none"``, like
+        None, for Table 1 exactly).
     dpi : int, optional
         The picture at image size x dpi/100 (10 to 2400; default 800 px or
         more on the longer side).
@@ -123,10 +124,8 @@ def run_group(
     >>> r.figures["curves"], r.figures["closed"], r.figures["isolated"]
     (2, 0, 0)
     """
-    from ..grouping.grouping import STOP_RATIO, fragment_endpoints, group
+    from ..grouping.grouping import fragment_endpoints, group
 
-    if isinstance(stop_ratio, str) and stop_ratio == "default":
-        stop_ratio = STOP_RATIO
     check_group(points_file=points_file, auto=auto, metric=metric, stop_ratio=stop_ratio, dpi=dpi)
     stop_ratio = stop_ratio_value(stop_ratio)
     paths = {role: Path(p) for role, p in outputs.items()}
