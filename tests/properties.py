@@ -1096,7 +1096,8 @@ def make_mesh_case(p: dict):
         comp, holes = mask_topology(mask)
         area = dom.area
         perim = sum(c.length for c in dom.curves)
-        # Chords lie within boundary_tol = 1 px of the contours they replace.
+        # Chords lie within boundary_tol = 1 px of the contours they replace
+        # (without a size target; with one, see below).
         truth = {
             "components": comp,
             "holes": holes,
@@ -1107,6 +1108,16 @@ def make_mesh_case(p: dict):
     base = random_metric(shape, p["field"], p["ratio"], rng)
     k = 1.0 / p["edge_px"] ** 2
     metric = Metric(base.components() * k)
+    if p["source"] != "polygons" and p["mode"] == "size":
+        # boundary_tol="auto" with size=1: a share of the element size across the
+        # curve, at most that share of the weakest direction's unit length.
+        from anigeo.meshing.boundary import CHORD_ACROSS, CHORD_FLOOR
+
+        lam = metric.eigen()
+        weakest = float(np.sqrt(1.0 / np.minimum(lam[0], lam[1]).min()))
+        tol = max(CHORD_FLOOR, CHORD_ACROSS * weakest)
+        truth["curve_tol"] = tol + 1e-6
+        truth["area_tol"] = tol * perim
     return dom, metric, truth
 
 

@@ -244,6 +244,79 @@ def test_boundary_chords_follow_a_mask_within_tolerance():
         mesh(metric, dom, size="unit", boundary_tol=0)
 
 
+def _disk_mesh(k, size_px, tol):
+    """A disk of radius 35 native pixels drawn at ``k``x, meshed at ``size_px`` native px."""
+    n = 81 * k
+    ii, jj = np.mgrid[0:n, 0:n]
+    disk = (ii - n / 2) ** 2 + (jj - n / 2) ** 2 <= (35.0 * k) ** 2
+    metric = Metric.constant(np.eye(2) / (size_px * k) ** 2, (n, n))
+    m = mesh(metric, Domain.from_mask(disk), size="unit", boundary_tol=tol)
+    loop = m.boundary_loops[0]
+    a, b = m.points[loop], m.points[np.roll(loop, -1)]
+    sagitta = 35.0 * k - np.hypot(*(0.5 * (a + b) - n / 2).T)
+    return m, len(loop), float(sagitta.max()) / k
+
+
+def test_auto_chord_bound_follows_the_size_across_not_the_raster():
+    from anigeo.meshing.boundary import CHORD_ACROSS
+
+    # boundary_tol="auto": a chord's sagitta is held to CHORD_ACROSS x the element
+    # size across the wall (15 px here), so the same disk at 3x gets the same boundary.
+    auto = [_disk_mesh(k, 15.0, "auto") for k in (1, 3)]
+    for _, _, sag in auto:
+        assert sag <= CHORD_ACROSS * 15.0 + 0.75  # + the contour's own distance to the circle
+    (m1, b1, _), (m3, b3, _) = auto
+    assert abs(b3 - b1) <= 2, (b1, b3)
+    assert max(m1.n_triangles, m3.n_triangles) / min(m1.n_triangles, m3.n_triangles) < 1.15
+    # A bound in pixels follows the raster: 24 boundary seeds at 1x, 33 at 3x.
+    px = [_disk_mesh(k, 15.0, 1.0)[1] for k in (1, 3)]
+    assert px[1] > 1.3 * px[0], px
+
+
+def test_chords_of_a_folded_curve_do_not_cross():
+    from anigeo.meshing import boundary
+
+    # A square with a slot from the j = 0 side: the slot's upper wall dips below
+    # the chord of its lower wall. Each chord is within the tolerance of its own
+    # wall, but two of them crossed, the boundary polygon was not simple, and the
+    # repair's constrained triangulation raised "edge ... bounds one triangle but
+    # is not a boundary edge" (a 3x horse with a coarse boundary did).
+    V = np.array(
+        [[0, 0], [19, 0], [19, 25], [20.5, 30], [20, 27], [21, 20], [21, 0], [40, 0], [40, 40],
+         [0, 40]], float,
+    )  # fmt: skip
+    seg = np.roll(V, -1, 0) - V
+    L = np.hypot(*seg.T)
+    cum = np.concatenate([[0], np.cumsum(L)])
+    s = np.unique(np.concatenate([np.arange(0, cum[-1], 0.5), cum[:-1]]))
+    k = np.searchsorted(cum, s, side="right") - 1
+    pts = V[k] + ((s - cum[k]) / L[k])[:, None] * seg[k]
+
+    def crossings(params):
+        e = np.stack([np.interp(params, s, pts[:, d], period=cum[-1]) for d in (0, 1)], 1)
+        a, b = e, np.roll(e, -1, axis=0)
+
+        def side(p, q, r):
+            return np.sign((q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0]))
+
+        n = len(e)
+        return sum(
+            side(a[i], b[i], a[j]) * side(a[i], b[i], b[j]) < 0
+            and side(a[j], b[j], a[i]) * side(a[j], b[j], b[i]) < 0
+            for i in range(n)
+            for j in range(i + 2, n)
+            if not (i == 0 and j == n - 1)
+        )
+
+    seeds = cum[[0, 1, 3, 4, 5, 6, 7, 8, 9]]
+    out = boundary._fit_chords(s, pts, cum[-1], seeds, 1.5)
+    assert crossings(out) == 0
+    assert len(out) > len(seeds)
+    # the seeds given already hold the tolerance (the fit without the crossing
+    # test returned them as they are), and two of their chords cross
+    assert crossings(seeds) == 1
+
+
 def test_curved_edges_keep_the_geodesic_mesh():
     n = 81
     metric = Metric.constant(np.diag([400.0, 100.0]), (n, n))

@@ -64,7 +64,7 @@ def mesh(
     progress: bool = False,
     curved_edges: bool = False,
     smooth: int | None = None,
-    boundary_tol: float | None = 1.0,
+    boundary_tol: float | str | None = "auto",
 ) -> Mesh:
     """Anisotropic triangle mesh of a planar domain by geodesic Delaunay refinement.
 
@@ -120,13 +120,18 @@ def mesh(
         Optimisation iterations after the refinement (quality flips, metric
         smoothing, max-min search; interior points move, boundary points stay).
         None: ``SMOOTH`` (8) with a size target, 0 (Table 2's output as is) otherwise.
-    boundary_tol : float or None
+    boundary_tol : float, "auto" or None
         Largest distance, in pixels, between a boundary chord and its curve
         (both ways: every point of the chord is within it of the curve, and
         every point of the curve within it of the chord): the initial boundary
         seeds are split until it holds, and again after every later split of
-        the boundary, so the output's boundary loops keep it. None: no such
-        test (boundary seeds only from corners, ``size`` and encroachment).
+        the boundary, so the output's boundary loops keep it. ``"auto"`` (the
+        default): with a size target, ``CHORD_ACROSS`` (10%) of the target
+        element size across the curve (``S / sqrt(nᵀ H n)``, ``n`` the
+        normal), at least ``CHORD_FLOOR`` (1 px), so that the same shape at
+        a finer raster gets the same mesh up to scale; one pixel without a
+        size target. None: no such test (boundary seeds only from corners,
+        ``size`` and encroachment).
 
     Returns
     -------

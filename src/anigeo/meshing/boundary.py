@@ -5,7 +5,11 @@ goes on each curve (polygon corners always). With a size target ``S`` every
 piece between corners starts with seeds ``S`` apart in the metric, graded
 geometrically toward corners sharper than ``GRADED_CORNER`` in the metric
 (:func:`_piece_params`), and any boundary is split (Douglas-Peucker) until each
-chord lies within ``boundary_tol`` pixels of its curve (:func:`_fit_chords`).
+chord lies within ``boundary_tol`` pixels of its curve (:func:`_fit_chords`);
+the default ``"auto"`` bound is :data:`CHORD_ACROSS` of the target element size
+*across* the curve (:meth:`_Boundary.chord_tol`), never below
+:data:`CHORD_FLOOR` pixels, so that the boundary follows the metric and not
+the raster.
 A boundary sub-curve ``θ_ij`` between consecutive boundary seeds is
 *encroached* when a sample of it belongs to another cell than ``C_i`` or
 ``C_j``; it is split at the point of ``θ_ij ∩ C_k`` nearest its arc midpoint.
@@ -23,6 +27,23 @@ __all__ = ["GRADED_CORNER", "marchable_points"]
 
 #: Input corners below this metric angle (degrees) get graded boundary seeds.
 GRADED_CORNER = 60.0
+
+#: ``boundary_tol="auto"`` with a size target: a chord's sagitta may reach this
+#: fraction of the target element size across the curve, ``S / (h sqrt(nᵀ H n))``
+#: pixels with ``n`` the curve's normal. Across, not along: an element long
+#: along the wall (a medial metric's aspect 3) would let chords cut corners by
+#: a share of its length, and the area lost with them (IoU) is a matter of the
+#: size across. The value was tuned on the horse's medial meshes (native to
+#: 5x: 0.05 follows the raster at 1x and 2x, 0.15 loses IoU 0.99).
+CHORD_ACROSS = 0.1
+#: ... but never below this many pixels: a finer bound makes the chords follow
+#: a mask's staircase (the raster, not the shape), and the short boundary
+#: edges that follows cost quality (coins at a uniform 8 px: mean Q 0.890 with
+#: 0.5 px, 0.923 with 1 px; the horse's medial mesh 0.875 against 0.910).
+CHORD_FLOOR = 1.0
+#: Half-width (pixels) of the arc over which the curve's normal is taken for
+#: :data:`CHORD_ACROSS`: wide enough to see past one staircase step.
+NORMAL_SPAN = 2.0
 
 
 def marchable_points(mask: np.ndarray, pts: np.ndarray) -> np.ndarray:
@@ -75,10 +96,13 @@ def _fit_chords(
     pts: np.ndarray,
     length: float,
     seeds: np.ndarray,
-    tol: float,
+    tol,
     others=None,
 ) -> np.ndarray:
     """Add boundary seeds until every chord lies within ``tol`` pixels of its sub-curve.
+
+    ``tol`` is a number or one bound per sample (m,); each sub-curve is held
+    to the smallest bound among its samples.
 
     ``s`` (m,) and ``pts`` (m, 2) sample one closed curve of arc length
     ``length`` (pixels); ``seeds`` are the arc lengths of its seeds. Each
@@ -106,13 +130,57 @@ def _fit_chords(
         dev = np.hypot(*(w - t[:, None] * u).T)
         order = np.lexsort((dev, sub))  # by sub-curve, then deviation: the last is the worst
         last = order[np.flatnonzero(np.append(np.diff(sub[order]) != 0, True))]
-        add = last[dev[last] > tol]
+        if np.ndim(tol) == 0:
+            add = last[dev[last] > tol]
+        else:
+            lim = np.full(k, np.inf)
+            np.minimum.at(lim, sub, tol)
+            add = last[dev[last] > lim[sub[last]]]
         if others is not None:
             add = np.union1d(add, _crowded(last, sub, dev, ends, others))
+        add = np.union1d(add, _crossing(last, sub, dev, ends))
         if add.size == 0:
             break
         seeds = np.unique(np.concatenate([seeds, s[add]]))
     return seeds
+
+
+def _crossing(last, sub, dev, ends) -> np.ndarray:
+    """The worst samples of the sub-curves whose chords cross another chord of the curve.
+
+    Two chords each within the tolerance of their own sub-curve can still
+    cross where the curve folds back on itself closer than twice the
+    tolerance (the two walls of a narrow slot): the boundary polygon is then
+    not simple, and no triangulation of it exists.
+    """
+    k = len(ends)
+    if k < 4:
+        return np.zeros(0, dtype=np.int64)
+    from scipy.spatial import cKDTree
+
+    a, b = ends, np.roll(ends, -1, axis=0)
+    mid, half = 0.5 * (a + b), 0.5 * np.hypot(*(b - a).T)
+    near = cKDTree(mid).query_ball_point(mid, half + half.max())
+    ci = np.repeat(np.arange(k), [len(n) for n in near])
+    cj = np.concatenate([np.asarray(n, dtype=np.int64) for n in near])
+    keep = (cj > ci) & (cj != (ci + 1) % k) & (ci != (cj + 1) % k)
+    ci, cj = ci[keep], cj[keep]
+    if ci.size == 0:
+        return np.zeros(0, dtype=np.int64)
+
+    def side(p, q, r):
+        return np.sign(
+            (q[:, 0] - p[:, 0]) * (r[:, 1] - p[:, 1]) - (q[:, 1] - p[:, 1]) * (r[:, 0] - p[:, 0])
+        )
+
+    hit = (side(a[ci], b[ci], a[cj]) * side(a[ci], b[ci], b[cj]) < 0) & (
+        side(a[cj], b[cj], a[ci]) * side(a[cj], b[cj], b[ci]) < 0
+    )
+    bad = np.union1d(ci[hit], cj[hit])
+    worst = {int(sub[i]): int(i) for i in last}
+    return np.asarray(
+        [worst[c] for c in bad.tolist() if c in worst and dev[worst[c]] > 0], dtype=np.int64
+    )
 
 
 def _crowded(last, sub, dev, ends, tree) -> np.ndarray:
@@ -176,6 +244,7 @@ class _Curve:
         self.params: list[float] = []  # arc lengths of boundary seeds, sorted
         self.seeds: list[int] = []  # matching seed indices
         self._fit = None
+        self._tol = None  # per fit sample, for boundary_tol="auto" (_Boundary.chord_tol)
 
     def fit_samples(self) -> tuple[np.ndarray, np.ndarray]:
         """Samples and polyline vertices together, sorted by arc length (for :func:`_fit_chords`).
@@ -250,7 +319,32 @@ class _Boundary:
         """Seed indices of each curve in order: the boundary loops of the mesh."""
         return [np.asarray(cv.seeds, dtype=np.int64) for cv in self.curves]
 
-    def chord_splits(self, ci: int, tol: float) -> np.ndarray:
+    def chord_tol(self, ci: int, tol, size):
+        """The chord bound of curve ``ci``: ``tol`` pixels, or one per fit sample for ``"auto"``.
+
+        ``"auto"`` with a target edge length ``size`` (metric units):
+        :data:`CHORD_ACROSS` of the element size across the curve at each
+        sample, ``size / (h sqrt(nᵀ H n))`` pixels, at least
+        :data:`CHORD_FLOOR`; without ``size``, one pixel.
+        """
+        if tol != "auto":
+            return tol
+        if size is None:
+            return 1.0
+        cv = self.curves[ci]
+        if cv._tol is None:
+            s, p = cv.fit_samples()
+            span = min(NORMAL_SPAN, cv.curve.length / 8)
+            t = cv.curve.at(s + span) - cv.curve.at(s - span)
+            t /= np.maximum(np.hypot(*t.T), 1e-12)[:, None]
+            h00, h01, h11 = self.sampler(p)
+            # n = (-t1, t0): nᵀ H n
+            nhn = h00 * t[:, 1] ** 2 - 2 * h01 * t[:, 0] * t[:, 1] + h11 * t[:, 0] ** 2
+            across = size / (self.h * np.sqrt(np.maximum(nhn, 1e-300)))
+            cv._tol = np.maximum(CHORD_ACROSS * across, CHORD_FLOOR)
+        return cv._tol
+
+    def chord_splits(self, ci: int, tol) -> np.ndarray:
         """Arc lengths of the seeds curve ``ci`` needs for every chord to be within ``tol``.
 
         After a split the two new chords need not hold the bound the old one
@@ -299,7 +393,8 @@ class _Boundary:
         With a target edge length ``size`` they start ``size`` apart (unless
         that leaves less than half of ``max_points`` for the interior), else at
         the corners (three per curve without corners); with ``tol`` they are
-        split until every chord is within ``tol`` pixels of its curve. Records
+        split until every chord is within ``tol`` pixels of its curve
+        (:meth:`chord_tol`). Records
         the metric angle and shorter input edge of each corner seed.
         """
         pts, info = [], []
@@ -319,7 +414,8 @@ class _Boundary:
                 # boundary polygon non-degenerate.
                 svals = np.array([0.0, c.length / 3, 2 * c.length / 3])
             if tol is not None:
-                svals = _fit_chords(*cv.fit_samples(), c.length, svals, tol, self._others(k))
+                bound = self.chord_tol(k, tol, size)
+                svals = _fit_chords(*cv.fit_samples(), c.length, svals, bound, self._others(k))
             for s in svals:
                 pts.append(c.at(float(s)))
                 info.append((k, float(s)))

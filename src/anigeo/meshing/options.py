@@ -61,9 +61,11 @@ class MeshOptions:
         Keep the geodesic edges (then ``smooth`` must be 0).
     smooth : int or None
         Optimisation iterations (>= 0), None for the default.
-    boundary_tol : float or None
-        Largest chord-to-curve distance of the initial boundary seeds, pixels
-        (> 0), or None.
+    boundary_tol : float, "auto" or None
+        Largest chord-to-curve distance of the boundary, pixels (> 0);
+        ``"auto"``: a share of the target element size across the curve
+        (:data:`anigeo.meshing.boundary.CHORD_ACROSS`), one pixel without a
+        size target; None: no bound.
 
     Attributes
     ----------
@@ -101,7 +103,7 @@ class MeshOptions:
     progress: bool = False
     curved_edges: bool = False
     smooth: int | None = None
-    boundary_tol: float | None = 1.0
+    boundary_tol: float | str | None = "auto"
     radius: float | None = field(init=False, default=None)
     target: float | None = field(init=False, default=None)
 
@@ -146,7 +148,12 @@ class MeshOptions:
             if not t > 0:
                 raise ValueError(f"time_limit must be > 0 seconds or None, got {t!r}")
             put("time_limit", t)
-        if self.boundary_tol is not None:
+        if isinstance(self.boundary_tol, str):
+            if self.boundary_tol != "auto":
+                raise ValueError(
+                    f"boundary_tol must be > 0 pixels, 'auto' or None, got {self.boundary_tol!r}"
+                )
+        elif self.boundary_tol is not None:
             tol = float(self.boundary_tol)
             if not np.isfinite(tol) or tol <= 0:
                 raise ValueError(f"boundary_tol must be > 0 pixels or None, got {tol!r}")

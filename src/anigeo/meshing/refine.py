@@ -132,7 +132,8 @@ class _Mesher:
         idx = self._new_seed(self.bnd.point_at(ci, s), True, ci, s)
         tol = self.opt.boundary_tol
         if tol is not None:
-            for t in self.bnd.chord_splits(ci, tol).tolist():
+            bound = self.bnd.chord_tol(ci, tol, self.opt.target)
+            for t in self.bnd.chord_splits(ci, bound).tolist():
                 if self._full():
                     break
                 self._new_seed(self.bnd.point_at(ci, t), True, ci, t)
