@@ -87,3 +87,77 @@ def test_scale_axis_one_is_the_plain_medial_axis_and_below_one_an_error():
     assert np.isfinite(H.h00).all()
     with pytest.raises(ValueError, match="scale_axis"):
         medial_axis_metric(mask, scale_axis=0.9)
+
+
+def _steps(h, inside):
+    """Largest ``|h(x) - h(y)| / |x - y|`` over 8-neighbour pairs of inside pixels."""
+    worst = 0.0
+    for di, dj in ((0, 1), (1, 0), (1, 1), (1, -1)):
+        a = (slice(0, h.shape[0] - di), slice(max(0, -dj), h.shape[1] - max(0, dj)))
+        b = (slice(di, None), slice(max(0, dj), h.shape[1] + min(0, dj) or None))
+        both = inside[a] & inside[b]
+        worst = max(worst, float(np.abs(h[a] - h[b])[both].max()) / np.hypot(di, dj))
+    return worst
+
+
+def _lengths(H):
+    lam1, lam2, _ = H.eigen()
+    return 1 / np.sqrt(np.maximum(lam1, lam2)), 1 / np.sqrt(np.minimum(lam1, lam2))
+
+
+@pytest.mark.parametrize("beta", [1.2, 1.5])
+def test_gradation_bounds_the_growth_of_both_unit_lengths(beta):
+    mask = _ellipse_with_slot(120)
+    across, along = _lengths(medial_axis_metric(mask, gradation=beta))
+    # the chamfer's diagonal step is exact, so the bound holds to rounding
+    assert _steps(across, mask) <= (beta - 1) * (1 + 1e-9)
+    assert _steps(along, mask) <= (beta - 1) * (1 + 1e-9)
+    # without it, the unit length along the axis jumps at the slot's end and the junctions
+    _, free = _lengths(medial_axis_metric(mask, gradation=None))
+    assert _steps(free, mask) > 2 * (beta - 1)
+    with pytest.raises(ValueError, match="gradation"):
+        medial_axis_metric(mask, gradation=1.0)
+    # a boundary layer (aspect 4, growth 0.2: lengths along grow at 0.8)
+    H = boundary_distance_metric(mask, h_min=1, h_max=20, growth=0.2, aspect=4, gradation=beta)
+    across, along = _lengths(H)
+    assert _steps(along, mask) <= (beta - 1) * (1 + 1e-9)
+    _, free = _lengths(boundary_distance_metric(mask, h_min=1, h_max=20, growth=0.2, aspect=4))
+    assert _steps(free, mask) > 0.7
+
+
+def test_sagitta_caps_the_unit_length_along_a_curved_wall():
+    from scipy import ndimage
+
+    n, r = 161, 70.0
+    ii, jj = np.mgrid[0:n, 0:n]
+    disk = (ii - 80.0) ** 2 + (jj - 80.0) ** 2 <= r**2
+    wall = disk & ~ndimage.binary_erosion(disk)
+    for sag in (0.05, 0.2):
+        across, along = _lengths(medial_axis_metric(disk, sagitta=sag, gradation=None))
+        # a unit edge along the wall strays from the circle by L² / 8r <= sag x h_across
+        stray = along[wall] ** 2 / (8 * r) / (sag * across[wall])
+        assert np.percentile(stray, 95) <= 1.15, np.percentile(stray, 95)
+    _, free = _lengths(medial_axis_metric(disk, sagitta=None, gradation=None))
+    assert np.median(free[wall] ** 2 / (8 * r) / (0.05 * across[wall])) > 2
+
+
+def test_medial_meshes_of_one_shape_at_two_rasters_have_about_the_same_count():
+    # Plain mesh(size="unit") of the horse and of the horse upscaled 3x (the
+    # default chord bound follows the size across the wall, not the raster):
+    # 734 against 1,397 triangles with the former 1 px bound.
+    import warnings
+
+    from skimage import transform
+
+    from anigeo import mesh
+
+    counts = []
+    for k in (1, 3):
+        m = (~data.horse()).astype(float)
+        if k > 1:
+            m = transform.resize(m, (m.shape[0] * k, m.shape[1] * k), order=1) >= 0.5
+        mask = np.pad(m >= 0.5, 4)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            counts.append(mesh(medial_axis_metric(mask), mask, size="unit").n_triangles)
+    assert max(counts) / min(counts) < 1.5, counts

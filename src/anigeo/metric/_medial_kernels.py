@@ -2,6 +2,9 @@
 
 See docs/design.md, "Medial-axis and boundary-distance metrics".
 
+The second kernel, :func:`grade_sizes`, bounds the growth of a size field
+(the metric gradation).
+
 Nothing here checks its input: :func:`anigeo.metric.medial_axis_metric` does.
 
 Every inside pixel ``x`` receives the medial ball ``(q, r_q)`` that maximises
@@ -79,3 +82,53 @@ def scale_axis_sources(inside, si, sj, rr, s, max_sweeps):
         if not changed:
             break
     return src
+
+
+@njit(cache=True, inline="always")
+def _relax(h, inside, i, j, ni, nj, step):
+    """``min(h[i, j], h[ni, nj] + step)`` if ``(ni, nj)`` is an inside pixel of the grid."""
+    n0, n1 = h.shape
+    if 0 <= ni < n0 and 0 <= nj < n1 and inside[ni, nj]:
+        return min(h[i, j], h[ni, nj] + step)
+    return h[i, j]
+
+
+@njit(cache=True)
+def grade_sizes(h, inside, slope):
+    """Bound the growth of a size field in place: ``h(x) <= h(y) + slope |x - y|``.
+
+    ``h`` (n0, n1) float64 sizes in pixels, ``inside`` (n0, n1) bool: the
+    bound is propagated through inside pixels only (a size does not leak
+    across a wall to another part), along paths of the 3 x 3 chamfer (steps
+    1 and √2, within 8% of Euclidean lengths). Forward and backward raster
+    sweeps are repeated until nothing changes (one pair suffices in a convex
+    domain; paths that bend around walls need more). Returns the number of
+    sweep pairs.
+    """
+    n0, n1 = h.shape
+    d1 = slope
+    d2 = slope * 1.4142135623730951
+    rounds = 0
+    changed = True
+    while changed:
+        changed = False
+        rounds += 1
+        for i in range(n0):
+            for j in range(n1):
+                if inside[i, j]:
+                    v = h[i, j]
+                    h[i, j] = _relax(h, inside, i, j, i - 1, j - 1, d2)
+                    h[i, j] = _relax(h, inside, i, j, i - 1, j, d1)
+                    h[i, j] = _relax(h, inside, i, j, i - 1, j + 1, d2)
+                    h[i, j] = _relax(h, inside, i, j, i, j - 1, d1)
+                    changed |= h[i, j] < v
+        for i in range(n0 - 1, -1, -1):
+            for j in range(n1 - 1, -1, -1):
+                if inside[i, j]:
+                    v = h[i, j]
+                    h[i, j] = _relax(h, inside, i, j, i + 1, j + 1, d2)
+                    h[i, j] = _relax(h, inside, i, j, i + 1, j, d1)
+                    h[i, j] = _relax(h, inside, i, j, i + 1, j - 1, d2)
+                    h[i, j] = _relax(h, inside, i, j, i, j + 1, d1)
+                    changed |= h[i, j] < v
+    return rounds

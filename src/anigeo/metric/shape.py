@@ -10,7 +10,7 @@ from scipy import ndimage
 
 from .._validate import grid_mask, grid_spacing, positive_number
 from ._common import _psd
-from ._medial_kernels import scale_axis_sources
+from ._medial_kernels import grade_sizes, scale_axis_sources
 from .image import structure_tensor
 from .tensor import Metric, TensorField
 
@@ -35,6 +35,47 @@ def _extend_nearest(values: list[np.ndarray], source: np.ndarray) -> list[np.nda
 def _metric_from_lengths(theta, h_along, h_across) -> Metric:
     """``H`` with unit length ``h_along`` along ``(cos θ, sin θ)``, ``h_across`` across."""
     return Metric.from_eigen(theta, 1.0 / h_along**2, 1.0 / h_across**2)
+
+
+#: The wall curvature at a wall pixel is taken on the mask smoothed over this
+#: share of the local ``h_across`` (at least :data:`CURVATURE_SIGMA_MIN` px):
+#: over the scale of the element, so that a corner of the shape has the same
+#: curvature (in units of the shape) at any raster, and a staircase step has none.
+CURVATURE_SCALE = 0.5
+CURVATURE_SIGMA_MIN = 1.5
+
+
+def _wall_curvature(m: np.ndarray, h_across: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The wall pixels of a mask (inside, next to outside or the grid border) and |κ| there.
+
+    ``κ`` (1/pixels) is the curvature ``div(∇u / |∇u|)`` of the level lines of
+    the mask ``u`` smoothed over about ``CURVATURE_SCALE · h_across`` pixels
+    (the nearest of a geometric ladder of scales, ratio √2).
+    """
+    padded = np.pad(m, 1, constant_values=False)
+    wall = (padded & ~ndimage.binary_erosion(padded))[1:-1, 1:-1]
+    want = np.maximum(CURVATURE_SCALE * h_across[wall], CURVATURE_SIGMA_MIN)
+    n = int(np.ceil(2 * np.log2(want.max() / CURVATURE_SIGMA_MIN))) + 1
+    ladder = CURVATURE_SIGMA_MIN * np.sqrt(2.0) ** np.arange(n)
+    pick = np.argmin(np.abs(np.log(want[:, None] / ladder[None, :])), axis=1)
+    out = np.zeros(int(wall.sum()))
+    wi, wj = np.nonzero(wall)
+    f = padded.astype(np.float64)
+    for k in np.unique(pick):
+        u = ndimage.gaussian_filter(f, ladder[k], mode="constant")  # outside the grid: outside
+        gi, gj = np.gradient(u)
+        norm = np.maximum(np.hypot(gi, gj), 1e-12)
+        kappa = np.gradient(gi / norm, axis=0) + np.gradient(gj / norm, axis=1)
+        sel = pick == k
+        out[sel] = np.abs(kappa[wi[sel] + 1, wj[sel] + 1])
+    return wall, out
+
+
+def _graded(h: np.ndarray, inside: np.ndarray, gradation: float) -> np.ndarray:
+    """``h`` with its growth bounded, ``h(x) <= h(y) + (gradation - 1) |x - y|`` (pixels)."""
+    out = np.ascontiguousarray(h, dtype=np.float64).copy()
+    grade_sizes(out, np.ascontiguousarray(inside), float(gradation) - 1.0)
+    return out
 
 
 def _scale_axis_balls(m: np.ndarray, scale: float):
@@ -70,6 +111,8 @@ def medial_axis_metric(
     sigma: float = 2.0,
     min_size: float = 1.0,
     scale_axis: float = 1.35,
+    sagitta: float | None = 0.1,
+    gradation: float | None = 1.3,
     spacing: float = 1.0,
 ) -> Metric:
     """A metric stretched along the medial axis of a domain (paper Fig. 9).
@@ -88,7 +131,15 @@ def medial_axis_metric(
     border counts as boundary.
     The unit lengths are ``h_across`` across the axis and
     ``h_along = a · h_across`` along it, so a unit mesh has triangles
-    stretched along the shape.
+    stretched along the shape. On a curved wall (curvature ``κ``) both are
+    at most ``sqrt(8 c h_across / κ)``, ``c = sagitta``: a unit edge along
+    the wall then strays from it by at most ``c · h_across``, so a mesh can
+    follow the wall with chords its own size (a long element on a curved
+    wall either cuts the corner or is crushed by shorter boundary edges).
+    Last, both lengths are graded: they grow by at most ``gradation - 1``
+    per unit of distance (Borouchaki et al. 1998's size gradation, mmg's
+    ``-hgrad``), since refinement cannot keep triangles well shaped where
+    the size changes faster than that.
 
     Parameters
     ----------
@@ -154,6 +205,8 @@ def medial_axis_metric(
     sa = positive_number(scale_axis, "scale_axis")
     if sa < 1:
         raise ValueError(f"scale_axis must be >= 1, got {scale_axis!r}")
+    sag = None if sagitta is None else positive_number(sagitta, "sagitta")
+    grad = _gradation(gradation)
     sp = grid_spacing(spacing)
     hmin = positive_number(min_size, "min_size") / sp  # pixels from here on
     padded = np.pad(m, 1, constant_values=False)
@@ -179,7 +232,26 @@ def medial_axis_metric(
         h_across = 2.0 * R / acr
     h_across = np.maximum(h_across, hmin)
     h_along = h_across * (1.0 + (a - 1.0) * alpha)
+    if sag is not None:
+        wall, kappa = _wall_curvature(m, h_across)
+        cap = np.sqrt(8.0 * sag * h_across[wall] / np.maximum(kappa, 1e-12))
+        h_across[wall] = np.minimum(h_across[wall], cap)
+        h_along[wall] = np.minimum(h_along[wall], cap)
+    if grad is not None:
+        h_across = _graded(h_across, m, grad)
+        h_along = _graded(h_along, m, grad)
+    h_across = np.maximum(np.minimum(h_across, h_along), hmin)
+    h_along = np.maximum(h_along, h_across)
     return _metric_from_lengths(theta, h_along * sp, h_across * sp)
+
+
+def _gradation(gradation) -> float | None:
+    if gradation is None:
+        return None
+    g = positive_number(gradation, "gradation")
+    if not g > 1:
+        raise ValueError(f"gradation must be > 1 (a growth ratio) or None, got {gradation!r}")
+    return g
 
 
 def boundary_distance_metric(
@@ -190,6 +262,7 @@ def boundary_distance_metric(
     growth: float = 0.2,
     aspect: float = 1.0,
     border_is_wall: bool = True,
+    gradation: float | None = None,
     spacing: float = 1.0,
 ) -> Metric:
     """A metric graded by the distance to the walls of a domain.
@@ -218,6 +291,11 @@ def boundary_distance_metric(
     border_is_wall : bool
         Count the grid border as a wall (needed when ``mask`` has no False
         pixel).
+    gradation : float or None
+        Largest growth ratio ``β > 1`` of both unit lengths over one unit
+        length, as in :func:`medial_axis_metric`. None (the default): the
+        lengths grow at ``growth`` across the walls and ``aspect · growth``
+        along them.
     spacing : float
         Physical size of a pixel; the metric is per physical unit.
 
@@ -247,6 +325,7 @@ def boundary_distance_metric(
     a = positive_number(aspect, "aspect")
     if a < 1:
         raise ValueError(f"aspect must be >= 1, got {aspect!r}")
+    grad = _gradation(gradation)
     sp = grid_spacing(spacing)
     if border_is_wall:
         d = ndimage.distance_transform_edt(np.pad(m, 1, constant_values=False))[1:-1, 1:-1]
@@ -257,6 +336,8 @@ def boundary_distance_metric(
     # From pixel centres to the wall halfway between inside and outside pixels.
     d = d - 0.5
     h = np.minimum(hi, lo + g * d * sp)
+    if grad is not None:  # in pixels, through the domain
+        h = _graded(h / sp, m, grad) * sp
     if a == 1:
         return Metric.isotropic(1.0 / h)
     # The wall normal is the gradient of d; its tensor is sign-free across the medial axis.
@@ -264,4 +345,7 @@ def boundary_distance_metric(
     normal_along_e2 = TensorField._from_components(*_psd(t00, t01, t11), "wall tensor")
     # e1 of a structure tensor runs along the level lines of d, i.e. along the walls.
     theta = normal_along_e2.orientation()
-    return _metric_from_lengths(theta, np.minimum(hi, a * h), h)
+    h_along = np.minimum(hi, a * h)
+    if grad is not None:
+        h_along = np.maximum(_graded(h_along / sp, m, grad) * sp, h)
+    return _metric_from_lengths(theta, h_along, h)
