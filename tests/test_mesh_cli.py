@@ -70,6 +70,10 @@ def test_mesh_cli_polygon_json(tmp_path, capsys):
         (["mesh", "{img}", "--metric", "medial", "--scale-axis", "0.5"], "--scale-axis must be"),
         (["mesh", "{img}", "--metric", "medial", "--aspect", "0.5"], "--aspect must be"),
         (["mesh", "{img}", "--metric", "medial", "--min-size", "0"], "--min-size must be"),
+        (["mesh", "{img}", "--metric", "medial", "--gradation", "0.9"], "--gradation must be"),
+        (["mesh", "{img}", "--metric", "medial", "--sagitta", "-1"], "--sagitta must be"),
+        (["mesh", "{img}", "--gradation", "1.3"], "--gradation only apply to --metric medial"),
+        (["mesh", "{img}", "--boundary-tol", "fine"], "--boundary-tol must be"),
         (["mesh", "{img}", "--across", "3"], "--across only apply to --metric medial"),
         (["mesh", "{img}", "--out-ext", ".xyz"], "unknown mesh file extension"),
     ],
@@ -123,3 +127,20 @@ def test_mesh_cli_medial_options_reach_the_metric(tmp_path, ring_png, capsys):
         assert main(args + ["--out", str(out)]) == 0
         counts.append(len(meshio.read(out).cells_dict["triangle"]))
     assert counts[1] > 1.5 * counts[0]
+
+
+def test_mesh_cli_gradation_and_sagitta_reach_the_metric(tmp_path, ring_png, capsys):
+    """--gradation and --sagitta are medial_axis_metric's (0: off); --boundary-tol takes px."""
+    counts = {}
+    runs = {
+        "default": [],
+        "off": ["--gradation", "0", "--sagitta", "0"],
+        "px": ["--boundary-tol", "1"],
+    }
+    for name, extra in runs.items():
+        out = tmp_path / f"ring_{name}.vtk"
+        args = ["mesh", str(ring_png), "--metric", "medial", "--min-size", "0.25"]
+        assert main(args + ["--spacing", "0.25", *extra, "--out", str(out)]) == 0
+        counts[name] = len(meshio.read(out).cells_dict["triangle"])
+    # graded sizes and a curvature cap: more, smaller triangles than without
+    assert counts["default"] > counts["off"], counts

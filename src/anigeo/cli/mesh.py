@@ -47,6 +47,20 @@ from .core import echo_result, overwrite_option, show_progress
     "larger one whose centre is less than s times the radius gap away, so raster "
     "steps and noise do not set the size (default 1.35; 1: plain medial axis).",
 )
+@click.option(
+    "--sagitta",
+    type=float,
+    default=None,
+    help="--metric medial: largest distance of a unit edge along a curved wall from "
+    "the wall, as a share of the unit length across (default 0.1; 0: off).",
+)
+@click.option(
+    "--gradation",
+    type=float,
+    default=None,
+    help="--metric medial: largest growth ratio of the unit lengths over one unit "
+    "length, > 1 (default 1.3; 0: off).",
+)
 @click.option("--rho", type=float, default=None, help="Quality bound ρ* (default √2).")
 @click.option("--size", "size", default=None, help="Target metric edge length, or 'unit'.")
 @click.option("--spacing", default=1.0, show_default=True, help="Physical size of a pixel.")
@@ -63,10 +77,10 @@ from .core import echo_result, overwrite_option, show_progress
 @click.option(
     "--boundary-tol",
     "boundary_tol",
-    type=float,
-    default=1.0,
+    default="auto",
     show_default=True,
-    help="Largest distance of a boundary chord from its curve, pixels (0: off).",
+    help="Largest distance of a boundary chord from its curve: 'auto' (10% of the "
+    "element size across the curve, at least 1 px), or pixels (0: off).",
 )
 @click.option(
     "--out", "out", required=True, type=click.Path(), help="Mesh file (.vtk .vtu .msh .obj ...)."

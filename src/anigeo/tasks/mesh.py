@@ -48,6 +48,8 @@ MEDIAL_OPTIONS = {
     "--across": "across",
     "--min-size": "min_size",
     "--scale-axis": "scale_axis",
+    "--sagitta": "sagitta",
+    "--gradation": "gradation",
 }
 
 
@@ -55,6 +57,9 @@ def build_metric(spec: str, domain, spacing: float, medial=None) -> Metric:
     """The metric of ``--metric SPEC``; ``medial`` holds the medial options given."""
     medial = {k: v for k, v in (medial or {}).items() if v is not None}
     check_metric_spec(spec, medial)
+    for off in ("sagitta", "gradation"):  # 0 on the command line: off
+        if medial.get(off) == 0:
+            medial[off] = None
     if spec == "uniform":
         return Metric.constant(np.eye(2), domain.shape)
     if spec == "medial":
@@ -91,6 +96,26 @@ def check_metric_spec(spec: str, medial: dict) -> None:
         raise ValueError(f"--metric must be uniform, image:PATH, medial or FILE.npz, got {spec!r}")
 
 
+def parse_boundary_tol(text):
+    """``--boundary-tol``: ``"auto"``, a number of pixels > 0, or 0 / None for off.
+
+    Examples
+    --------
+    >>> from anigeo.tasks.mesh import parse_boundary_tol
+    >>> parse_boundary_tol("auto"), parse_boundary_tol("1.5"), parse_boundary_tol(0)
+    ('auto', 1.5, None)
+    """
+    if text is None or text == "auto":
+        return text
+    try:
+        v = float(text)
+    except (TypeError, ValueError):
+        v = float("nan")
+    if not v >= 0:
+        raise ValueError(f"--boundary-tol must be 'auto' or >= 0 pixels (0: off), got {text!r}")
+    return v or None
+
+
 def parse_size(text):
     """``--size``: None, ``"unit"`` or a positive number."""
     if text is None or text == "unit":
@@ -111,12 +136,14 @@ def check_mesh(
     across=None,
     min_size=None,
     scale_axis=None,
+    sagitta=None,
+    gradation=None,
     rho=None,
     size=None,
     max_points=20000,
     time_limit=600.0,
     smooth=None,
-    boundary_tol=1.0,
+    boundary_tol="auto",
     **_,
 ) -> None:
     """Everything :func:`run_mesh` can check before reading a domain.
@@ -135,9 +162,15 @@ def check_mesh(
     size = parse_size(size)
     if smooth is not None and smooth < 0:
         raise ValueError(f"--smooth must be >= 0 iterations, got {smooth}")
-    if not boundary_tol >= 0:
-        raise ValueError(f"--boundary-tol must be >= 0 pixels (0: off), got {boundary_tol}")
-    medial = dict(aspect=aspect, across=across, min_size=min_size, scale_axis=scale_axis)
+    boundary_tol = parse_boundary_tol(boundary_tol)
+    medial = dict(
+        aspect=aspect,
+        across=across,
+        min_size=min_size,
+        scale_axis=scale_axis,
+        sagitta=sagitta,
+        gradation=gradation,
+    )
     check_metric_spec(metric, {k: v for k, v in medial.items() if v is not None})
     # the mesher's own checks of the rest (rho, max_points, time_limit), named as options
     try:
@@ -147,7 +180,7 @@ def check_mesh(
             max_points=max_points,
             time_limit=time_limit,
             smooth=smooth,
-            boundary_tol=boundary_tol or None,
+            boundary_tol=boundary_tol,
         )
     except (TypeError, ValueError) as exc:
         msg = str(exc)
@@ -166,13 +199,15 @@ def run_mesh(
     across: float | None = None,
     min_size: float | None = None,
     scale_axis: float | None = None,
+    sagitta: float | None = None,
+    gradation: float | None = None,
     rho: float | None = None,
     size=None,
     spacing: float = 1.0,
     max_points: int = 20000,
     time_limit: float = 600.0,
     smooth: int | None = None,
-    boundary_tol: float = 1.0,
+    boundary_tol="auto",
     msh_version: str = "2.2",
     overwrite: bool = False,
     progress: bool = False,
@@ -188,15 +223,18 @@ def run_mesh(
         and ``"picture"`` (PNG); any subset, written together or not at all.
     metric : str
         ``"uniform"``, ``"image:PATH"``, ``"medial"`` or a metric ``.npz``.
-    aspect, across, min_size, scale_axis
-        ``metric="medial"``: as for :func:`anigeo.medial_axis_metric`.
+    aspect, across, min_size, scale_axis, sagitta, gradation
+        ``metric="medial"``: as for :func:`anigeo.medial_axis_metric`
+        (``sagitta`` or ``gradation`` 0: off).
     rho, size, max_points, time_limit, smooth
         As for :func:`anigeo.mesh`; ``size`` may be a number text or
         ``"unit"``, and designed metrics default to ``"unit"``.
     spacing : float
         Physical size of a pixel.
-    boundary_tol : float
-        Largest distance of a boundary chord from its curve, pixels (0: off).
+    boundary_tol : "auto" or float
+        Largest distance of a boundary chord from its curve: ``"auto"`` (a
+        share of the element size across the curve, as :func:`anigeo.mesh`),
+        or pixels (0: off).
     msh_version : {"2.2", "4.1"}
         gmsh file version of a ``.msh`` mesh.
     overwrite, progress
@@ -232,6 +270,8 @@ def run_mesh(
         across=across,
         min_size=min_size,
         scale_axis=scale_axis,
+        sagitta=sagitta,
+        gradation=gradation,
         rho=rho,
         size=size,
         max_points=max_points,
@@ -251,7 +291,14 @@ def run_mesh(
     )
     with recorded_warnings() as caught, outs:
         domain = load_domain(domain_path, spacing)
-        medial = dict(aspect=aspect, across=across, min_size=min_size, scale_axis=scale_axis)
+        medial = dict(
+            aspect=aspect,
+            across=across,
+            min_size=min_size,
+            scale_axis=scale_axis,
+            sagitta=sagitta,
+            gradation=gradation,
+        )
         H = build_metric(metric, domain, domain.spacing, medial)
         m = make_mesh(
             H,
@@ -262,7 +309,7 @@ def run_mesh(
             time_limit=time_limit,
             progress=progress,
             smooth=smooth,
-            boundary_tol=None if boundary_tol == 0 else boundary_tol,
+            boundary_tol=parse_boundary_tol(boundary_tol),
         )
         if "mesh" in paths:
             m.write(outs.path(paths["mesh"]), msh_version=msh_version)
