@@ -13,9 +13,9 @@ physical shape), and for each raster the table prints:
   spurs show instead of being hidden behind a physical floor;
 * ``tri``: triangles of ``anigeo.mesh(H, Domain.from_mask(mask, spacing),
   size="unit")`` with the default ``min_size`` (1 physical unit) and
-  ``boundary_tol`` one *native* pixel (``k`` pixels at ``k``x; the mesher's
-  tolerance is in pixels, a raster dependence of its own, column ``tri1``
-  gives the default 1 px);
+  ``boundary_tol`` one *native* pixel (``k`` pixels at ``k``x; a bound in
+  pixels is a raster dependence of its own), column ``auto`` with the default
+  ``boundary_tol="auto"`` (a share of the element size across the wall);
 * ``bd``: ideal count of ``boundary_distance_metric(h_min=1, h_max=8,
   growth=0.2)``, isotropic;
 * timings of the new metric and of the mesh.
@@ -165,7 +165,7 @@ def main():
     args = ap.parse_args()
     head = (
         f"{'shape':18s} {'raster':>7s} {'pixels':>9s} | {'legacy':>7s} {'floor':>6s} | "
-        f"{'ideal':>6s} {'floor':>6s} {'t_met':>6s} | {'tri':>6s} {'tri1':>6s} {'t_mesh':>6s} | "
+        f"{'ideal':>6s} {'floor':>6s} {'t_met':>6s} | {'tri':>6s} {'auto':>6s} {'t_mesh':>6s} | "
         f"{'bd':>6s}"
     )
     print(head)
@@ -194,7 +194,7 @@ def main():
             t_mesh = 0.0
             if not args.no_mesh:
                 n, t_mesh, cap = run_mesh(H, mask, sp, round(1.0 / sp))
-                n1, _, cap1 = run_mesh(H, mask, sp, 1.0)
+                n1, _, cap1 = run_mesh(H, mask, sp, "auto")
                 for key, val in (("tri", n), ("tri1", n1)):
                     if val != "error":
                         vals[key] = val

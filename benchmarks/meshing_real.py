@@ -28,9 +28,17 @@ the end.
 
 Masks: the horse silhouette (native and 3x upscaled: bilinear, threshold
 0.5), coins (Otsu on a Gaussian-smoothed image; components over 200 px), a
-retinal vessel map (Frangi filter of the green channel at 512², threshold),
-scanned text (Otsu, inverted), and seeded binary blobs. None of the meshing
-constants was tuned on them: every mask here is held out.
+retinal vessel map (Frangi filter of the green channel at 512², threshold;
+``vessels256`` is its central 256² quarter, whose medial mesh takes minutes
+rather than ten), scanned text (Otsu, inverted), and seeded binary blobs.
+
+Tuning: the chord bound's constants (``CHORD_ACROSS``, ``CHORD_FLOOR``) and
+the medial metric's ``sagitta`` and ``gradation`` were chosen on the horse
+(native to 5x, ``benchmarks/medial_resolution.py`` and these rows) and the
+ellipse with a slot; ``CHORD_FLOOR`` also on the coins' uniform mesh. The
+vessel map, text and blobs (and the coins under the medial and image
+metrics) were not looked at before the constants were fixed: they are held
+out.
 """
 
 from __future__ import annotations
@@ -82,6 +90,12 @@ def masks(names):
             fov = tr.resize(rgb[..., 0] > 20, (512, 512), order=0) > 0
             v = np.where(ndimage.binary_erosion(fov, iterations=10), v, 0)
             out[name] = (_largest(v > np.percentile(v, 90), 100), g)
+        elif name == "vessels256":
+            # The central quarter of the vessel map: the whole map's medial mesh
+            # takes minutes (issue 12's cost).
+            ((m, g),) = masks(["vessels"]).values()
+            m, g = m[PAD:-PAD, PAD:-PAD][128:384, 128:384], g[PAD:-PAD, PAD:-PAD][128:384, 128:384]
+            out[name] = (_largest(m, 30), g)
         elif name == "text":
             img = data.text().astype(float) / 255
             out[name] = (_largest(img < filters.threshold_otsu(img), 20), img)
@@ -249,6 +263,7 @@ def main(argv=None):
                 mesher="anigeo",
                 sec=secs,
                 raw=m.stats.raw_valid,
+                why=_raw_check(m.stats.raw_error),
                 stop=m.stats.stop,
                 warn=len(caught),
             )
@@ -260,7 +275,16 @@ def main(argv=None):
                 except ImportError:
                     continue
                 g = measure(G, GT, metric, mask, ideal)
-                g.update(mask=name, metric=kind, mesher="gmsh", sec=tg, raw=None, stop="-", warn=0)
+                g.update(
+                    mask=name,
+                    metric=kind,
+                    mesher="gmsh",
+                    sec=tg,
+                    raw=None,
+                    why="",
+                    stop="-",
+                    warn=0,
+                )
                 rows.append(g)
                 print(_line(g), flush=True)
 
@@ -288,6 +312,27 @@ def main(argv=None):
     n = sum(r["mesher"] == "anigeo" for r in rows)
     bad = sum(r["mesher"] == "anigeo" and not r["raw"] for r in rows)
     print(f"  raw geodesic Delaunay complex invalid (repaired) on {bad} of {n} meshes")
+    whys = [r["why"] for r in rows if r["mesher"] == "anigeo" and not r["raw"]]
+    for w in sorted(set(whys)):
+        print(f"    first failed check {w}: {whys.count(w)}")
+
+
+def _raw_check(error) -> str:
+    """The kind of check the raw complex failed first (``MeshStats.raw_error``), in a word."""
+    if not error:
+        return ""
+    for key, word in (
+        ("two triangles", "overlap"),
+        ("bounds one triangle", "gap"),
+        ("is not an edge of the mesh", "missing-boundary-edge"),
+        ("not a vertex of any triangle", "isolated-point"),
+        ("counter-clockwise", "inverted"),
+        ("mesh area", "area"),
+        ("Euler", "topology"),
+    ):
+        if key in error:
+            return word
+    return "other"
 
 
 def _line(r):
@@ -295,7 +340,7 @@ def _line(r):
         f"{r['mask']:8s} {r['metric']:8s} {r['mesher']:6s} tris {r['tris']:6d} "
         f"/ideal {r['ratio']:5.2f}  Q {r['q']:.3f}  p5 {r['p5']:5.1f}  min {r['min']:5.1f}  "
         f"min* {r['min_x']:5.1f} ({r['sharp']} sharp)  IoU {r['iou']:.4f}  {r['sec']:6.2f} s  "
-        f"raw valid {r['raw']}  stop {r['stop']}"
+        f"raw valid {r['raw']} {r['why']}  stop {r['stop']}"
     )
 
 

@@ -259,7 +259,9 @@ def test_medial_axis_metric_stretches_along_a_band():
     H = medial_axis_metric(mask, aspect=3.0)
     lam1, lam2, e1 = H.eigen()
     mid = np.zeros_like(mask)
-    mid[22:38, 40:160] = True
+    # (the sizes are graded from the band's ends, by 0.3 per pixel: 50 px in,
+    # the unit length along reaches its 15 px)
+    mid[22:38, 60:140] = True
     # the expensive direction (e1 of H) is across the band, i.e. along i
     assert np.abs(e1[mid][:, 0]).min() > np.cos(np.deg2rad(2))
     np.testing.assert_allclose(np.sqrt(lam1[mid] / lam2[mid]), 3.0, rtol=0.05)

@@ -166,9 +166,8 @@ def medial_axis_metric(
         takes the ball it lies deepest in), larger values also give the
         ``R`` of a thick part to thinner parts near it. The default 1.35 was
         chosen by measurement (docs/design.md): on the horse silhouette from
-        1x to 5x the resolution, ideal triangle counts within 1.24x, meshes
-        within 1.11x with ``boundary_tol`` of one native pixel (the default
-        1 px tolerance still lets meshes grow about 2x).
+        1x to 5x the resolution, ideal triangle counts within 1.24x (without
+        ``sagitta`` and ``gradation``, which bring it to 1.3x from 1x to 3x).
     spacing : float
         Physical size of a pixel. The metric is per physical unit (a pixel
         step ``e`` has length ``spacing · sqrt(eᵀ H e)``, as in
