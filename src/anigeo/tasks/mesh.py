@@ -96,6 +96,18 @@ def check_metric_spec(spec: str, medial: dict) -> None:
         raise ValueError(f"--metric must be uniform, image:PATH, medial or FILE.npz, got {spec!r}")
 
 
+def _medial_options(aspect, across, min_size, scale_axis, sagitta, gradation) -> dict:
+    """The ``--metric medial`` options by :func:`anigeo.medial_axis_metric` argument."""
+    return dict(
+        aspect=aspect,
+        across=across,
+        min_size=min_size,
+        scale_axis=scale_axis,
+        sagitta=sagitta,
+        gradation=gradation,
+    )
+
+
 def parse_boundary_tol(text):
     """``--boundary-tol``: ``"auto"``, a number of pixels > 0, or 0 / None for off.
 
@@ -163,14 +175,7 @@ def check_mesh(
     if smooth is not None and smooth < 0:
         raise ValueError(f"--smooth must be >= 0 iterations, got {smooth}")
     boundary_tol = parse_boundary_tol(boundary_tol)
-    medial = dict(
-        aspect=aspect,
-        across=across,
-        min_size=min_size,
-        scale_axis=scale_axis,
-        sagitta=sagitta,
-        gradation=gradation,
-    )
+    medial = _medial_options(aspect, across, min_size, scale_axis, sagitta, gradation)
     check_metric_spec(metric, {k: v for k, v in medial.items() if v is not None})
     # the mesher's own checks of the rest (rho, max_points, time_limit), named as options
     try:
@@ -264,14 +269,10 @@ def run_mesh(
     from ..meshing import mesh_quality
 
     size = parse_size(size)
+    medial = _medial_options(aspect, across, min_size, scale_axis, sagitta, gradation)
     check_mesh(
         metric=metric,
-        aspect=aspect,
-        across=across,
-        min_size=min_size,
-        scale_axis=scale_axis,
-        sagitta=sagitta,
-        gradation=gradation,
+        **medial,
         rho=rho,
         size=size,
         max_points=max_points,
@@ -291,14 +292,6 @@ def run_mesh(
     )
     with recorded_warnings() as caught, outs:
         domain = load_domain(domain_path, spacing)
-        medial = dict(
-            aspect=aspect,
-            across=across,
-            min_size=min_size,
-            scale_axis=scale_axis,
-            sagitta=sagitta,
-            gradation=gradation,
-        )
         H = build_metric(metric, domain, domain.spacing, medial)
         m = make_mesh(
             H,
