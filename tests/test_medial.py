@@ -141,10 +141,12 @@ def test_sagitta_caps_the_unit_length_along_a_curved_wall():
     assert np.median(free[wall] ** 2 / (8 * r) / (0.05 * across[wall])) > 2
 
 
+@pytest.mark.slow  # a minute on a busy machine; benchmarks/medial_resolution.py (auto column)
 def test_medial_meshes_of_one_shape_at_two_rasters_have_about_the_same_count():
     # Plain mesh(size="unit") of the horse and of the horse upscaled 3x (the
     # default chord bound follows the size across the wall, not the raster):
-    # 734 against 1,397 triangles with the former 1 px bound.
+    # 734 against 1,397 triangles with the former 1 px bound. The fast case of
+    # the chord bound is tests/test_mesh_opt.py's disk at 1x and 3x.
     import warnings
 
     from skimage import transform
