@@ -32,8 +32,13 @@ C30, S30 = math.cos(math.radians(30)), math.sin(math.radians(30))
 
 
 # ------------------------------------------------------------------ metrics in (x, y)
-def metric_xy(case: str, x: np.ndarray, y: np.ndarray):
-    """Components ``(Mxx, Mxy, Myy)`` of the case's metric at points ``(x, y)``."""
+def metric_xy(case: str, x: np.ndarray, y: np.ndarray, scale: float = 1.0):
+    """Components ``(Mxx, Mxy, Myy)`` of the case's metric at points ``(x, y)``.
+
+    ``scale`` divides every size of the case (the metric is multiplied by ``scale²``).
+    """
+    if scale != 1.0:
+        return tuple(scale * scale * m for m in metric_xy(case, x, y))
     if case == "a":
         l1, l2 = 1 / 0.02**2, 1 / 0.2**2
         mxx = l1 * C30 * C30 + l2 * S30 * S30
@@ -66,7 +71,9 @@ GMSH_EXPR = {
 }
 
 
-def gmsh_expressions(case: str):
+def gmsh_expressions(case: str, scale: float = 1.0):
+    if scale != 1.0:
+        return tuple(f"{scale * scale!r} * ({e})" for e in gmsh_expressions(case))
     if case == "a":
         mxx, mxy, myy = (float(v[0]) for v in metric_xy("a", np.zeros(1), np.zeros(1)))
         return repr(mxx), repr(mxy), repr(myy)
@@ -75,15 +82,15 @@ def gmsh_expressions(case: str):
     return tuple(e.format(lr=lr, lt=lt) for e in GMSH_EXPR[key])
 
 
-def sampler_xy(case: str):
+def sampler_xy(case: str, scale: float = 1.0):
     def f(p):
-        mxx, mxy, myy = metric_xy(case, p[:, 0], p[:, 1])
+        mxx, mxy, myy = metric_xy(case, p[:, 0], p[:, 1], scale)
         return np.stack([np.stack([mxx, mxy], -1), np.stack([mxy, myy], -1)], -2)
 
     return f
 
 
-def ideal_count(case: str, m: int = 2000) -> float:
+def ideal_count(case: str, m: int = 2000, scale: float = 1.0) -> float:
     """``∫ sqrt(det M) dA / (√3/4)`` by the midpoint rule on an m x m grid."""
     t = (np.arange(m) + 0.5) / m
     x, y = np.meshgrid(t, t, indexing="xy")
@@ -91,14 +98,14 @@ def ideal_count(case: str, m: int = 2000) -> float:
     dens = np.sqrt(mxx * myy - mxy * mxy)
     if case == "d":
         dens = np.where((x - 0.5) ** 2 + (y - 0.5) ** 2 > 0.2**2, dens, 0.0)
-    return float(dens.sum() / m**2 / (math.sqrt(3) / 4))
+    return float(scale * scale * dens.sum() / m**2 / (math.sqrt(3) / 4))
 
 
 # ------------------------------------------------------------------ the two meshers
-def run_anigeo(case: str, n: int, rho: float, size):
+def run_anigeo(case: str, n: int, rho: float, size, scale: float = 1.0, max_points: int = 50000):
     h = 1.0 / (n - 1)
     ii, jj = np.mgrid[0:n, 0:n] * h
-    mxx, mxy, myy = metric_xy(case, jj, ii)  # x = j h, y = i h
+    mxx, mxy, myy = metric_xy(case, jj, ii, scale)  # x = j h, y = i h
     # (i, j) axes = (y, x): swap the components.
     metric = Metric(np.stack([myy, mxy, mxx], axis=-1))
     square = [(0, 0), (0, 1), (1, 1), (1, 0)]
@@ -112,13 +119,13 @@ def run_anigeo(case: str, n: int, rho: float, size):
     dom = Domain.from_polygons(rings, (n, n), spacing=h, smooth=smooth)
     # boundary_tol=None: the disk is sampled by metric length only, as gmsh with
     # MeshSizeFromCurvature = 0.
-    m = mesh(metric, dom, rho=rho, size=size, max_points=50000, boundary_tol=None)
+    m = mesh(metric, dom, rho=rho, size=size, max_points=max_points, boundary_tol=None)
     secs = time.perf_counter() - t0
     pts_xy = m.points[:, ::-1]  # (x, y) = (j, i) h
     return pts_xy, m.triangles, secs, m.stats
 
 
-def run_gmsh(case: str):
+def run_gmsh(case: str, scale: float = 1.0):
     import gmsh
 
     gmsh.initialize()
@@ -133,7 +140,7 @@ def run_gmsh(case: str):
             occ.cut([(2, sq)], [(2, disk)])
         occ.synchronize()
         f = gmsh.model.mesh.field.add("MathEvalAniso")
-        m11, m12, m22 = gmsh_expressions(case)
+        m11, m12, m22 = gmsh_expressions(case, scale)
         gmsh.model.mesh.field.setString(f, "M11", m11)
         gmsh.model.mesh.field.setString(f, "M12", m12)
         gmsh.model.mesh.field.setString(f, "M22", m22)

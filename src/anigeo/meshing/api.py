@@ -19,11 +19,12 @@ from .._validate import as_bool_mask, check_mesh_size, grid_spacing, instance, r
 from ..metric import Metric
 from .assemble import assemble
 from .assemble import curved_edges as edge_paths
+from .coarse import coarse_problem, grid_factor
 from .domain import Domain
 from .optimise import optimise
 from .options import TIME_LIMIT, MeshOptions
 from .quality import _metric_sampler, straight_rho
-from .refine import _Mesher
+from .refine import _Mesher, metric_start
 from .result import Mesh
 
 __all__ = ["mesh"]
@@ -193,22 +194,29 @@ def mesh(
                 RuntimeWarning,
                 stacklevel=3,
             )
-    ref = _Mesher(domain, metric, opts).run()
-    h = domain.spacing
+    rdom, rmetric, ropts = domain, metric, opts
+    if metric_start(opts):
+        k = grid_factor(metric, domain.mask, opts.target, domain.spacing)
+        if k > 1:
+            rdom, rmetric = coarse_problem(domain, metric, k)
+            if opts.boundary_tol is not None:
+                ropts = replace(opts, boundary_tol=opts.boundary_tol / k)
+    ref = _Mesher(rdom, rmetric, ropts).run()
+    h, rh = domain.spacing, rdom.spacing
     sampler = _metric_sampler(metric, h)
-    P, T, loops, assembly = assemble(ref.points * h, ref.vor, ref.loops, sampler)
+    P, T, loops, assembly = assemble(ref.points * rh, ref.vor, ref.loops, sampler)
     counts = {}
     flips = moves = None
     if opts.smooth:
         P, T, flips, moves = optimise(
-            P, T, loops, metric, h, opts.target, opts.smooth, ref.corners * h
+            P, T, loops, metric, h, opts.target, opts.smooth, ref.corners * rh
         )
         if opts.rho is not None and opts.target is not None:
             # The refiner counted the slivers of its own output; count the optimised mesh's.
             bad = straight_rho(P, T, sampler) > opts.rho * (1 + 1e-9)
             at = np.zeros(len(T), dtype=bool)
             for c in ref.sharp_corners:
-                hit = np.flatnonzero(np.hypot(*(P - c * h).T) < 1e-9 * max(h, 1e-300))
+                hit = np.flatnonzero(np.hypot(*(P - c * rh).T) < 1e-9 * max(h, 1e-300))
                 at |= np.isin(T, hit).any(axis=1)
             counts["slivers"] = int(bad.sum())
             counts["slivers_exempt"] = int((bad & at).sum())
@@ -225,6 +233,6 @@ def mesh(
     )
     out = Mesh(P, T, loops, h, domain.shape, stats)
     if curved_edges:
-        out.curved_edges = edge_paths(out, ref.vor, h)
+        out.curved_edges = edge_paths(out, ref.vor, rh)
     out.check()
     return out

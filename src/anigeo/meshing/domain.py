@@ -306,11 +306,7 @@ class Domain:
         curves = _orient_and_nest(px_rings, corners=True)
         for k in smooth_set:
             curves[k].corners = np.empty(0, dtype=np.int64)
-        for c in curves:
-            # Make every boundary point a valid seed: its nearest pixel must be marchable.
-            s = np.arange(0.0, c.length, 0.1)
-            p = np.rint(c.at(s)).astype(np.int64)
-            mask[np.clip(p[:, 0], 0, n0 - 1), np.clip(p[:, 1], 0, n1 - 1)] = True
+        _mark_boundary_pixels(mask, curves)
         return cls(mask, curves, h, "polygons")
 
     # ------------------------------------------------------------------ queries
@@ -422,6 +418,14 @@ def _example() -> Domain:
     m[5:35, 5:35] = True
     m[15:25, 15:25] = False
     return Domain.from_mask(m)
+
+
+def _mark_boundary_pixels(mask: np.ndarray, curves) -> None:
+    """Make every boundary point a valid seed: its nearest pixel joins ``mask`` (in place)."""
+    n0, n1 = mask.shape
+    for c in curves:
+        p = np.rint(c.at(np.arange(0.0, c.length, 0.1))).astype(np.int64)
+        mask[np.clip(p[:, 0], 0, n0 - 1), np.clip(p[:, 1], 0, n1 - 1)] = True
 
 
 def _check_mask(mask) -> np.ndarray:

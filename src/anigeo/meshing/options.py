@@ -175,6 +175,9 @@ class MeshStats(DictAccess):
 
     Attributes
     ----------
+    packed : int
+        Interior points placed before the refinement by the metric-disk
+        packing (:mod:`.packing`; with a size target and smoothing).
     inserted_vertices : int
         Voronoi vertices inserted by the refinement (Table 2 step 4).
     boundary_splits : int
@@ -228,6 +231,7 @@ class MeshStats(DictAccess):
     'converged'
     """
 
+    packed: int = 0
     inserted_vertices: int = 0
     boundary_splits: int = 0
     isolated_fixes: int = 0

@@ -50,12 +50,24 @@ from ..voronoi import voronoi_diagram
 from .assemble import assemble
 from .boundary import _Boundary, marchable_points
 from .options import MeshStats
+from .packing import pack_interior
 from .quality import _metric_circumcenter, _metric_sampler, straight_rho
 from .slivers import SMALL, _Exemptions
 
 #: Largest number of insertions made from one Voronoi diagram (independent
 #: far-apart triangles; see ``_Mesher._refine_step``).
 BATCH = 64
+
+
+def metric_start(options) -> bool:
+    """Whether a run starts from the packing on the metric's grid (:mod:`.packing`, :mod:`.coarse`).
+
+    With a size target the early insertions of Table 2 are replaced by the
+    packing and the refiner's grid follows the metric; without one (Table 2
+    as printed, ``ρ*`` alone) and with ``curved_edges`` (geodesic edges of
+    Table 2's own diagram on the user's grid) every point is inserted by Table 2.
+    """
+    return options.target is not None and not options.curved_edges
 
 
 @dataclass
@@ -106,6 +118,7 @@ class _Mesher:
         self.rejected: set = set()
         self.batch = BATCH
         self.bar = None
+        self.pack = metric_start(options)
 
     # ------------------------------------------------------------- seeds
     def _new_seed(self, p, boundary: bool, curve=None, s=None, trial=False) -> int:
@@ -142,7 +155,16 @@ class _Mesher:
     def _init_seeds(self) -> None:
         o = self.opt
         pts, info = self.bnd.initial_seeds(o.target, o.max_points, o.boundary_tol)
-        fm_pts = marchable_points(self.dom.mask, np.array(pts))
+        inner = np.zeros((0, 2))
+        if self.pack:
+            # Most interior points without a march (docs/design.md, Meshing, "Cost").
+            got = pack_interior(
+                self.dom, self.metric, o.radius, np.array(pts), o.max_points // 2 - len(pts)
+            )
+            if got is not None:
+                inner = got
+                self.counts.packed = len(inner)
+        fm_pts = marchable_points(self.dom.mask, np.concatenate([np.reshape(pts, (-1, 2)), inner]))
         # Order 1: the refinement decides from labels and Voronoi vertices, and
         # its cost is in thousands of local updates (docs/design.md, "Second order").
         self.prop = fast_marching(
@@ -156,6 +178,14 @@ class _Mesher:
             self._bucket_add(idx, p)
             self.is_bnd.append(True)
             self.bnd.add(idx, k, s, refresh=False)
+        for p in inner:
+            idx = len(self.points)
+            self.points.append(p)
+            if idx >= len(self._pts):
+                self._pts = np.vstack([self._pts, np.zeros_like(self._pts)])
+            self._pts[idx] = p
+            self._bucket_add(idx, p)
+            self.is_bnd.append(False)
         self.bnd.refresh()
 
     # ------------------------------------------------------------- boundary

@@ -1,0 +1,84 @@
+"""The refiner's grid, chosen from the metric: every ``k``-th pixel where edges span many.
+
+With a size target ``S`` the refinement needs a few pixels per target edge,
+not the raster the user's metric happens to be sampled on: a circular field
+with 12 px per finest edge marches the same cells on a grid ``k = 2`` times
+coarser at a quarter of the cost (issue 12). :func:`refinement_grid` takes
+``k = ⌊e / PX_PER_EDGE⌋`` with ``e`` the :data:`EDGE_QUANTILE` quantile, over
+the domain's pixels, of the target edge's pixel length in the metric's
+strongest direction, ``S / (h sqrt(λ_max))``; so the finest part of the field
+keeps at least ``PX_PER_EDGE`` coarse pixels per edge, and a field fine
+somewhere (a boundary layer, a thin part under a medial metric) keeps
+``k = 1``. The coarse domain has the same boundary curves (in coarse pixels)
+and a mask rasterised from them; the coarse metric samples the tensors at
+the coarse pixels. The refiner runs there; the assembly and the optimiser
+take its points in physical units, with the full-resolution metric.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..metric import Metric
+from ._domain_kernels import toggle_polygon
+from .domain import BoundaryCurve, Domain, _mark_boundary_pixels
+
+#: Coarse pixels kept per target edge where the metric is finest.
+PX_PER_EDGE = 5.0
+
+#: Share of the domain's pixels allowed finer than ``PX_PER_EDGE`` coarse pixels per edge.
+EDGE_QUANTILE = 0.01
+
+
+def grid_factor(metric: Metric, mask: np.ndarray, size: float, spacing: float) -> int:
+    """Coarsening factor ``k ≥ 1`` for a target edge ``size`` (metric units).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from anigeo import Metric
+    >>> m = Metric.constant(np.eye(2) / 12**2, (50, 50))  # edges of 12 px
+    >>> grid_factor(m, np.ones((50, 50), bool), 1.0, 1.0)
+    2
+    """
+    a, b, c = metric.h00[mask], metric.h01[mask], metric.h11[mask]
+    lmax = 0.5 * (a + c) + np.sqrt(0.25 * (a - c) ** 2 + b * b)
+    edge = size / (spacing * np.sqrt(np.maximum(lmax, 1e-300)))
+    e = float(np.quantile(edge, EDGE_QUANTILE)) if edge.size else 0.0
+    return max(1, int(math.floor(e / PX_PER_EDGE)))
+
+
+def coarse_problem(domain: Domain, metric: Metric, k: int) -> tuple[Domain, Metric]:
+    """The domain and metric on the grid of every ``k``-th pixel (spacing ``k h``).
+
+    The grid covers the fine one (``⌈(n - 1) / k⌉ + 1`` pixels a side, the
+    tensors of the last row clamped); the curves are the domain's, in coarse
+    pixels, with the same corners; the mask holds the coarse pixels whose
+    centre is inside, plus the nearest pixel of every boundary point (so that
+    any boundary point can be a seed, as :meth:`Domain.from_polygons` does).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from anigeo import Domain, Metric
+    >>> d = Domain.from_polygons([[(0, 0), (0, 40), (40, 40), (40, 0)]], (41, 41))
+    >>> cd, cm = coarse_problem(d, Metric.constant(np.eye(2), (41, 41)), 4)
+    >>> cd.shape, cd.spacing, cd.curves[0].points.max(), cm.shape
+    ((11, 11), 4.0, 10.0, (11, 11))
+    """
+    n0, n1 = domain.shape
+    m0, m1 = -(-(n0 - 1) // k) + 1, -(-(n1 - 1) // k) + 1
+    ii = np.minimum(np.arange(m0) * k, n0 - 1)
+    jj = np.minimum(np.arange(m1) * k, n1 - 1)
+    sub = np.ix_(ii, jj)
+    cmetric = Metric(np.stack([metric.h00[sub], metric.h01[sub], metric.h11[sub]], axis=-1))
+    mask = np.zeros((m0, m1), dtype=bool)
+    curves = []
+    for c in domain.curves:
+        pts = np.ascontiguousarray(c.points / k)
+        toggle_polygon(pts, mask)
+        curves.append(BoundaryCurve(pts, c.corners.copy(), c.is_hole, c.component))
+    _mark_boundary_pixels(mask, curves)
+    return Domain(mask, curves, domain.spacing * k, domain.kind), cmetric
