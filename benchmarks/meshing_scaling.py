@@ -97,38 +97,62 @@ def horse_mask(n: int) -> np.ndarray:
     return out
 
 
-def mask_child(n: int) -> None:
-    """Runs in the subprocess: metric, mesh, figures as one JSON line on stdout."""
+def mask_child(n: int, phase: str, path: str) -> None:
+    """Runs in a fresh subprocess: one phase, its figures as one JSON line on stdout.
+
+    ``metric``: build the medial metric of the mask and save it to ``path``;
+    ``mesh``: load it, warm numba's caches on a small mesh, then mesh the mask.
+    """
     import resource
 
     import anigeo
 
     mask = horse_mask(n)
-    t0 = time.perf_counter()
-    metric = anigeo.medial_axis_metric(mask)
-    t1 = time.perf_counter()
-    m = mesh(metric, mask, size="unit", max_points=500000, time_limit=None)
-    t2 = time.perf_counter()
-    q = mesh_quality(m, metric)
-    det = metric.h00 * metric.h11 - metric.h01**2
-    ideal = float(np.sqrt(np.maximum(det, 0))[mask].sum() / (math.sqrt(3) / 4))
-    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20  # KiB -> GiB
+    out = {"n": n, "pixels": int(mask.sum())}
+    if phase == "metric":
+        t0 = time.perf_counter()
+        metric = anigeo.medial_axis_metric(mask)
+        out["sec"] = time.perf_counter() - t0
+        np.savez(path, h00=metric.h00, h01=metric.h01, h11=metric.h11)
+    else:
+        d = np.load(path)
+        metric = Metric(np.stack([d["h00"], d["h01"], d["h11"]], axis=-1))
+        del d
+        _warm()
+        t0 = time.perf_counter()
+        m = mesh(metric, mask, size="unit", max_points=500000, time_limit=None)
+        out["sec"] = time.perf_counter() - t0
+        q = mesh_quality(m, metric)
+        det = metric.h00 * metric.h11 - metric.h01**2
+        out["ideal"] = float(np.sqrt(np.maximum(det, 0))[mask].sum() / (math.sqrt(3) / 4))
+        out.update(tris=m.n_triangles, q=q.q_mean, p5=q.angle_p5, amin=q.angle_min)
+        out["stop"] = m.stats.stop
+    out["peak_gib"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20  # KiB -> GiB
+    print(json.dumps(out))
+
+
+def run_mask(n: int) -> None:
+    """The mask row: metric and mesh each in a fresh process (time and peak memory apiece)."""
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "metric.npz")
+        res = {}
+        for phase in ("metric", "mesh"):
+            cmd = [sys.executable, os.path.abspath(__file__), "--mask-child", str(n), phase, path]
+            run = subprocess.run(cmd, capture_output=True, text=True, check=False)
+            if run.returncode != 0:
+                print(f"mask {n}: {phase} child failed\n{run.stderr[-2000:]}")
+                return
+            res[phase] = json.loads(run.stdout.strip().splitlines()[-1])
+    a, b = res["metric"], res["mesh"]
     print(
-        json.dumps(
-            {
-                "n": n,
-                "pixels": int(mask.sum()),
-                "metric_sec": t1 - t0,
-                "mesh_sec": t2 - t1,
-                "tris": m.n_triangles,
-                "ideal": ideal,
-                "q": q.q_mean,
-                "p5": q.angle_p5,
-                "amin": q.angle_min,
-                "stop": m.stats.stop,
-                "peak_gib": rss,
-            }
-        )
+        f"\nhorse mask {n}² ({a['pixels']} px inside), medial metric, size='unit': "
+        f"{b['tris']} triangles ({b['tris'] / b['ideal']:.2f} ideal), Q {b['q']:.3f}, "
+        f"p5 {b['p5']:.1f}, min {b['amin']:.1f}, stop {b['stop']}\n"
+        f"  medial_axis_metric: {a['sec']:.1f} s, peak RSS {a['peak_gib']:.2f} GiB; "
+        f"mesh: {b['sec']:.1f} s, peak RSS {b['peak_gib']:.2f} GiB "
+        "(wall; each a fresh process, the mesh after a warm-up that loads numba's caches)"
     )
 
 
@@ -145,10 +169,11 @@ def main(argv=None):
     ap.add_argument("--cases", default="bc")
     ap.add_argument("--mask", type=int, default=4096, help="mask grid side (0: skip)")
     ap.add_argument("--no-gmsh", action="store_true")
-    ap.add_argument("--mask-child", type=int, default=0, help=argparse.SUPPRESS)
+    ap.add_argument("--mask-child", nargs=3, default=None, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.mask_child:
-        mask_child(args.mask_child)
+        n, phase, path = args.mask_child
+        mask_child(int(n), phase, path)
         return
     if args.scales:
         scales = [int(v) for v in args.scales.split(",")]
@@ -187,20 +212,4 @@ def main(argv=None):
             top = max(per)
             print(f"{case}: time per triangle at s={top} / s=2 = {per[top] / per[2]:.2f}")
     if args.mask:
-        cmd = [sys.executable, os.path.abspath(__file__), "--mask-child", str(args.mask)]
-        res = subprocess.run(cmd, capture_output=True, text=True, check=False)
-        if res.returncode != 0:
-            print(f"mask {args.mask}: child failed\n{res.stderr[-2000:]}")
-            return
-        d = json.loads(res.stdout.strip().splitlines()[-1])
-        print(
-            f"\nhorse mask {d['n']}² ({d['pixels']} px inside), medial metric, size='unit': "
-            f"{d['tris']} triangles ({d['tris'] / d['ideal']:.2f} ideal), Q {d['q']:.3f}, "
-            f"p5 {d['p5']:.1f}, min {d['amin']:.1f}; metric {d['metric_sec']:.1f} s, "
-            f"mesh {d['mesh_sec']:.1f} s (wall, fresh process, numba caches warm), "
-            f"peak RSS {d['peak_gib']:.2f} GiB, stop {d['stop']}"
-        )
-
-
-if __name__ == "__main__":
-    main()
+        run_mask(args.mask)

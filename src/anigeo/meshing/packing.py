@@ -35,6 +35,9 @@ from ._packing_kernels import pack_disks
 #: Disk radius of the packing, as a fraction of ``U*``.
 PACK_RADIUS = 1.0
 
+#: Largest offset (pixels) of a point from its pixel centre.
+JITTER = 0.3
+
 #: Seed of the pixel order (the packing, hence the mesh, is deterministic).
 PACK_SEED = 12
 
@@ -80,7 +83,8 @@ def pack_interior(domain, metric, radius: float, fixed: np.ndarray, budget: int)
     r = PACK_RADIUS * radius / h  # the metric in pixel units is H h²
     blocked = ~mask
     order = np.flatnonzero(mask.ravel())
-    np.random.default_rng(PACK_SEED).shuffle(order)
+    rng = np.random.default_rng(PACK_SEED)
+    rng.shuffle(order)
     got = pack_disks(
         order,
         n1,
@@ -95,6 +99,9 @@ def pack_interior(domain, metric, radius: float, fixed: np.ndarray, budget: int)
     if len(got) and got[-1] < 0:
         return None
     pts = np.stack([got // n1, got % n1], axis=1).astype(np.float64)
+    # Off the pixel centres (each keeps its pixel): points of one row or column
+    # would be collinear, and the geodesic complex's triangles degenerate.
+    pts += rng.uniform(-JITTER, JITTER, pts.shape)
     if len(pts):
         pts = pts[domain.contains(pts * h)]
     return pts

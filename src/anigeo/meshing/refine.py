@@ -31,6 +31,14 @@ local marches only (docs/design.md, Meshing):
    them and used to cascade to the grid); the stats count them (``slivers``,
    ``slivers_exempt``) and ``stop == "stalled"`` if any other sliver is left.
 
+With a size target (and without ``curved_edges``) the run does not start
+from the boundary seeds alone: :func:`~.packing.pack_interior` places most
+interior points first, without a march, and all seeds are marched together
+once; the steps above then correct what the packing got wrong, with cells
+that are small by then, so the cost follows the mesh rather than
+``N_px · log N_points`` (:func:`metric_start`; docs/design.md, Meshing, "Cost").
+:func:`anigeo.mesh` also hands this class a coarser grid then (:mod:`.coarse`).
+
 Every loop is bounded by ``max_points`` and ``time_limit`` (both stop with a
 ``RuntimeWarning`` and a valid mesh of the current seeds). Points are in
 pixel units here; :func:`anigeo.mesh` scales them.
