@@ -16,9 +16,13 @@ def _paint(blocked, i0, j0, a, b, c, r2):
     ``c dj² + 2 b di dj + a di² < r2`` form one interval.
     """
     n0, n1 = blocked.shape
+    # At least the 8 neighbours: where a target edge spans under a pixel the
+    # points stay about 2 px apart (1.4 px after the jitter), not one per pixel.
+    for i in range(max(0, i0 - 1), min(n0, i0 + 2)):
+        for j in range(max(0, j0 - 1), min(n1, j0 + 2)):
+            blocked[i, j] = True
     det = a * c - b * b
     if det <= 0.0 or c <= 0.0:
-        blocked[i0, j0] = True
         return
     ri = math.sqrt(r2 * c / det)
     lo_i = max(0, i0 - int(math.floor(ri)))
@@ -36,7 +40,6 @@ def _paint(blocked, i0, j0, a, b, c, r2):
         hi_j = min(n1 - 1, j0 + int(math.floor(x1)))
         for j in range(lo_j, hi_j + 1):
             blocked[i, j] = True
-    blocked[i0, j0] = True
 
 
 @njit(cache=True)

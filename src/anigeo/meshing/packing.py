@@ -13,8 +13,11 @@ disks ``{x : (x - q)ᵀ M(q) (x - q) < (α U*)²}`` (``M(q)`` the metric at the
 pixel of ``q``) are painted first; then the domain's pixels are visited in a
 fixed pseudo-random order and each one not yet covered becomes a point and
 paints its disk (the j-interval of each row of the ellipse, no test per
-pixel). The cost is the painted area, about the domain's pixels times the
-disks' overlap, and no march at all; the refiner then marches all seeds
+pixel; at least the 8 neighbours, so that where a target edge spans under a
+pixel the points stay about 2 px apart). Points are then moved off their
+pixel centres by up to :data:`JITTER` px: rows of exactly collinear points
+made degenerate geodesic triangles. The cost is the painted area, about the
+domain's pixels times the disks' overlap, and no march at all; the refiner then marches all seeds
 together once and only corrects what the local-metric disks got wrong
 (Voronoi vertices still above ``U*``, triangles above ``ρ*``, encroached
 boundary), with cells that are small by then.

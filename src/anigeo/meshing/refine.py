@@ -167,7 +167,7 @@ class _Mesher:
         if self.pack:
             # Most interior points without a march (docs/design.md, Meshing, "Cost").
             got = pack_interior(
-                self.dom, self.metric, o.radius, np.array(pts), o.max_points // 2 - len(pts)
+                self.dom, self.metric, o.radius, np.array(pts), o.max_points - len(pts) - 1
             )
             if got is not None:
                 inner = got

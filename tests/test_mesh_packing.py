@@ -1,0 +1,105 @@
+"""The size-target start of the mesher (issue 12): metric-disk packing and the coarse grid."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import anigeo
+from anigeo import Domain, Metric
+from anigeo.meshing import packing
+from anigeo.meshing.coarse import PX_PER_EDGE, coarse_problem, grid_factor
+from anigeo.meshing.packing import pack_interior
+
+SQUARE = [(0, 0), (0, 1), (1, 1), (1, 0)]
+
+
+def _square(n):
+    return Domain.from_polygons([SQUARE], (n, n), spacing=1 / (n - 1))
+
+
+def test_packing_is_a_maximal_separated_set_in_a_constant_metric():
+    # edges of 8 px along i and 16 px along j: the disk is an ellipse 2:1
+    n = 121
+    dom = Domain.from_polygons([[(0, 0), (0, n - 1), (n - 1, n - 1), (n - 1, 0)]], (n, n))
+    H = np.diag([1 / 8**2, 1 / 16**2])
+    metric = Metric.constant(H, (n, n))
+    r = 0.78
+    fixed = np.array([[0.0, 0.0], [0.0, 60.0]])
+    p = pack_interior(dom, metric, r, fixed, 100000)
+    jit = packing.JITTER * np.sqrt(2) * np.sqrt(1 / 8**2)  # largest metric length of a jitter
+    d = p[:, None, :] - p[None, :, :]
+    dm = np.sqrt(np.einsum("abi,ij,abj->ab", d, H, d))
+    np.fill_diagonal(dm, np.inf)
+    assert dm.min() >= r - 2 * jit
+    # maximal: every pixel centre is within r (plus the jitter) of a point or a fixed seed
+    ii, jj = np.mgrid[14 : n - 14 : 3, 14 : n - 14 : 3]  # off the dropped outside points
+    x = np.stack([ii.ravel(), jj.ravel()], 1).astype(float)
+    allp = np.vstack([p, fixed])
+    e = x[:, None, :] - allp[None, :, :]
+    cover = np.sqrt(np.einsum("abi,ij,abj->ab", e, H, e)).min(axis=1)
+    assert cover.max() <= r + jit
+    # random sequential packing of disks of diameter r saturates at 55% cover, about
+    # 2.2 points per area π r² (a hexagonal lattice of spacing r has 3.6)
+    per = len(p) * np.pi * r**2 * 8 * 16 / (n * n)
+    assert 1.8 < per < 2.6
+
+
+def test_packing_is_deterministic_and_keeps_away_from_fixed_points():
+    dom = _square(81)
+    metric = Metric.constant(np.eye(2) * 100.0, dom.shape)  # edges of 0.1 = 8 px
+    fixed = np.array([[40.0, 40.0]])
+    a = pack_interior(dom, metric, 0.78, fixed, 10000)
+    b = pack_interior(dom, metric, 0.78, fixed, 10000)
+    assert np.array_equal(a, b)
+    assert np.hypot(*(a - fixed).T).min() >= 0.78 * 8 - 0.5
+    assert pack_interior(dom, metric, 0.78, fixed, 5) is None  # over budget: no packing
+
+
+def test_grid_factor_follows_the_finest_edges():
+    mask = np.ones((60, 60), bool)
+    m12 = Metric.constant(np.eye(2) / 12**2, mask.shape)
+    assert grid_factor(m12, mask, 1.0, 1.0) == int(12 // PX_PER_EDGE)
+    assert grid_factor(m12, mask, 0.5, 1.0) == 1  # 6 px edges: the user's grid
+    # a boundary layer on 5% of the domain keeps the grid fine
+    W = np.full(mask.shape, 1 / 12.0)
+    W[:3] = 1 / 2.0
+    assert grid_factor(Metric.isotropic(W), mask, 1.0, 1.0) == 1
+
+
+def test_coarse_problem_keeps_curves_corners_and_seedable_boundary():
+    hole = [(0.3, 0.3), (0.5, 0.7), (0.7, 0.3)]
+    dom = Domain.from_polygons([SQUARE, hole], (101, 101), spacing=0.01)
+    cd, cm = coarse_problem(dom, Metric.constant(np.eye(2), dom.shape), 3)
+    assert cd.shape == (35, 35) and cm.shape == (35, 35) and cd.spacing == pytest.approx(0.03)
+    for c, f in zip(cd.curves, dom.curves, strict=True):
+        assert np.allclose(c.points * 3, f.points)
+        assert np.array_equal(c.corners, f.corners) and c.is_hole == f.is_hole
+        pix = np.rint(c.at(np.linspace(0, c.length, 500))).astype(int)
+        assert cd.mask[pix[:, 0], pix[:, 1]].all()
+    assert cd.area == pytest.approx(dom.area)
+
+
+def test_size_target_mesh_starts_from_the_packing_on_a_coarse_grid():
+    n = 241  # edges of 0.1 along i = 24 px: the refiner marches a grid 4x coarser
+    metric = Metric.constant(np.diag([100.0, 25.0]), (n, n))
+    dom = _square(n)
+    assert grid_factor(metric, dom.mask, 1.0, dom.spacing) == 4
+    m = anigeo.mesh(metric, dom, size="unit")
+    m.check()
+    st = m.stats
+    assert st.packed > 0.5 * st.n_points and st.inserted_vertices < 0.2 * st.n_points
+    q = anigeo.mesh_quality(m, metric)
+    assert q.q_mean > 0.9 and q.angle_p5 > 30
+    ideal = 100 / (np.sqrt(3) / 4) * 0.5  # sqrt(det) · area / unit triangle area
+    assert 0.8 * ideal < m.n_triangles < 1.2 * ideal
+    # the square's corners are mesh points, exactly
+    for c in SQUARE:
+        assert np.hypot(*(m.points - np.array(c, float)).T).min() < 1e-12
+
+
+def test_table2_paths_do_not_pack():
+    n = 61
+    metric = Metric.constant(np.eye(2) * 100.0, (n, n))
+    assert anigeo.mesh(metric, _square(n), rho=1.5).stats.packed == 0
+    assert anigeo.mesh(metric, _square(n), size="unit", curved_edges=True).stats.packed == 0
