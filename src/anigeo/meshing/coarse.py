@@ -25,7 +25,9 @@ from ..metric import Metric
 from ._domain_kernels import toggle_polygon
 from .domain import BoundaryCurve, Domain, _mark_boundary_pixels
 
-#: Coarse pixels kept per target edge where the metric is finest.
+#: Coarse pixels kept per target edge where the metric is finest (chosen on the
+#: circular field of benchmarks/meshing.py at s = 2: 4 lowered its smallest
+#: angle from 13.7° to 8.8° and its 5th percentile from 37.8° to 36.3°).
 PX_PER_EDGE = 5.0
 
 #: Share of the domain's pixels allowed finer than ``PX_PER_EDGE`` coarse pixels per edge.
@@ -65,7 +67,7 @@ def coarse_problem(domain: Domain, metric: Metric, k: int) -> tuple[Domain, Metr
     >>> from anigeo import Domain, Metric
     >>> d = Domain.from_polygons([[(0, 0), (0, 40), (40, 40), (40, 0)]], (41, 41))
     >>> cd, cm = coarse_problem(d, Metric.constant(np.eye(2), (41, 41)), 4)
-    >>> cd.shape, cd.spacing, cd.curves[0].points.max(), cm.shape
+    >>> cd.shape, cd.spacing, float(cd.curves[0].points.max()), cm.shape
     ((11, 11), 4.0, 10.0, (11, 11))
     """
     n0, n1 = domain.shape
