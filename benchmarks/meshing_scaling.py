@@ -213,3 +213,7 @@ def main(argv=None):
             print(f"{case}: time per triangle at s={top} / s=2 = {per[top] / per[2]:.2f}")
     if args.mask:
         run_mask(args.mask)
+
+
+if __name__ == "__main__":
+    main()
