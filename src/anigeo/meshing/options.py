@@ -177,7 +177,7 @@ class MeshStats(DictAccess):
     ----------
     packed : int
         Interior points placed before the refinement by the metric-disk
-        packing (:mod:`.packing`; with a size target and smoothing).
+        packing (:mod:`.packing`; with a size target, without ``curved_edges``).
     inserted_vertices : int
         Voronoi vertices inserted by the refinement (Table 2 step 4).
     boundary_splits : int
