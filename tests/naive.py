@@ -411,3 +411,31 @@ def second_order(H, seeds, U1, labels, *, mask=None, spacing: float = 1.0, tau: 
     for x, u in U2.items():
         out[x] = u
     return out
+
+
+def graded_sizes(h, inside, slope):
+    """Size gradation by plain relaxation: lower every inside pixel from its 8
+    inside neighbours, ``h(y) + slope·|x - y|`` (steps 1 and √2), until no value
+    changes (reference of :func:`anigeo.metric._medial_kernels.grade_sizes`)."""
+    h = np.array(h, dtype=np.float64)
+    n0, n1 = h.shape
+    changed = True
+    while changed:
+        changed = False
+        for i in range(n0):
+            for j in range(n1):
+                if not inside[i, j]:
+                    continue
+                for di in (-1, 0, 1):
+                    for dj in (-1, 0, 1):
+                        ni, nj = i + di, j + dj
+                        if (di, dj) == (0, 0) or not (0 <= ni < n0 and 0 <= nj < n1):
+                            continue
+                        if not inside[ni, nj]:
+                            continue
+                        step = slope * (1.4142135623730951 if di and dj else 1.0)
+                        v = h[ni, nj] + step
+                        if v < h[i, j]:
+                            h[i, j] = v
+                            changed = True
+    return h

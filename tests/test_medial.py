@@ -6,6 +6,7 @@ spur of the rasterised boundary setting the local size. The family-wide
 figures are in benchmarks/medial_resolution.py and docs/design.md.
 """
 
+import naive
 import numpy as np
 import pytest
 from skimage import data
@@ -103,6 +104,22 @@ def _steps(h, inside):
 def _lengths(H):
     lam1, lam2, _ = H.eigen()
     return 1 / np.sqrt(np.maximum(lam1, lam2)), 1 / np.sqrt(np.minimum(lam1, lam2))
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_grade_sizes_equals_plain_relaxation(seed):
+    """The sweeps + FIFO kernel reaches the relaxation's fixed point bit for bit,
+    on masks whose paths wind around walls (several passes of sweeps needed)."""
+    from anigeo.metric._medial_kernels import grade_sizes
+
+    rng = np.random.default_rng(seed)
+    inside = rng.random((40, 37)) > 0.35
+    inside[5:35:6, 2:] = False  # a comb: shortest paths zigzag through the gaps
+    inside[8:35:12, :-2] = True
+    h = rng.uniform(1, 30, inside.shape)
+    got = h.copy()
+    grade_sizes(got, inside, 0.3)
+    np.testing.assert_array_equal(got, naive.graded_sizes(h, inside, 0.3))
 
 
 @pytest.mark.parametrize("beta", [1.2, 1.5])

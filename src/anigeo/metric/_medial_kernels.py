@@ -93,6 +93,9 @@ def _relax(h, inside, i, j, ni, nj, step):
     return h[i, j]
 
 
+_NB8 = ((-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1))
+
+
 @njit(cache=True)
 def grade_sizes(h, inside, slope):
     """Bound the growth of a size field in place: ``h(x) <= h(y) + slope |x - y|``.
@@ -100,35 +103,72 @@ def grade_sizes(h, inside, slope):
     ``h`` (n0, n1) float64 sizes in pixels, ``inside`` (n0, n1) bool: the
     bound is propagated through inside pixels only (a size does not leak
     across a wall to another part), along paths of the 3 x 3 chamfer (steps
-    1 and √2, within 8% of Euclidean lengths). Forward and backward raster
-    sweeps are repeated until nothing changes (one pair suffices in a convex
-    domain; paths that bend around walls need more). Returns the number of
-    sweep pairs.
+    1 and √2, within 8% of Euclidean lengths). The result is the min-plus
+    fixed point ``h(x) = min(h(x), min_y h(y) + step(x, y))``: one forward
+    and one backward raster sweep settle a convex domain; paths that bend
+    around walls are finished by a FIFO of the pixels whose value still
+    lowers a neighbour (label correcting), which touches only those paths
+    where repeated sweeps cost a pass over the whole grid each. Every path
+    sums its steps from its source outward in either case, so the values do
+    not depend on the order. Returns the number of pixels the FIFO lowered.
     """
     n0, n1 = h.shape
     d1 = slope
     d2 = slope * 1.4142135623730951
-    rounds = 0
-    changed = True
-    while changed:
-        changed = False
-        rounds += 1
-        for i in range(n0):
-            for j in range(n1):
-                if inside[i, j]:
-                    v = h[i, j]
-                    h[i, j] = _relax(h, inside, i, j, i - 1, j - 1, d2)
-                    h[i, j] = _relax(h, inside, i, j, i - 1, j, d1)
-                    h[i, j] = _relax(h, inside, i, j, i - 1, j + 1, d2)
-                    h[i, j] = _relax(h, inside, i, j, i, j - 1, d1)
-                    changed |= h[i, j] < v
-        for i in range(n0 - 1, -1, -1):
-            for j in range(n1 - 1, -1, -1):
-                if inside[i, j]:
-                    v = h[i, j]
-                    h[i, j] = _relax(h, inside, i, j, i + 1, j + 1, d2)
-                    h[i, j] = _relax(h, inside, i, j, i + 1, j, d1)
-                    h[i, j] = _relax(h, inside, i, j, i + 1, j - 1, d2)
-                    h[i, j] = _relax(h, inside, i, j, i, j + 1, d1)
-                    changed |= h[i, j] < v
-    return rounds
+    for i in range(n0):
+        for j in range(n1):
+            if inside[i, j]:
+                h[i, j] = _relax(h, inside, i, j, i - 1, j - 1, d2)
+                h[i, j] = _relax(h, inside, i, j, i - 1, j, d1)
+                h[i, j] = _relax(h, inside, i, j, i - 1, j + 1, d2)
+                h[i, j] = _relax(h, inside, i, j, i, j - 1, d1)
+    for i in range(n0 - 1, -1, -1):
+        for j in range(n1 - 1, -1, -1):
+            if inside[i, j]:
+                h[i, j] = _relax(h, inside, i, j, i + 1, j + 1, d2)
+                h[i, j] = _relax(h, inside, i, j, i + 1, j, d1)
+                h[i, j] = _relax(h, inside, i, j, i + 1, j - 1, d2)
+                h[i, j] = _relax(h, inside, i, j, i, j + 1, d1)
+    # A ring buffer of pixels to relax from; a pixel is in it at most once.
+    n = n0 * n1
+    queue = np.empty(n, np.int64)
+    queued = np.zeros(n, np.bool_)
+    head = 0
+    count = 0
+    for i in range(n0):
+        for j in range(n1):
+            if not inside[i, j]:
+                continue
+            for t in range(8):
+                ni = i + _NB8[t][0]
+                nj = j + _NB8[t][1]
+                step = d2 if _NB8[t][0] != 0 and _NB8[t][1] != 0 else d1
+                if 0 <= ni < n0 and 0 <= nj < n1 and inside[ni, nj] and h[i, j] + step < h[ni, nj]:
+                    p = i * n1 + j
+                    queue[(head + count) % n] = p
+                    queued[p] = True
+                    count += 1
+                    break
+    lowered = 0
+    while count > 0:
+        p = queue[head]
+        head = (head + 1) % n
+        count -= 1
+        queued[p] = False
+        i = p // n1
+        j = p - i * n1
+        for t in range(8):
+            ni = i + _NB8[t][0]
+            nj = j + _NB8[t][1]
+            step = d2 if _NB8[t][0] != 0 and _NB8[t][1] != 0 else d1
+            if 0 <= ni < n0 and 0 <= nj < n1 and inside[ni, nj]:
+                v = h[i, j] + step
+                if v < h[ni, nj]:
+                    h[ni, nj] = v
+                    lowered += 1
+                    q = ni * n1 + nj
+                    if not queued[q]:
+                        queue[(head + count) % n] = q
+                        queued[q] = True
+                        count += 1
+    return lowered

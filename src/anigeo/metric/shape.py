@@ -43,6 +43,9 @@ def _metric_from_lengths(theta, h_along, h_across) -> Metric:
 #: curvature (in units of the shape) at any raster, and a staircase step has none.
 CURVATURE_SCALE = 0.5
 CURVATURE_SIGMA_MIN = 1.5
+#: Scales above twice this many pixels are computed on a block-averaged mask whose
+#: blocks are ``⌊σ / CURVATURE_COARSE⌋`` pixels wide (``_wall_curvature``).
+CURVATURE_COARSE = 3.0
 
 
 def _wall_curvature(m: np.ndarray, h_across: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -50,7 +53,13 @@ def _wall_curvature(m: np.ndarray, h_across: np.ndarray) -> tuple[np.ndarray, np
 
     ``κ`` (1/pixels) is the curvature ``div(∇u / |∇u|)`` of the level lines of
     the mask ``u`` smoothed over about ``CURVATURE_SCALE · h_across`` pixels
-    (the nearest of a geometric ladder of scales, ratio √2).
+    (the nearest of a geometric ladder of scales, ratio √2). A scale ``σ`` of
+    more than ``2 CURVATURE_COARSE`` pixels is computed on the mask averaged
+    over blocks of ``f = ⌊σ / CURVATURE_COARSE⌋`` pixels and smoothed there by
+    the rest of ``σ`` (the block adds a variance ``(f² - 1) / 12``), then read
+    at the wall pixels by bilinear interpolation: the smoothed mask has no
+    detail finer than ``σ``, and a full-resolution Gaussian of a large ``σ``
+    made this the costliest step of the metric on large masks (docs/design.md).
     """
     padded = np.pad(m, 1, constant_values=False)
     wall = (padded & ~ndimage.binary_erosion(padded))[1:-1, 1:-1]
@@ -62,13 +71,35 @@ def _wall_curvature(m: np.ndarray, h_across: np.ndarray) -> tuple[np.ndarray, np
     wi, wj = np.nonzero(wall)
     f = padded.astype(np.float64)
     for k in np.unique(pick):
-        u = ndimage.gaussian_filter(f, ladder[k], mode="constant")  # outside the grid: outside
+        sel = pick == k
+        sigma = ladder[k]
+        b = max(1, int(sigma // CURVATURE_COARSE))
+        u = _block_mean(f, b)
+        # Outside the grid counts as outside the mask (mode="constant").
+        u = ndimage.gaussian_filter(u, np.sqrt(sigma**2 - (b * b - 1) / 12.0) / b, mode="constant")
         gi, gj = np.gradient(u)
         norm = np.maximum(np.hypot(gi, gj), 1e-12)
         kappa = np.gradient(gi / norm, axis=0) + np.gradient(gj / norm, axis=1)
-        sel = pick == k
-        out[sel] = np.abs(kappa[wi[sel] + 1, wj[sel] + 1])
+        if b == 1:
+            out[sel] = np.abs(kappa[wi[sel] + 1, wj[sel] + 1])
+        else:
+            # Block I covers padded pixels b I ... b I + b - 1: its centre is b I + (b - 1) / 2.
+            ci = (wi[sel] + 1 - (b - 1) / 2) / b
+            cj = (wj[sel] + 1 - (b - 1) / 2) / b
+            kb = ndimage.map_coordinates(kappa, [ci, cj], order=1, mode="nearest")
+            out[sel] = np.abs(kb) / b  # 1 / block -> 1 / pixel
     return wall, out
+
+
+def _block_mean(a: np.ndarray, b: int) -> np.ndarray:
+    """Means of ``a`` over ``b x b`` blocks (zero-padded at the far edges)."""
+    if b == 1:
+        return a
+    n0 = -(-a.shape[0] // b) * b
+    n1 = -(-a.shape[1] // b) * b
+    p = np.zeros((n0, n1))
+    p[: a.shape[0], : a.shape[1]] = a
+    return p.reshape(n0 // b, b, n1 // b, b).mean(axis=(1, 3))
 
 
 def _graded(h: np.ndarray, inside: np.ndarray, gradation: float) -> np.ndarray:
