@@ -88,6 +88,7 @@ def _reselect(g, rule, ratio) -> np.ndarray:
     nodes = g.nodes
     cand = nodes[g.candidate_edges]
     cap = 2 * np.bincount(nodes)
+    first = np.array([np.flatnonzero(nodes == m)[0] for m in range(cap.shape[0])])
     kept = graph.greedy_selection(
         cap.shape[0],
         cand,
@@ -95,6 +96,7 @@ def _reselect(g, rule, ratio) -> np.ndarray:
         stop_ratio=ratio,
         stop_rule="local" if rule == "none" else rule,
         capacity=cap,
+        points=None if rule == "none" else g.points[first],
     )
     pinned = [(None, None)] * kept.size
     return graph.split_merged(g.points, nodes, cand[kept], pinned)

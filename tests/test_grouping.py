@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from anigeo import Metric
+from anigeo.grouping.graph import point_orientations
 from anigeo.grouping.grouping import (
     chain_curves,
     euclidean_delaunay_edges,
@@ -107,11 +108,15 @@ def test_parallel_dashed_lines_anisotropic_right_euclidean_wrong(parallel_lines)
     default = group(img, pts, metric="anisotropic", **PARAMS).edge_set()
     assert true <= default and len(default - true) <= 1
 
-    ge = group(img, pts, metric="euclidean")
+    ge = group(img, pts, metric="euclidean", continuation=False)
     wrong = {e for e in ge.edge_set() if line[e[0]] != line[e[1]]}
     interior_wrong = {e for e in wrong if not (e[0] in ends and e[1] in ends)}
     assert len(interior_wrong) >= na // 2, "Euclidean links across the lines"
     assert any(len(set(line[c.indices])) == 2 for c in ge.curves)
+    # Good continuation (the default) refuses the links across the lines,
+    # even without the image: the points' own orientation runs along them.
+    gc = group(img, pts, metric="euclidean")
+    assert gc.edge_set() == true
 
 
 def test_stop_rules_leave_far_ends_open():
@@ -171,6 +176,47 @@ def test_local_stop_rule_refuses_long_links():
         greedy_selection(5, edges, unit, stop_ratio=2.0, stop_rule="global")
     with pytest.raises(ValueError, match="point 1 is in 3 fixed edges"):
         greedy_selection(5, edges, unit, fixed=[(0, 1), (1, 2), (1, 3)])
+
+
+def test_continuation_refuses_cross_links_and_sharp_turns():
+    # Two rows 4 px apart, 10 px along: the cross links are shorter than the
+    # links along the rows and cross both ends' orientation.
+    pts = np.array([[i, j] for i in (0.0, 4.0) for j in range(0, 60, 10)])
+    axis, coherence = point_orientations(pts)
+    assert np.abs(axis[:, 1]).min() > 0.97 and coherence.min() > 0.5  # ends lean in a little
+    cross = [(k, k + 6) for k in range(6)]
+    along = [(k, k + 1) for k in range(5)] + [(k + 6, k + 7) for k in range(5)]
+    edges = cross + along
+    lengths = [4.0] * 6 + [10.0] * 10
+    assert set(range(6)) <= set(greedy_selection(12, edges, lengths).tolist())
+    kept = greedy_selection(12, edges, lengths, points=pts, stop_ratio=1.75)
+    assert sorted(kept.tolist()) == list(range(6, 16))
+    # A turn: from the kept edge 0 -> 1 (along j), on to 2 at 120 degrees
+    # (refused), or to 3 at 60 degrees (kept). Point 4 gives 1 a neighbour
+    # so that the orientation test alone would pass both.
+    c, s = np.cos(np.radians(60)), np.sin(np.radians(60))
+    p = np.array([[0, -10], [0, 0], [10 * s, -10 * c], [10 * s, 10 * c], [0, 10]])
+    e = [(0, 1), (1, 2), (1, 3)]
+    assert greedy_selection(5, e, [1.0, 2.0, 3.0], points=p).tolist() == [0, 2]
+    assert greedy_selection(5, e, [1.0, 2.0, 3.0]).tolist() == [0, 1]
+    with pytest.raises(ValueError, match="points has 4 rows for 5 points"):
+        greedy_selection(5, e, [1.0, 2.0, 3.0], points=p[:4])
+
+
+def test_continuation_helps_touching_curves():
+    # Dots of two touching curves, no image information (Euclidean): good
+    # continuation stops Table 1 from bouncing back at the contact.
+    for seed in range(3):
+        sc = make_scene("touching", seed=seed, render="dots")
+        off = score(sc, group(sc.image, sc.points, metric="euclidean", continuation=False).edges)
+        on = score(sc, group(sc.image, sc.points, metric="euclidean").edges)
+        assert on["f1"] > off["f1"] + 0.02, seed
+    with pytest.raises(ValueError, match="continuation must be"):
+        group(sc.image, sc.points, metric="euclidean", continuation="yes")
+    # Table 1 with continuation, on request, is no longer Table 1.
+    t1 = group(sc.image, sc.points, metric="euclidean", stop_ratio=None)
+    t1c = group(sc.image, sc.points, metric="euclidean", stop_ratio=None, continuation=True)
+    assert t1c.edge_set() != t1.edge_set()
 
 
 @pytest.mark.parametrize("category", ["tangent", "parallel"])

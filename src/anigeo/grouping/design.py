@@ -20,6 +20,7 @@ import numpy as np
 
 from ..metric import Metric, grouping_metric, isotropic_image_metric, structure_tensor
 from .fragments import GroupingWarning
+from .graph import point_spacing
 
 __all__ = [
     "OrientationWarning",
@@ -110,23 +111,6 @@ def _anisotropy_at(img, points, sigma, sigma_grad, support) -> float:
         alpha = structure_tensor(img, sigma=s, sigma_grad=sigma_grad).anisotropy()
         vals = np.maximum(vals, ndimage.map_coordinates(alpha, points.T, order=1, mode="nearest"))
     return float(np.median(np.where(support, vals, 0.0)))
-
-
-def point_spacing(points) -> float:
-    """Median distance from a point to its second nearest point (first if only two), pixels.
-
-    Examples
-    --------
-    >>> from anigeo.grouping.design import point_spacing
-    >>> point_spacing([[0, 0], [0, 10], [0, 20], [0, 30], [0, 40]])  # ends: 20, others: 10
-    10.0
-    """
-    from scipy.spatial import cKDTree
-
-    pts = np.asarray(points, dtype=np.float64)
-    k = min(3, pts.shape[0])
-    d, _ = cKDTree(pts).query(pts, k=k)
-    return float(np.median(d[:, k - 1]))
 
 
 def _normalised(H: Metric) -> np.ndarray:

@@ -7,6 +7,8 @@ edge lengths; the metric, the marching and the image live elsewhere.
   length, kept while both ends have degree < 2), with the additions of
   :func:`anigeo.group`: edges declared beforehand (fragments), nodes that
   may take more than two edges (merged points) and a stopping rule.
+* :func:`point_orientations`: the local orientation of the points themselves,
+  for the good-continuation tests of :func:`greedy_selection`.
 * :func:`chain_curves`: a graph of maximal degree 2 as ordered chains and cycles.
 * :func:`euclidean_delaunay_edges`: the Euclidean baseline's candidates.
 * :func:`merge_close_points` and :func:`split_merged`: points closer than
@@ -22,7 +24,13 @@ import numpy as np
 
 __all__ = [
     "STOP_RULES",
+    "CONTINUATION_ANGLE",
+    "TURN_ANGLE",
+    "ORIENTATION_RADIUS",
+    "MIN_COHERENCE",
     "greedy_selection",
+    "point_orientations",
+    "point_spacing",
     "chain_curves",
     "euclidean_delaunay_edges",
     "merge_close_points",
@@ -39,6 +47,132 @@ STOP_RULES = ("local", "median")
 #: 173 -> 40 px; cut gaps bridged 0.983 either way); no effect on the tuning
 #: scenes' anisotropic scores (1.5 to infinity tried).
 LOCAL_CAP = 2.0
+
+#: Good continuation (``continuation=True`` of :func:`greedy_selection`), not in
+#: the paper. An edge is refused when its chord makes more than this angle
+#: (degrees) with the local orientation of the points at *both* its ends
+#: (:func:`point_orientations`): the cross links between parallel or touching
+#: curves run across both curves, an edge bridging a bend runs along one of
+#: them at least. Chosen on the tuning seeds of benchmarks/grouping.py
+#: with ORIENTATION_RADIUS (docs/design.md "Grouping").
+CONTINUATION_ANGLE = 40.0
+
+#: ... and when, at an end that already has an edge, it turns by more than
+#: this angle (degrees) from that edge's direction (90, 100, 120 tried: equal
+#: within 0.001 F1; 100 keeps the curvy scenes' 60° turns well inside).
+TURN_ANGLE = 100.0
+
+#: Coherence ``(l1 - l2) / (l1 + l2)`` of the neighbours' moment from which
+#: a point's orientation is trusted by the continuation test (0 to 0.5 tried:
+#: below it, at the ends of short curves, the axis is a guess).
+MIN_COHERENCE = 0.3
+
+#: Radius of :func:`point_orientations`, in point spacings (1 to 2 tried; 1
+#: misses the neighbours along a curve when the nearest ones are on a
+#: parallel curve, 1.75 and more reach the other curve of a sparse scene).
+ORIENTATION_RADIUS = 1.4
+
+
+# --------------------------------------------------------------------------- geometry
+def point_spacing(points) -> float:
+    """Median distance from a point to its second nearest point (first if only two), pixels.
+
+    Examples
+    --------
+    >>> from anigeo.grouping.graph import point_spacing
+    >>> point_spacing([[0, 0], [0, 10], [0, 20], [0, 30], [0, 40]])  # ends: 20, others: 10
+    10.0
+    """
+    from scipy.spatial import cKDTree
+
+    pts = np.asarray(points, dtype=np.float64)
+    k = min(3, pts.shape[0])
+    d, _ = cKDTree(pts).query(pts, k=k)
+    return float(np.median(d[:, k - 1]))
+
+
+def point_orientations(points, radius: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Local orientation of a point set at each point: the axis of its neighbours.
+
+    The principal axis of the second moment ``sum w u uᵀ`` of the offsets
+    ``u`` to the neighbours within ``radius``, weighted by a Gaussian of
+    width ``radius / 2``. The moment is taken about the point (not the
+    neighbours' mean) so that the far neighbours along a curve outweigh near
+    ones on a parallel curve: at spacing ``s`` along and ``d < s`` across,
+    the axis stays along the curve. It needs no image, so it holds for dots
+    as for dashes.
+
+    Parameters
+    ----------
+    points : array_like float, shape (N, 2)
+        Pixels.
+    radius : float, optional
+        Pixels (default :data:`ORIENTATION_RADIUS` x :func:`point_spacing`).
+
+    Returns
+    -------
+    axis : ndarray float64, shape (N, 2)
+        Unit vectors ``(i, j)`` (sign arbitrary); ``(0, 0)`` for a point with
+        no neighbour within ``radius``.
+    coherence : ndarray float64, shape (N,)
+        ``(l1 - l2) / (l1 + l2)`` of the moment's eigenvalues, in [0, 1]: 1
+        for neighbours on a line through the point, 0 for none or no axis.
+
+    Examples
+    --------
+    Two rows of points 4 px apart, 10 px apart along the rows: every point's
+    axis runs along its row (``j``), not toward its nearest neighbour.
+
+    >>> import numpy as np
+    >>> from anigeo.grouping.graph import point_orientations
+    >>> rows = [[i, j] for i in (0, 4) for j in range(0, 60, 10)]
+    >>> axis, coherence = point_orientations(rows)
+    >>> np.abs(axis).round(2)[:3].tolist(), coherence.round(2)[:3].tolist()
+    ([[0.0, 1.0], [0.0, 1.0], [0.0, 1.0]], [0.82, 0.83, 0.83])
+    """
+    from scipy.spatial import cKDTree
+
+    pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    out = np.zeros_like(pts)
+    coherence = np.zeros(pts.shape[0])
+    if pts.shape[0] < 2:
+        return out, coherence
+    r = ORIENTATION_RADIUS * point_spacing(pts) if radius is None else float(radius)
+    tree = cKDTree(pts)
+    for i, js in enumerate(tree.query_ball_point(pts, r=r)):
+        u = pts[js] - pts[i]
+        w = np.exp(-2.0 * (u * u).sum(axis=1) / (r * r))
+        a, b, c = (w * u[:, 0] ** 2).sum(), (w * u[:, 0] * u[:, 1]).sum(), (w * u[:, 1] ** 2).sum()
+        if a + c > 0:
+            theta = 0.5 * np.arctan2(2.0 * b, a - c)
+            out[i] = np.cos(theta), np.sin(theta)
+            coherence[i] = np.hypot(a - c, 2.0 * b) / (a + c)
+    return out, coherence
+
+
+def _continuation_refused(points, e) -> np.ndarray:
+    """Edges whose chord makes more than CONTINUATION_ANGLE with both ends' orientation."""
+    t, coherence = point_orientations(points)
+    t = np.where((coherence >= MIN_COHERENCE)[:, None], t, 0.0)
+    u = points[e[:, 1]] - points[e[:, 0]]
+    u = u / np.maximum(np.linalg.norm(u, axis=1, keepdims=True), 1e-300)
+    c0 = np.cos(np.radians(CONTINUATION_ANGLE))
+    # A point without a trusted axis (zero) refuses nothing.
+    off_a = (np.abs((u * t[e[:, 0]]).sum(axis=1)) < c0) & t[e[:, 0]].any(axis=1)
+    off_b = (np.abs((u * t[e[:, 1]]).sum(axis=1)) < c0) & t[e[:, 1]].any(axis=1)
+    return off_a & off_b
+
+
+def _turns_too_much(points, nbr, a, b, cos_max) -> bool:
+    """Whether going on from ``a``'s kept edges to ``b`` turns by more than the limit."""
+    v = points[b] - points[a]
+    nv = np.linalg.norm(v)
+    for p in nbr[a]:
+        w = points[a] - points[p]
+        nw = np.linalg.norm(w)
+        if nv > 0 and nw > 0 and float(w @ v) < cos_max * nv * nw:
+            return True
+    return False
 
 
 # --------------------------------------------------------------------------- Table 1
@@ -61,8 +195,9 @@ def greedy_selection(
     stop_rule: str = "local",
     capacity=None,
     fixed=None,
+    points=None,
 ) -> np.ndarray:
-    """The greedy edge selection of Table 1, optionally with a stopping rule.
+    """The greedy edge selection of Table 1, optionally with a stopping rule and continuation.
 
     Edges are visited by increasing length (ties: lower ``i``, then lower
     ``j``); an edge is kept when both its ends have degree < 2, and their
@@ -81,7 +216,8 @@ def greedy_selection(
         is refused when it is longer than ``stop_ratio`` times the geometric
         mean of its two ends' reference lengths; an end's reference is the
         longest edge Table 1 has already kept there (fixed edges aside), or
-        else its shortest candidate edge; kept edges longer than
+        else its shortest candidate edge (among those good continuation
+        allows, with ``points``); kept edges longer than
         :data:`LOCAL_CAP` times the median kept length are dropped too.
         ``"median"`` rule: the kept edges longer than ``stop_ratio`` times
         the median kept length are dropped (the rule of earlier releases).
@@ -92,6 +228,14 @@ def greedy_selection(
         Edges kept before the loop (they use up degree and are never
         dropped, and their lengths are never compared); a candidate joining
         two points already joined is skipped.
+    points : array_like float, shape (N, 2), optional
+        Not in the paper (None: no geometry is used). With the points'
+        positions, good continuation: an edge is refused when its chord makes
+        more than :data:`CONTINUATION_ANGLE` with the orientation of the
+        points (:func:`point_orientations`, where its coherence reaches
+        :data:`MIN_COHERENCE`) at both its ends, or when at an
+        end that already has kept edges (fixed ones included) it turns by
+        more than :data:`TURN_ANGLE` from one of them.
 
     Returns
     -------
@@ -111,6 +255,16 @@ def greedy_selection(
     [0, 1, 3, 4]
     >>> greedy_selection(4, edges, [1.0, 1.1, 1.2, 5.0, 5.5], stop_ratio=2).tolist()
     [0, 1]
+
+    Two rows of points 4 px apart: the short cross link (0, 2) comes first in
+    Table 1, good continuation refuses it and the rows stay apart.
+
+    >>> pts = [[0, 0], [0, 10], [4, 0], [4, 10]]
+    >>> edges, lengths = [(0, 2), (1, 3), (0, 1), (2, 3)], [4.0, 4.0, 10.0, 10.0]
+    >>> greedy_selection(4, edges, lengths).tolist()
+    [0, 1, 2, 3]
+    >>> greedy_selection(4, edges, lengths, points=pts).tolist()
+    [2, 3]
     """
     e, d = _check_edges(n_points, edges, lengths)
     if stop_rule not in STOP_RULES:
@@ -120,22 +274,38 @@ def greedy_selection(
         raise ValueError(f"capacity must have shape ({n_points},), got {cap.shape}")
     deg = np.zeros(n_points, dtype=np.int64)
     joined: set[tuple[int, int]] = set()
+    nbr: list[list[int]] = [[] for _ in range(n_points)]
     if fixed is not None:
         f, _ = _check_edges(n_points, fixed, np.zeros(len(np.reshape(fixed, (-1, 2)))))
         for a, b in f:
             deg[a] += 1
             deg[b] += 1
             joined.add((min(a, b), max(a, b)))
+            nbr[a].append(int(b))
+            nbr[b].append(int(a))
         if (deg > cap).any():
             bad = int(np.flatnonzero(deg > cap)[0])
             raise ValueError(f"point {bad} is in {deg[bad]} fixed edges, more than {cap[bad]}")
     lo, hi = np.minimum(e[:, 0], e[:, 1]), np.maximum(e[:, 0], e[:, 1])
     order = np.lexsort((hi, lo, d))
+    cont = points is not None
+    if cont:
+        pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+        if pts.shape[0] != n_points:
+            raise ValueError(f"points has {pts.shape[0]} rows for {n_points} points")
+        refused = _continuation_refused(pts, np.stack([lo, hi], axis=1))
+        # The turn between a kept edge (p -> a) and (a -> b) is the angle
+        # between their directions: TURN_ANGLE at cosine cos(TURN_ANGLE).
+        cos_turn = float(np.cos(np.radians(TURN_ANGLE)))
     local = stop_ratio is not None and stop_rule == "local"
     if local:
-        # An end's fallback reference: its shortest candidate edge.
+        # An end's fallback reference: its shortest candidate edge (that good
+        # continuation allows: the 1 px link between two touching curves
+        # would otherwise make every edge along them look long).
         nearest = np.full(n_points, np.inf)
         ok = np.isfinite(d) & (lo != hi)
+        if cont:
+            ok &= ~refused
         np.minimum.at(nearest, lo[ok], d[ok])
         np.minimum.at(nearest, hi[ok], d[ok])
         longest = np.zeros(n_points)
@@ -146,6 +316,12 @@ def greedy_selection(
         if a == b or not np.isfinite(d[k]) or (a, b) in joined:
             continue
         if deg[a] >= cap[a] or deg[b] >= cap[b]:
+            continue
+        if cont and (
+            refused[k]
+            or _turns_too_much(pts, nbr, a, b, cos_turn)
+            or _turns_too_much(pts, nbr, b, a, cos_turn)
+        ):
             continue
         if local:
             ra = longest[a] if longest[a] > 0 else nearest[a]
@@ -158,6 +334,8 @@ def greedy_selection(
         joined.add((a, b))
         deg[a] += 1
         deg[b] += 1
+        nbr[a].append(b)
+        nbr[b].append(a)
     out = np.asarray(kept, dtype=np.int64)
     if stop_ratio is not None and out.size:
         # Edges come out by increasing length, so cutting the long tail of the

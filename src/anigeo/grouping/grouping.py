@@ -425,6 +425,7 @@ def group(
     spacing: float = 1.0,
     stop_ratio: float | None = STOP_RATIO,
     stop_rule: str = STOP_RULE,
+    continuation: bool | None = None,
     adapt: bool = True,
     close_points: str = "merge",
     paths: bool = True,
@@ -483,6 +484,17 @@ def group(
         times their median. The default was chosen on a benchmark
         (docs/design.md, "Grouping").
     stop_rule : {"local", "median"}
+    continuation : bool, optional
+        Not in the paper: good continuation in Table 1's loop
+        (:func:`~anigeo.grouping.graph.greedy_selection` with the points). An
+        edge is refused when its chord crosses the local orientation of the
+        points at both its ends (by more than 40°; the orientation is the
+        principal axis of each point's neighbours within 1.5 point spacings,
+        so it needs no image and holds for dots), or when it turns by more
+        than 100° from an edge already kept at one of its ends. It keeps the
+        greedy order from linking across parallel, nearly tangent or touching
+        curves. None (default): on with a stopping rule, off with
+        ``stop_ratio=None`` (Table 1 as printed).
     adapt : bool
         Not in the paper (``metric="anisotropic"``). When the image has no
         reliable orientation at the points at ``sigma_grad`` (median
@@ -517,9 +529,10 @@ def group(
 
     Examples
     --------
-    Points on two parallel lines closer to each other than the points on
-    one line: the anisotropic metric follows the lines, the Euclidean
-    triangulation links across them.
+    Points on two parallel lines: the anisotropic metric follows the lines.
+    Table 1 on the Euclidean triangulation links across them at their ends;
+    good continuation (on by default) refuses that link, since it crosses
+    the points' orientation at both ends.
 
     >>> import numpy as np
     >>> import anigeo
@@ -529,9 +542,11 @@ def group(
     >>> aniso = anigeo.group(image, points)
     >>> [c.indices.tolist() for c in aniso.curves], [c.closed for c in aniso.curves]
     ([[0, 1, 2], [3, 4, 5]], [False, False])
-    >>> euclid = anigeo.group(image, points, metric="euclidean")
+    >>> euclid = anigeo.group(image, points, metric="euclidean", continuation=False)
     >>> [c.indices.tolist() for c in euclid.curves]
     [[0, 1, 2, 5, 4, 3]]
+    >>> [c.indices.tolist() for c in anigeo.group(image, points, metric="euclidean").curves]
+    [[0, 1, 2], [3, 4, 5]]
 
     Table 1 as printed (``stop_ratio=None``) always links free ends, here
     closing one loop over both lines:
@@ -571,6 +586,10 @@ def group(
         raise ValueError(f"stop_ratio must be a positive number or None, got {stop_ratio!r}")
     if stop_rule not in graph.STOP_RULES:
         raise ValueError(f"stop_rule must be one of {graph.STOP_RULES}, got {stop_rule!r}")
+    if continuation is None:
+        continuation = stop_ratio is not None
+    elif not isinstance(continuation, (bool, np.bool_)):
+        raise ValueError(f"continuation must be True, False or None, got {continuation!r}")
     if iso_kind not in ("gradient", "bright", "dark"):
         raise ValueError(f"iso_kind must be 'gradient', 'bright' or 'dark', got {iso_kind!r}")
     frag = _fragment_pairs(fragments, pts.shape[0])
@@ -623,6 +642,7 @@ def group(
         stop_rule=stop_rule,
         capacity=capacity,
         fixed=fixed,
+        points=seeds if continuation else None,
     )
 
     # Node edges: the fragments first, then Table 1's; lengths and paths of each.
