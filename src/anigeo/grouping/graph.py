@@ -48,7 +48,8 @@ STOP_RULES = ("local", "median")
 #: scenes' anisotropic scores (1.5 to infinity tried).
 LOCAL_CAP = 2.0
 
-#: Good continuation (``continuation=True`` of :func:`greedy_selection`), not in
+#: Good continuation (``points=`` of :func:`greedy_selection`; ``continuation``
+#: of :func:`anigeo.group`), not in
 #: the paper. An edge is refused when its chord makes more than this angle
 #: (degrees) with the local orientation of the points at *both* its ends
 #: (:func:`point_orientations`): the cross links between parallel or touching
@@ -120,15 +121,16 @@ def point_orientations(points, radius: float | None = None) -> tuple[np.ndarray,
 
     Examples
     --------
-    Two rows of points 4 px apart, 10 px apart along the rows: every point's
-    axis runs along its row (``j``), not toward its nearest neighbour.
+    Two rows of points 4 px apart, 10 px apart along the rows: the axis runs
+    along the row (``j``), not toward the nearest neighbour on the other row;
+    at the rows' ends it leans 13° toward that row.
 
     >>> import numpy as np
     >>> from anigeo.grouping.graph import point_orientations
     >>> rows = [[i, j] for i in (0, 4) for j in range(0, 60, 10)]
     >>> axis, coherence = point_orientations(rows)
     >>> np.abs(axis).round(2)[:3].tolist(), coherence.round(2)[:3].tolist()
-    ([[0.0, 1.0], [0.0, 1.0], [0.0, 1.0]], [0.82, 0.83, 0.83])
+    ([[0.23, 0.97], [0.0, 1.0], [0.0, 1.0]], [0.63, 0.7, 0.7])
     """
     from scipy.spatial import cKDTree
 
