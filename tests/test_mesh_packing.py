@@ -98,6 +98,36 @@ def test_size_target_mesh_starts_from_the_packing_on_a_coarse_grid():
         assert np.hypot(*(m.points - np.array(c, float)).T).min() < 1e-12
 
 
+def test_coarse_grid_keeps_the_auto_chord_bound_of_the_input_grid():
+    """A curved mask refined on a 4x coarser grid: the default chord bound is the
+    input grid's (a share of the element size across the wall, at least 1 input
+    pixel), not 4 px, and every boundary chord holds it."""
+    from anigeo.meshing.boundary import CHORD_ACROSS, CHORD_FLOOR
+
+    n, r = 241, 100.0
+    y, x = np.mgrid[:n, :n]
+    mask = (y - 120.2) ** 2 + (x - 119.7) ** 2 <= r * r
+    metric = Metric.constant(np.eye(2) / 24.0**2, (n, n))  # unit edges of 24 px
+    assert grid_factor(metric, mask, 1.0, 1.0) == 4
+    m = anigeo.mesh(metric, mask, size="unit")
+    m.check()
+    bound = max(CHORD_ACROSS * 24.0, CHORD_FLOOR)
+    a, b = m.points[m.boundary_edges].transpose(1, 0, 2)
+    mid = np.hypot(*((a + b) / 2 - [120.2, 119.7]).T)
+    # the sagitta of a chord of the circle, measured at its midpoint, plus the
+    # half pixel by which the traced contour may differ from the circle
+    assert (r - mid).max() <= bound + 0.75
+    # on the coarse grid, the floor is one input pixel: a quarter of a coarse one
+    from anigeo.meshing.boundary import _Boundary
+    from anigeo.meshing.quality import _metric_sampler
+
+    cdom, cmetric = coarse_problem(anigeo.Domain.from_mask(mask), metric, 4)
+    bnd = _Boundary(cdom, _metric_sampler(cmetric, 4.0), 4.0, pixel=0.25)
+    assert bnd.chord_tol(0, "auto", None) == 0.25
+    tiny = bnd.chord_tol(0, "auto", 1e-3)  # elements far below a pixel: the floor holds
+    np.testing.assert_allclose(tiny, CHORD_FLOOR * 0.25)
+
+
 def test_table2_paths_do_not_pack():
     n = 61
     metric = Metric.constant(np.eye(2) * 100.0, (n, n))

@@ -272,10 +272,11 @@ class _Boundary:
     it by.
     """
 
-    def __init__(self, domain, sampler, h: float):
+    def __init__(self, domain, sampler, h: float, pixel: float = 1.0):
         self.mask = domain.mask
         self.sampler = sampler
         self.h = h
+        self.pixel = pixel  # the input grid's pixel, in this grid's pixels (MeshOptions.grid_pixel)
         self.corner_angles: dict[int, float] = {}  # corner seed -> metric interior angle, deg
         self.corner_edges: dict[int, float] = {}  # corner seed -> shorter input edge, px
         self.curves: list[_Curve] = []
@@ -330,7 +331,7 @@ class _Boundary:
         if tol != "auto":
             return tol
         if size is None:
-            return 1.0
+            return self.pixel
         cv = self.curves[ci]
         if cv._tol is None:
             s, p = cv.fit_samples()
@@ -341,7 +342,7 @@ class _Boundary:
             # n = (-t1, t0): nᵀ H n
             nhn = h00 * t[:, 1] ** 2 - 2 * h01 * t[:, 0] * t[:, 1] + h11 * t[:, 0] ** 2
             across = size / (self.h * np.sqrt(np.maximum(nhn, 1e-300)))
-            cv._tol = np.maximum(CHORD_ACROSS * across, CHORD_FLOOR)
+            cv._tol = np.maximum(CHORD_ACROSS * across, CHORD_FLOOR * self.pixel)
         return cv._tol
 
     def chord_splits(self, ci: int, tol) -> np.ndarray:

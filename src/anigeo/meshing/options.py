@@ -66,6 +66,12 @@ class MeshOptions:
         ``"auto"``: a share of the target element size across the curve
         (:data:`anigeo.meshing.boundary.CHORD_ACROSS`), one pixel without a
         size target; None: no bound.
+    grid_pixel : float
+        The input grid's pixel in pixels of the grid the refiner runs on
+        (> 0): :func:`anigeo.mesh` sets ``1 / k`` when it refines on every
+        ``k``-th pixel (docs/design.md, Meshing, "Cost"), so that the chord
+        bounds in pixels (``boundary_tol``, the ``"auto"`` floor) stay those
+        of the input grid.
 
     Attributes
     ----------
@@ -104,6 +110,7 @@ class MeshOptions:
     curved_edges: bool = False
     smooth: int | None = None
     boundary_tol: float | str | None = "auto"
+    grid_pixel: float = 1.0
     radius: float | None = field(init=False, default=None)
     target: float | None = field(init=False, default=None)
 
@@ -148,6 +155,8 @@ class MeshOptions:
             if not t > 0:
                 raise ValueError(f"time_limit must be > 0 seconds or None, got {t!r}")
             put("time_limit", t)
+        if not (isinstance(self.grid_pixel, (int, float)) and 0 < self.grid_pixel <= 1):
+            raise ValueError(f"grid_pixel must be in (0, 1], got {self.grid_pixel!r}")
         if isinstance(self.boundary_tol, str):
             if self.boundary_tol != "auto":
                 raise ValueError(

@@ -109,7 +109,7 @@ class _Mesher:
         # The refiner fills the counters it owns; mesh() adds the rest.
         self.counts = MeshStats()
         self.sampler = _metric_sampler(metric, 1.0)  # pixel coordinates
-        self.bnd = _Boundary(domain, self.sampler, self.h)
+        self.bnd = _Boundary(domain, self.sampler, self.h, pixel=self.opt.grid_pixel)
         # Straight-edge checks start once Table 2's geodesic loop has converged.
         self.rules = _Exemptions(
             self.sampler,
