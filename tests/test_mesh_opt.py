@@ -190,7 +190,17 @@ def test_optimise_keeps_valid_mesh_and_boundary(seed, l1, l2, deg):
     q0 = _qualities(P, H, T)
     P1, T1 = P.copy(), T.copy()
     none = -np.ones(len(P1), dtype=np.int64)
-    optimise(P1, H, T1, fixed, none, none, 5, 0.5, False, 0.8)
+    no_slides = (
+        none,
+        np.zeros(len(P1)),
+        none,
+        none,
+        np.zeros((1, 2)),
+        np.zeros(1),
+        np.zeros(1),
+        np.zeros(1, dtype=np.int64),
+    )
+    optimise(P1, H, T1, fixed, no_slides, 5, 0.5, False, 0.8)
     np.testing.assert_array_equal(P1[fixed], P0[fixed])
     assert _boundary_edges(T1) == edges0
     q1 = _qualities(P1, H, T1)
@@ -327,3 +337,74 @@ def test_curved_edges_keep_the_geodesic_mesh():
         assert len(ends) == 2
     with pytest.raises(ValueError, match="smooth=0"):
         mesh(metric, square(n), size="unit", curved_edges=True, smooth=3)
+
+
+# ------------------------------------------------------------------ sliding on curved boundaries
+def _boundary_min_angle(m):
+    """Smallest Euclidean angle (degrees) of the triangles with a boundary vertex."""
+    T = m.triangles[np.isin(m.triangles, np.flatnonzero(m.on_boundary)).any(axis=1)]
+    p = m.points[T]
+    out = []
+    for k in range(3):
+        u = p[:, (k + 1) % 3] - p[:, k]
+        w = p[:, (k + 2) % 3] - p[:, k]
+        c = (u * w).sum(1) / (np.hypot(*u.T) * np.hypot(*w.T))
+        out.append(np.degrees(np.arccos(np.clip(c, -1, 1))))
+    return float(np.min(out))
+
+
+def _polyline_distance(p, V):
+    A, B = V, np.roll(V, -1, axis=0)
+    u = B - A
+    t = np.clip(((p[:, None] - A) * u).sum(2) / (u * u).sum(1), 0, 1)
+    return np.hypot(*(A + t[..., None] * u - p[:, None]).transpose(2, 0, 1)).min(1)
+
+
+def test_boundary_points_slide_along_a_mask_contour(monkeypatch):
+    import anigeo.meshing.api as api
+
+    n = 161
+    ii, jj = np.mgrid[0:n, 0:n]
+    disk = (ii - 80.0) ** 2 + (jj - 80.0) ** 2 <= 70.0**2
+    dom = Domain.from_mask(disk)
+    metric = Metric.constant(np.eye(2) / 8.0**2, (n, n))  # 8 px elements
+    raw = mesh(metric, dom, size="unit", smooth=0)
+    m = mesh(metric, dom, size="unit")
+    m.check()
+    # the same boundary: as many points on it, each on the contour polyline
+    assert len(m.boundary_loops) == 1
+    assert len(m.boundary_loops[0]) == len(raw.boundary_loops[0])
+    V = dom.curves[0].points
+    b = m.points[m.boundary_loops[0]]
+    assert _polyline_distance(b, V).max() <= 1e-9
+    assert not np.allclose(b, raw.points[raw.boundary_loops[0]])  # they did slide
+    # in order along the contour: the loop's arc lengths turn once around it
+    from anigeo.meshing.optimise import _arc_lengths
+
+    s = _arc_lengths(dom.curves[0], b)
+    assert (np.diff(np.concatenate([s, s[:1]])) % dom.curves[0].length > 0).all()
+    assert (np.diff(np.concatenate([s, s[:1]])) % dom.curves[0].length).sum() == pytest.approx(
+        dom.curves[0].length
+    )
+    # every chord keeps to the auto bound (CHORD_FLOOR: 1 px here) of its sub-curve
+    a, c = b, np.roll(b, -1, axis=0)
+    u = c - a
+    for k in range(len(a)):
+        lo, hi = s[k], s[(k + 1) % len(s)]
+        cum = dom.curves[0].vertex_params
+        inside = (cum - lo) % dom.curves[0].length < (hi - lo) % dom.curves[0].length
+        w = V[inside] - a[k]
+        t = np.clip((w @ u[k]) / (u[k] @ u[k]), 0, 1)
+        assert np.hypot(*(w - t[:, None] * u[k]).T).max(initial=0) <= 1.0 + 1e-9
+    # the minimum Q does not fall below the refinement's (0.64 -> 0.86), and the
+    # boundary's worst angle rises against the same optimiser with the contour
+    # points held (curves=None)
+    q_raw, q = mesh_quality(raw, metric), mesh_quality(m, metric)
+    assert q.q_min >= q_raw.q_min
+    run = api.optimise
+    monkeypatch.setattr(api, "optimise", lambda *a: run(*a[:8]))
+    held = mesh(metric, dom, size="unit")
+    monkeypatch.undo()
+    assert np.allclose(held.points[held.boundary_loops[0]], raw.points[raw.boundary_loops[0]])
+    # measured: 36.9 degrees held, 40.8 sliding (the smallest Q 0.864 and 0.862)
+    assert _boundary_min_angle(m) >= _boundary_min_angle(held) + 2.0

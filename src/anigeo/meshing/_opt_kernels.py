@@ -184,23 +184,113 @@ def _star_q(P, H, T, ptr, idx, v, px, py):
 
 
 @njit(cache=True)
-def _constrain(P, prev, nxt, v, x, y):
-    """``(x, y)`` for vertex ``v``: as is inside, projected onto its input edge on the boundary.
+def _curve_seg(C, o, m, r):
+    """Segment ``k`` of curve (offset ``o``, ``m`` vertices) holding arc length ``0 <= r < L``."""
+    lo, hi = 0, m - 1
+    while lo < hi:  # the last k with C[o + k] <= r
+        mid = (lo + hi + 1) // 2
+        if C[o + mid] <= r:
+            lo = mid
+        else:
+            hi = mid - 1
+    return lo
 
-    A boundary vertex ``v`` with ``prev[v] >= 0`` lies on a straight input edge
-    between its boundary neighbours ``prev[v]`` and ``nxt[v]`` (which slide on
-    the same line); it may only slide along that line, kept within the middle
-    90% of the segment between them.
+
+@njit(cache=True)
+def _chord_ok(V, C, TOL, o, m, ua, ub, ax, ay, bx, by):
+    """Whether the chord from ``a`` (arc length ``ua``) to ``b`` (``ub > ua``) keeps to the bound.
+
+    The curve is straight between its vertices, so the chord's distance from
+    the sub-curve is its largest distance from the vertices strictly between
+    ``ua`` and ``ub``; it must be within the smallest bound ``TOL`` among
+    them (the refinement's rule, :func:`.boundary._fit_chords`).
     """
-    a = prev[v]
-    if a < 0:
-        return x, y
-    b = nxt[v]
-    ux, uy = P[b, 0] - P[a, 0], P[b, 1] - P[a, 1]
-    uu = ux * ux + uy * uy
-    t = ((x - P[a, 0]) * ux + (y - P[a, 1]) * uy) / max(uu, 1e-300)
-    t = min(max(t, 0.05), 0.95)
-    return P[a, 0] + t * ux, P[a, 1] + t * uy
+    L = C[o + m]
+    ux, uy = bx - ax, by - ay
+    uu = max(ux * ux + uy * uy, 1e-300)
+    wrap = math.floor(ua / L)
+    k = _curve_seg(C, o, m, ua - wrap * L) + 1
+    if k == m:
+        k = 0
+        wrap += 1
+    dmax = 0.0
+    lim = 1e300
+    for _ in range(m):
+        u = wrap * L + C[o + k]
+        if u >= ub:
+            break
+        if u > ua:
+            wx, wy = V[o + k, 0] - ax, V[o + k, 1] - ay
+            t = min(max((wx * ux + wy * uy) / uu, 0.0), 1.0)
+            dx, dy = wx - t * ux, wy - t * uy
+            dmax = max(dmax, math.sqrt(dx * dx + dy * dy))
+            lim = min(lim, TOL[o + k])
+        k += 1
+        if k == m:
+            k = 0
+            wrap += 1
+    return dmax <= lim
+
+
+@njit(cache=True)
+def _constrain(P, sl, v, x, y):
+    """``(x, y, s, ok)`` for vertex ``v`` asked to move to ``(x, y)``.
+
+    An interior vertex moves as asked. A boundary vertex with ``cid[v] >= 0``
+    (not an input corner) slides along its input curve: to the curve point
+    nearest ``(x, y)`` at an arc length ``s`` within the middle 90% of the
+    arc between its boundary neighbours ``prv[v]`` and ``nxt[v]`` (which slide
+    too), and only (``ok``) if both its new chords keep to the chord bound.
+    Boundary points therefore stay on the curves, in order, and the boundary
+    within ``boundary_tol`` of them.
+    """
+    cid, S, prv, nxt, V, C, TOL, O = sl
+    c = cid[v]
+    if c < 0:
+        return x, y, 0.0, True
+    o = O[c]
+    m = O[c + 1] - o - 1  # the curve's vertices; V[o + m] repeats V[o]
+    L = C[o + m]
+    a, b = prv[v], nxt[v]
+    sv = S[v]
+    lo = sv - (sv - S[a]) % L
+    hi = sv + (S[b] - sv) % L
+    if hi - lo <= 0.0 or (hi - lo) >= L:
+        return P[v, 0], P[v, 1], sv, False
+    u0 = lo + 0.05 * (hi - lo)
+    u1 = hi - 0.05 * (hi - lo)
+    wrap = math.floor(u0 / L)
+    k = _curve_seg(C, o, m, u0 - wrap * L)
+    best = 1e300
+    bu = sv
+    bx, by = P[v, 0], P[v, 1]
+    for _ in range(m + 1):
+        start = wrap * L + C[o + k]
+        if start >= u1:
+            break
+        seg = C[o + k + 1] - C[o + k]
+        if seg > 0.0:
+            ta = max(u0 - start, 0.0)
+            tb = min(u1 - start, seg)
+            ex, ey = (V[o + k + 1, 0] - V[o + k, 0]) / seg, (V[o + k + 1, 1] - V[o + k, 1]) / seg
+            t = (x - V[o + k, 0]) * ex + (y - V[o + k, 1]) * ey
+            t = min(max(t, ta), tb)
+            qx, qy = V[o + k, 0] + t * ex, V[o + k, 1] + t * ey
+            d = (qx - x) * (qx - x) + (qy - y) * (qy - y)
+            if d < best:
+                best = d
+                bu = start + t
+                bx, by = qx, qy
+        k += 1
+        if k == m:
+            k = 0
+            wrap += 1
+    if not (
+        _chord_ok(V, C, TOL, o, m, lo, bu, P[a, 0], P[a, 1], bx, by)
+        and _chord_ok(V, C, TOL, o, m, bu, hi, bx, by, P[b, 0], P[b, 1])
+    ):
+        return P[v, 0], P[v, 1], sv, False
+    return bx, by, bu % L, True
 
 
 @njit(cache=True)
@@ -211,7 +301,7 @@ def _edge_len(H, ax, ay, bx, by):
 
 
 @njit(cache=True)
-def smooth_pass(P, H, T, fixed, prev, nxt, ptr, idx, q_floor, unit):
+def smooth_pass(P, H, T, fixed, sl, ptr, idx, q_floor, unit):
     """Move each free vertex toward the point where its edges have the target length.
 
     The target is 1 (``unit``) or the mean metric length of the star's edges.
@@ -256,20 +346,23 @@ def smooth_pass(P, H, T, fixed, prev, nxt, ptr, idx, q_floor, unit):
         qmin0, qmean0 = _star_q(P, H, T, ptr, idx, v, px, py)
         step = 1.0
         for _ in range(3):
-            nx, ny = _constrain(P, prev, nxt, v, px + step * (tx - px), py + step * (ty - py))
-            qmin1, qmean1 = _star_q(P, H, T, ptr, idx, v, nx, ny)
-            if qmin1 > 0.0 and (
-                qmin1 >= qmin0 or (qmin1 >= q_floor and qmean1 > qmean0 and qmin1 >= 0.8 * qmin0)
-            ):
-                P[v, 0], P[v, 1] = nx, ny
-                moved += 1
-                break
+            nx, ny, ns, ok = _constrain(P, sl, v, px + step * (tx - px), py + step * (ty - py))
+            if ok:
+                qmin1, qmean1 = _star_q(P, H, T, ptr, idx, v, nx, ny)
+                if qmin1 > 0.0 and (
+                    qmin1 >= qmin0
+                    or (qmin1 >= q_floor and qmean1 > qmean0 and qmin1 >= 0.8 * qmin0)
+                ):
+                    P[v, 0], P[v, 1] = nx, ny
+                    sl[1][v] = ns
+                    moved += 1
+                    break
             step *= 0.5
     return moved
 
 
 @njit(cache=True)
-def _pattern_search(P, H, T, prev, nxt, ptr, idx, v, use_mean):
+def _pattern_search(P, H, T, sl, ptr, idx, v, use_mean):
     """Best position of vertex ``v`` by a pattern search on its star's quality.
 
     Eight directions, the step starting at a quarter of the shortest star edge
@@ -289,30 +382,32 @@ def _pattern_search(P, H, T, prev, nxt, ptr, idx, v, use_mean):
                 emin = min(emin, math.hypot(P[w, 0] - px, P[w, 1] - py))
     step = 0.25 * emin
     best = start
-    bx, by = px, py
-    cx, cy = px, py
+    bx, by, bs = px, py, sl[1][v]
+    cx, cy, cs = px, py, bs
     for _level in range(5):
         improved = False
         for d in range(8):
             ang = d * (math.pi / 4.0)
-            nx, ny = _constrain(
-                P, prev, nxt, v, bx + step * math.cos(ang), by + step * math.sin(ang)
+            nx, ny, ns, ok = _constrain(
+                P, sl, v, bx + step * math.cos(ang), by + step * math.sin(ang)
             )
+            if not ok:
+                continue
             q1, m1 = _star_q(P, H, T, ptr, idx, v, nx, ny)
             score = m1 if use_mean else q1
             if (not use_mean or q1 >= qmin0) and score > best * (1.0 + 1e-6):
                 best = score
-                cx, cy = nx, ny
+                cx, cy, cs = nx, ny, ns
                 improved = True
         if improved:
-            bx, by = cx, cy
+            bx, by, bs = cx, cy, cs
         else:
             step *= 0.5
-    return bx, by, best > start
+    return bx, by, bs, best > start
 
 
 @njit(cache=True)
-def maxmean_pass(P, H, T, fixed, prev, nxt, ptr, idx):
+def maxmean_pass(P, H, T, fixed, sl, ptr, idx):
     """Pattern search raising each free vertex's star mean Q, its smallest Q never lower.
 
     Returns the number of moved vertices.
@@ -321,15 +416,16 @@ def maxmean_pass(P, H, T, fixed, prev, nxt, ptr, idx):
     for v in range(P.shape[0]):
         if fixed[v] or ptr[v + 1] == ptr[v]:
             continue
-        x, y, ok = _pattern_search(P, H, T, prev, nxt, ptr, idx, v, True)
+        x, y, sv, ok = _pattern_search(P, H, T, sl, ptr, idx, v, True)
         if ok:
             P[v, 0], P[v, 1] = x, y
+            sl[1][v] = sv
             moved += 1
     return moved
 
 
 @njit(cache=True)
-def maxmin_pass(P, H, T, fixed, prev, nxt, ptr, idx, q_below):
+def maxmin_pass(P, H, T, fixed, sl, ptr, idx, q_below):
     """Pattern search raising the smallest Q of each free star that has one below ``q_below``.
 
     Returns the number of moved vertices.
@@ -341,15 +437,16 @@ def maxmin_pass(P, H, T, fixed, prev, nxt, ptr, idx, q_below):
         q0, _ = _star_q(P, H, T, ptr, idx, v, P[v, 0], P[v, 1])
         if q0 >= q_below:
             continue
-        x, y, ok = _pattern_search(P, H, T, prev, nxt, ptr, idx, v, False)
+        x, y, sv, ok = _pattern_search(P, H, T, sl, ptr, idx, v, False)
         if ok:
             P[v, 0], P[v, 1] = x, y
+            sl[1][v] = sv
             moved += 1
     return moved
 
 
 @njit(cache=True)
-def optimise(P, H, T, fixed, prev, nxt, iterations, q_floor, unit, q_below):
+def optimise(P, H, T, fixed, sl, iterations, q_floor, unit, q_below):
     """Alternate quality flips and smoothing; returns (flips, moves). Edits P and T in place.
 
     Each iteration: flips, length-equalising smoothing, flips, a max-min
@@ -363,12 +460,12 @@ def optimise(P, H, T, fixed, prev, nxt, iterations, q_floor, unit, q_below):
         Nb = neighbours(T, n)
         flips += flip_pass(P, H, T, Nb, 50)
         ptr, idx = _incidence(T, n)
-        moves += smooth_pass(P, H, T, fixed, prev, nxt, ptr, idx, q_floor, unit)
+        moves += smooth_pass(P, H, T, fixed, sl, ptr, idx, q_floor, unit)
         Nb = neighbours(T, n)
         flips += flip_pass(P, H, T, Nb, 50)
         ptr, idx = _incidence(T, n)
-        moves += maxmin_pass(P, H, T, fixed, prev, nxt, ptr, idx, q_below)
-        moves += maxmean_pass(P, H, T, fixed, prev, nxt, ptr, idx)
+        moves += maxmin_pass(P, H, T, fixed, sl, ptr, idx, q_below)
+        moves += maxmean_pass(P, H, T, fixed, sl, ptr, idx)
     Nb = neighbours(T, n)
     flips += flip_pass(P, H, T, Nb, 50)
     return flips, moves

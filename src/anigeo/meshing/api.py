@@ -206,7 +206,16 @@ def mesh(
     flips = moves = None
     if opts.smooth:
         P, T, flips, moves = optimise(
-            P, T, loops, metric, h, opts.target, opts.smooth, ref.corners * h
+            P,
+            T,
+            loops,
+            metric,
+            h,
+            opts.target,
+            opts.smooth,
+            ref.corners * h,
+            domain.curves,
+            opts.boundary_tol,
         )
         if opts.rho is not None and opts.target is not None:
             # The refiner counted the slivers of its own output; count the optimised mesh's.

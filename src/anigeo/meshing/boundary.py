@@ -84,6 +84,26 @@ def marchable_points(mask: np.ndarray, pts: np.ndarray) -> np.ndarray:
     return out
 
 
+def chord_bound(curve, s: np.ndarray, sampler, h: float, size: float) -> np.ndarray:
+    """``boundary_tol="auto"`` at arc lengths ``s`` (m,) of ``curve``: pixels, shape (m,).
+
+    :data:`CHORD_ACROSS` of the element size across the curve,
+    ``size / (h sqrt(nᵀ H n))`` pixels with ``n`` the normal over
+    :data:`NORMAL_SPAN`, at least :data:`CHORD_FLOOR`; ``sampler`` maps pixel
+    points to the metric ``(h00, h01, h11)``, ``size`` is the target edge
+    length (metric units). The refinement fits its chords to it and the
+    optimiser's boundary slides keep to it.
+    """
+    span = min(NORMAL_SPAN, curve.length / 8)
+    t = curve.at(s + span) - curve.at(s - span)
+    t /= np.maximum(np.hypot(*t.T), 1e-12)[:, None]
+    h00, h01, h11 = sampler(curve.at(s))
+    # n = (-t1, t0): nᵀ H n
+    nhn = h00 * t[:, 1] ** 2 - 2 * h01 * t[:, 0] * t[:, 1] + h11 * t[:, 0] ** 2
+    across = size / (h * np.sqrt(np.maximum(nhn, 1e-300)))
+    return np.maximum(CHORD_ACROSS * across, CHORD_FLOOR)
+
+
 #: Pixels a chord must keep from every other boundary curve: where two curves
 #: of a mask pass within ``boundary_tol`` of each other (a speck next to a
 #: notch, components in diagonal contact), a chord that skips the notch can
@@ -333,15 +353,7 @@ class _Boundary:
             return 1.0
         cv = self.curves[ci]
         if cv._tol is None:
-            s, p = cv.fit_samples()
-            span = min(NORMAL_SPAN, cv.curve.length / 8)
-            t = cv.curve.at(s + span) - cv.curve.at(s - span)
-            t /= np.maximum(np.hypot(*t.T), 1e-12)[:, None]
-            h00, h01, h11 = self.sampler(p)
-            # n = (-t1, t0): nᵀ H n
-            nhn = h00 * t[:, 1] ** 2 - 2 * h01 * t[:, 0] * t[:, 1] + h11 * t[:, 0] ** 2
-            across = size / (self.h * np.sqrt(np.maximum(nhn, 1e-300)))
-            cv._tol = np.maximum(CHORD_ACROSS * across, CHORD_FLOOR)
+            cv._tol = chord_bound(cv.curve, cv.fit_samples()[0], self.sampler, self.h, size)
         return cv._tol
 
     def chord_splits(self, ci: int, tol) -> np.ndarray:

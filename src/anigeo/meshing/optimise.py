@@ -7,8 +7,10 @@ point toward where its edges have length ``S`` (kept only if its star stays
 valid and its quality does not drop), a max-min pattern search on the points
 of triangles with Q < ``Q_BELOW`` and one raising each star's mean Q (the
 kernels of :mod:`._opt_kernels`). The points move off the geodesic Voronoi
-vertices, and the triangles need no longer be the geodesic Delaunay complex;
-boundary points stay, except on straight input edges, where they slide.
+vertices, and the triangles need no longer be the geodesic Delaunay complex.
+Boundary points other than input corners slide along their input curve
+(straight edge or mask contour alike) between their boundary neighbours, each
+chord kept within the mesher's ``boundary_tol`` of its sub-curve.
 """
 
 from __future__ import annotations
@@ -22,49 +24,115 @@ Q_FLOOR = 0.5
 Q_BELOW = 0.9
 
 
-def optimise(P, T, loops, metric, h: float, size, iterations: int, corners):
+def _arc_lengths(curve, pts: np.ndarray) -> np.ndarray:
+    """Arc length along ``curve`` of the point of it nearest each of ``pts`` (k, 2) pixels."""
+    V = curve.points
+    A, B = V, np.roll(V, -1, axis=0)
+    u = B - A
+    uu = np.maximum((u * u).sum(1), 1e-300)
+    cum = curve.vertex_params
+    out = np.empty(len(pts))
+    chunk = max(1, 2_000_000 // max(len(V), 1))  # bounded memory on long contours
+    for r in range(0, len(pts), chunk):
+        p = pts[r : r + chunk, None, :]
+        t = np.clip(((p - A) * u).sum(2) / uu, 0.0, 1.0)
+        d = ((A + t[..., None] * u - p) ** 2).sum(2)
+        k = d.argmin(1)
+        rows = np.arange(len(k))
+        out[r : r + chunk] = cum[k] + t[rows, k] * np.sqrt(uu[k])
+    return out % curve.length
+
+
+def _slides(X, loops, curves, is_corner, tol, sampler, h, size):
+    """The boundary slides of :func:`._opt_kernels._constrain`, and which points stay fixed.
+
+    Returns ``(fixed (n,), (cid, S, prv, nxt, V, C, TOL, O))``: each
+    boundary point that is not an input corner gets its curve ``cid``, arc
+    length ``S`` and boundary neighbours; ``V``, ``C`` and ``TOL`` are every
+    curve's closed polyline (its first vertex repeated), arc lengths and chord
+    bound per vertex (``boundary_tol``: pixels, ``"auto"``
+    (:func:`.boundary.chord_bound`), or None: no bound), ``O`` their offsets.
+    """
+    from .boundary import chord_bound
+
+    n = len(X)
+    fixed = np.zeros(n, dtype=bool)
+    cid = -np.ones(n, dtype=np.int64)
+    S = np.zeros(n)
+    prv = -np.ones(n, dtype=np.int64)
+    nxt = -np.ones(n, dtype=np.int64)
+    V, C, TOL, O = [], [], [], [0]
+    for k, lp in enumerate(loops):
+        lp = np.asarray(lp, dtype=np.int64)
+        fixed[lp] = True
+        cv = curves[k] if curves is not None and k < len(curves) else None
+        if cv is None:
+            O.append(O[-1])
+            continue
+        V.append(np.vstack([cv.points, cv.points[:1]]))
+        C.append(np.append(cv.vertex_params, cv.length))
+        if tol is None:
+            bound = np.full(len(cv.points), np.inf)
+        elif tol == "auto":
+            bound = (
+                chord_bound(cv, cv.vertex_params, sampler, h, size)
+                if size is not None
+                else np.ones(len(cv.points))
+            )
+        else:
+            bound = np.full(len(cv.points), float(tol))
+        TOL.append(np.append(bound, bound[:1]))
+        O.append(O[-1] + len(cv.points) + 1)
+        if len(lp) < 3:
+            continue
+        S[lp] = _arc_lengths(cv, X[lp])
+        move = ~is_corner[lp]
+        cid[lp[move]] = k
+        prv[lp[move]] = np.roll(lp, 1)[move]
+        nxt[lp[move]] = np.roll(lp, -1)[move]
+        fixed[lp[move]] = False
+    if V:
+        V, C, TOL = (np.ascontiguousarray(np.concatenate(a)) for a in (V, C, TOL))
+    else:  # typed placeholders for numba
+        V, C, TOL = np.zeros((1, 2)), np.zeros(1), np.zeros(1)
+    return fixed, (cid, S, prv, nxt, V, C, TOL, np.asarray(O, dtype=np.int64))
+
+
+def optimise(
+    P, T, loops, metric, h: float, size, iterations: int, corners, curves=None, boundary_tol=None
+):
     """Quality flips and metric smoothing of the straight-edge mesh (interior points move).
 
     ``size`` is the target metric edge length, or None: each vertex then
     evens out its star's edges about their mean length instead. Boundary
-    points stay, except those on a straight input edge (collinear with their
-    two boundary neighbours and not an input vertex, ``corners`` (c, 2)
-    physical): they slide along it. Returns new ``(points, triangles, flips, moves)``.
+    points that are not input corners (``corners`` (c, 2) physical) slide
+    along their input curve, ``curves[k]`` for loop ``k`` (pixel units; None:
+    they stay), between their boundary neighbours, each chord kept within
+    ``boundary_tol`` (as :class:`~anigeo.meshing.MeshOptions` has it) of its
+    sub-curve. Returns new ``(points, triangles, flips, moves)``.
     """
     # numba kernels: imported on first use, so that importing anigeo stays fast
     from ._opt_kernels import optimise as run_kernels
+    from .quality import _metric_sampler
 
     scale = 1.0 if size is None else 1.0 / (size * size)
     H = np.stack([metric.h00, metric.h01, metric.h11], axis=-1) * (h * h * scale)
     X = np.ascontiguousarray(P / h)
     T2 = np.ascontiguousarray(T, dtype=np.int64).copy()
     n = len(X)
-    fixed = np.zeros(n, dtype=bool)
-    prev = -np.ones(n, dtype=np.int64)
-    nxt = -np.ones(n, dtype=np.int64)
     is_corner = np.zeros(n, dtype=bool)
     if len(corners):
         d = np.hypot(*(P[:, None, :] - corners[None, :, :]).transpose(2, 0, 1))
         is_corner = (d <= 1e-9 * max(h, 1e-300) + 1e-12 * np.abs(P).max()).any(axis=1)
-    for lp in loops:
-        lp = np.asarray(lp, dtype=np.int64)
-        fixed[lp] = True
-        if len(lp) < 3:
-            continue
-        a, b = np.roll(lp, 1), np.roll(lp, -1)
-        u, w = X[b] - X[a], X[lp] - X[a]
-        cross = np.abs(u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0])
-        line = (cross <= 1e-9 * (u * u).sum(axis=1)) & ~is_corner[lp]
-        prev[lp[line]] = a[line]
-        nxt[lp[line]] = b[line]
-        fixed[lp[line]] = False
+    fixed, sl = _slides(
+        X, loops, curves, is_corner, boundary_tol, _metric_sampler(metric, 1.0), h, size
+    )
     flips, moves = run_kernels(
         X,
         np.ascontiguousarray(H),
         T2,
         fixed,
-        prev,
-        nxt,
+        sl,
         iterations,
         Q_FLOOR,
         size is not None,
