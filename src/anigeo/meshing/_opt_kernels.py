@@ -15,6 +15,9 @@ import numpy as np
 from numba import njit
 
 SQRT3_4 = 4.0 * math.sqrt(3.0)
+#: A boundary slide may take a chord this share of the chord bound from the
+#: curve, or as far as the farther of its two chords was (tuned on the horse).
+SLIDE_TOL = 0.75
 
 
 @njit(cache=True, inline="always")
@@ -197,13 +200,13 @@ def _curve_seg(C, o, m, r):
 
 
 @njit(cache=True)
-def _chord_ok(V, C, TOL, o, m, ua, ub, ax, ay, bx, by):
-    """Whether the chord from ``a`` (arc length ``ua``) to ``b`` (``ub > ua``) keeps to the bound.
+def _chord_dev(V, C, TOL, o, m, ua, ub, ax, ay, bx, by):
+    """``(distance, bound)`` of the chord from ``a`` (arc length ``ua``) to ``b`` (``ub > ua``).
 
     The curve is straight between its vertices, so the chord's distance from
     the sub-curve is its largest distance from the vertices strictly between
-    ``ua`` and ``ub``; it must be within the smallest bound ``TOL`` among
-    them (the refinement's rule, :func:`.boundary._fit_chords`).
+    ``ua`` and ``ub``; the bound is the smallest ``TOL`` among them (the
+    refinement's rule, :func:`.boundary._fit_chords`).
     """
     L = C[o + m]
     ux, uy = bx - ax, by - ay
@@ -229,7 +232,7 @@ def _chord_ok(V, C, TOL, o, m, ua, ub, ax, ay, bx, by):
         if k == m:
             k = 0
             wrap += 1
-    return dmax <= lim
+    return dmax, lim
 
 
 @njit(cache=True)
@@ -240,7 +243,9 @@ def _constrain(P, sl, v, x, y):
     (not an input corner) slides along its input curve: to the curve point
     nearest ``(x, y)`` at an arc length ``s`` within the middle 90% of the
     arc between its boundary neighbours ``prv[v]`` and ``nxt[v]`` (which slide
-    too), and only (``ok``) if both its new chords keep to the chord bound.
+    too), and only (``ok``) if both its new chords keep to the chord bound
+    and the farther of them is no farther from the curve than the farther
+    old one.
     Boundary points therefore stay on the curves, in order, and the boundary
     within ``boundary_tol`` of them.
     """
@@ -285,10 +290,15 @@ def _constrain(P, sl, v, x, y):
         if k == m:
             k = 0
             wrap += 1
-    if not (
-        _chord_ok(V, C, TOL, o, m, lo, bu, P[a, 0], P[a, 1], bx, by)
-        and _chord_ok(V, C, TOL, o, m, bu, hi, bx, by, P[b, 0], P[b, 1])
-    ):
+    d1, l1 = _chord_dev(V, C, TOL, o, m, lo, bu, P[a, 0], P[a, 1], bx, by)
+    d2, l2 = _chord_dev(V, C, TOL, o, m, bu, hi, bx, by, P[b, 0], P[b, 1])
+    if d1 > l1 or d2 > l2:
+        return P[v, 0], P[v, 1], sv, False
+    # Nor farther from the curve than the two chords were: the bound is what
+    # the refinement may reach, and chords grown to it cut convex walls (IoU).
+    e1, _ = _chord_dev(V, C, TOL, o, m, lo, sv, P[a, 0], P[a, 1], P[v, 0], P[v, 1])
+    e2, _ = _chord_dev(V, C, TOL, o, m, sv, hi, P[v, 0], P[v, 1], P[b, 0], P[b, 1])
+    if max(d1, d2) > max(e1, e2, SLIDE_TOL * min(l1, l2)) + 1e-9:
         return P[v, 0], P[v, 1], sv, False
     return bx, by, bu % L, True
 
