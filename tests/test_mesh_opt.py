@@ -408,3 +408,25 @@ def test_boundary_points_slide_along_a_mask_contour(monkeypatch):
     assert np.allclose(held.points[held.boundary_loops[0]], raw.points[raw.boundary_loops[0]])
     # measured: 36.9 degrees held, 39.3 sliding (the smallest Q 0.864 and 0.860)
     assert _boundary_min_angle(m) >= _boundary_min_angle(held) + 1.5
+
+
+def test_a_slide_that_breaks_the_mesh_is_redone_with_the_boundary_held(monkeypatch):
+    import anigeo.meshing.optimise as opt
+    from anigeo.meshing.check import MeshError
+
+    n = 81
+    ii, jj = np.mgrid[0:n, 0:n]
+    dom = Domain.from_mask((ii - 40.0) ** 2 + (jj - 40.0) ** 2 <= 35.0**2)
+    metric = Metric.constant(np.eye(2) / 8.0**2, (n, n))
+    raw = mesh(metric, dom, size="unit", smooth=0)
+    calls = []
+
+    def refuse(points, triangles, loops):
+        calls.append(len(points))
+        raise MeshError("a chord crosses another curve")
+
+    monkeypatch.setattr(opt, "check_triangulation", refuse)
+    m = mesh(metric, dom, size="unit")
+    assert len(calls) == 1  # checked once; the run without slides is not
+    np.testing.assert_array_equal(m.points[m.on_boundary], raw.points[raw.on_boundary])
+    assert not np.array_equal(m.points, raw.points)  # the interior was still optimised

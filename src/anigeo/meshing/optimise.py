@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .check import MeshError, check_triangulation
+
 #: A smoothing move may lower a star's smallest Q if it stays above ``Q_FLOOR``
 #: (and the mean rises); stars with a Q below ``Q_BELOW`` get the max-min
 #: pattern search.
@@ -109,7 +111,9 @@ def optimise(
     along their input curve, ``curves[k]`` for loop ``k`` (pixel units; None:
     they stay), between their boundary neighbours, each chord kept within
     ``boundary_tol`` (as :class:`~anigeo.meshing.MeshOptions` has it) of its
-    sub-curve. Returns new ``(points, triangles, flips, moves)``.
+    sub-curve. If the result is not a valid triangulation of the loops (a
+    chord crossed another curve), it is redone with the boundary points held.
+    Returns new ``(points, triangles, flips, moves)``.
     """
     # numba kernels: imported on first use, so that importing anigeo stays fast
     from ._opt_kernels import optimise as run_kernels
@@ -124,20 +128,18 @@ def optimise(
     if len(corners):
         d = np.hypot(*(P[:, None, :] - corners[None, :, :]).transpose(2, 0, 1))
         is_corner = (d <= 1e-9 * max(h, 1e-300) + 1e-12 * np.abs(P).max()).any(axis=1)
-    fixed, sl = _slides(
-        X, loops, curves, is_corner, boundary_tol, _metric_sampler(metric, 1.0), h, size
-    )
-    flips, moves = run_kernels(
-        X,
-        np.ascontiguousarray(H),
-        T2,
-        fixed,
-        sl,
-        iterations,
-        Q_FLOOR,
-        size is not None,
-        Q_BELOW,
-    )
+    H = np.ascontiguousarray(H)
+    sampler = _metric_sampler(metric, 1.0)
+    fixed, sl = _slides(X, loops, curves, is_corner, boundary_tol, sampler, h, size)
+    flips, moves = run_kernels(X, H, T2, fixed, sl, iterations, Q_FLOOR, size is not None, Q_BELOW)
     out = X * h
     out[fixed] = P[fixed]  # exactly as they were (no round trip through pixel units)
+    if curves is not None:
+        try:
+            check_triangulation(out, T2, loops)
+        except MeshError:
+            # A slide keeps its own star valid, not the clearance from another
+            # curve a chord's bound away (the refinement's CHORD_CLEARANCE):
+            # if a chord crossed one, run again with the boundary points held.
+            return optimise(P, T, loops, metric, h, size, iterations, corners)
     return out, T2, int(flips), int(moves)
