@@ -35,7 +35,8 @@ rather than ten), scanned text (Otsu, inverted), and seeded binary blobs.
 Tuning: the chord bound's constants (``CHORD_ACROSS``, ``CHORD_FLOOR``) and
 the medial metric's ``sagitta`` and ``gradation`` were chosen on the horse
 (native to 5x, ``benchmarks/medial_resolution.py`` and these rows) and the
-ellipse with a slot; ``CHORD_FLOOR`` also on the coins' uniform mesh. The
+ellipse with a slot; ``CHORD_FLOOR`` also on the coins' uniform mesh; the
+optimiser's boundary slides (``SLIDE_TOL``) on the horse only. The
 vessel map, text and blobs (and the coins under the medial and image
 metrics) were not looked at before the constants were fixed: they are held
 out.
