@@ -15,9 +15,9 @@ import numpy as np
 
 from .._validate import domain_mask, grid_points, grid_spacing, instance, positive_number
 from ..metric import Metric
+from . import _full_kernels as FK
 from . import _kernels as K
 from . import _order2_kernels as O2
-from ._scheme import clear_heap
 from .stencil import Stencil, clear_stencil_cache, get_stencil  # noqa: F401  (re-exported)
 
 __all__ = [
@@ -129,8 +129,9 @@ class Propagation:
         n = metric.shape[0] * metric.shape[1]
         self._dist = np.full(n, np.inf)
         # Per-label distances: equal to _dist except near Voronoi edges, where each
-        # seed's own front is kept apart to decide the labels.
-        self._vdist = np.full(n, np.inf)
+        # seed's own front is kept apart to decide the labels. A single seed's are
+        # its distances: then None until a local update needs them (_vd).
+        self._vdist = None
         self._lab = np.full(n, -1, dtype=np.int32)
         self._state = stencil.state0.copy()
         self._pos = np.full(n, -1, dtype=np.int32)
@@ -273,7 +274,6 @@ class Propagation:
         new.__dict__.update(self.__dict__)
         for name in (
             "_dist",
-            "_vdist",
             "_lab",
             "_state",
             "_pos",
@@ -285,6 +285,7 @@ class Propagation:
             "_seed_ball",
         ):
             setattr(new, name, getattr(self, name).copy())
+        new._vdist = None if self._vdist is None else self._vdist.copy()
         new._dist2 = new._dist if self.order == 1 else self._dist2.copy()
         new._done = np.empty(0, dtype=np.int64)  # resweep scratch, not state
         new._history = list(self._history)
@@ -337,11 +338,16 @@ class Propagation:
             return self._all_inside
         return self.domain.ravel()
 
-    def _march(self, pix, val, lab, log: bool, stop_value: float = np.inf, rec=_EMPTY_I64):
-        """Run the kernel, growing the heap and the log when it asks for room.
+    def _vd(self) -> np.ndarray:
+        """The per-label distances, made from the distances when a single seed left them out."""
+        if self._vdist is None:
+            self._vdist = self._dist.copy()
+        return self._vdist
 
-        Returns the log of a logged run, else the number of pixels accepted
-        (written in order to ``rec`` when it is not empty).
+    def _march(self, pix, val, lab):
+        """Run the general kernel with a log, growing the heap and the log when it asks.
+
+        Returns the log ``(idx, dist, vdist, label, state)`` of the changed pixels.
         """
         st = self._stencil
         n_extra = pix.shape[0]
@@ -350,13 +356,13 @@ class Propagation:
         cap = max(256, 2 * n_extra)
         li, ld, lv = np.empty(cap, np.int64), np.empty(cap), np.empty(cap)
         ll, ls = np.empty(cap, np.int32), np.empty(cap, np.uint8)
-        hsize, nlog, nrec = 0, 0, 0
+        hsize, nlog = 0, 0
         seed_r2 = self._factored_r2()
         while True:
-            code, hsize, nlog, npop = K.march(
+            code, hsize, nlog, _ = K.march(
                 *self.shape,
                 self._dist,
-                self._vdist,
+                self._vd(),
                 self._lab,
                 self._state,
                 self._pos,
@@ -375,22 +381,21 @@ class Propagation:
                 pix,
                 val,
                 lab,
-                log,
+                True,
                 li,
                 ld,
                 lv,
                 ll,
                 ls,
                 nlog,
-                stop_value,
+                np.inf,
                 self._seeds,
                 self._seed_h,
                 self.spacing,
                 seed_r2,
-                rec,
-                nrec,
+                _EMPTY_I64,
+                0,
             )
-            nrec += npop
             pix, val, lab = pix[:0], val[:0], lab[:0]  # resumed runs start nothing new
             if code == K.HEAP_FULL:
                 self._grow_heap(2 * self._hk.shape[0])
@@ -400,12 +405,48 @@ class Propagation:
                 ll, ls = np.resize(ll, m), np.resize(ls, m)
             else:
                 break
-        if code == K.STOPPED:
-            clear_heap(self._hv, hsize, self._pos)
-        if not log:
-            return nrec
         K.clear_logged(self._state, li, nlog)
         return tuple(a[:nlog].copy() for a in (li, ld, lv, ll, ls))
+
+    def _march_full(self, pix, val, lab, stop_value: float, rec=_EMPTY_I64) -> int:
+        """Run the full-propagation kernel on the fresh state; returns the pixels accepted.
+
+        They are written in order to ``rec`` when it is not empty.
+        """
+        st = self._stencil
+        multi = self.n_seeds > 1
+        if multi:
+            self._vdist = np.full(self._dist.shape[0], np.inf)
+        else:
+            self._vdist = None  # a single seed's per-label distance is its distance
+        _, npop = FK.march_full(
+            *self.shape,
+            self._dist,
+            self._vdist if multi else self._dist,
+            self._lab,
+            self._state,
+            self._pos,
+            st.offsets,
+            st.ostride,
+            st.weights,
+            st.wstride,
+            st.rptr,
+            st.rent,
+            st.shared,
+            st.blocked,
+            st.bstride,
+            pix,
+            val,
+            lab,
+            stop_value,
+            self._seeds,
+            self._seed_h,
+            self.spacing,
+            self._factored_r2(),
+            multi,
+            rec,
+        )
+        return npop
 
     def _grow_heap(self, cap: int) -> None:
         # Entries past the live size are garbage, so only the buffers grow.
@@ -436,10 +477,10 @@ class Propagation:
             ]
             self._seed_r2 = np.square(np.array(radii, dtype=np.float64))
         if self.order == 1:
-            self._march(pix, val, lab, log=False, stop_value=stop_value)
+            self._march_full(pix, val, lab, stop_value)
         else:
             rec = np.empty(self._dist.shape[0], dtype=np.int64)
-            nrec = self._march(pix, val, lab, log=False, stop_value=stop_value, rec=rec)
+            nrec = self._march_full(pix, val, lab, stop_value, rec)
             # Pixels left in the front (stop_value) keep their tentative value.
             self._dist2[:] = self._dist
             O2.update_pixels(rec[:nrec], *self.shape, self._dist, self._dist2, *self._order2_args())
@@ -538,7 +579,7 @@ class Propagation:
         # it: the first insertion turns a one-seed order-2 run into order 1.
         switch = self._order_default and self.order == 2
         if self.factoring > 0 or switch:
-            snapshot = tuple(a.copy() for a in (self._dist, self._vdist, self._lab, self._state))
+            snapshot = tuple(a.copy() for a in (self._dist, self._vd(), self._lab, self._state))
             d2 = None if self.order == 1 else self._dist2.copy()
             snapshot += (self.factoring, d2, self.order)
         if switch:
@@ -549,7 +590,6 @@ class Propagation:
             # scheme that several seeds use: redo the first seed plainly (once,
             # O(grid)), keeping the factorised state for undo.
             self._dist.fill(np.inf)
-            self._vdist.fill(np.inf)
             self._lab.fill(-1)
             self._state[:] = self._stencil.state0
             self.factoring = 0.0
@@ -558,7 +598,7 @@ class Propagation:
         self._seeds = np.vstack([self._seeds, pt])
         self._seed_h = np.vstack([self._seed_h, hs])
         self._seed_ball = np.concatenate([self._seed_ball, balls])
-        log = self._march(pix, val, lab, log=True)
+        log = self._march(pix, val, lab)
         self._last_changed = log[0]
         if self.order == 2:
             log2 = self._resweep(log[0])
@@ -600,7 +640,7 @@ class Propagation:
         li, ld, lv, ll, ls, log2, snapshot = entry
         if log2 is not None:
             self._dist2[log2[0][::-1]] = log2[1][::-1]
-        K.restore(self._dist, self._vdist, self._lab, self._state, li, ld, lv, ll, ls)
+        K.restore(self._dist, self._vd(), self._lab, self._state, li, ld, lv, ll, ls)
         self._seeds = self._seeds[:-1].copy()
         self._seed_h = self._seed_h[:-1].copy()
         self._seed_ball = self._seed_ball[:-1].copy()
