@@ -129,8 +129,7 @@ def selling_update(
     ``U`` is the monotone mixed value (with the 8-neighbour fallback edges on
     a FALLBACK pixel), ``V`` the per-label distance and ``label`` the seed whose
     front arrives first (docs/design.md, "Per-label fronts"); ``U = inf`` and
-    label -1 when nothing is upwind. Inlined into the marches: a real call
-    passing arrays would cost reference counting on every pixel.
+    label -1 when nothing is upwind.
     """
     y = yi * n1 + yj
     sy = state[y]
@@ -270,6 +269,56 @@ def selling_update(
                 vcand = c8
                 lab = labels[q]
     return cand, vcand, lab
+
+
+@njit(cache=True, error_model="numpy")
+def selling_update_call(
+    yi,
+    yj,
+    n0,
+    n1,
+    dist,
+    vdist,
+    labels,
+    state,
+    offsets,
+    ostride,
+    weights,
+    wstride,
+    blocked,
+    bstride,
+    factor_on,
+    seed_pos,
+    seed_h,
+    spacing,
+    seed_r2,
+):
+    """:func:`selling_update` as a real call, for the full march where it runs on few pixels.
+
+    One more compiled body instead of a second inlined copy: numba compiles
+    large kernels slowly.
+    """
+    return selling_update(
+        yi,
+        yj,
+        n0,
+        n1,
+        dist,
+        vdist,
+        labels,
+        state,
+        offsets,
+        ostride,
+        weights,
+        wstride,
+        blocked,
+        bstride,
+        factor_on,
+        seed_pos,
+        seed_h,
+        spacing,
+        seed_r2,
+    )
 
 
 # --------------------------------------------------------------------------- march

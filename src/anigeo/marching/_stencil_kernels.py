@@ -168,6 +168,58 @@ def _crosses_wall(i, j, di, dj, inside, n0, n1, sat):
 
 
 @njit(cache=True)
+def _state_row(i, n0, n1, inside, offsets, ostride, weights, wstride, state, blocked, walls, sat):
+    """:func:`init_state` on row ``i`` without NEARFB; returns its pixels with a blocked offset."""
+    nblocked = 0
+    for j in range(n1):
+        p = i * n1 + j
+        blocked[p] = 0
+        if not inside[p]:
+            state[p] = OUTSIDE
+            continue
+        st = FAR
+        po = p * ostride
+        pw = p * wstride
+        for k in range(3):
+            if weights[pw, k] == 0.0:
+                continue
+            for s in range(2):
+                sgn = 2 * s - 1
+                di = sgn * offsets[po, k, 0]
+                dj = sgn * offsets[po, k, 1]
+                qi = i + di
+                qj = j + dj
+                if qi < 0 or qi >= n0 or qj < 0 or qj >= n1 or not inside[qi * n1 + qj]:
+                    st = FAR | FALLBACK
+                elif (
+                    walls
+                    and max(abs(di), abs(dj)) > 1
+                    and _crosses_wall(i, j, di, dj, inside, n0, n1, sat)
+                ):
+                    st = FAR | FALLBACK
+                    blocked[p] |= 1 << (2 * k + s)
+        state[p] = st
+        if blocked[p]:
+            nblocked += 1
+    return nblocked
+
+
+@njit(cache=True)
+def _nearfb_row(i, n0, n1, state):
+    """NEARFB on row ``i``, gathered from the 8 neighbours (rows may run in parallel)."""
+    for j in range(n1):
+        p = i * n1 + j
+        if (state[p] & STATUS) == OUTSIDE:
+            continue
+        for t in range(8):
+            qi = i + _NB8[t, 0]
+            qj = j + _NB8[t, 1]
+            if 0 <= qi < n0 and 0 <= qj < n1 and state[qi * n1 + qj] & FALLBACK:
+                state[p] |= NEARFB
+                break
+
+
+@njit(cache=True, parallel=True)
 def init_state(n0, n1, inside, offsets, ostride, weights, wstride, state, blocked):
     """OUTSIDE/FAR per pixel, FALLBACK where a stencil leaves the domain, NEARFB around those.
 
@@ -175,57 +227,38 @@ def init_state(n0, n1, inside, offsets, ostride, weights, wstride, state, blocke
     the straight segment to that end crosses an outside pixel (a wall thinner
     than the offset): ``blocked[p]`` gets bit ``2k + s`` for offset ``k`` and
     sign ``2s - 1``, and the march never reads that neighbour. Returns the
-    number of pixels with a blocked offset.
+    number of pixels with a blocked offset. Rows run in parallel (two
+    threads); without outside pixels no segment crosses a wall, and the
+    summed-area table is not built.
     """
-    sat = np.zeros((n0 + 1) * (n1 + 1), dtype=np.int32)
+    walls = not inside.all()
     w = n1 + 1
-    for i in range(n0):
-        row = 0
-        for j in range(n1):
-            row += 0 if inside[i * n1 + j] else 1
-            sat[(i + 1) * w + j + 1] = sat[i * w + j + 1] + row
+    sat = np.zeros((n0 + 1) * w if walls else 1, dtype=np.int32)
+    if walls:
+        for i in range(n0):
+            row = 0
+            for j in range(n1):
+                row += 0 if inside[i * n1 + j] else 1
+                sat[(i + 1) * w + j + 1] = sat[i * w + j + 1] + row
     nblocked = 0
-    for i in range(n0):
-        for j in range(n1):
-            p = i * n1 + j
-            blocked[p] = 0
-            if not inside[p]:
-                state[p] = OUTSIDE
-                continue
-            st = FAR
-            po = p * ostride
-            pw = p * wstride
-            for k in range(3):
-                if weights[pw, k] == 0.0:
-                    continue
-                for s in range(2):
-                    sgn = 2 * s - 1
-                    di = sgn * offsets[po, k, 0]
-                    dj = sgn * offsets[po, k, 1]
-                    qi = i + di
-                    qj = j + dj
-                    if qi < 0 or qi >= n0 or qj < 0 or qj >= n1 or not inside[qi * n1 + qj]:
-                        st = FAR | FALLBACK
-                    elif max(abs(di), abs(dj)) > 1 and _crosses_wall(
-                        i, j, di, dj, inside, n0, n1, sat
-                    ):
-                        st = FAR | FALLBACK
-                        blocked[p] |= 1 << (2 * k + s)
-            state[p] = st
-            if blocked[p]:
-                nblocked += 1
-    for i in range(n0):
-        for j in range(n1):
-            p = i * n1 + j
-            if not (state[p] & FALLBACK):
-                continue
-            for t in range(8):
-                qi = i + _NB8[t, 0]
-                qj = j + _NB8[t, 1]
-                if 0 <= qi < n0 and 0 <= qj < n1:
-                    q = qi * n1 + qj
-                    if (state[q] & STATUS) != OUTSIDE:
-                        state[q] |= NEARFB
+    # prange indices are unsigned; a signed row keeps numba's index arithmetic integer.
+    for i in prange(n0):
+        nblocked += _state_row(
+            np.int64(i),
+            n0,
+            n1,
+            inside,
+            offsets,
+            ostride,
+            weights,
+            wstride,
+            state,
+            blocked,
+            walls,
+            sat,
+        )
+    for i in prange(n0):
+        _nearfb_row(np.int64(i), n0, n1, state)
     return nblocked
 
 
