@@ -127,6 +127,18 @@ def all_offsets_equal(offsets):
     return True
 
 
+@njit(cache=True)
+def longest_offset2(offsets):
+    """Largest squared length of an offset, in pixels² (no per-pixel temporary)."""
+    best = 0
+    for p in range(offsets.shape[0]):
+        for k in range(3):
+            v0 = np.int64(offsets[p, k, 0])
+            v1 = np.int64(offsets[p, k, 1])
+            best = max(best, v0 * v0 + v1 * v1)
+    return best
+
+
 # --------------------------------------------------------------------------- state, reverse
 @njit(cache=True, inline="always")
 def _closed_in(x0, x1, inside, n0, n1):

@@ -126,8 +126,8 @@ class Stencil:
     def reach(self) -> float:
         """Length in pixels of the longest stencil offset (computed once)."""
         if not hasattr(self, "_reach"):
-            o = self.offsets.astype(np.float64)
-            self._reach = float(np.sqrt((o * o).sum(axis=-1).max()))
+            # A kernel, not numpy: float copies of the offsets took 120 bytes per pixel.
+            self._reach = float(np.sqrt(SK.longest_offset2(self.offsets)))
         return self._reach
 
     @property
