@@ -7,7 +7,9 @@ Prints one table; every figure comes from this run:
 - the rotating field ``θ(i, j) = π j / (n - 1)``, κ = 10, same sizes, in ns per
   pixel with the stencil construction included;
 - 100 local insertions (``add_seed``) vs full recomputations at 1024²;
-- peak extra memory per pixel of a 2048² rotating-field run (fresh process);
+- peak extra memory per pixel of a 2048² rotating-field run (fresh process), for
+  the order-1 unfactorised run of the rotating rows and for the defaults
+  (order 2, factorised); the metric itself is the input and is not counted;
 - wall time of a second ``anigeo distance`` process on a 512² image (numba's
   cache makes the compiled kernels load instead of compile);
 - a second table: mean relative error on varying metrics with known distances
@@ -123,6 +125,7 @@ import sys, numpy as np
 import anigeo
 from anigeo import Metric, fast_marching
 n = int(sys.argv[1])
+order, factoring = eval(sys.argv[2]), eval(sys.argv[3])
 fast_marching(Metric.isotropic(np.ones((64, 64))), [3, 3])  # load the kernels
 fast_marching(Metric.from_eigen(np.zeros((64, 64)), 100.0, 1.0), [[3, 3], [40, 40]])
 theta = np.broadcast_to(np.pi * np.arange(n) / (n - 1), (n, n))
@@ -132,17 +135,31 @@ def status(key):
         return next(int(line.split()[1]) * 1024 for line in f if line.startswith(key))
 open("/proc/self/clear_refs", "w").write("5")  # reset the peak RSS to the current RSS
 base = status("VmRSS:")
-p = fast_marching(m, [n / 2, n / 2])
+p = fast_marching(m, [n / 2, n / 2], order=order, factoring=factoring)
 print((status("VmHWM:") - base) / (n * n))
 """
 
 
 def memory_row(n):
-    out = subprocess.run(
-        [sys.executable, "-c", MEM_SCRIPT, str(n)], capture_output=True, text=True, check=True
-    )
-    per_px = float(out.stdout.strip().splitlines()[-1])
-    return [(f"peak extra memory {n}²", f"{per_px:.0f} B/px", "(outputs included)", "")]
+    """Peak RSS growth per pixel of one ``fast_marching`` call in a fresh process.
+
+    Counted: everything the call allocates, i.e. the stencil (built inside, the
+    cache being empty), the propagation's arrays and its outputs (distance,
+    labels). Not counted: the metric's three float64 components, which exist
+    before the call (the input).
+    """
+    rows = []
+    for order, factoring, what in (("1", "0", "order 1, factoring 0"), ("None", "None", "default")):
+        out = subprocess.run(
+            [sys.executable, "-c", MEM_SCRIPT, str(n), order, factoring],
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+        per_px = float(out.stdout.strip().splitlines()[-1])
+        target = "(target ≤ 64; outputs included)" if order == "1" else "(outputs included)"
+        rows.append((f"peak extra memory {n}², {what}", f"{per_px:.0f} B/px", target, ""))
+    return rows
 
 
 def cli_row():
