@@ -2,7 +2,10 @@
 
 ``propagation`` holds the Riemannian fast marching (:func:`fast_marching`,
 :class:`Propagation` with its local updates) over the numba kernels of
-``_kernels``; ``geodesics`` the backtracking of paths (paper eq. 5).
+``_kernels`` (the general march, which local updates run) and
+``_full_kernels`` (the march of a full propagation, which adds each Selling
+term once, as its neighbour is accepted); ``geodesics`` the backtracking of
+paths (paper eq. 5).
 See docs/design.md, "Fast marching" and "Geodesics".
 """
 

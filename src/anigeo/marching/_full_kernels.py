@@ -42,6 +42,7 @@ from ._scheme import (
     ACCEPTED,
     DONE,
     FALLBACK,
+    HEAP_FULL,
     NEARFB,
     OUTSIDE,
     SEEDPIX,
@@ -179,6 +180,96 @@ def march_full(
             )
 
     npop = 0
+    while True:
+        code, hsize, npop = _march_loop(
+            n0,
+            n1,
+            dist,
+            vdist,
+            labels,
+            state,
+            slot,
+            offsets,
+            ostride,
+            weights,
+            wstride,
+            rptr,
+            rent,
+            shared,
+            blocked,
+            bstride,
+            stop_value,
+            seed_pos,
+            seed_h,
+            spacing,
+            seed_r2,
+            factor_on,
+            multi,
+            rec,
+            hk,
+            hv,
+            spos,
+            spix,
+            sacc,
+            sflag,
+            slab,
+            hsize,
+            npop,
+        )
+        if code != HEAP_FULL:
+            break
+        cap = 2 * hk.shape[0]
+        hk, hv, spos = _grown(hk, cap), _grown(hv, cap), _grown(spos, cap)
+        spix = _grown(spix, cap)
+        sacc, sflag, slab = _grown(sacc, cap), _grown(sflag, cap), _grown(slab, cap)
+    for p in range(n):
+        if slot[p] != FREE:
+            slot[p] = FREE
+    return (STOPPED if hsize > 0 else DONE), npop
+
+
+@njit(cache=True, error_model="numpy")
+def _march_loop(
+    n0,
+    n1,
+    dist,
+    vdist,
+    labels,
+    state,
+    slot,
+    offsets,
+    ostride,
+    weights,
+    wstride,
+    rptr,
+    rent,
+    shared,
+    blocked,
+    bstride,
+    stop_value,
+    seed_pos,
+    seed_h,
+    spacing,
+    seed_r2,
+    factor_on,
+    multi,
+    rec,
+    hk,
+    hv,
+    spos,
+    spix,
+    sacc,
+    sflag,
+    slab,
+    hsize,
+    npop,
+):
+    """The pops of :func:`march_full` until the front is empty, stopped, or the pool full.
+
+    A function of its own so that no array is reassigned inside the loop (numba
+    would count references on every iteration); returns ``(code, hsize, npop)``
+    with code DONE, STOPPED or HEAP_FULL (nothing touched: grow and call again).
+    """
     while hsize > 0:
         u = hk[0]
         sx = hv[0]
@@ -187,7 +278,7 @@ def march_full(
             for t in range(hsize):
                 if not (sflag[t] & GENERAL):
                     _sync(t, hk[spos[t]], dist, vdist, labels, state, spix, slab, multi)
-            break
+            return STOPPED, hsize, npop
         if shared:
             base = 0
             nrev = rent.shape[0]
@@ -197,10 +288,7 @@ def march_full(
         sxs = state[x]
         nfb = 8 if sxs & NEARFB else 0
         if hsize + nrev + nfb > hk.shape[0]:
-            cap = 2 * hk.shape[0]
-            hk, hv, spos = _grown(hk, cap), _grown(hv, cap), _grown(spos, cap)
-            spix = _grown(spix, cap)
-            sacc, sflag, slab = _grown(sacc, cap), _grown(sflag, cap), _grown(slab, cap)
+            return HEAP_FULL, hsize, npop
         fx = sflag[sx]
         lx = slab[sx]
         if fx & GENERAL:
@@ -360,7 +448,4 @@ def march_full(
                 sacc[s, 1] = b
                 sacc[s, 2] = c
                 sacc[s, 3] = val
-    for p in range(n):
-        if slot[p] != FREE:
-            slot[p] = FREE
-    return (STOPPED if hsize > 0 else DONE), npop
+    return DONE, hsize, npop

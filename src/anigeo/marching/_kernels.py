@@ -3,7 +3,9 @@
 Nothing here checks its input: :func:`anigeo.fast_marching` does. Pixels are
 addressed by their linear index ``p = i * n1 + j``.
 
-The per-pixel state bits are those of :mod:`._scheme`.
+The per-pixel state bits are those of :mod:`._scheme`. :func:`march` is the
+general march, which local updates run; a full propagation runs
+:func:`._full_kernels.march_full`, which shares :func:`selling_update` with it.
 
 Stencils (built by :mod:`._stencil_kernels`) are stored per pixel, or once for
 the whole grid when every pixel has the same offsets (isotropic and constant
