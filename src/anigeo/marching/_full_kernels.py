@@ -36,7 +36,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ._kernels import selling_update_call
+from ._kernels import selling_update
 from ._scheme import (
     _NB8,
     ACCEPTED,
@@ -354,7 +354,7 @@ def _march_loop(
                     # From here on the arrays hold this pixel's value.
                     _sync(s, old, dist, vdist, labels, state, spix, slab, multi)
                     sflag[s] |= GENERAL
-                cand, vcand, lab = selling_update_call(
+                cand, vcand, lab = selling_update(
                     yi,
                     yj,
                     n0,

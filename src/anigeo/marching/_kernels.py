@@ -5,7 +5,8 @@ addressed by their linear index ``p = i * n1 + j``.
 
 The per-pixel state bits are those of :mod:`._scheme`. :func:`march` is the
 general march, which local updates run; a full propagation runs
-:func:`._full_kernels.march_full`, which shares :func:`selling_update` with it.
+:func:`._full_kernels.march_full`, which calls :func:`selling_update` (the
+update ``march`` inlines) on its general pixels.
 
 Stencils (built by :mod:`._stencil_kernels`) are stored per pixel, or once for
 the whole grid when every pixel has the same offsets (isotropic and constant
@@ -104,7 +105,7 @@ def _solve_per_label(
     return best_val, best_lab
 
 
-@njit(cache=True, inline="always", error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def selling_update(
     yi,
     yj,
@@ -132,6 +133,12 @@ def selling_update(
     a FALLBACK pixel), ``V`` the per-label distance and ``label`` the seed whose
     front arrives first (docs/design.md, "Per-label fronts"); ``U = inf`` and
     label -1 when nothing is upwind.
+
+    This is the update :func:`march` runs, inlined there by hand: with numba's
+    ``inline="always"`` (or a call) ``march`` took 1.45x (1.7x) the time on
+    local updates, measured on 100 insertions at 1024². The full march calls
+    it on its few general pixels; tests/test_full_march.py checks that both
+    marches agree, FALLBACK pixels, walls and meeting labels included.
     """
     y = yi * n1 + yj
     sy = state[y]
@@ -273,56 +280,6 @@ def selling_update(
     return cand, vcand, lab
 
 
-@njit(cache=True, error_model="numpy")
-def selling_update_call(
-    yi,
-    yj,
-    n0,
-    n1,
-    dist,
-    vdist,
-    labels,
-    state,
-    offsets,
-    ostride,
-    weights,
-    wstride,
-    blocked,
-    bstride,
-    factor_on,
-    seed_pos,
-    seed_h,
-    spacing,
-    seed_r2,
-):
-    """:func:`selling_update` as a real call, for the full march where it runs on few pixels.
-
-    One more compiled body instead of a second inlined copy: numba compiles
-    large kernels slowly.
-    """
-    return selling_update(
-        yi,
-        yj,
-        n0,
-        n1,
-        dist,
-        vdist,
-        labels,
-        state,
-        offsets,
-        ostride,
-        weights,
-        wstride,
-        blocked,
-        bstride,
-        factor_on,
-        seed_pos,
-        seed_h,
-        spacing,
-        seed_r2,
-    )
-
-
 # --------------------------------------------------------------------------- march
 @njit(cache=True, error_model="numpy")
 def march(
@@ -459,27 +416,145 @@ def march(
             # accepted in an earlier run (not LOGGED yet) may still decrease.
             if (sy & STATUS) == ACCEPTED and (not log_on or (sy & LOGGED)):
                 continue
-            cand, vcand, lab = selling_update(
-                yi,
-                yj,
-                n0,
-                n1,
-                dist,
-                vdist,
-                labels,
-                state,
-                offsets,
-                ostride,
-                weights,
-                wstride,
-                blocked,
-                bstride,
-                factor_on,
-                seed_pos,
-                seed_h,
-                spacing,
-                seed_r2,
-            )
+            # --- Selling update of y from its accepted neighbours (inlined: a call
+            # passing arrays costs reference counting on every pixel).
+            m0 = np.inf
+            m1 = np.inf
+            m2 = np.inf
+            w0 = 0.0
+            w1 = 0.0
+            w2 = 0.0
+            q0 = -1
+            q1 = -1
+            q2 = -1
+            yo = y * ostride
+            yw = y * wstride
+            # Without the FALLBACK bit the whole stencil lies in the grid and the
+            # domain, and no offset crosses a wall.
+            inner = not (sy & FALLBACK)
+            blk = 0 if inner else blocked[y * bstride]
+            vdiff = 0
+            for k in range(3):
+                w = weights[yw, k]
+                if w == 0.0:
+                    continue
+                best = np.inf
+                bq = -1
+                for s in range(2):
+                    sgn = 2 * s - 1
+                    qi = yi + sgn * offsets[yo, k, 0]
+                    qj = yj + sgn * offsets[yo, k, 1]
+                    if not inner and (
+                        qi < 0 or qi >= n0 or qj < 0 or qj >= n1 or (blk >> (2 * k + s)) & 1
+                    ):
+                        continue
+                    q = qi * n1 + qj
+                    sq = state[q]
+                    if (sq & STATUS) != ACCEPTED:
+                        continue
+                    vdiff |= sq & VDIFF
+                    uq = dist[q]
+                    if factor_on:
+                        lq = labels[q]
+                        si = seed_pos[lq, 0]
+                        sj = seed_pos[lq, 1]
+                        if (yi - si) ** 2 + (yj - sj) ** 2 <= seed_r2[lq]:
+                            uq += _factor_corr(
+                                yi,
+                                yj,
+                                qi,
+                                qj,
+                                si,
+                                sj,
+                                seed_h[lq, 0],
+                                seed_h[lq, 1],
+                                seed_h[lq, 2],
+                                spacing,
+                            )
+                    if uq < best:
+                        best = uq
+                        bq = q
+                if bq < 0:
+                    continue
+                if best < m0:
+                    m2, w2, q2 = m1, w1, q1
+                    m1, w1, q1 = m0, w0, q0
+                    m0, w0, q0 = best, w, bq
+                elif best < m1:
+                    m2, w2, q2 = m1, w1, q1
+                    m1, w1, q1 = best, w, bq
+                else:
+                    m2, w2, q2 = best, w, bq
+            cand = np.inf
+            vcand = np.inf
+            lab = -1
+            if q0 >= 0:
+                cand = _root(m0, w0, m1, w1, m2, w2)
+                lab = labels[q0]
+                vcand = cand
+                a1 = q1 >= 0 and m1 < cand
+                a2 = q2 >= 0 and m2 < cand
+                if (a1 and labels[q1] != lab) or (a2 and labels[q2] != lab):
+                    # Fronts of several seeds meet here. The value U stays the
+                    # monotone mixed update, but the label comes from solving each
+                    # seed's front alone with the per-label distances V of its own
+                    # neighbours: V = min_l V_l picks the first front to arrive.
+                    # Labelling by the dominant term of the mixed update lets a
+                    # label cross a Voronoi edge and drift along characteristics
+                    # that run nearly parallel to it.
+                    vcand, lab = _solve_per_label(
+                        yi,
+                        yj,
+                        n0,
+                        n1,
+                        vdist,
+                        labels,
+                        state,
+                        offsets,
+                        yo,
+                        weights,
+                        yw,
+                        blk,
+                        labels[q0],
+                        labels[q1] if q1 >= 0 else -1,
+                        labels[q2] if q2 >= 0 else -1,
+                    )
+                elif not factor_on and vdiff:
+                    # Downstream of a Voronoi edge V and U part: one front, so the
+                    # same neighbours with their V values (sorted again).
+                    v0 = vdist[q0]
+                    v1 = vdist[q1] if q1 >= 0 else np.inf
+                    v2 = vdist[q2] if q2 >= 0 else np.inf
+                    u0, u1, u2 = w0, w1, w2
+                    if v1 < v0:
+                        v0, v1, u0, u1 = v1, v0, u1, u0
+                    if v2 < v1:
+                        v1, v2, u1, u2 = v2, v1, u2, u1
+                        if v1 < v0:
+                            v0, v1, u0, u1 = v1, v0, u1, u0
+                    vcand = _root(v0, u0, v1, u1, v2, u2)
+                if vcand < cand:
+                    vcand = cand
+            if state[y] & FALLBACK:
+                # Short 8-neighbour edges where the long stencil leaves the domain:
+                # U(q) + |y - q|_H(y) bounds the distance from above, so the minimum
+                # keeps the scheme monotone and reaches every connected pixel.
+                d00, d01, d11, det = edge_tensor(offsets, yo, weights, yw)
+                for tt in range(8):
+                    ei = _NB8[tt, 0]
+                    ej = _NB8[tt, 1]
+                    qi = yi + ei
+                    qj = yj + ej
+                    if qi < 0 or qi >= n0 or qj < 0 or qj >= n1:
+                        continue
+                    q = qi * n1 + qj
+                    if (state[q] & STATUS) != ACCEPTED:
+                        continue
+                    c8 = dist[q] + edge_length(d00, d01, d11, det, ei, ej)
+                    if c8 < cand:
+                        cand = c8
+                        vcand = c8
+                        lab = labels[q]
             old = dist[y]
             # The relative margin keeps round-off from re-opening unchanged pixels.
             # A pixel also changes when only its per-label distance drops: a new
