@@ -122,6 +122,21 @@ class Stencil:
             self.bstride,
         )
 
+    def march_args(self) -> tuple:
+        """``(offsets, ostride, weights, wstride, rptr, rent, shared, blocked, bstride)``,
+        as both march kernels take them."""
+        return (
+            self.offsets,
+            self.ostride,
+            self.weights,
+            self.wstride,
+            self.rptr,
+            self.rent,
+            self.shared,
+            self.blocked,
+            self.bstride,
+        )
+
     @property
     def reach(self) -> float:
         """Length in pixels of the longest stencil offset (computed once)."""
