@@ -302,9 +302,10 @@ class Propagation:
     def _seed_start(self, pts: np.ndarray, first_label: int):
         m = self.metric
         inside = self._inside_flat()
-        pix, val, lab, hs, balls = [], [], [], [], []
+        # Once for all seeds: a component that is a strided view ravels into a copy.
+        h00, h01, h11 = (np.ascontiguousarray(c).ravel() for c in (m.h00, m.h01, m.h11))
+        pix, val, lab, balls = [], [], [], []
         for k, (si, sj) in enumerate(pts):
-            H = m.at((si, sj))
             p, v, rb = K.seed_pixels(
                 float(si),
                 float(sj),
@@ -312,23 +313,27 @@ class Propagation:
                 SEED_METRIC_TOL,
                 *self.shape,
                 inside,
-                m.h00.ravel(),
-                m.h01.ravel(),
-                m.h11.ravel(),
+                h00,
+                h01,
+                h11,
                 self.spacing,
             )
             pix.append(p)
             val.append(v)
             lab.append(np.full(p.shape[0], first_label + k, dtype=np.int32))
-            hs.append((H[0, 0], H[0, 1], H[1, 1]))
             balls.append(rb)
         pix = np.concatenate(pix)
         val = np.concatenate(val)
         lab = np.concatenate(lab)
         # Several seeds may claim a pixel: the smallest exact value wins, ties to the
-        # lower label, whatever the order of insertion.
-        order = np.lexsort((lab, val))
-        hs = np.array(hs, dtype=np.float64)
+        # lower label, whatever the order of insertion. The labels ascend in this
+        # order already, so a stable sort on the values is lexsort((lab, val)).
+        order = np.argsort(val, kind="stable")
+        # The tensor at each seed's nearest pixel, as Metric.at reads it.
+        pts = np.asarray(pts, dtype=np.float64).reshape(-1, 2)
+        ii = np.clip(np.rint(pts[:, 0]), 0, self.shape[0] - 1).astype(np.int64)
+        jj = np.clip(np.rint(pts[:, 1]), 0, self.shape[1] - 1).astype(np.int64)
+        hs = np.stack([m.h00[ii, jj], m.h01[ii, jj], m.h11[ii, jj]], axis=1).astype(np.float64)
         return pix[order], val[order], lab[order], hs, np.array(balls, dtype=np.float64)
 
     def _inside_flat(self) -> np.ndarray:
