@@ -394,6 +394,32 @@ def test_sigterm_during_a_real_mesh_run(tmp_path):
     assert sorted(p.name for p in outdir.iterdir()) == []
 
 
+def test_a_signal_wrapped_by_a_compiled_call_exits_as_the_signal(monkeypatch, capsys):
+    """SIGTERM handled while numba's dispatcher runs surfaces as SystemError "from"
+    the handler's Terminated (seen once in CI): exit 143 with its one line, not
+    "internal error" and 1; SIGINT the same way exits 130."""
+    import anigeo.cli as cli_pkg
+    from anigeo.io import Terminated
+
+    def wrapped(cause):
+        def run(*args, **kwargs):
+            try:
+                raise cause
+            except BaseException as exc:
+                raise SystemError("returned a result with an exception set") from exc
+
+        return run
+
+    monkeypatch.setattr(cli_pkg.cli, "main", wrapped(Terminated(signal.SIGTERM)))
+    assert cli_pkg.main(["distance"]) == 128 + signal.SIGTERM
+    assert capsys.readouterr().err.strip() == "anigeo: terminated by signal 15"
+    monkeypatch.setattr(cli_pkg.cli, "main", wrapped(KeyboardInterrupt()))
+    assert cli_pkg.main(["distance"]) == 130
+    monkeypatch.setattr(cli_pkg.cli, "main", wrapped(RuntimeError("a bug")))
+    assert cli_pkg.main(["distance"]) == 1
+    assert "internal error (SystemError)" in capsys.readouterr().err
+
+
 # -- points files ------------------------------------------------------------------------
 
 

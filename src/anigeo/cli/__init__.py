@@ -69,6 +69,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"anigeo: error: {_one_line(exc)}", file=sys.stderr)
         return 2
     except Exception as exc:  # noqa: BLE001 - a bug, but still one line, not a traceback
+        sig = _signal_cause(exc)
+        if sig is not None:  # the signal landed inside a compiled call, which wrapped it
+            return sig
         if os.environ.get("ANIGEO_TRACEBACK"):
             raise
         print(
@@ -78,6 +81,26 @@ def main(argv: list[str] | None = None) -> int:
         )
         return 1
     return status if isinstance(status, int) else 0
+
+
+def _signal_cause(exc: BaseException) -> int | None:
+    """The exit status of a SIGINT or SIGTERM found in ``exc``'s chain of causes, else None.
+
+    A signal handled while numba's dispatcher runs leaves the handler's
+    exception pending, and CPython raises ``SystemError`` ("returned a result
+    with an exception set") from it: the signal, not a bug.
+    """
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        seen.add(id(exc))
+        if isinstance(exc, Terminated):
+            print(f"anigeo: {exc}", file=sys.stderr)
+            return 128 + exc.signum
+        if isinstance(exc, KeyboardInterrupt):
+            print("anigeo: aborted", file=sys.stderr)
+            return 130
+        exc = exc.__cause__ or exc.__context__
+    return None
 
 
 def _one_line(exc: BaseException) -> str:
