@@ -63,8 +63,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"anigeo: error: {exc.format_message()}", file=sys.stderr)
         return 2
     except Terminated as exc:  # SIGTERM while an output set was open: it was cleaned up
-        print(f"anigeo: {exc}", file=sys.stderr)
-        return 128 + exc.signum
+        return _signal_cause(exc)
     except (ValueError, TypeError, UsageFailure, OSError) as exc:
         print(f"anigeo: error: {_one_line(exc)}", file=sys.stderr)
         return 2

@@ -204,10 +204,7 @@ def mesh(
         k = grid_factor(metric, domain.mask, opts.target, domain.spacing)
         if k > 1:
             rdom, rmetric = coarse_problem(domain, metric, k)
-            tol = opts.boundary_tol
-            if tol is not None and tol != "auto":
-                tol = tol / k
-            ropts = replace(opts, boundary_tol=tol, grid_pixel=1.0 / k)
+            ropts = replace(opts, grid_pixel=1.0 / k)
     ref = _Mesher(rdom, rmetric, ropts).run()
     h, rh = domain.spacing, rdom.spacing
     sampler = _metric_sampler(metric, h)

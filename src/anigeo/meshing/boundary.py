@@ -344,7 +344,9 @@ class _Boundary:
         return [np.asarray(cv.seeds, dtype=np.int64) for cv in self.curves]
 
     def chord_tol(self, ci: int, tol, size):
-        """The chord bound of curve ``ci``: ``tol`` pixels, or one per fit sample for ``"auto"``.
+        """The chord bound of curve ``ci``: ``tol`` input pixels, or one per sample for ``"auto"``.
+
+        Returned in pixels of this grid (input pixels times ``pixel``).
 
         ``"auto"`` with a target edge length ``size`` (metric units):
         :data:`CHORD_ACROSS` of the element size across the curve at each
@@ -352,7 +354,7 @@ class _Boundary:
         :data:`CHORD_FLOOR`; without ``size``, one pixel.
         """
         if tol != "auto":
-            return tol
+            return tol * self.pixel  # pixels of the input grid
         if size is None:
             return self.pixel
         cv = self.curves[ci]
