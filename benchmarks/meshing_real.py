@@ -239,6 +239,9 @@ def main(argv=None):
     ap.add_argument("--size", type=float, default=8.0, help="uniform edge length, px")
     ap.add_argument("--max-points", type=int, default=20000)
     ap.add_argument("--no-gmsh", action="store_true")
+    ap.add_argument(
+        "--no-fit", action="store_true", help="mesh(fit_pixels=False): points on the contour"
+    )
     args = ap.parse_args(argv)
     warm = np.zeros((30, 30), bool)
     warm[5:25, 5:25] = True
@@ -255,7 +258,13 @@ def main(argv=None):
             t0 = time.perf_counter()
             with warnings.catch_warnings(record=True) as caught:
                 warnings.simplefilter("always")
-                m = mesh(metric, dom, size="unit", max_points=args.max_points)
+                m = mesh(
+                    metric,
+                    dom,
+                    size="unit",
+                    max_points=args.max_points,
+                    fit_pixels=not args.no_fit,
+                )
             secs = time.perf_counter() - t0
             r = measure(m.points, m.triangles, metric, mask, ideal)
             r.update(

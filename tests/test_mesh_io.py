@@ -57,9 +57,14 @@ def test_tags_follow_the_domain(case):
     edges, curves = m.boundary_edges, m.boundary_edge_curves
     assert curves.shape == (len(edges),) and curves.dtype == np.int64
     assert np.unique(curves).tolist() == list(range(len(d.curves)))
-    for k, c in enumerate(d.curves):  # both ends of each edge on its curve
+    # Both ends of each edge on its curve: on a mask's contour, within the
+    # half-pixel band the boundary fit may move them in (pixelfit.FIT_BAND).
+    from anigeo.meshing.pixelfit import FIT_BAND
+
+    tol = FIT_BAND + 1e-9 if d.kind == "mask" else 1e-6
+    for k, c in enumerate(d.curves):
         ends = m.points[edges[curves == k].ravel()] / d.spacing
-        assert _distance_to_ring(ends, c.points).max() < 1e-6
+        assert _distance_to_ring(ends, c.points).max() < tol
     comp = m.triangle_components
     assert comp.shape == (m.n_triangles,) and comp.dtype == np.int64
     assert np.unique(comp).tolist() == list(range(d.n_components))

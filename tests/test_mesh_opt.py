@@ -369,8 +369,9 @@ def test_boundary_points_slide_along_a_mask_contour(monkeypatch):
     disk = (ii - 80.0) ** 2 + (jj - 80.0) ** 2 <= 70.0**2
     dom = Domain.from_mask(disk)
     metric = Metric.constant(np.eye(2) / 8.0**2, (n, n))  # 8 px elements
-    raw = mesh(metric, dom, size="unit", smooth=0)
-    m = mesh(metric, dom, size="unit")
+    # fit_pixels=False: the slides alone, which keep every point on the contour
+    raw = mesh(metric, dom, size="unit", smooth=0, fit_pixels=False)
+    m = mesh(metric, dom, size="unit", fit_pixels=False)
     m.check()
     # the same boundary: as many points on it, each on the contour polyline
     assert len(m.boundary_loops) == 1
@@ -404,7 +405,7 @@ def test_boundary_points_slide_along_a_mask_contour(monkeypatch):
     assert q.q_min >= q_raw.q_min
     run = api.optimise
     monkeypatch.setattr(api, "optimise", lambda *a: run(*a[:8]))
-    held = mesh(metric, dom, size="unit")
+    held = mesh(metric, dom, size="unit", fit_pixels=False)
     monkeypatch.undo()
     assert np.allclose(held.points[held.boundary_loops[0]], raw.points[raw.boundary_loops[0]])
     # measured: 36.9 degrees held, 39.3 sliding (the smallest Q 0.864 and 0.860)

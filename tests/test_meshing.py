@@ -152,7 +152,13 @@ def test_write_keeps_orientation(tmp_path):
 
     mask = np.zeros((30, 40), bool)
     mask[3:27, 3:37] = True
-    m = mesh(Metric.constant(np.eye(2) / 25, mask.shape), Domain.from_mask(mask), size="unit")
+    # fit_pixels=False: boundary points on the traced contour, whose top row is at i = 2.5.
+    m = mesh(
+        Metric.constant(np.eye(2) / 25, mask.shape),
+        Domain.from_mask(mask),
+        size="unit",
+        fit_pixels=False,
+    )
     for ext in (".vtk", ".vtu", ".msh", ".obj"):
         p = m.write(tmp_path / f"m{ext}")
         back = meshio.read(p)

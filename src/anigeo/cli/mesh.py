@@ -83,6 +83,14 @@ from .core import echo_result, overwrite_option, show_progress
     "element size across the curve, at least 1 px), or pixels (0: off).",
 )
 @click.option(
+    "--fit-pixels/--no-fit-pixels",
+    "fit_pixels",
+    default=True,
+    show_default=True,
+    help="Mask domains: move boundary points across their contour, by at most 0.3 px, "
+    "so that the chords cut off as much of the mask as they add.",
+)
+@click.option(
     "--out", "out", required=True, type=click.Path(), help="Mesh file (.vtk .vtu .msh .obj ...)."
 )
 @click.option(

@@ -23,6 +23,7 @@ from .coarse import coarse_problem, grid_factor
 from .domain import Domain
 from .optimise import optimise
 from .options import TIME_LIMIT, MeshOptions
+from .pixelfit import fit_to_pixels
 from .quality import _metric_sampler, straight_rho
 from .refine import _Mesher, metric_start
 from .result import Mesh
@@ -66,6 +67,7 @@ def mesh(
     curved_edges: bool = False,
     smooth: int | None = None,
     boundary_tol: float | str | None = "auto",
+    fit_pixels: bool = True,
 ) -> Mesh:
     """Anisotropic triangle mesh of a planar domain by geodesic Delaunay refinement.
 
@@ -133,6 +135,15 @@ def mesh(
         a finer raster gets the same mesh up to scale; one pixel without a
         size target. None: no such test (boundary seeds only from corners,
         ``size`` and encroachment).
+    fit_pixels : bool
+        On a mask domain (:meth:`Domain.from_mask`), move each boundary point
+        across its contour, by at most ``FIT_BAND`` (0.3 px), so that its two
+        chords cut off as much of the mask as they add: the contour is known
+        only to half a pixel, and chords inscribed in it lose area on every
+        convex wall (IoU and area of the rasterised mesh against the mask;
+        docs/design.md, Meshing, "Boundary fit"). The points then lie within
+        0.3 px of the contour rather than on it, inside the band between
+        inside and outside pixel centres. No effect on polygon domains.
 
     Returns
     -------
@@ -175,6 +186,8 @@ def mesh(
         )
         metric, domain = domain, metric
     instance(metric, Metric, "metric")
+    if not isinstance(fit_pixels, (bool, np.bool_)):
+        raise TypeError(f"fit_pixels must be True or False, got {fit_pixels!r}")
     domain = _as_domain(domain, spacing)
     if metric.shape != domain.shape:
         raise ValueError(f"metric has shape {metric.shape}, the domain {domain.shape}")
@@ -224,6 +237,19 @@ def mesh(
             domain.curves,
             opts.boundary_tol,
         )
+    fitted = None
+    if fit_pixels and domain.kind == "mask":
+        Q, fitted = fit_to_pixels(
+            P / h,
+            T,
+            loops,
+            domain.curves,
+            ref.corners * rh / h,
+            _metric_sampler(metric, 1.0),
+            domain.shape,
+        )
+        P = Q * h
+    if opts.smooth:
         if opts.rho is not None and opts.target is not None:
             # The refiner counted the slivers of its own output; count the optimised mesh's.
             bad = straight_rho(P, T, sampler) > opts.rho * (1 + 1e-9)
@@ -240,6 +266,7 @@ def mesh(
         size_unresolved=unresolved,
         smooth_flips=flips,
         smooth_moves=moves,
+        boundary_fitted=fitted,
         n_points=int(len(P)),
         n_triangles=int(len(T)),
         seconds=time.perf_counter() - t0,

@@ -231,6 +231,10 @@ class MeshStats(DictAccess):
         Whether the repair's Lawson flips hit their cap.
     smooth_flips, smooth_moves : int or None
         The optimiser's edge flips and accepted point moves.
+    boundary_fitted : int or None
+        On a mask domain with ``fit_pixels``: boundary points moved across
+        their contour (at most ``FIT_BAND`` px) to balance the area their
+        chords cut off and add (:mod:`.pixelfit`).
     n_points, n_triangles : int
     seconds : float
         Wall-clock time of the whole ``mesh()`` call.
@@ -271,6 +275,7 @@ class MeshStats(DictAccess):
     flip_cap_reached: bool | None = None
     smooth_flips: int | None = None
     smooth_moves: int | None = None
+    boundary_fitted: int | None = None
     n_points: int = 0
     n_triangles: int = 0
     seconds: float = 0.0

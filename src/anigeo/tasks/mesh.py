@@ -213,6 +213,7 @@ def run_mesh(
     time_limit: float = 600.0,
     smooth: int | None = None,
     boundary_tol="auto",
+    fit_pixels: bool = True,
     msh_version: str = "2.2",
     overwrite: bool = False,
     progress: bool = False,
@@ -240,6 +241,9 @@ def run_mesh(
         Largest distance of a boundary chord from its curve: ``"auto"`` (a
         share of the element size across the curve, as :func:`anigeo.mesh`),
         or pixels (0: off).
+    fit_pixels : bool
+        As for :func:`anigeo.mesh`: on a mask, boundary points fitted to the
+        pixels within the half-pixel band.
     msh_version : {"2.2", "4.1"}
         gmsh file version of a ``.msh`` mesh.
     overwrite, progress
@@ -303,6 +307,7 @@ def run_mesh(
             progress=progress,
             smooth=smooth,
             boundary_tol=parse_boundary_tol(boundary_tol),
+            fit_pixels=fit_pixels,
         )
         if "mesh" in paths:
             m.write(outs.path(paths["mesh"]), msh_version=msh_version)
