@@ -53,11 +53,16 @@ def _offsets(curve, s0, s1, a, b) -> float:
     """
     L = curve.length
     cum = curve.vertex_params
+    m = len(cum)
+    s0 %= L
     span = (s1 - s0) % L
-    inner = (cum - s0) % L
-    keep = (inner > 0) & (inner < span)
-    order = np.argsort(inner[keep], kind="stable")
-    pts = np.vstack([a, curve.points[keep][order], b])
+    # The vertices strictly inside the arc, in order (it may wrap past s = 0).
+    i0 = int(np.searchsorted(cum, s0, side="right"))
+    i1 = int(np.searchsorted(cum, s0 + span, side="left"))
+    idx = np.arange(i0, i1)
+    if s0 + span > L:
+        idx = np.concatenate([idx[idx < m], np.arange(0, np.searchsorted(cum, s0 + span - L))])
+    pts = np.vstack([a, curve.points[idx % m], b])
     u = b - a
     c = float(np.hypot(*u))
     if c <= 1e-12:
