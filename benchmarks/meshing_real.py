@@ -15,6 +15,10 @@ contours (one closed spline through each contour's vertices), with a uniform
 size of ``--size`` px (Frontal-Delaunay, the default 2-D algorithm), for the
 uniform metric only: gmsh takes a metric on a pixel grid only as a background
 view, which this script does not build (its anisotropic mode is not compared).
+Where gmsh leaves a surface without elements (it cannot recover a boundary
+edge where two splines pass within a pixel: the coins' large component, with
+Frontal-Delaunay, MeshAdapt and Delaunay alike) its row says so and is kept
+out of the angle comparison.
 
 Measured per mesh, in the mesh's own metric (:func:`anigeo.mesh_quality`):
 triangles against the ideal count ``∫ sqrt(det H) dA / (√3/4)`` over the
@@ -172,7 +176,16 @@ def min_angle_off_corners(P, T, metric: Metric, limit: float = 20.0):
 
 # ------------------------------------------------------------------ gmsh
 def run_gmsh(dom: Domain, size: float):
-    """gmsh on the traced polylines of ``dom`` with a uniform size (pixels)."""
+    """gmsh on the traced polylines of ``dom`` with a uniform size (pixels).
+
+    Returns ``(points, triangles, seconds, empty)``. gmsh's default 2-D
+    algorithm (Frontal-Delaunay) can fail to recover a boundary edge where two
+    splines pass within a pixel (the coins that touch) and then leaves that
+    surface without elements, with only a warning; such surfaces are meshed
+    again with MeshAdapt (algorithm 1), then Delaunay (5), and ``empty`` counts the surfaces
+    that still have no triangle (the row is then marked and kept out of the
+    angle comparison).
+    """
     import gmsh
 
     gmsh.initialize()
@@ -192,13 +205,25 @@ def run_gmsh(dom: Domain, size: float):
             tags = [geo.addPoint(float(q[1]), float(-q[0]), 0.0, size) for q in pts]
             spline = geo.addSpline(tags + tags[:1])
             loops_by_comp.setdefault(int(comp), []).append(geo.addCurveLoop([spline]))
-        for loops in loops_by_comp.values():
-            geo.addPlaneSurface(loops)
+        surfaces = [geo.addPlaneSurface(loops) for loops in loops_by_comp.values()]
         geo.synchronize()
         gmsh.option.setNumber("Mesh.MeshSizeMin", size)
         gmsh.option.setNumber("Mesh.MeshSizeMax", size)
         gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
         gmsh.model.mesh.generate(2)
+
+        def empty_surfaces():
+            return [s for s in surfaces if not len(gmsh.model.mesh.getElements(2, s)[1])]
+
+        for algorithm in (1, 5):  # MeshAdapt, then Delaunay
+            failed = empty_surfaces()
+            if not failed:
+                break
+            for s in failed:
+                gmsh.model.mesh.setAlgorithm(2, s, algorithm)
+            gmsh.model.mesh.clear()
+            gmsh.model.mesh.generate(2)
+        empty = len(empty_surfaces())
         secs = time.perf_counter() - t0
         tags, coords, _ = gmsh.model.mesh.getNodes()
         xyz = coords.reshape(-1, 3)
@@ -213,7 +238,7 @@ def run_gmsh(dom: Domain, size: float):
     used = np.unique(T)
     remap = -np.ones(len(P), dtype=np.int64)
     remap[used] = np.arange(len(used))
-    return P[used], remap[T], secs
+    return P[used], remap[T], secs, empty
 
 
 # ------------------------------------------------------------------ report
@@ -281,7 +306,7 @@ def main(argv=None):
             print(_line(r), flush=True)
             if kind == "uniform" and not args.no_gmsh:
                 try:
-                    G, GT, tg = run_gmsh(dom, args.size)
+                    G, GT, tg, empty = run_gmsh(dom, args.size)
                 except ImportError:
                     continue
                 g = measure(G, GT, metric, mask, ideal)
@@ -292,8 +317,9 @@ def main(argv=None):
                     sec=tg,
                     raw=None,
                     why="",
-                    stop="-",
+                    stop=f"{empty} empty surface(s)" if empty else "-",
                     warn=0,
+                    empty=empty,
                 )
                 rows.append(g)
                 print(_line(g), flush=True)
@@ -305,6 +331,8 @@ def main(argv=None):
         if r["mesher"] != "anigeo":
             continue
         g = by_key.get((r["mask"], r["metric"], "gmsh"))
+        if g is not None and g["empty"]:
+            g = None  # gmsh left part of the domain unmeshed: no fair comparison
         checks = {
             "Q": r["q"] >= 0.90,
             "p5": r["p5"] >= 30,
