@@ -148,12 +148,13 @@ def test_mesh_cli_gradation_and_sagitta_reach_the_metric(tmp_path, ring_png, cap
 
 def test_mesh_cli_fit_pixels_flag(tmp_path, ring_png, capsys):
     """--no-fit-pixels keeps the boundary nodes on the traced contour; the default moves them."""
+    from mesh_validity import point_polyline_distance
+
     import anigeo
     from anigeo.meshing.pixelfit import FIT_BAND
 
     mask = skimage.io.imread(ring_png) > 0
-    a = np.concatenate([c.points for c in anigeo.Domain.from_mask(mask).curves])
-    b = np.concatenate([np.roll(c.points, -1, 0) for c in anigeo.Domain.from_mask(mask).curves])
+    curves = anigeo.Domain.from_mask(mask).curves
     far = {}
     for flag in ("--fit-pixels", "--no-fit-pixels"):
         out = tmp_path / f"ring{flag}.vtk"
@@ -161,9 +162,6 @@ def test_mesh_cli_fit_pixels_flag(tmp_path, ring_png, capsys):
         m = meshio.read(out)
         xy = m.points[np.unique(m.cells_dict["line"]), :2]
         p = np.stack([mask.shape[0] - 1 - xy[:, 1], xy[:, 0]], axis=1)  # back to (i, j)
-        u = b - a
-        t = np.clip(np.einsum("nmk,mk->nm", p[:, None] - a, u) / (u * u).sum(1), 0, 1)
-        d = np.hypot(*(p[:, None] - a - t[..., None] * u).transpose(2, 0, 1)).min(axis=1)
-        far[flag] = d.max()
+        far[flag] = np.min([point_polyline_distance(p, c.points) for c in curves], axis=0).max()
     assert far["--no-fit-pixels"] < 1e-6
     assert 0.01 < far["--fit-pixels"] <= FIT_BAND + 1e-6

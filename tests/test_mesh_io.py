@@ -7,6 +7,7 @@ import warnings
 import meshio
 import numpy as np
 import pytest
+from mesh_validity import point_polyline_distance
 from scipy.spatial import cKDTree
 
 import anigeo
@@ -43,15 +44,6 @@ def case(request):
     return request.getfixturevalue(request.param)
 
 
-def _distance_to_ring(p, ring):
-    """Distance from points ``p (n, 2)`` to the closed polyline ``ring (m, 2)``."""
-    a, b = ring, np.roll(ring, -1, axis=0)
-    ab = b - a
-    t = np.clip(np.einsum("nmk,mk->nm", p[:, None] - a, ab) / np.sum(ab * ab, axis=1), 0, 1)
-    q = a + t[..., None] * ab
-    return np.min(np.hypot(*(p[:, None] - q).transpose(2, 0, 1)), axis=1)
-
-
 def test_tags_follow_the_domain(case):
     d, m = case
     edges, curves = m.boundary_edges, m.boundary_edge_curves
@@ -64,7 +56,7 @@ def test_tags_follow_the_domain(case):
     tol = FIT_BAND + 1e-9 if d.kind == "mask" else 1e-6
     for k, c in enumerate(d.curves):
         ends = m.points[edges[curves == k].ravel()] / d.spacing
-        assert _distance_to_ring(ends, c.points).max() < tol
+        assert point_polyline_distance(ends, c.points).max() < tol
     comp = m.triangle_components
     assert comp.shape == (m.n_triangles,) and comp.dtype == np.int64
     assert np.unique(comp).tolist() == list(range(d.n_components))

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from mesh_validity import point_polyline_distance
 
 from anigeo import Domain, Metric, mesh
 from anigeo.meshing.pixelfit import FIT_ANGLE_DROP, FIT_ANGLE_KEEP, FIT_BAND, _offsets
@@ -21,14 +22,6 @@ def _coverage(m, shape):
 
 def _iou(cov, mask):
     return (cov & mask).sum() / (cov | mask).sum()
-
-
-def _ring_distance(p, ring):
-    a, b = ring, np.roll(ring, -1, axis=0)
-    ab = b - a
-    t = np.clip(np.einsum("nmk,mk->nm", p[:, None] - a, ab) / np.sum(ab * ab, axis=1), 0, 1)
-    q = a + t[..., None] * ab
-    return np.min(np.hypot(*(p[:, None] - q).transpose(2, 0, 1)), axis=1)
 
 
 @pytest.fixture(scope="module")
@@ -63,7 +56,7 @@ def test_only_boundary_points_move_and_only_within_the_band(disks):
     inner = ~fit.on_boundary
     assert np.array_equal(fit.points[inner], raw.points[inner])
     for k, loop in enumerate(fit.boundary_loops):
-        d = _ring_distance(fit.points[loop], dom.curves[k].points)
+        d = point_polyline_distance(fit.points[loop], dom.curves[k].points)
         assert d.max() <= FIT_BAND + 1e-9
     moved = np.hypot(*(fit.points - raw.points).T)
     assert (moved > 1e-9).sum() == fit.stats.boundary_fitted
