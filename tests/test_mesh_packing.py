@@ -8,7 +8,14 @@ import pytest
 import anigeo
 from anigeo import Domain, Metric
 from anigeo.meshing import packing
-from anigeo.meshing.coarse import PX_PER_EDGE, coarse_problem, grid_factor
+from anigeo.meshing.coarse import (
+    FINE_AREA,
+    PX_PER_EDGE,
+    coarse_problem,
+    fine_factor,
+    fine_problem,
+    grid_factor,
+)
 from anigeo.meshing.packing import pack_interior
 
 SQUARE = [(0, 0), (0, 1), (1, 1), (1, 0)]
@@ -126,6 +133,54 @@ def test_coarse_grid_keeps_the_auto_chord_bound_of_the_input_grid():
     assert bnd.chord_tol(0, "auto", None) == 0.25
     tiny = bnd.chord_tol(0, "auto", 1e-3)  # elements far below a pixel: the floor holds
     np.testing.assert_allclose(tiny, CHORD_FLOOR * 0.25)
+
+
+def test_fine_factor_follows_the_smallest_cells():
+    mask = np.ones((60, 60), bool)
+    # unit cells of 1 x 2 px: 2 px² each, f = ceil(sqrt(16 / 2)) = 3
+    thin = Metric.constant(np.diag([1.0, 1 / 4.0]), mask.shape)
+    assert fine_factor(thin, mask, 1.0, 1.0) == 3
+    # a boundary layer 2 px across but 20 px along: 40 px², resolved
+    layer = Metric.constant(np.diag([1 / 4.0, 1 / 400.0]), mask.shape)
+    assert fine_factor(layer, mask, 1.0, 1.0) == 1
+    # 4 x 4 px cells are the threshold; the physical spacing does not matter
+    sq = Metric.constant(np.eye(2) / 16.0 * 100, mask.shape)
+    assert fine_factor(sq, mask, 1.0, 0.1) == (1 if FINE_AREA <= 16 else 2)
+    # the fine grid's size is capped
+    big = np.ones((3000, 3000), bool)
+    assert fine_factor(Metric.constant(np.diag([1.0, 1 / 4.0]), big.shape), big, 1.0, 1.0) == 1
+
+
+def test_fine_problem_keeps_curves_and_samples_the_nearest_tensor():
+    ii, jj = np.mgrid[:30, :40]
+    mask = (ii - 15) ** 2 + (jj - 20) ** 2 <= 10**2
+    dom = Domain.from_mask(mask)
+    W = 1.0 + jj / 40.0
+    fd, fm = fine_problem(dom, Metric.isotropic(W), 3)
+    assert fd.shape == (88, 118) and fd.spacing == pytest.approx(1 / 3) and fd.kind == "mask"
+    for c, f in zip(fd.curves, dom.curves, strict=True):
+        assert np.allclose(c.points / 3, f.points)
+        pix = np.rint(c.at(np.linspace(0, c.length, 500))).astype(int)
+        assert fd.mask[pix[:, 0], pix[:, 1]].all()
+    # fine pixel (a, b) at input position (a / 3, b / 3): the nearest input tensor
+    a, b = np.mgrid[: fd.shape[0], : fd.shape[1]]
+    near = np.minimum(np.floor(b / 3 + 0.5), 39)
+    np.testing.assert_allclose(fm.h00, (1.0 + near / 40.0) ** 2)
+    assert fd.area == pytest.approx(dom.area)  # physical units
+
+
+def test_thin_masks_are_refined_on_a_finer_grid():
+    """A strip 5 px wide under its medial metric (1.25 px elements): the refiner
+    runs on a 3x finer grid, and the mesh keeps its shape and quality."""
+    mask = np.zeros((30, 120), bool)
+    mask[12:17, 5:115] = True
+    metric = anigeo.medial_axis_metric(mask)
+    assert fine_factor(metric, mask, 1.0, 1.0) > 1
+    m = anigeo.mesh(metric, mask, size="unit")
+    m.check()
+    q = anigeo.mesh_quality(m, metric)
+    assert q.q_mean > 0.88 and q.angle_p5 > 30
+    assert m.area() == pytest.approx(mask.sum(), rel=0.02)
 
 
 def test_table2_paths_do_not_pack():

@@ -194,10 +194,16 @@ def test_time_limit_stops_with_warning_and_valid_mesh():
         mesh(metric, dom, size="unit", time_limit=-1)
 
 
-def test_repair_is_metric_cdt_and_valid():
+def test_repair_is_metric_cdt_and_valid(monkeypatch):
     # Cells of about 3 pixels: the grid Voronoi misses vertices, the raw complex is
     # invalid and the constrained Delaunay triangulation in the metric replaces it.
+    # (mesh() would refine such cells on a finer grid, where the complex is valid:
+    # kept on the user's grid here, for the repair.)
     import skimage.data
+
+    import anigeo.meshing.api as api
+
+    monkeypatch.setattr(api, "fine_factor", lambda *a: 1)
 
     mask = ~skimage.data.horse()[::5, ::5].astype(bool)
     dom = Domain.from_mask(mask)

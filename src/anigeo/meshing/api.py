@@ -19,7 +19,7 @@ from .._validate import as_bool_mask, check_mesh_size, grid_spacing, instance, r
 from ..metric import Metric
 from .assemble import assemble
 from .assemble import curved_edges as edge_paths
-from .coarse import coarse_problem, grid_factor
+from .coarse import coarse_problem, fine_factor, fine_problem, grid_factor
 from .domain import Domain
 from .optimise import optimise
 from .options import TIME_LIMIT, MeshOptions
@@ -218,6 +218,11 @@ def mesh(
         if k > 1:
             rdom, rmetric = coarse_problem(domain, metric, k)
             ropts = replace(opts, grid_pixel=1.0 / k)
+        else:
+            f = fine_factor(metric, domain.mask, opts.target, domain.spacing)
+            if f > 1:
+                rdom, rmetric = fine_problem(domain, metric, f)
+                ropts = replace(opts, grid_pixel=float(f))
     ref = _Mesher(rdom, rmetric, ropts).run()
     h, rh = domain.spacing, rdom.spacing
     sampler = _metric_sampler(metric, h)

@@ -1,4 +1,4 @@
-"""The refiner's grid, chosen from the metric: every ``k``-th pixel where edges span many.
+"""The refiner's grid from the metric: coarser where edges span many pixels, finer where few.
 
 With a size target ``S`` the refinement needs a few pixels per target edge,
 not the raster the user's metric happens to be sampled on: a circular field
@@ -13,6 +13,16 @@ somewhere (a boundary layer, a thin part under a medial metric) keeps
 and a mask rasterised from them; the coarse metric samples the tensors at
 the coarse pixels. The refiner runs there; the assembly and the optimiser
 take its points in physical units, with the full-resolution metric.
+
+The other way, where the smallest unit cells hold fewer than
+:data:`FINE_AREA` pixels (a medial metric's 1 px elements in a 3 px vessel
+or a letter's stroke), :func:`fine_factor` gives ``f > 1`` and
+:func:`fine_problem` a grid ``f`` times finer: the same curves times ``f``, a
+mask rasterised from them, the metric's nearest input tensor at each fine
+pixel. On the thin masks of ``benchmarks/meshing_real.py`` (medial metric)
+that took the mean Q from 0.86–0.87 to 0.94 and the 5th-percentile angle
+from 26–29° to 37–38°, and the refinement ran faster (the grid's Voronoi
+no longer splits the boundary at every contour vertex).
 """
 
 from __future__ import annotations
@@ -32,6 +42,68 @@ PX_PER_EDGE = 5.0
 
 #: Share of the domain's pixels allowed finer than ``PX_PER_EDGE`` coarse pixels per edge.
 EDGE_QUANTILE = 0.01
+
+#: Where the smallest unit cells hold fewer input pixels than this (the
+#: :data:`EDGE_QUANTILE` quantile over the domain of ``S² / (h² sqrt(det H))``,
+#: the area of an ``S``-sided metric square), the refiner runs on a grid ``f``
+#: times finer, ``f = ⌈sqrt(FINE_AREA / a)⌉`` (at most :data:`FINE_MAX`, and
+#: :data:`FINE_PIXELS` fine pixels): the grid's Voronoi cells of a few pixels
+#: miss vertices and shape triangles by the raster (docs/design.md, Meshing).
+#: Area, not the shortest edge: a boundary layer's cells are 2 px across but
+#: 20 px long, and resolved.
+FINE_AREA = 16.0
+FINE_MAX = 3
+FINE_PIXELS = 2**24
+
+
+def fine_factor(metric: Metric, mask: np.ndarray, size: float, spacing: float) -> int:
+    """Refinement factor ``f ≥ 1`` of the refiner's grid for a target edge ``size``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from anigeo import Metric
+    >>> m = Metric.constant(np.diag([1.0, 1 / 2**2]), (50, 50))  # cells of 1 x 2 px
+    >>> fine_factor(m, np.ones((50, 50), bool), 1.0, 1.0)
+    3
+    >>> fine_factor(Metric.constant(np.eye(2) / 5**2, (50, 50)), np.ones((50, 50), bool), 1.0, 1.0)
+    1
+    """
+    a, b, c = metric.h00[mask], metric.h01[mask], metric.h11[mask]
+    if not a.size:
+        return 1
+    det = np.maximum(a * c - b * b, 1e-300)
+    area = float(np.quantile(size**2 / (spacing**2 * np.sqrt(det)), EDGE_QUANTILE))
+    if area >= FINE_AREA:
+        return 1
+    f = int(min(FINE_MAX, math.ceil(math.sqrt(FINE_AREA / max(area, 1e-300)))))
+    n = mask.size
+    while f > 1 and n * f * f > FINE_PIXELS:
+        f -= 1
+    return f
+
+
+def fine_problem(domain: Domain, metric: Metric, f: int) -> tuple[Domain, Metric]:
+    """The domain and metric on a grid ``f`` times finer (spacing ``h / f``).
+
+    Fine pixel ``(a, b)`` sits at input position ``(a / f, b / f)`` and takes
+    the tensor of the nearest input pixel; the curves are the domain's times
+    ``f``, the mask is rasterised from them as in :func:`coarse_problem`.
+    """
+    n0, n1 = domain.shape
+    m0, m1 = (n0 - 1) * f + 1, (n1 - 1) * f + 1
+    ii = np.minimum(np.floor(np.arange(m0) / f + 0.5).astype(np.int64), n0 - 1)
+    jj = np.minimum(np.floor(np.arange(m1) / f + 0.5).astype(np.int64), n1 - 1)
+    sub = np.ix_(ii, jj)
+    fmetric = Metric(np.stack([metric.h00[sub], metric.h01[sub], metric.h11[sub]], axis=-1))
+    mask = np.zeros((m0, m1), dtype=bool)
+    curves = []
+    for c in domain.curves:
+        pts = np.ascontiguousarray(c.points * f)
+        toggle_polygon(pts, mask)
+        curves.append(BoundaryCurve(pts, c.corners.copy(), c.is_hole, c.component))
+    _mark_boundary_pixels(mask, curves)
+    return Domain(mask, curves, domain.spacing / f, domain.kind), fmetric
 
 
 def grid_factor(metric: Metric, mask: np.ndarray, size: float, spacing: float) -> int:

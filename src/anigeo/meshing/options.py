@@ -69,7 +69,8 @@ class MeshOptions:
     grid_pixel : float
         The input grid's pixel in pixels of the grid the refiner runs on
         (> 0): :func:`anigeo.mesh` sets ``1 / k`` when it refines on every
-        ``k``-th pixel (docs/design.md, Meshing, "Cost"), so that the chord
+        ``k``-th pixel and ``f`` on a grid ``f`` times finer (docs/design.md,
+        Meshing, "Cost"), so that the chord
         bounds in pixels (``boundary_tol``, the ``"auto"`` floor) stay those
         of the input grid.
 
@@ -155,8 +156,8 @@ class MeshOptions:
             if not t > 0:
                 raise ValueError(f"time_limit must be > 0 seconds or None, got {t!r}")
             put("time_limit", t)
-        if not (isinstance(self.grid_pixel, (int, float)) and 0 < self.grid_pixel <= 1):
-            raise ValueError(f"grid_pixel must be in (0, 1], got {self.grid_pixel!r}")
+        if not (isinstance(self.grid_pixel, (int, float)) and 0 < self.grid_pixel):
+            raise ValueError(f"grid_pixel must be > 0, got {self.grid_pixel!r}")
         if isinstance(self.boundary_tol, str):
             if self.boundary_tol != "auto":
                 raise ValueError(
