@@ -180,3 +180,79 @@ def test_medial_meshes_of_one_shape_at_two_rasters_have_about_the_same_count():
             warnings.simplefilter("ignore", RuntimeWarning)
             counts.append(mesh(medial_axis_metric(mask), mask, size="unit").n_triangles)
     assert max(counts) / min(counts) < 1.5, counts
+
+
+# --------------------------------------------------------------------------- coarse path
+# Large masks are computed on a block-averaged grid (docs/design.md, "Medial-axis
+# and boundary-distance metrics"); COARSE_MIN_PIXELS is lowered here so that a
+# shape of 0.5 M pixels takes that path, and the full-resolution path is the
+# reference.
+
+
+def _horse2x():
+    from skimage import transform
+
+    m = (~data.horse()).astype(float)
+    return np.pad(transform.resize(m, (m.shape[0] * 2, m.shape[1] * 2), order=1) >= 0.5, 8)
+
+
+@pytest.fixture(scope="module")
+def horse_full_and_coarse():
+    from anigeo.metric import shape
+
+    mask = _horse2x()
+    full = medial_axis_metric(mask)
+    old = shape.COARSE_MIN_PIXELS
+    shape.COARSE_MIN_PIXELS = 0
+    try:
+        f, _, crops = shape._coarse_plan(mask, 4.0, None)
+        coarse = [medial_axis_metric(mask) for _ in range(2)]
+    finally:
+        shape.COARSE_MIN_PIXELS = old
+    return mask, f, len(crops), full, coarse
+
+
+def test_coarse_path_matches_the_full_resolution_metric(horse_full_and_coarse):
+    from scipy import ndimage
+
+    mask, f, n_crops, full, (coarse, _) = horse_full_and_coarse
+    assert f == 2 and n_crops > 0  # the coarse path, with the hooves and ears in crops
+    # the ideal counts agree (1,541 against 1,512 when written) ...
+    assert abs(_ideal(coarse, mask, 1.0) / _ideal(full, mask, 1.0) - 1) < 0.04
+    # ... and so do the unit lengths away from the walls: h_across within 2% at
+    # the median and 6% at the 90th percentile; h_along follows the axis
+    # tensor's anisotropy, pooled over 2 coarse pixels, hence the wider band
+    a_full, l_full = _lengths(full)
+    a_coarse, l_coarse = _lengths(coarse)
+    away = ndimage.binary_erosion(mask, iterations=2 * f)
+    err_a = np.abs(a_coarse / a_full - 1)[away]
+    err_l = np.abs(l_coarse / l_full - 1)[away]
+    assert np.median(err_a) < 0.02 and np.percentile(err_a, 90) < 0.06
+    assert np.median(err_l) < 0.04 and np.percentile(err_l, 90) < 0.15
+
+
+def test_coarse_path_is_deterministic_graded_floored_and_spd(horse_full_and_coarse):
+    mask, _, _, _, (H, again) = horse_full_and_coarse
+    for a, b in zip(H.components().T, again.components().T, strict=True):
+        np.testing.assert_array_equal(a, b)
+    across, along = _lengths(H)
+    # graded again on the full grid: the bound holds exactly there
+    assert _steps(across, mask) <= 0.3 * (1 + 1e-9)
+    assert _steps(along, mask) <= 0.3 * (1 + 1e-9)
+    assert across[mask].min() >= 1.0 * (1 - 1e-9)  # min_size stays a floor
+    lam1, lam2, _ = H.eigen()
+    assert np.isfinite(H.h00).all() and (np.minimum(lam1, lam2) > 0).all()  # SPD off the mask too
+
+
+def test_thin_masks_keep_the_full_resolution():
+    from anigeo.metric.shape import COARSE_MIN_PIXELS, _coarse_plan
+
+    n = 1100
+    assert n * n >= COARSE_MIN_PIXELS
+    i, j = np.mgrid[0:n, 0:n]
+    vessels = (np.abs((i + 0.3 * j) % 90 - 45) < 3) | (np.abs(j % 120 - 60) < 4)
+    assert _coarse_plan(vessels, 4.0, None)[0] == 1
+    thick = np.hypot(i - n / 2, j - n / 2) < 0.45 * n
+    assert _coarse_plan(thick, 4.0, None)[0] > 1
+    # a constant size finer than 3 coarse pixels also keeps the full grid
+    assert _coarse_plan(thick, 4.0, 2.0)[0] == 1

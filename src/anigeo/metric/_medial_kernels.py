@@ -3,7 +3,8 @@
 See docs/design.md, "Medial-axis and boundary-distance metrics".
 
 The second kernel, :func:`grade_sizes`, bounds the growth of a size field
-(the metric gradation).
+(the metric gradation); the last two bring a metric computed on a coarser
+grid to the full one (:func:`upsample_blocks`, :func:`lengths_to_components`).
 
 Nothing here checks its input: :func:`anigeo.metric.medial_axis_metric` does.
 
@@ -172,3 +173,73 @@ def grade_sizes(h, inside, slope):
                         queued[q] = True
                         count += 1
     return lowered
+
+
+@njit(cache=True)
+def _block_coordinates(n, nc, f):
+    """Lower block index and weight of pixel centres ``0 .. n-1`` between block centres."""
+    i0 = np.empty(n, np.int64)
+    w = np.empty(n)
+    for i in range(n):
+        c = (i - (f - 1) / 2.0) / f
+        c = min(max(c, 0.0), nc - 1.0)
+        k = min(int(c), max(nc - 2, 0))
+        i0[i] = k
+        w[i] = c - k
+    return i0, w
+
+
+@njit(cache=True)
+def upsample_blocks(a, f, scale, out):
+    """``scale`` times the bilinear interpolation of block values ``a`` at pixel centres.
+
+    Block ``I`` of ``a`` covers pixels ``f I ... f I + f - 1`` of ``out``, its
+    value sits at their centre ``f I + (f - 1) / 2``; past the outer block
+    centres the value is held.
+    """
+    nc0, nc1 = a.shape
+    n0, n1 = out.shape
+    i0, wi = _block_coordinates(n0, nc0, f)
+    j0, wj = _block_coordinates(n1, nc1, f)
+    for i in range(n0):
+        k = i0[i]
+        k1 = min(k + 1, nc0 - 1)
+        u = wi[i]
+        for j in range(n1):
+            m = j0[j]
+            m1 = min(m + 1, nc1 - 1)
+            v = wj[j]
+            top = a[k, m] + v * (a[k, m1] - a[k, m])
+            bottom = a[k1, m] + v * (a[k1, m1] - a[k1, m])
+            out[i, j] = scale * (top + u * (bottom - top))
+
+
+@njit(cache=True)
+def lengths_to_components(h_along, h_across, c2, s2, hmin, sp, h00, h01, h11):
+    """Metric components of unit lengths along and across ``θ``, given as ``(cos 2θ, sin 2θ)``.
+
+    Lengths in pixels: ``h_across`` is floored at ``hmin`` and kept ``<=
+    h_along``, both times ``sp``; the direction pair is renormalised (an
+    interpolated one is shorter than 1), ``θ = 0`` where it vanishes.
+    ``H = λ1 e1 e1ᵀ + λ2 e2 e2ᵀ`` with ``e1 e1ᵀ = (I + [[c, s], [s, -c]]) / 2``.
+    """
+    n0, n1 = h00.shape
+    for i in range(n0):
+        for j in range(n1):
+            across = max(min(h_across[i, j], h_along[i, j]), hmin)
+            along = max(h_along[i, j], across)
+            c = c2[i, j]
+            s = s2[i, j]
+            norm = np.sqrt(c * c + s * s)
+            if norm < 1e-12:
+                c, s = 1.0, 0.0
+            else:
+                c /= norm
+                s /= norm
+            lam1 = 1.0 / (along * sp) ** 2
+            lam2 = 1.0 / (across * sp) ** 2
+            mean = 0.5 * (lam1 + lam2)
+            half = 0.5 * (lam1 - lam2)
+            h00[i, j] = mean + half * c
+            h01[i, j] = half * s
+            h11[i, j] = mean - half * c

@@ -10,7 +10,12 @@ from scipy import ndimage
 
 from .._validate import grid_mask, grid_spacing, positive_number
 from ._common import _psd
-from ._medial_kernels import grade_sizes, scale_axis_sources
+from ._medial_kernels import (
+    grade_sizes,
+    lengths_to_components,
+    scale_axis_sources,
+    upsample_blocks,
+)
 from .image import structure_tensor
 from .tensor import Metric, TensorField
 
@@ -211,6 +216,17 @@ def medial_axis_metric(
         Defined on the whole grid (outside ``mask`` the values are meaningless
         but SPD).
 
+    Notes
+    -----
+    On grids of at least ``COARSE_MIN_PIXELS`` (2²⁰) pixels whose shape has
+    no thin parts the metric is computed on the mask averaged over ``f x f``
+    blocks, ``f`` up to ``COARSE_MAX`` (8) such that every part but at most
+    ``COARSE_THIN_SHARE`` (2%) of the mask is at least ``6 f`` pixels in
+    half-width; those thin parts are computed at full resolution in crops.
+    The lengths and direction are interpolated to the full grid and graded
+    again there (:func:`_coarse_plan`, docs/design.md). Masks with thin parts
+    keep the full-resolution computation.
+
     Examples
     --------
     A horizontal strip 11 pixels wide: unit lengths three times longer along
@@ -239,6 +255,16 @@ def medial_axis_metric(
     grad = _gradation(gradation)
     sp = grid_spacing(spacing)
     hmin = positive_number(min_size, "min_size") / sp  # pixels from here on
+    size_px = None if size is None else positive_number(size, "size") / sp
+    f, r, crops = _coarse_plan(m, acr, size_px)
+    if f == 1:
+        theta, h_along, h_across = _medial_lengths(m, a, acr, s, sa, sag, grad, hmin, size_px)
+        return _metric_from_lengths(theta, h_along * sp, h_across * sp)
+    return _coarse_medial_metric(m, f, r, crops, a, acr, s, sa, sag, grad, hmin, size_px, sp)
+
+
+def _medial_lengths(m, a, acr, s, sa, sag, grad, hmin, size_px):
+    """``(θ, h_along, h_across)`` of :func:`medial_axis_metric` on the grid of ``m``, pixels."""
     padded = np.pad(m, 1, constant_values=False)
     # The axis direction is the direction of the walls, i.e. of the level lines
     # of the distance map; the skeleton itself is too broken (gaps of several
@@ -256,8 +282,8 @@ def medial_axis_metric(
     conf = TensorField._from_components(*_psd(t00, t01, t11), "axis tensor")
     alpha = conf.anisotropy()
     theta = conf.orientation()
-    if size is not None:
-        h_across = np.full(m.shape, positive_number(size, "size") / sp)
+    if size_px is not None:
+        h_across = np.full(m.shape, size_px)
     else:
         h_across = 2.0 * R / acr
     h_across = np.maximum(h_across, hmin)
@@ -272,7 +298,145 @@ def medial_axis_metric(
         h_along = _graded(h_along, m, grad)
     h_across = np.maximum(np.minimum(h_across, h_along), hmin)
     h_along = np.maximum(h_along, h_across)
-    return _metric_from_lengths(theta, h_along * sp, h_across * sp)
+    return theta, h_along, h_across
+
+
+#: Grids of fewer pixels than this are always computed at full resolution.
+COARSE_MIN_PIXELS = 2**20
+#: Largest coarsening factor tried (powers of two, down from this one).
+COARSE_MAX = 8
+#: A coarse grid must give the shape at least this many coarse pixels per unit
+#: length across (``h_across = 2R / across``) ...
+COARSE_MIN_H = 3.0
+#: ... and this many coarse pixels of half-width ``R``, whatever ``across``.
+COARSE_MIN_R = 6.0
+#: A pixel is in a thin part when it lies more than this many times ``r``
+#: outside the opening of radius ``r``: the corners that the opening trims
+#: (by ``0.41 r`` at a right angle) are not thin parts, tips and strips are.
+COARSE_THIN_DEPTH = 0.5
+#: Largest share of the mask in parts thinner than that (computed at full
+#: resolution, in crops), and largest share of the grid those crops may cover.
+COARSE_THIN_SHARE = 0.02
+COARSE_CROP_SHARE = 0.25
+#: A crop reaches this many times the thin radius ``r`` past its thin part;
+#: its values are blended in within ``2 r`` of the thin part (weight 1 within ``r``).
+COARSE_CROP_MARGIN = 4.0
+#: Thin parts are cropped by tiles of this many times ``r``.
+COARSE_CROP_TILE = 8.0
+
+
+def _coarse_plan(m: np.ndarray, across: float, size_px: float | None):
+    """Coarsening factor ``f`` of the medial metric (1: full resolution) and its thin parts.
+
+    ``f`` is the largest power of two ``<= COARSE_MAX`` for which the parts
+    of the mask thinner than ``r = f · max(COARSE_MIN_R, COARSE_MIN_H ·
+    across / 2)`` pixels (outside its opening by a disk of radius ``r``, the
+    union of the disks of that radius inside it) hold at most
+    ``COARSE_THIN_SHARE`` of its pixels and their crops (reaching
+    ``COARSE_CROP_MARGIN · r`` past them) at most ``COARSE_CROP_SHARE`` of the
+    grid, and a constant ``size`` spans ``COARSE_MIN_H`` coarse pixels. The
+    opening is taken on the mask reduced by 2 x 2 max-pooling, so that lines
+    thinner than a block still count as thin. Grids of fewer than
+    ``COARSE_MIN_PIXELS`` pixels keep ``f = 1`` (docs/design.md).
+
+    Returns ``(f, r, crops)``: ``crops`` is a list of ``(slices, thin)``, a
+    box of the grid and the thin pixels in it (bool, the box's shape).
+    """
+    if m.size < COARSE_MIN_PIXELS:
+        return 1, 0.0, []
+    n = int(m.sum())
+    b = 2
+    n0, n1 = -(-m.shape[0] // b) * b, -(-m.shape[1] // b) * b
+    pooled = np.zeros((n0, n1), bool)
+    pooled[: m.shape[0], : m.shape[1]] = m
+    pooled = pooled.reshape(n0 // b, b, n1 // b, b).any(axis=(1, 3))
+    # The grid border is a wall, as in the metric itself.
+    d = ndimage.distance_transform_edt(np.pad(pooled, 1))[1:-1, 1:-1]
+    r_min = max(COARSE_MIN_R, COARSE_MIN_H * across / 2.0)
+    f = COARSE_MAX
+    while f > 1:
+        r = f * r_min / b  # pooled pixels
+        core = d >= r
+        if (size_px is None or size_px >= COARSE_MIN_H * f) and core.any():
+            thin_b = pooled & (
+                ndimage.distance_transform_edt(~core) > (1.0 + COARSE_THIN_DEPTH) * r
+            )
+            thin = m & np.repeat(np.repeat(thin_b, b, 0), b, 1)[: m.shape[0], : m.shape[1]]
+            if thin.sum() <= COARSE_THIN_SHARE * n:
+                crops = _thin_crops(thin, thin_b, b, r, m.shape)
+                if sum(c[0].size * c[1].size for c, _ in crops) <= COARSE_CROP_SHARE * m.size:
+                    return f, f * r_min, crops
+        f //= 2
+    return 1, 0.0, []
+
+
+def _thin_crops(thin, thin_b, b, r, shape):
+    """Boxes around the thin parts (pooled ``thin_b``): tiles of ``COARSE_CROP_TILE · r``.
+
+    Each tile that holds thin pixels gives the box of those pixels widened by
+    ``COARSE_CROP_MARGIN · r`` (clipped to the grid) and the full grid's thin
+    pixels of the tile, in that box.
+    """
+    tile = max(1, int(COARSE_CROP_TILE * r))
+    margin = int(np.ceil(COARSE_CROP_MARGIN * r))
+    crops = []
+    for i0 in range(0, thin_b.shape[0], tile):
+        for j0 in range(0, thin_b.shape[1], tile):
+            ii, jj = np.nonzero(thin_b[i0 : i0 + tile, j0 : j0 + tile])
+            if ii.size == 0:
+                continue
+            lo = (i0 + ii.min() - margin, j0 + jj.min() - margin)
+            hi = (i0 + ii.max() + 1 + margin, j0 + jj.max() + 1 + margin)
+            box = tuple(np.arange(max(0, lo[k] * b), min(hi[k] * b, shape[k])) for k in range(2))
+            # Only the tile's own thin pixels: another tile's may lie near this box's edge.
+            own = thin[np.ix_(*box)]
+            own &= ((box[0] >= i0 * b) & (box[0] < (i0 + tile) * b))[:, None]
+            own &= ((box[1] >= j0 * b) & (box[1] < (j0 + tile) * b))[None, :]
+            crops.append((box, own))
+    return crops
+
+
+def _coarse_medial_metric(m, f, r, crops, a, acr, s, sa, sag, grad, hmin, size_px, sp) -> Metric:
+    """The medial metric computed on the mask averaged over ``f x f`` blocks.
+
+    The unit lengths and the axis direction (as ``(cos 2θ, sin 2θ)``, sign
+    free) of the coarse grid's inside pixels are extended outward to the
+    nearest inside pixel, so that no value from outside the domain is mixed
+    in at the walls, and interpolated bilinearly to the full grid. In each
+    crop around a part thinner than ``r`` pixels the metric is computed at
+    full resolution and blended in (weight 1 within ``r`` of the thin part,
+    0 beyond ``2 r``). Last, both lengths are graded again on the full grid
+    (its mask may hold necks that the coarse one closed) and floored at
+    ``min_size``.
+    """
+    n0, n1 = -(-m.shape[0] // f) * f, -(-m.shape[1] // f) * f
+    padded = np.zeros((n0, n1), np.uint8)
+    padded[: m.shape[0], : m.shape[1]] = m
+    # At least half of each block inside (outside the grid counts as outside).
+    mc = 2 * padded.reshape(n0 // f, f, n1 // f, f).sum(axis=(1, 3), dtype=np.int64) >= f * f
+    del padded
+    theta, h_along, h_across = _medial_lengths(
+        mc, a, acr, s / f, sa, sag, grad, hmin / f, None if size_px is None else size_px / f
+    )
+    fields = _extend_nearest([h_along, h_across, np.cos(2 * theta), np.sin(2 * theta)], mc)
+    h_along, h_across, c2, s2 = (np.empty(m.shape) for _ in range(4))
+    for coarse, full, scale in zip(fields, (h_along, h_across, c2, s2), (f, f, 1, 1), strict=True):
+        upsample_blocks(np.ascontiguousarray(coarse), f, float(scale), full)
+    for box, thin in crops:
+        sub = m[np.ix_(*box)]
+        w = np.clip(2.0 - ndimage.distance_transform_edt(~thin) / r, 0.0, 1.0)
+        th, hl, hc = _medial_lengths(sub, a, acr, s, sa, sag, grad, hmin, size_px)
+        parts = (hl, hc, np.cos(2 * th), np.sin(2 * th))
+        for full, part in zip((h_along, h_across, c2, s2), parts, strict=True):
+            view = full[np.ix_(*box)]
+            full[np.ix_(*box)] = view + w * (part - view)
+    if grad is not None:
+        inside = np.ascontiguousarray(m)
+        grade_sizes(h_across, inside, float(grad) - 1.0)
+        grade_sizes(h_along, inside, float(grad) - 1.0)
+    H = [np.empty(m.shape) for _ in range(3)]
+    lengths_to_components(h_along, h_across, c2, s2, float(hmin), float(sp), *H)
+    return Metric._from_components(*H, "medial metric")
 
 
 def _gradation(gradation) -> float | None:
