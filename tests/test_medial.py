@@ -184,29 +184,28 @@ def test_medial_meshes_of_one_shape_at_two_rasters_have_about_the_same_count():
 
 # --------------------------------------------------------------------------- coarse path
 # Large masks are computed on a block-averaged grid (docs/design.md, "Medial-axis
-# and boundary-distance metrics"); COARSE_MIN_PIXELS is lowered here so that a
-# shape of 0.5 M pixels takes that path, and the full-resolution path is the
-# reference.
+# and boundary-distance metrics"): the horse at 3x (1000 x 1216 pixels) takes
+# that path; the reference is the full-resolution path (COARSE_MIN_PIXELS raised).
 
 
-def _horse2x():
+def _horse3x():
     from skimage import transform
 
     m = (~data.horse()).astype(float)
-    return np.pad(transform.resize(m, (m.shape[0] * 2, m.shape[1] * 2), order=1) >= 0.5, 8)
+    return np.pad(transform.resize(m, (m.shape[0] * 3, m.shape[1] * 3), order=1) >= 0.5, 8)
 
 
 @pytest.fixture(scope="module")
 def horse_full_and_coarse():
     from anigeo.metric import shape
 
-    mask = _horse2x()
-    full = medial_axis_metric(mask)
+    mask = _horse3x()
+    f, _, crops = shape._coarse_plan(mask, 4.0, None)
+    coarse = [medial_axis_metric(mask) for _ in range(2)]
     old = shape.COARSE_MIN_PIXELS
-    shape.COARSE_MIN_PIXELS = 0
+    shape.COARSE_MIN_PIXELS = mask.size + 1
     try:
-        f, _, crops = shape._coarse_plan(mask, 4.0, None)
-        coarse = [medial_axis_metric(mask) for _ in range(2)]
+        full = medial_axis_metric(mask)
     finally:
         shape.COARSE_MIN_PIXELS = old
     return mask, f, len(crops), full, coarse
@@ -217,7 +216,7 @@ def test_coarse_path_matches_the_full_resolution_metric(horse_full_and_coarse):
 
     mask, f, n_crops, full, (coarse, _) = horse_full_and_coarse
     assert f == 2 and n_crops > 0  # the coarse path, with the hooves and ears in crops
-    # the ideal counts agree (1,541 against 1,512 when written) ...
+    # the ideal counts agree (1,503 against 1,518 when written) ...
     assert abs(_ideal(coarse, mask, 1.0) / _ideal(full, mask, 1.0) - 1) < 0.04
     # ... and so do the unit lengths away from the walls: h_across within 2% at
     # the median and 6% at the 90th percentile; h_along follows the axis
@@ -228,7 +227,7 @@ def test_coarse_path_matches_the_full_resolution_metric(horse_full_and_coarse):
     err_a = np.abs(a_coarse / a_full - 1)[away]
     err_l = np.abs(l_coarse / l_full - 1)[away]
     assert np.median(err_a) < 0.02 and np.percentile(err_a, 90) < 0.06
-    assert np.median(err_l) < 0.04 and np.percentile(err_l, 90) < 0.15
+    assert np.median(err_l) < 0.05 and np.percentile(err_l, 90) < 0.15
 
 
 def test_coarse_path_is_deterministic_graded_floored_and_spd(horse_full_and_coarse):

@@ -320,7 +320,7 @@ COARSE_THIN_SHARE = 0.02
 COARSE_CROP_SHARE = 0.25
 #: A crop reaches this many times the thin radius ``r`` past its thin part;
 #: its values are blended in within ``2 r`` of the thin part (weight 1 within ``r``).
-COARSE_CROP_MARGIN = 4.0
+COARSE_CROP_MARGIN = 5.0
 #: Thin parts are cropped by tiles of this many times ``r``.
 COARSE_CROP_TILE = 8.0
 
@@ -405,9 +405,10 @@ def _coarse_medial_metric(m, f, r, crops, a, acr, s, sa, sag, grad, hmin, size_p
     in at the walls, and interpolated bilinearly to the full grid. In each
     crop around a part thinner than ``r`` pixels the metric is computed at
     full resolution and blended in (weight 1 within ``r`` of the thin part,
-    0 beyond ``2 r``). Last, both lengths are graded again on the full grid
-    (its mask may hold necks that the coarse one closed) and floored at
-    ``min_size``.
+    0 beyond ``2 r``, and 0 where a ball of the local size would reach the
+    crop's border, which cuts the thick parts beside it). Last, both
+    lengths are graded again on the full grid (its mask may hold necks that
+    the coarse one closed) and floored at ``min_size``.
     """
     n0, n1 = -(-m.shape[0] // f) * f, -(-m.shape[1] // f) * f
     padded = np.zeros((n0, n1), np.uint8)
@@ -424,8 +425,22 @@ def _coarse_medial_metric(m, f, r, crops, a, acr, s, sa, sag, grad, hmin, size_p
         upsample_blocks(np.ascontiguousarray(coarse), f, float(scale), full)
     for box, thin in crops:
         sub = m[np.ix_(*box)]
-        w = np.clip(2.0 - ndimage.distance_transform_edt(~thin) / r, 0.0, 1.0)
         th, hl, hc = _medial_lengths(sub, a, acr, s, sa, sag, grad, hmin, size_px)
+        # A crop's border is a wall of its own, which cuts the balls of the thick
+        # parts beside it: its values are kept where a ball of radius about
+        # across · h_across / 2 (the crop's or the coarse grid's, whichever is
+        # larger), with its centre within scale_axis times that, stays clear of it.
+        edge = np.ones(sub.shape, bool)
+        for k, idx in enumerate(box):
+            if idx[0] > 0:
+                edge[(slice(None),) * k + (0,)] = False
+            if idx[-1] < m.shape[k] - 1:
+                edge[(slice(None),) * k + (-1,)] = False
+        big = np.maximum(hc, h_across[np.ix_(*box)])
+        dist = ndimage.distance_transform_edt(edge) if not edge.all() else np.inf
+        clear = dist / ((1.0 + sa) * 0.5 * acr * big)
+        w = np.clip(2.0 - ndimage.distance_transform_edt(~thin) / r, 0.0, 1.0)
+        w *= np.clip(clear - 1.0, 0.0, 1.0)
         parts = (hl, hc, np.cos(2 * th), np.sin(2 * th))
         for full, part in zip((h_along, h_across, c2, s2), parts, strict=True):
             view = full[np.ix_(*box)]
