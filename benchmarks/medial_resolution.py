@@ -26,7 +26,8 @@ ellipse with a slot drawn at several resolutions, the same with 30 % of the
 boundary pixels (inside and outside) flipped at the raster's own scale, and
 ``skimage.data.coins`` (Otsu, the five largest components), which was not
 used to choose ``scale_axis`` (held out). Ratios max/min per family close the
-table.
+table. The horse at 3x and 5x (grids of 2^20 pixels or more) takes the
+metric's coarse path (docs/design.md, "Large masks").
 """
 
 from __future__ import annotations
