@@ -24,6 +24,13 @@ a factorised seed ball (the corrected values do not arrive sorted), and, with
 several seeds, on a pixel reached by two labels or from a pixel whose
 per-label distance differs (VDIFF), where the label comes from the per-label
 solve; such a pixel stays on the general update until it is accepted.
+A seed pixel (the exact values of a seed's ball, SEEDPIX) is not such a
+place: its start value is the slot's key, the terms arrive sorted as
+anywhere else, and the key stays the smaller of the two, the general
+update's ``min(old, cand)``; the slot's SEEDV flag keeps the SEEDPIX bit
+until an arrival lowers the value. With many seeds close together (the
+mesher's packed start) the balls cover most of the grid, and the general
+update there made that march about twice as slow.
 
 Slots are a dense pool ``0 .. nlive - 1`` (the heap holds slot numbers, so a
 sift moves entries of the small pool, not of per-pixel arrays); ``slot[p]``
@@ -55,6 +62,7 @@ from ._scheme import (
 )
 
 GENERAL = 8  # slot flag: this pixel takes the general update until accepted
+SEEDV = 16  # slot flag: the slot's value is still a seed's exact start value (SEEDPIX)
 
 # slot[p] below 0: no slot (the pixel is not in the front)
 FREE = -1  # far, ordinary stencil
@@ -83,14 +91,20 @@ def _grown(a, cap):
 
 
 @njit(cache=True, inline="always")
-def _sync(s, key, dist, vdist, labels, state, spix, slab, multi):
+def _seed_bit(flag):
+    """The SEEDPIX state bit of a slot with ``flag``: set while it holds a seed's value."""
+    return SEEDPIX if flag & SEEDV else 0
+
+
+@njit(cache=True, inline="always")
+def _sync(s, key, dist, vdist, labels, state, spix, slab, sflag, multi):
     """Write an incremental slot's value, label and bits into the per-pixel arrays."""
     y = spix[s]
     dist[y] = key
     labels[y] = slab[s]
     if multi:
         vdist[y] = key
-    state[y] = (state[y] & ~STATUS & ~VDIFF & ~SEEDPIX) | TRIAL
+    state[y] = (state[y] & ~STATUS & ~VDIFF & ~SEEDPIX) | TRIAL | _seed_bit(sflag[s])
 
 
 @njit(cache=True, error_model="numpy")
@@ -164,7 +178,12 @@ def march_full(
         v = start_val[t]
         if slot[p] == OUT_PX or not (v < dist[p]):
             continue
-        # Seed pixels take the general write (their arrays hold the value).
+        # A seed pixel's arrays hold its value, as the general march has them.
+        # Its arrivals still take the incremental update (SEEDV): the ball's
+        # exact values are popped in order like any other, so they arrive
+        # sorted, and the smaller of the start value and the root of the
+        # terms seen so far is the general update's min(old, cand). Only a
+        # FALLBACK pixel or a factorised run needs the general update there.
         dist[p] = v
         if multi:
             vdist[p] = v
@@ -175,8 +194,9 @@ def march_full(
             slab[s] = start_lab[t]
             _sift_up(hk, hv, spos, spos[s], v, s)
         else:
+            flag = GENERAL if factor_on or s == FREE_FB else SEEDV
             hsize = _new_slot(
-                p, v, GENERAL, start_lab[t], slot, hk, hv, spos, spix, sacc, sflag, slab, hsize
+                p, v, flag, start_lab[t], slot, hk, hv, spos, spix, sacc, sflag, slab, hsize
             )
 
     npop = 0
@@ -277,7 +297,7 @@ def _march_loop(
         if u > stop_value:
             for t in range(hsize):
                 if not (sflag[t] & GENERAL):
-                    _sync(t, hk[spos[t]], dist, vdist, labels, state, spix, slab, multi)
+                    _sync(t, hk[spos[t]], dist, vdist, labels, state, spix, slab, sflag, multi)
             return STOPPED, hsize, npop
         if shared:
             base = 0
@@ -300,7 +320,7 @@ def _march_loop(
             labels[x] = lx
             if multi:
                 vdist[x] = u
-            state[x] = (sxs & ~STATUS & ~VDIFF & ~SEEDPIX) | ACCEPTED
+            state[x] = (sxs & ~STATUS & ~VDIFF & ~SEEDPIX) | ACCEPTED | _seed_bit(fx)
         _pop_root(hk, hv, spos, hsize)
         hsize -= 1
         # Free the slot: the last one moves into it, so the pool stays dense.
@@ -352,7 +372,7 @@ def _march_loop(
             if general:
                 if s >= 0 and not (sflag[s] & GENERAL):
                     # From here on the arrays hold this pixel's value.
-                    _sync(s, old, dist, vdist, labels, state, spix, slab, multi)
+                    _sync(s, old, dist, vdist, labels, state, spix, slab, sflag, multi)
                     sflag[s] |= GENERAL
                 cand, vcand, lab = selling_update(
                     yi,
@@ -434,6 +454,7 @@ def _march_loop(
                 sacc[s, 2] = c
                 sacc[s, 3] = val
                 if val < old * (1.0 - 1e-13):
+                    sflag[s] &= ~SEEDV
                     _sift_up(hk, hv, spos, spos[s], val, s)
             else:
                 a = w
