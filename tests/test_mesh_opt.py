@@ -200,7 +200,7 @@ def test_optimise_keeps_valid_mesh_and_boundary(seed, l1, l2, deg):
         np.zeros(1),
         np.zeros(1, dtype=np.int64),
     )
-    optimise(P1, H, T1, fixed, no_slides, 5, 0.5, False, 0.8)
+    optimise(P1, H, T1, fixed, no_slides, 5, 0.5, False, 0.8, 0.0)
     np.testing.assert_array_equal(P1[fixed], P0[fixed])
     assert _boundary_edges(T1) == edges0
     q1 = _qualities(P1, H, T1)
@@ -407,8 +407,9 @@ def test_boundary_points_slide_along_a_mask_contour(monkeypatch):
     held = mesh(metric, dom, size="unit")
     monkeypatch.undo()
     assert np.allclose(held.points[held.boundary_loops[0]], raw.points[raw.boundary_loops[0]])
-    # measured: 36.9 degrees held, 39.3 sliding (the smallest Q 0.864 and 0.860)
-    assert _boundary_min_angle(m) >= _boundary_min_angle(held) + 1.5
+    # measured: 38.1 degrees held, 39.5 sliding (36.9 and 39.3 with all 8
+    # iterations, before the SMOOTH_TOL stop)
+    assert _boundary_min_angle(m) >= _boundary_min_angle(held) + 1.0
 
 
 def test_a_slide_that_breaks_the_mesh_is_redone_with_the_boundary_held(monkeypatch):

@@ -456,16 +456,27 @@ def maxmin_pass(P, H, T, fixed, sl, ptr, idx, q_below):
 
 
 @njit(cache=True)
-def optimise(P, H, T, fixed, sl, iterations, q_floor, unit, q_below):
+def _mean_q(P, H, T):
+    s = 0.0
+    for t in range(T.shape[0]):
+        s += _tri_q(P, H, T, t)
+    return s / max(T.shape[0], 1)
+
+
+@njit(cache=True)
+def optimise(P, H, T, fixed, sl, iterations, q_floor, unit, q_below, tol):
     """Alternate quality flips and smoothing; returns (flips, moves). Edits P and T in place.
 
     Each iteration: flips, length-equalising smoothing, flips, a max-min
     pattern search on the vertices of triangles with Q below ``q_below``, and
     a pattern search raising each star's mean Q (its smallest never lower).
+    At most ``iterations`` of them: the loop stops after one that raised the
+    mean Q of the triangles by less than ``tol`` (0: never early).
     """
     n = P.shape[0]
     flips = 0
     moves = 0
+    q_prev = _mean_q(P, H, T) if tol > 0.0 else 0.0
     for _it in range(iterations):
         Nb = neighbours(T, n)
         flips += flip_pass(P, H, T, Nb, 50)
@@ -476,6 +487,11 @@ def optimise(P, H, T, fixed, sl, iterations, q_floor, unit, q_below):
         ptr, idx = _incidence(T, n)
         moves += maxmin_pass(P, H, T, fixed, sl, ptr, idx, q_below)
         moves += maxmean_pass(P, H, T, fixed, sl, ptr, idx)
+        if tol > 0.0:
+            q = _mean_q(P, H, T)
+            if q - q_prev < tol:
+                break
+            q_prev = q
     Nb = neighbours(T, n)
     flips += flip_pass(P, H, T, Nb, 50)
     return flips, moves

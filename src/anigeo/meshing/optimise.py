@@ -1,7 +1,8 @@
 """Optimisation of the straight-edge mesh: quality flips and metric smoothing.
 
-After the refinement (``smooth`` iterations, ``SMOOTH`` = 8 by default with a
-size target; docs/design.md, Meshing): edge flips that raise the smaller
+After the refinement (at most ``smooth`` iterations, ``SMOOTH`` = 8 by default
+with a size target, stopping after one that raises the mean Q by less than
+``SMOOTH_TOL``; docs/design.md, Meshing): edge flips that raise the smaller
 metric quality Q of the two triangles, smoothing that moves each interior
 point toward where its edges have length ``S`` (kept only if its star stays
 valid and its quality does not drop), a max-min pattern search on the points
@@ -24,6 +25,13 @@ from .check import MeshError, check_triangulation
 #: pattern search.
 Q_FLOOR = 0.5
 Q_BELOW = 0.9
+
+#: The iterations stop after one that raised the mean Q (the kernels' grid
+#: metric) by less than this. The gains shrink about threefold per iteration:
+#: on benchmarks/meshing.py's fields b and c at s = 3 (where this was chosen)
+#: 0.054, 0.004, 0.001, 0.0004, ..., so a run stops after 4 of the 8 with a
+#: mean Q within 0.001 of the 8th's and half the cost.
+SMOOTH_TOL = 1e-3
 
 
 def _arc_lengths(curve, pts: np.ndarray) -> np.ndarray:
@@ -131,7 +139,9 @@ def optimise(
     H = np.ascontiguousarray(H)
     sampler = _metric_sampler(metric, 1.0)
     fixed, sl = _slides(X, loops, curves, is_corner, boundary_tol, sampler, h, size)
-    flips, moves = run_kernels(X, H, T2, fixed, sl, iterations, Q_FLOOR, size is not None, Q_BELOW)
+    flips, moves = run_kernels(
+        X, H, T2, fixed, sl, iterations, Q_FLOOR, size is not None, Q_BELOW, SMOOTH_TOL
+    )
     out = X * h
     out[fixed] = P[fixed]  # exactly as they were (no round trip through pixel units)
     if curves is not None:

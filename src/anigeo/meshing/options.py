@@ -60,7 +60,7 @@ class MeshOptions:
     curved_edges : bool
         Keep the geodesic edges (then ``smooth`` must be 0).
     smooth : int or None
-        Optimisation iterations (>= 0), None for the default.
+        Most optimisation iterations (>= 0), None for the default.
     boundary_tol : float, "auto" or None
         Largest chord-to-curve distance of the boundary, pixels (> 0);
         ``"auto"``: a share of the target element size across the curve
