@@ -363,7 +363,11 @@ def _polyline_distance(p, V):
 
 def test_boundary_points_slide_along_a_mask_contour(monkeypatch):
     import anigeo.meshing.api as api
+    import anigeo.meshing.optimise as opt
 
+    # All eight iterations for both runs compared below: what is measured is
+    # the slide, not where the SMOOTH_TOL stop falls for each.
+    monkeypatch.setattr(opt, "SMOOTH_TOL", 0.0)
     n = 161
     ii, jj = np.mgrid[0:n, 0:n]
     disk = (ii - 80.0) ** 2 + (jj - 80.0) ** 2 <= 70.0**2
@@ -405,11 +409,10 @@ def test_boundary_points_slide_along_a_mask_contour(monkeypatch):
     run = api.optimise
     monkeypatch.setattr(api, "optimise", lambda *a: run(*a[:8]))
     held = mesh(metric, dom, size="unit")
-    monkeypatch.undo()
+    monkeypatch.setattr(api, "optimise", run)
     assert np.allclose(held.points[held.boundary_loops[0]], raw.points[raw.boundary_loops[0]])
-    # measured: 38.1 degrees held, 39.5 sliding (36.9 and 39.3 with all 8
-    # iterations, before the SMOOTH_TOL stop)
-    assert _boundary_min_angle(m) >= _boundary_min_angle(held) + 1.0
+    # measured: 36.9 degrees held, 39.3 sliding (the smallest Q 0.864 and 0.860)
+    assert _boundary_min_angle(m) >= _boundary_min_angle(held) + 1.5
 
 
 def test_a_slide_that_breaks_the_mesh_is_redone_with_the_boundary_held(monkeypatch):

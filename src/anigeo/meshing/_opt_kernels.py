@@ -470,8 +470,11 @@ def optimise(P, H, T, fixed, sl, iterations, q_floor, unit, q_below, tol):
     Each iteration: flips, length-equalising smoothing, flips, a max-min
     pattern search on the vertices of triangles with Q below ``q_below``, and
     a pattern search raising each star's mean Q (its smallest never lower).
-    At most ``iterations`` of them: the loop stops after one that raised the
-    mean Q of the triangles by less than ``tol`` (0: never early).
+    At most ``iterations`` of them, and at least half: after that the loop
+    stops after one that raised the mean Q of the triangles by less than
+    ``tol`` (0: never early). The first iterations are not monotone on a
+    small mesh (flips and smoothing reshuffle the stars), so an early small
+    gain is not taken for convergence.
     """
     n = P.shape[0]
     flips = 0
@@ -489,7 +492,7 @@ def optimise(P, H, T, fixed, sl, iterations, q_floor, unit, q_below, tol):
         moves += maxmean_pass(P, H, T, fixed, sl, ptr, idx)
         if tol > 0.0:
             q = _mean_q(P, H, T)
-            if q - q_prev < tol:
+            if q - q_prev < tol and 2 * (_it + 1) >= iterations:
                 break
             q_prev = q
     Nb = neighbours(T, n)

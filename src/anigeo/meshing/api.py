@@ -120,8 +120,8 @@ def mesh(
     smooth : int or None
         Most optimisation iterations after the refinement (quality flips,
         metric smoothing, max-min search; interior points move, boundary
-        points slide); they stop after one that raises the mean Q by less than
-        ``optimise.SMOOTH_TOL`` (0.001).
+        points slide); past half of them they stop after one that raises the
+        mean Q by less than ``optimise.SMOOTH_TOL`` (0.001).
         None: ``SMOOTH`` (8) with a size target, 0 (Table 2's output as is) otherwise.
     boundary_tol : float, "auto" or None
         Largest distance, in pixels, between a boundary chord and its curve

@@ -1,8 +1,8 @@
 """Optimisation of the straight-edge mesh: quality flips and metric smoothing.
 
 After the refinement (at most ``smooth`` iterations, ``SMOOTH`` = 8 by default
-with a size target, stopping after one that raises the mean Q by less than
-``SMOOTH_TOL``; docs/design.md, Meshing): edge flips that raise the smaller
+with a size target; past half of them it stops after one that raises the mean
+Q by less than ``SMOOTH_TOL``; docs/design.md, Meshing): edge flips that raise the smaller
 metric quality Q of the two triangles, smoothing that moves each interior
 point toward where its edges have length ``S`` (kept only if its star stays
 valid and its quality does not drop), a max-min pattern search on the points
@@ -26,11 +26,14 @@ from .check import MeshError, check_triangulation
 Q_FLOOR = 0.5
 Q_BELOW = 0.9
 
-#: The iterations stop after one that raised the mean Q (the kernels' grid
-#: metric) by less than this. The gains shrink about threefold per iteration:
-#: on benchmarks/meshing.py's fields b and c at s = 3 (where this was chosen)
-#: 0.054, 0.004, 0.001, 0.0004, ..., so a run stops after 4 of the 8 with a
-#: mean Q within 0.001 of the 8th's and half the cost.
+#: Past half of the iterations, they stop after one that raised the mean Q
+#: (the kernels' grid metric) by less than this. The gains shrink about
+#: threefold per iteration: on benchmarks/meshing.py's fields b and c at s = 3
+#: (where this was chosen) 0.054, 0.004, 0.001, 0.0004, ..., so a run stops
+#: after 4 of the 8 with a mean Q within 0.001 of the 8th's and half the cost.
+#: Not before half: on field b at s = 1 (592 triangles) the second iteration
+#: gained 0.0005 and the third 0.003, and stopping after the second left the
+#: 5th-percentile angle at 28.0° (31.3° after eight, 30.7° after four).
 SMOOTH_TOL = 1e-3
 
 
