@@ -200,7 +200,7 @@ def test_optimise_keeps_valid_mesh_and_boundary(seed, l1, l2, deg):
         np.zeros(1),
         np.zeros(1, dtype=np.int64),
     )
-    optimise(P1, H, T1, fixed, no_slides, 5, 0.5, False, 0.8)
+    optimise(P1, H, T1, fixed, no_slides, 5, 0.5, False, 0.8, 0.0)
     np.testing.assert_array_equal(P1[fixed], P0[fixed])
     assert _boundary_edges(T1) == edges0
     q1 = _qualities(P1, H, T1)
@@ -363,7 +363,11 @@ def _polyline_distance(p, V):
 
 def test_boundary_points_slide_along_a_mask_contour(monkeypatch):
     import anigeo.meshing.api as api
+    import anigeo.meshing.optimise as opt
 
+    # All eight iterations for both runs compared below: what is measured is
+    # the slide, not where the SMOOTH_TOL stop falls for each.
+    monkeypatch.setattr(opt, "SMOOTH_TOL", 0.0)
     n = 161
     ii, jj = np.mgrid[0:n, 0:n]
     disk = (ii - 80.0) ** 2 + (jj - 80.0) ** 2 <= 70.0**2
@@ -406,7 +410,7 @@ def test_boundary_points_slide_along_a_mask_contour(monkeypatch):
     run = api.optimise
     monkeypatch.setattr(api, "optimise", lambda *a: run(*a[:8]))
     held = mesh(metric, dom, size="unit", fit_pixels=False)
-    monkeypatch.undo()
+    monkeypatch.setattr(api, "optimise", run)
     assert np.allclose(held.points[held.boundary_loops[0]], raw.points[raw.boundary_loops[0]])
     # measured: 36.9 degrees held, 39.3 sliding (the smallest Q 0.864 and 0.860)
     assert _boundary_min_angle(m) >= _boundary_min_angle(held) + 1.5
