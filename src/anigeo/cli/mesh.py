@@ -72,7 +72,8 @@ from .core import echo_result, overwrite_option, show_progress
     "--smooth",
     type=int,
     default=None,
-    help="Optimisation iterations after the refinement (default 8 with --size, else 0).",
+    help="Most optimisation iterations after the refinement (default 8 with --size, else 0); "
+    "past half of them they stop once the mean quality rises by less than 0.001.",
 )
 @click.option(
     "--boundary-tol",
