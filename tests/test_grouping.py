@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from anigeo import Metric
+from anigeo.grouping import graph
 from anigeo.grouping.graph import point_orientations
 from anigeo.grouping.grouping import (
     chain_curves,
@@ -201,6 +202,28 @@ def test_continuation_refuses_cross_links_and_sharp_turns():
     assert greedy_selection(5, e, [1.0, 2.0, 3.0]).tolist() == [0, 1]
     with pytest.raises(ValueError, match="points has 4 rows for 5 points"):
         greedy_selection(5, e, [1.0, 2.0, 3.0], points=p[:4])
+
+
+def test_cocircularity_refuses_staggered_cross_links_keeps_arcs():
+    # Two rows 6 px apart, points 18 px along, the second row shifted by
+    # 8 px: the cross link makes 37° with both rows' axes, within the 40°
+    # test, but on opposite sides of the chord (co-circularity error 74°).
+    pts = np.array([[i, j + 8.0 * i / 6.0] for i in (0.0, 6.0) for j in range(0, 90, 18)])
+    axis, _ = point_orientations(pts, radius=25.0)
+    u = pts[6] - pts[1]
+    u /= np.linalg.norm(u)
+    assert abs(u @ axis[1]) > np.cos(np.radians(40)) and abs(u @ axis[6]) > np.cos(np.radians(40))
+    err = graph._cocircularity_error(axis, u[None], np.array([[1, 6]]))[0]
+    assert np.degrees(err) > graph.COCIRCULARITY_ANGLE
+    assert np.degrees(err) == pytest.approx(2 * np.degrees(np.arctan2(6, 8)), abs=3)
+    # Along a circle (12 points, 30° apart) every chord is co-circular: error 0.
+    t = np.radians(np.arange(0, 360, 30))
+    ring = 30 * np.stack([np.cos(t), np.sin(t)], axis=1)
+    axis, _ = point_orientations(ring)
+    e = np.array([(k, (k + 1) % 12) for k in range(12)])
+    v = ring[e[:, 1]] - ring[e[:, 0]]
+    v /= np.linalg.norm(v, axis=1, keepdims=True)
+    np.testing.assert_allclose(graph._cocircularity_error(axis, v, e), 0.0, atol=1e-9)
 
 
 def test_continuation_helps_touching_curves():

@@ -28,6 +28,7 @@ __all__ = [
     "TURN_ANGLE",
     "ORIENTATION_RADIUS",
     "MIN_COHERENCE",
+    "COCIRCULARITY_ANGLE",
     "greedy_selection",
     "point_orientations",
     "point_spacing",
@@ -72,6 +73,16 @@ MIN_COHERENCE = 0.3
 #: misses the neighbours along a curve when the nearest ones are on a
 #: parallel curve, 1.75 and more reach the other curve of a sparse scene).
 ORIENTATION_RADIUS = 1.4
+
+#: ... or when the two ends' orientations are not the tangents of one circle
+#: through them, by more than this angle (degrees), where both ends'
+#: coherence reaches COCIRCULARITY_COHERENCE: a link across two parallel
+#: curves makes the same angle with both ends' axes, on opposite sides, so
+#: it passes the 40° test when the curves' points are staggered. Chosen on
+#: the tuning seeds with the coherence floor (40-70° and 0.3-0.6 tried,
+#: docs/design.md "Grouping").
+COCIRCULARITY_ANGLE = 60.0
+COCIRCULARITY_COHERENCE = 0.4
 
 
 # --------------------------------------------------------------------------- geometry
@@ -154,15 +165,37 @@ def point_orientations(points, radius: float | None = None) -> tuple[np.ndarray,
 
 def _continuation_refused(points, e) -> np.ndarray:
     """Edges whose chord makes more than CONTINUATION_ANGLE with both ends' orientation."""
-    t, coherence = point_orientations(points)
-    t = np.where((coherence >= MIN_COHERENCE)[:, None], t, 0.0)
+    t_all, coherence = point_orientations(points)
+    t = np.where((coherence >= MIN_COHERENCE)[:, None], t_all, 0.0)
     u = points[e[:, 1]] - points[e[:, 0]]
     u = u / np.maximum(np.linalg.norm(u, axis=1, keepdims=True), 1e-300)
     c0 = np.cos(np.radians(CONTINUATION_ANGLE))
     # A point without a trusted axis (zero) refuses nothing.
     off_a = (np.abs((u * t[e[:, 0]]).sum(axis=1)) < c0) & t[e[:, 0]].any(axis=1)
     off_b = (np.abs((u * t[e[:, 1]]).sum(axis=1)) < c0) & t[e[:, 1]].any(axis=1)
-    return off_a & off_b
+    firm = np.where((coherence >= COCIRCULARITY_COHERENCE)[:, None], t_all, 0.0)
+    return off_a & off_b | (_cocircularity_error(firm, u, e) > np.radians(COCIRCULARITY_ANGLE))
+
+
+def _wrap_axis(x):
+    """Angles of axes (defined modulo pi) into [-pi/2, pi/2)."""
+    return (x + 0.5 * np.pi) % np.pi - 0.5 * np.pi
+
+
+def _cocircularity_error(t, u, e) -> np.ndarray:
+    """How far two ends' axes are from the tangents of one circle through them, radians.
+
+    On a circular arc from ``a`` to ``b`` the chord ``u`` turns from the
+    axis at ``a`` by as much as the axis at ``b`` turns from the chord;
+    across two parallel curves both axes make the same angle with the chord,
+    on opposite sides (an error of twice that angle). 0 where an end has no
+    trusted axis (zero).
+    """
+    th = np.arctan2(t[:, 1], t[:, 0])
+    c = np.arctan2(u[:, 1], u[:, 0])
+    err = np.abs(_wrap_axis(c - th[e[:, 0]]) - _wrap_axis(th[e[:, 1]] - c))
+    trusted = t[e[:, 0]].any(axis=1) & t[e[:, 1]].any(axis=1)
+    return np.where(trusted, err, 0.0)
 
 
 def _turns_too_much(points, nbr, a, b, cos_max) -> bool:
@@ -235,9 +268,11 @@ def greedy_selection(
         positions, good continuation: an edge is refused when its chord makes
         more than :data:`CONTINUATION_ANGLE` with the orientation of the
         points (:func:`point_orientations`, where its coherence reaches
-        :data:`MIN_COHERENCE`) at both its ends, or when at an
+        :data:`MIN_COHERENCE`) at both its ends, when at an
         end that already has kept edges (fixed ones included) it turns by
-        more than :data:`TURN_ANGLE` from one of them.
+        more than :data:`TURN_ANGLE` from one of them, or when its ends'
+        orientations are not tangent to one circle through them by more
+        than :data:`COCIRCULARITY_ANGLE`.
 
     Returns
     -------

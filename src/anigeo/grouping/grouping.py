@@ -489,9 +489,11 @@ def group(
         (:func:`~anigeo.grouping.graph.greedy_selection` with the points). An
         edge is refused when its chord crosses the local orientation of the
         points at both its ends (by more than 40°; the orientation is the
-        principal axis of each point's neighbours within 1.5 point spacings,
-        so it needs no image and holds for dots), or when it turns by more
-        than 100° from an edge already kept at one of its ends. It keeps the
+        principal axis of each point's neighbours within 1.4 point spacings,
+        so it needs no image and holds for dots), when it turns by more
+        than 100° from an edge already kept at one of its ends, or when its
+        ends' orientations are not tangent to one circle through them (by
+        more than 60°). It keeps the
         greedy order from linking across parallel, nearly tangent or touching
         curves. None (default): on with a stopping rule, off with
         ``stop_ratio=None`` (Table 1 as printed).
