@@ -148,7 +148,8 @@ def test_dots_take_the_scale_from_the_spacing():
     iso = group(sc.image, sc.points, metric="isotropic", iso_kind="bright")
     f_aniso, f_iso = score(sc, g.edges)["f1"], score(sc, iso.edges)["f1"]
     # Dotted curves that come closer than their spacing: orientation separates them.
-    assert f_aniso > 0.9 and f_iso < 0.5, (f_aniso, f_iso)
+    # (the co-circularity test lifts the isotropic metric here from below 0.5 to 0.61)
+    assert f_aniso > 0.9 and f_aniso > f_iso + 0.3, (f_aniso, f_iso)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         paper = group(sc.image, sc.points, adapt=False)  # the chain as printed
