@@ -122,6 +122,45 @@ def test_grade_sizes_equals_plain_relaxation(seed):
     np.testing.assert_array_equal(got, naive.graded_sizes(h, inside, 0.3))
 
 
+def test_grade_sizes_fixed_point_when_its_queue_grows():
+    """On a grid whose FIFO outgrows its first buffer (4096 entries) the result is
+    still the closure: below ``h``, no inside neighbour lowers it, and each value
+    is ``h`` or exactly a neighbour's value plus its step (so the chain of tight
+    neighbours ends at a source, which makes the fixed point unique)."""
+    from anigeo.metric._medial_kernels import grade_sizes
+
+    rng = np.random.default_rng(7)
+    inside = rng.random((200, 190)) > 0.3
+    inside[5:195:6, 2:] = False
+    inside[8:195:12, :-2] = True
+    h = rng.uniform(1, 30, inside.shape)
+    got = h.copy()
+    assert grade_sizes(got, inside, 0.3) > 4096
+    assert (got <= h).all()
+    tight = (got == h) | ~inside
+    for di in (-1, 0, 1):
+        for dj in (-1, 0, 1):
+            if (di, dj) == (0, 0):
+                continue
+            step = 0.3 * (1.4142135623730951 if di and dj else 1.0)
+            src = np.full(h.shape, np.inf)  # value of the neighbour at (i + di, j + dj)
+            ok = np.zeros(h.shape, bool)
+            a = (
+                slice(max(0, -di), h.shape[0] - max(0, di)),
+                slice(max(0, -dj), h.shape[1] - max(0, dj)),
+            )
+            b = (
+                slice(max(0, di), h.shape[0] + min(0, di)),
+                slice(max(0, dj), h.shape[1] + min(0, dj)),
+            )
+            src[a] = got[b]
+            ok[a] = inside[b]
+            cand = np.where(ok, src + step, np.inf)
+            assert not (inside & (cand < got)).any()
+            tight |= inside & (cand == got)
+    assert tight.all()
+
+
 @pytest.mark.parametrize("beta", [1.2, 1.5])
 def test_gradation_bounds_the_growth_of_both_unit_lengths(beta):
     mask = _ellipse_with_slot(120)

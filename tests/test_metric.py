@@ -100,6 +100,35 @@ def test_metric_rejects_bad_tensors(data, match):
         Metric(data)
 
 
+@pytest.mark.parametrize("definite", [False, True])
+def test_validation_kernel_equals_the_numpy_tests(definite):
+    """The one-pass check flags exactly the pixels of the elementwise NumPy
+    formulation, on tensors drawn at the edge of (semi-)definiteness."""
+    from anigeo.metric._tensor_kernels import first_bad_tensor
+
+    rng = np.random.default_rng(3)
+    n = 20000
+    v = rng.normal(size=(n, 2))
+    lam = rng.choice([0.0, 1e-300, 1e-13, 1e-7, 1.0], size=(n, 2)) * rng.choice([1, -1], (n, 2))
+    h00 = lam[:, 0] * v[:, 0] ** 2 + lam[:, 1] * v[:, 1] ** 2
+    h01 = (lam[:, 0] - lam[:, 1]) * v[:, 0] * v[:, 1]
+    h11 = lam[:, 0] * v[:, 1] ** 2 + lam[:, 1] * v[:, 0] ** 2
+    det = h00 * h11 - h01 * h01
+    if definite:
+        bad = ~((h00 > 0) & (h11 > 0) & (det > 1e-14 * (h00 * h11)))
+    else:
+        tr = np.abs(h00) + np.abs(h11)
+        bad = (h00 < -1e-12 * tr) | (h11 < -1e-12 * tr) | (det < -1e-12 * tr * tr)
+    assert 0 < bad.sum() < n
+    for k in range(0, n, 997):  # the first bad pixel from many starting points
+        sl = slice(k, None)
+        comps = [np.ascontiguousarray(x[sl].reshape(1, -1)) for x in (h00, h01, h11)]
+        want = np.flatnonzero(bad[sl])
+        assert first_bad_tensor(*comps, definite) == (-1, want[0] if want.size else -1)
+    h01[5] = np.inf
+    assert first_bad_tensor(h00[None], h01[None], h11[None], definite)[0] == 5
+
+
 def test_metric_names_first_bad_pixel():
     d = np.tile([1.0, 0.0, 1.0], (4, 5, 1))
     d[2, 3, 1] = np.nan

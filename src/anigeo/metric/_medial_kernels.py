@@ -94,6 +94,15 @@ def _relax(h, inside, i, j, ni, nj, step):
     return h[i, j]
 
 
+@njit(cache=True)
+def _grown(queue, head, count):
+    """A ring buffer twice the size of the full ``queue``, its ``count`` entries from 0."""
+    out = np.empty(2 * queue.shape[0], np.int64)
+    for t in range(count):
+        out[t] = queue[(head + t) % queue.shape[0]]
+    return out, 0
+
+
 _NB8 = ((-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1))
 
 
@@ -130,9 +139,11 @@ def grade_sizes(h, inside, slope):
                 h[i, j] = _relax(h, inside, i, j, i + 1, j, d1)
                 h[i, j] = _relax(h, inside, i, j, i + 1, j - 1, d2)
                 h[i, j] = _relax(h, inside, i, j, i, j + 1, d1)
-    # A ring buffer of pixels to relax from; a pixel is in it at most once.
+    # A ring buffer of pixels to relax from; a pixel is in it at most once. It
+    # starts small and doubles when full: a nearly graded field queues few
+    # pixels, and a buffer of the grid's size was fresh memory on every call.
     n = n0 * n1
-    queue = np.empty(n, np.int64)
+    queue = np.empty(min(n, 4096), np.int64)
     queued = np.zeros(n, np.bool_)
     head = 0
     count = 0
@@ -146,14 +157,16 @@ def grade_sizes(h, inside, slope):
                 step = d2 if _NB8[t][0] != 0 and _NB8[t][1] != 0 else d1
                 if 0 <= ni < n0 and 0 <= nj < n1 and inside[ni, nj] and h[i, j] + step < h[ni, nj]:
                     p = i * n1 + j
-                    queue[(head + count) % n] = p
+                    if count == queue.shape[0]:
+                        queue, head = _grown(queue, head, count)
+                    queue[(head + count) % queue.shape[0]] = p
                     queued[p] = True
                     count += 1
                     break
     lowered = 0
     while count > 0:
         p = queue[head]
-        head = (head + 1) % n
+        head = (head + 1) % queue.shape[0]
         count -= 1
         queued[p] = False
         i = p // n1
@@ -169,7 +182,9 @@ def grade_sizes(h, inside, slope):
                     lowered += 1
                     q = ni * n1 + nj
                     if not queued[q]:
-                        queue[(head + count) % n] = q
+                        if count == queue.shape[0]:
+                            queue, head = _grown(queue, head, count)
+                        queue[(head + count) % queue.shape[0]] = q
                         queued[q] = True
                         count += 1
     return lowered
@@ -222,6 +237,8 @@ def lengths_to_components(h_along, h_across, c2, s2, hmin, sp, h00, h01, h11):
     h_along``, both times ``sp``; the direction pair is renormalised (an
     interpolated one is shorter than 1), ``θ = 0`` where it vanishes.
     ``H = λ1 e1 e1ᵀ + λ2 e2 e2ᵀ`` with ``e1 e1ᵀ = (I + [[c, s], [s, -c]]) / 2``.
+    The outputs may be the input arrays (each pixel is read before it is
+    written), which spares three grid-sized arrays.
     """
     n0, n1 = h00.shape
     for i in range(n0):

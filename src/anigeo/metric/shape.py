@@ -449,9 +449,10 @@ def _coarse_medial_metric(m, f, r, crops, a, acr, s, sa, sag, grad, hmin, size_p
         inside = np.ascontiguousarray(m)
         grade_sizes(h_across, inside, float(grad) - 1.0)
         grade_sizes(h_along, inside, float(grad) - 1.0)
-    H = [np.empty(m.shape) for _ in range(3)]
-    lengths_to_components(h_along, h_across, c2, s2, float(hmin), float(sp), *H)
-    return Metric._from_components(*H, "medial metric")
+    # In place: each full-grid array first touched costs its pages (docs/design.md).
+    lengths_to_components(h_along, h_across, c2, s2, float(hmin), float(sp), h_along, c2, s2)
+    del h_across
+    return Metric._from_components(h_along, c2, s2, "medial metric")
 
 
 def _gradation(gradation) -> float | None:

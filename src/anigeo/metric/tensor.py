@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._tensor_kernels import first_bad_tensor
+
 __all__ = ["TensorField", "Metric"]
 
 
@@ -84,6 +86,10 @@ class TensorField:
     """
 
     _kind = "tensor field"
+    # The validation of _set: semi-definite up to rounding (rank-one tensors
+    # v vᵀ have a determinant of rounding size ~1e-16 tr²), see first_bad_tensor.
+    _definite = False
+    _positive = "positive semi-definite"
 
     def __init__(self, data, *, _name: str = "data"):
         h00, h01, h11 = _components_from_array(data, _name)
@@ -95,22 +101,17 @@ class TensorField:
         h11 = np.ascontiguousarray(h11, dtype=np.float64)
         if h00.ndim != 2 or h00.shape != h01.shape or h00.shape != h11.shape:
             raise ValueError(f"{name} components must be 2-D arrays of one shape")
-        bad = ~(np.isfinite(h00) & np.isfinite(h01) & np.isfinite(h11))
-        if bad.any():
-            idx = _index_str(np.flatnonzero(bad)[0], bad.shape)
+        # One pass, no grid-sized temporaries (docs/design.md, "Metrics").
+        nonfinite, bad = first_bad_tensor(h00, h01, h11, self._definite)
+        if nonfinite >= 0:
+            idx = _index_str(nonfinite, h00.shape)
             raise ValueError(f"{name} has a non-finite tensor at pixel {idx}")
-        self._check(h00, h01, h11, name)
+        if bad >= 0:
+            idx = _index_str(bad, h00.shape)
+            raise ValueError(f"{name} is not {self._positive} at pixel {idx}")
         self.h00, self.h01, self.h11 = h00, h01, h11
         for a in (self.h00, self.h01, self.h11):
             a.flags.writeable = False
-
-    def _check(self, h00, h01, h11, name):
-        tr = np.abs(h00) + np.abs(h11)
-        # Rank-one tensors v vᵀ have a determinant of rounding size ~1e-16 tr².
-        bad = (h00 < -1e-12 * tr) | (h11 < -1e-12 * tr) | (h00 * h11 - h01 * h01 < -1e-12 * tr * tr)
-        if bad.any():
-            idx = _index_str(np.flatnonzero(bad)[0], bad.shape)
-            raise ValueError(f"{name} is not positive semi-definite at pixel {idx}")
 
     @classmethod
     def _from_components(cls, h00, h01, h11, name="data"):
@@ -250,16 +251,11 @@ class Metric(TensorField):
     """
 
     _kind = "metric"
+    _definite = True
+    _positive = "positive definite"
 
     def __init__(self, data):
         super().__init__(data, _name="metric")
-
-    def _check(self, h00, h01, h11, name):
-        det = h00 * h11 - h01 * h01
-        bad = ~((h00 > 0) & (h11 > 0) & (det > 1e-14 * (h00 * h11)))
-        if bad.any():
-            idx = _index_str(np.flatnonzero(bad)[0], bad.shape)
-            raise ValueError(f"{name} is not positive definite at pixel {idx}")
 
     # ----------------------------------------------------------- builders
     @classmethod
