@@ -86,12 +86,13 @@ def scale_axis_sources(inside, si, sj, rr, s, max_sweeps):
 
 
 @njit(cache=True, inline="always")
-def _relax(h, inside, i, j, ni, nj, step):
-    """``min(h[i, j], h[ni, nj] + step)`` if ``(ni, nj)`` is an inside pixel of the grid."""
-    n0, n1 = h.shape
-    if 0 <= ni < n0 and 0 <= nj < n1 and inside[ni, nj]:
-        return min(h[i, j], h[ni, nj] + step)
-    return h[i, j]
+def _lower(h, inside, v, ni, nj, step):
+    """``min(v, h[ni, nj] + step)`` if ``(ni, nj)`` (in the grid) is an inside pixel."""
+    if inside[ni, nj]:
+        w = h[ni, nj] + step
+        if w < v:
+            return w
+    return v
 
 
 @njit(cache=True)
@@ -118,7 +119,9 @@ def grade_sizes(h, inside, slope):
     and one backward raster sweep settle a convex domain; paths that bend
     around walls are finished by a FIFO of the pixels whose value still
     lowers a neighbour (label correcting), which touches only those paths
-    where repeated sweeps cost a pass over the whole grid each. Every path
+    where repeated sweeps cost a pass over the whole grid each (the
+    backward sweep queues them: after it, a pixel can only lower the
+    neighbours that sweep visited before it). Every path
     sums its steps from its source outward in either case, so the values do
     not depend on the order. Returns the number of pixels the FIFO lowered.
     """
@@ -127,18 +130,18 @@ def grade_sizes(h, inside, slope):
     d2 = slope * 1.4142135623730951
     for i in range(n0):
         for j in range(n1):
-            if inside[i, j]:
-                h[i, j] = _relax(h, inside, i, j, i - 1, j - 1, d2)
-                h[i, j] = _relax(h, inside, i, j, i - 1, j, d1)
-                h[i, j] = _relax(h, inside, i, j, i - 1, j + 1, d2)
-                h[i, j] = _relax(h, inside, i, j, i, j - 1, d1)
-    for i in range(n0 - 1, -1, -1):
-        for j in range(n1 - 1, -1, -1):
-            if inside[i, j]:
-                h[i, j] = _relax(h, inside, i, j, i + 1, j + 1, d2)
-                h[i, j] = _relax(h, inside, i, j, i + 1, j, d1)
-                h[i, j] = _relax(h, inside, i, j, i + 1, j - 1, d2)
-                h[i, j] = _relax(h, inside, i, j, i, j + 1, d1)
+            if not inside[i, j]:
+                continue
+            v = h[i, j]
+            if i > 0:
+                if j > 0:
+                    v = _lower(h, inside, v, i - 1, j - 1, d2)
+                v = _lower(h, inside, v, i - 1, j, d1)
+                if j + 1 < n1:
+                    v = _lower(h, inside, v, i - 1, j + 1, d2)
+            if j > 0:
+                v = _lower(h, inside, v, i, j - 1, d1)
+            h[i, j] = v
     # A ring buffer of pixels to relax from; a pixel is in it at most once. It
     # starts small and doubles when full: a nearly graded field queues few
     # pixels, and a buffer of the grid's size was fresh memory on every call.
@@ -147,22 +150,43 @@ def grade_sizes(h, inside, slope):
     queued = np.zeros(n, np.bool_)
     head = 0
     count = 0
-    for i in range(n0):
-        for j in range(n1):
+    for i in range(n0 - 1, -1, -1):
+        for j in range(n1 - 1, -1, -1):
             if not inside[i, j]:
                 continue
-            for t in range(8):
-                ni = i + _NB8[t][0]
-                nj = j + _NB8[t][1]
-                step = d2 if _NB8[t][0] != 0 and _NB8[t][1] != 0 else d1
-                if 0 <= ni < n0 and 0 <= nj < n1 and inside[ni, nj] and h[i, j] + step < h[ni, nj]:
-                    p = i * n1 + j
-                    if count == queue.shape[0]:
-                        queue, head = _grown(queue, head, count)
-                    queue[(head + count) % queue.shape[0]] = p
-                    queued[p] = True
-                    count += 1
-                    break
+            v = h[i, j]
+            if i + 1 < n0:
+                if j + 1 < n1:
+                    v = _lower(h, inside, v, i + 1, j + 1, d2)
+                v = _lower(h, inside, v, i + 1, j, d1)
+                if j > 0:
+                    v = _lower(h, inside, v, i + 1, j - 1, d2)
+            if j + 1 < n1:
+                v = _lower(h, inside, v, i, j + 1, d1)
+            h[i, j] = v
+            # v is final: the pixels this sweep visits later relax from it, so only
+            # those it visited before can still be lowered by it. Marking it here
+            # spares a third pass over the grid's neighbourhoods.
+            low = False
+            if i + 1 < n0:
+                if j + 1 < n1 and inside[i + 1, j + 1] and v + d2 < h[i + 1, j + 1]:
+                    low = True
+                elif inside[i + 1, j] and v + d1 < h[i + 1, j]:
+                    low = True
+                elif j > 0 and inside[i + 1, j - 1] and v + d2 < h[i + 1, j - 1]:
+                    low = True
+            if not low and j + 1 < n1 and inside[i, j + 1] and v + d1 < h[i, j + 1]:
+                low = True
+            if low:
+                queued[i * n1 + j] = True
+    # Seeded in raster order: from the reverse order the FIFO lowered the
+    # winding legs of the 4096² horse ten times as often (same fixed point).
+    for p in range(n):
+        if queued[p]:
+            if count == queue.shape[0]:
+                queue, head = _grown(queue, head, count)
+            queue[(head + count) % queue.shape[0]] = p
+            count += 1
     lowered = 0
     while count > 0:
         p = queue[head]
@@ -176,9 +200,9 @@ def grade_sizes(h, inside, slope):
             nj = j + _NB8[t][1]
             step = d2 if _NB8[t][0] != 0 and _NB8[t][1] != 0 else d1
             if 0 <= ni < n0 and 0 <= nj < n1 and inside[ni, nj]:
-                v = h[i, j] + step
-                if v < h[ni, nj]:
-                    h[ni, nj] = v
+                w = h[i, j] + step
+                if w < h[ni, nj]:
+                    h[ni, nj] = w
                     lowered += 1
                     q = ni * n1 + nj
                     if not queued[q]:
