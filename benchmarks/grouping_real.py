@@ -27,6 +27,7 @@ when the defaults were chosen; ``--set test`` (seeds 0-2) was not.
 Usage::
 
     python benchmarks/grouping_real.py [--set test] [--parts 1,2,3]
+    python benchmarks/grouping_real.py --parts 3 --outlines coins --renders dots --spacings 18,24
 """
 
 from __future__ import annotations
@@ -185,18 +186,18 @@ def outlines():
     ]
 
 
-def part_outlines(seeds) -> None:
+def part_outlines(seeds, spacings=(12, 18, 24), renders=RENDERINGS, names=None) -> None:
     print("\n## 3. dashed outlines: edge F1 / exact-curve rate")
-    shapes = outlines()
+    shapes = [s for s in outlines() if names is None or s[0] in names]
     for name, curves, closed, shape in shapes:
         print(f"\n### {name} ({len(curves)} closed curve(s), {shape[0]} x {shape[1]} px)")
-        heads = [f"{sp} px {r}" for sp in (12, 18, 24) for r in RENDERINGS]
+        heads = [f"{sp} px {r}" for sp in spacings for r in renders]
         print(f"| method | {' | '.join(heads)} |")
         print("|---" * (len(heads) + 1) + "|")
         for m in METHODS:
             cells = []
-            for sp in (12, 18, 24):
-                for r in RENDERINGS:
+            for sp in spacings:
+                for r in renders:
                     tp = npred = ntrue = ce = nc = 0
                     for seed in seeds:
                         sc = scene_from_curves(
@@ -216,6 +217,9 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--set", choices=sorted(SETS), default="test")
     ap.add_argument("--parts", default="1,2,3")
+    ap.add_argument("--spacings", default="12,18,24", help="Part 3: point spacings, px.")
+    ap.add_argument("--renders", default=",".join(RENDERINGS), help="Part 3: renderings.")
+    ap.add_argument("--outlines", default="horse,coins", help="Part 3: which outlines.")
     args = ap.parse_args(argv)
     parts = {int(p) for p in args.parts.split(",")}
     seeds = list(range(SETS[args.set], SETS[args.set] + (2 if args.set == "tune" else 3)))
@@ -228,7 +232,12 @@ def main(argv=None) -> int:
         if 2 in parts:
             part_cuts(img, seeds)
     if 3 in parts:
-        part_outlines(seeds)
+        part_outlines(
+            seeds,
+            spacings=tuple(int(v) for v in args.spacings.split(",")),
+            renders=tuple(args.renders.split(",")),
+            names=set(args.outlines.split(",")),
+        )
     print(f"\n# total time {time.perf_counter() - t0:.0f} s")
     return 0
 
