@@ -91,19 +91,9 @@ def fine_problem(domain: Domain, metric: Metric, f: int) -> tuple[Domain, Metric
     ``f``, the mask is rasterised from them as in :func:`coarse_problem`.
     """
     n0, n1 = domain.shape
-    m0, m1 = (n0 - 1) * f + 1, (n1 - 1) * f + 1
-    ii = np.minimum(np.floor(np.arange(m0) / f + 0.5).astype(np.int64), n0 - 1)
-    jj = np.minimum(np.floor(np.arange(m1) / f + 0.5).astype(np.int64), n1 - 1)
-    sub = np.ix_(ii, jj)
-    fmetric = Metric(np.stack([metric.h00[sub], metric.h01[sub], metric.h11[sub]], axis=-1))
-    mask = np.zeros((m0, m1), dtype=bool)
-    curves = []
-    for c in domain.curves:
-        pts = np.ascontiguousarray(c.points * f)
-        toggle_polygon(pts, mask)
-        curves.append(BoundaryCurve(pts, c.corners.copy(), c.is_hole, c.component))
-    _mark_boundary_pixels(mask, curves)
-    return Domain(mask, curves, domain.spacing / f, domain.kind), fmetric
+    ii = np.minimum(np.floor(np.arange((n0 - 1) * f + 1) / f + 0.5).astype(np.int64), n0 - 1)
+    jj = np.minimum(np.floor(np.arange((n1 - 1) * f + 1) / f + 0.5).astype(np.int64), n1 - 1)
+    return _resampled(domain, metric, ii, jj, f, 1)
 
 
 def grid_factor(metric: Metric, mask: np.ndarray, size: float, spacing: float) -> int:
@@ -143,16 +133,26 @@ def coarse_problem(domain: Domain, metric: Metric, k: int) -> tuple[Domain, Metr
     ((11, 11), 4.0, 10.0, (11, 11))
     """
     n0, n1 = domain.shape
-    m0, m1 = -(-(n0 - 1) // k) + 1, -(-(n1 - 1) // k) + 1
-    ii = np.minimum(np.arange(m0) * k, n0 - 1)
-    jj = np.minimum(np.arange(m1) * k, n1 - 1)
+    ii = np.minimum(np.arange(-(-(n0 - 1) // k) + 1) * k, n0 - 1)
+    jj = np.minimum(np.arange(-(-(n1 - 1) // k) + 1) * k, n1 - 1)
+    return _resampled(domain, metric, ii, jj, 1, k)
+
+
+def _resampled(domain: Domain, metric: Metric, ii, jj, num: int, den: int):
+    """The domain and metric on a grid of ``num / den`` pixels per input pixel.
+
+    Grid pixel ``(a, b)`` takes the tensor of input pixel ``(ii[a], jj[b])``;
+    the curves are the domain's times ``num / den`` (same corners), and the
+    mask holds the pixels whose centre is inside plus the nearest pixel of
+    every boundary point (so that any boundary point can be a seed).
+    """
     sub = np.ix_(ii, jj)
-    cmetric = Metric(np.stack([metric.h00[sub], metric.h01[sub], metric.h11[sub]], axis=-1))
-    mask = np.zeros((m0, m1), dtype=bool)
+    rmetric = Metric(np.stack([metric.h00[sub], metric.h01[sub], metric.h11[sub]], axis=-1))
+    mask = np.zeros((len(ii), len(jj)), dtype=bool)
     curves = []
     for c in domain.curves:
-        pts = np.ascontiguousarray(c.points / k)
+        pts = np.ascontiguousarray(c.points * num / den)
         toggle_polygon(pts, mask)
         curves.append(BoundaryCurve(pts, c.corners.copy(), c.is_hole, c.component))
     _mark_boundary_pixels(mask, curves)
-    return Domain(mask, curves, domain.spacing * k, domain.kind), cmetric
+    return Domain(mask, curves, domain.spacing * den / num, domain.kind), rmetric
