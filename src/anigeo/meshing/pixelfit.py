@@ -126,13 +126,18 @@ def fit_to_pixels(P, T, loops, curves, corners, sampler, shape) -> tuple[np.ndar
             fixed[h] = True
     target = P.copy()
     move = np.zeros(len(P), dtype=bool)
+    # All curves' vertices in one tree, each with its curve: a point is held
+    # when a vertex of another curve lies within FIT_CLEARANCE.
+    tree = cKDTree(np.concatenate([c.points for c in curves]))
+    owner = np.repeat(np.arange(len(curves)), [len(c.points) for c in curves])
     for k, lp in enumerate(loops):
         lp = np.asarray(lp, dtype=np.int64)
         if k >= len(curves) or len(lp) < 3:
             continue
         cv = curves[k]
-        others = [c.points for j, c in enumerate(curves) if j != k]
-        tree = cKDTree(np.concatenate(others)) if others else None
+        # (strictly closer than FIT_CLEARANCE: the ball includes its radius)
+        near = tree.query_ball_point(P[lp], np.nextafter(FIT_CLEARANCE, 0.0))
+        crowded = [bool((owner[hits] != k).any()) if hits else False for hits in near]
         s = _arc_lengths(cv, P[lp])
         off = np.array(
             [
@@ -153,7 +158,7 @@ def fit_to_pixels(P, T, loops, curves, corners, sampler, shape) -> tuple[np.ndar
             delta = float(np.clip((off[i - 1] + off[i]) / 2, -FIT_BAND, FIT_BAND))
             if abs(delta) < 1e-6:
                 continue
-            if tree is not None and tree.query(P[v])[0] < FIT_CLEARANCE:
+            if crowded[i]:
                 continue
             target[v] = P[v] + delta * right
             move[v] = True
