@@ -21,6 +21,7 @@ from .assemble import assemble
 from .assemble import curved_edges as edge_paths
 from .coarse import coarse_problem, fine_factor, fine_problem, grid_factor
 from .domain import Domain
+from .ears import split_ears
 from .optimise import optimise
 from .options import TIME_LIMIT, MeshOptions
 from .pixelfit import fit_to_pixels
@@ -125,6 +126,9 @@ def mesh(
         points slide); past half of them they stop after one that raises the
         mean Q by less than ``optimise.SMOOTH_TOL`` (0.001).
         None: ``SMOOTH`` (8) with a size target, 0 (Table 2's output as is) otherwise.
+        If the optimised mesh has poor triangles with no interior vertex
+        (:mod:`.ears`), they get a Steiner point and the optimisation runs
+        once more.
     boundary_tol : float, "auto" or None
         Largest distance, in pixels, between a boundary chord and its curve
         (both ways: every point of the chord is within it of the curve, and
@@ -232,18 +236,14 @@ def mesh(
     counts = {}
     flips = moves = None
     if opts.smooth:
-        P, T, flips, moves = optimise(
-            P,
-            T,
-            loops,
-            metric,
-            h,
-            opts.target,
-            opts.smooth,
-            ref.corners * rh,
-            domain.curves,
-            opts.boundary_tol,
-        )
+        rest = (loops, metric, h, opts.target, opts.smooth, ref.corners * rh)
+        rest += (domain.curves, opts.boundary_tol)
+        P, T, flips, moves = optimise(P, T, *rest)
+        # Triangles the optimiser could not mend for want of an interior vertex.
+        P2, T2 = split_ears(P, T, loops, sampler)
+        if len(P2) > len(P):
+            P, T, f2, m2 = optimise(P2, T2, *rest)
+            flips, moves = flips + f2, moves + m2
     fitted = None
     if fit_pixels and domain.kind == "mask":
         Q, fitted = fit_to_pixels(
