@@ -49,6 +49,18 @@ def test_good_or_interior_triangles_are_left_alone():
     assert P2 is P and T2 is T
 
 
+def test_a_sharp_corner_is_not_halved():
+    # A kite whose tip at the origin is 11.4°: its triangle is poor, but the only
+    # interior edge lies opposite the tip, and halving the tip would make it worse.
+    P = np.array([[0.0, 0.0], [10.0, -1.0], [12.0, 0.0], [10.0, 1.0]])
+    loops = [np.array([0, 1, 2, 3])]
+    T = _ccw(P, [[0, 1, 3], [1, 2, 3]])
+    _, ang, _ = _tri_measures(P, T, IDENTITY)
+    assert ang.min() < 12.0
+    P2, T2 = split_ears(P, T, loops, IDENTITY)
+    assert P2 is P and T2 is T
+
+
 def test_the_split_follows_the_metric():
     # Stretched 4:1 along i, the 10 x 3 rectangle is 40 x 3 in the metric (still poor);
     # stretched 1:4 it is 10 x 12, whose diagonal triangles have 39.8° and stay.

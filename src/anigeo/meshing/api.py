@@ -242,6 +242,8 @@ def mesh(
         # Triangles the optimiser could not mend for want of an interior vertex.
         P2, T2 = split_ears(P, T, loops, sampler)
         if len(P2) > len(P):
+            # The whole mesh again: moving only the new points' stars was
+            # tried and left less (horse3x medial 19.5° against 21.5°).
             P, T, f2, m2 = optimise(P2, T2, *rest)
             flips, moves = flips + f2, moves + m2
     fitted = None

@@ -7,9 +7,10 @@ triangles whose three vertices all lie on the boundary: an "ear" at a bend
 spans the part. The optimiser cannot help them: boundary points only slide
 along their curve, and no flip raises the smaller quality of the pair.
 After the optimiser, each such triangle with a metric angle below
-``EAR_ANGLE`` gets a Steiner point at the midpoint of its longest interior
-edge (both triangles of that edge are split in two), and the optimiser runs
-again to move it. docs/design.md, Meshing, step 8.
+``EAR_ANGLE`` gets a Steiner point at the midpoint of the interior edge
+opposite its largest angle (both triangles of that edge are split in two),
+if that angle is at least ``2 EAR_ANGLE`` (halving a sharp corner would make
+it worse), and the optimiser runs again to move it. docs/design.md, Meshing, step 8.
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ EAR_ANGLE = 30.0
 
 
 def split_ears(P: np.ndarray, T: np.ndarray, loops, sampler, angle: float = EAR_ANGLE):
-    """Split the interior edge of each poor all-boundary triangle at its midpoint.
+    """Split an interior edge of each poor all-boundary triangle at its midpoint.
 
     Parameters
     ----------
@@ -53,7 +54,7 @@ def split_ears(P: np.ndarray, T: np.ndarray, loops, sampler, angle: float = EAR_
     on_b = np.zeros(len(P), dtype=bool)
     for lp in loops:
         on_b[np.asarray(lp, dtype=np.int64)] = True
-    lens, ang, _ = _tri_measures(P, T, sampler)
+    _, ang, _ = _tri_measures(P, T, sampler)
     worst = ang.min(axis=1)
     cand = np.flatnonzero(on_b[T].all(axis=1) & (worst < angle))
     if len(cand) == 0:
@@ -71,12 +72,12 @@ def split_ears(P: np.ndarray, T: np.ndarray, loops, sampler, angle: float = EAR_
     across = across.reshape(-1, 3)
     used = np.zeros(len(T), dtype=bool)
     new_pts, halves, drop = [], [], []
-    opp_len = lens[:, [1, 2, 0]]  # metric length of the edge opposite vertex k
     for t in cand[np.argsort(worst[cand], kind="stable")]:  # worst first: deterministic
-        inner = across[t] >= 0
-        if not inner.any() or used[t]:
+        # The split halves the angle opposite the edge: only one of at least
+        # 2 EAR_ANGLE (a sharp corner's angle halved would be worse).
+        k = int(np.argmax(np.where(across[t] >= 0, ang[t], -1.0)))
+        if used[t] or across[t, k] < 0 or ang[t, k] < 2 * angle:
             continue
-        k = int(np.argmax(np.where(inner, opp_len[t], -1.0)))
         s = int(across[t, k])
         if used[s]:
             continue
