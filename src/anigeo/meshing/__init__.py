@@ -10,6 +10,8 @@ The modules follow the data flow (docs/design.md, Meshing):
   trial and undo), with ``slivers``: where the quality bound is waived;
 - ``assemble``: the output triangles, raw or repaired by the metric CDT (``_cdt``);
 - ``optimise``: flips and smoothing (numba kernels in ``_opt_kernels``);
+- ``ears``: a Steiner point in poor triangles with no interior vertex, then
+  a second optimisation;
 - ``check``, ``quality``: validity of a triangulation, quality in a metric;
 - ``result``, ``api``: the :class:`Mesh` and :func:`mesh`.
 """

@@ -3,8 +3,9 @@
 Each stage is a module of its own (docs/design.md, Meshing): the boundary
 seeds (:mod:`.boundary`), Table 2's refinement (:mod:`.refine`), the assembly
 or repair of the triangles (:mod:`.assemble`), the optimisation
-(:mod:`.optimise`). This function checks the inputs, runs the stages and
-completes, at the end, the :class:`~.options.MeshStats` the refiner counted into.
+(:mod:`.optimise`), again after any ear split (:mod:`.ears`). This function
+checks the inputs, runs the stages and completes, at the end, the
+:class:`~.options.MeshStats` the refiner counted into.
 """
 
 from __future__ import annotations
