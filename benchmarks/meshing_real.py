@@ -20,15 +20,25 @@ edge where two splines pass within a pixel: the coins' large component, with
 Frontal-Delaunay, MeshAdapt and Delaunay alike) its row says so and is kept
 out of the angle comparison.
 
+``mesh()`` bounds every metric by the mask's width by default
+(:func:`anigeo.width_bounded_metric`, ``min_across=4``): where an edge of the
+metric is wider than a quarter of the local width (the vessels and text under
+the uniform and image metrics, the horse's legs) the metric is scaled up.
+That bounded metric is the mesh's own; ``--no-width`` meshes the metric as
+given. A mesh of thin strokes at a size wider than them cannot have both an
+IoU near 1 and a count near the given metric's ideal: a triangle of shape
+quality 0.9 is at most about as wide as the stroke, so its count is at
+least ``(size / width)²`` times that ideal; the table gives both ratios.
+
 Measured per mesh, in the mesh's own metric (:func:`anigeo.mesh_quality`):
 triangles against the ideal count ``∫ sqrt(det H) dA / (√3/4)`` over the
-domain's pixels; mean Q, 5th-percentile and minimum metric angle; the minimum
-angle without triangles at a contour corner sharper than 20° (the interior
-angle between the two boundary edges at a boundary vertex, in the metric:
-the mask's own corners, which no mesh can improve); IoU of the rasterised mesh
-(pixel centres inside a triangle) against the mask; seconds; whether the raw
-geodesic Delaunay complex was valid. The targets of issue 11 are checked at
-the end.
+domain's pixels (and, in brackets, against the given metric's); mean Q,
+5th-percentile and minimum metric angle; the minimum angle without triangles at
+a contour corner sharper than 20° (the interior angle between the two boundary
+edges at a boundary vertex, in the metric: the mask's own corners, which no
+mesh can improve); IoU of the rasterised mesh (pixel centres inside a triangle)
+against the mask; seconds; whether the raw geodesic Delaunay complex was valid.
+The targets of issue 11 are checked at the end.
 
 Masks: the horse silhouette (native and 3x upscaled: bilinear, threshold
 0.5), coins (Otsu on a Gaussian-smoothed image; components over 200 px), a
@@ -58,6 +68,7 @@ from scipy import ndimage
 
 import anigeo
 from anigeo import Domain, Metric, mesh, mesh_quality
+from anigeo.metric.width import WIDTH_ACROSS
 
 
 # ------------------------------------------------------------------ masks
@@ -267,6 +278,11 @@ def main(argv=None):
     ap.add_argument(
         "--no-fit", action="store_true", help="mesh(fit_pixels=False): points on the contour"
     )
+    ap.add_argument(
+        "--no-width",
+        action="store_true",
+        help="mesh(min_across=None): the metric as given, not bounded by the mask's width",
+    )
     args = ap.parse_args(argv)
     warm = np.zeros((30, 30), bool)
     warm[5:25, 5:25] = True
@@ -279,20 +295,28 @@ def main(argv=None):
             metric = make_metric(kind, mask, image, args.size)
             if metric is None:
                 continue
+            # What mesh() meshes: the metric scaled up where its edges are wider
+            # than the mask (anigeo.width_bounded_metric, on by default).
+            given = metric
+            user_ideal = ideal_count(metric, mask)
+            if not args.no_width:
+                metric = anigeo.width_bounded_metric(metric, mask)
             ideal = ideal_count(metric, mask)
             t0 = time.perf_counter()
             with warnings.catch_warnings(record=True) as caught:
                 warnings.simplefilter("always")
                 m = mesh(
-                    metric,
+                    given,
                     dom,
                     size="unit",
                     max_points=args.max_points,
                     fit_pixels=not args.no_fit,
+                    min_across=None if args.no_width else WIDTH_ACROSS,
                 )
             secs = time.perf_counter() - t0
             r = measure(m.points, m.triangles, metric, mask, ideal)
             r.update(
+                user=len(m.triangles) / user_ideal,
                 mask=name,
                 metric=kind,
                 mesher="anigeo",
@@ -309,8 +333,9 @@ def main(argv=None):
                     G, GT, tg, empty = run_gmsh(dom, args.size)
                 except ImportError:
                     continue
-                g = measure(G, GT, metric, mask, ideal)
+                g = measure(G, GT, metric, mask, user_ideal)
                 g.update(
+                    user=len(GT) / user_ideal,
                     mask=name,
                     metric=kind,
                     mesher="gmsh",
@@ -376,7 +401,8 @@ def _raw_check(error) -> str:
 def _line(r):
     return (
         f"{r['mask']:8s} {r['metric']:8s} {r['mesher']:6s} tris {r['tris']:6d} "
-        f"/ideal {r['ratio']:5.2f}  Q {r['q']:.3f}  p5 {r['p5']:5.1f}  min {r['min']:5.1f}  "
+        f"/ideal {r['ratio']:5.2f} (given {r['user']:5.2f})  Q {r['q']:.3f}  p5 {r['p5']:5.1f}  "
+        f"min {r['min']:5.1f}  "
         f"min* {r['min_x']:5.1f} ({r['sharp']} sharp)  IoU {r['iou']:.4f}  {r['sec']:6.2f} s  "
         f"raw valid {r['raw']} {r['why']}  stop {r['stop']}"
     )

@@ -66,6 +66,7 @@ def test_mesh_cli_polygon_json(tmp_path, capsys):
         (["mesh", "{img}", "--time-limit", "0"], "--time-limit must be"),
         (["mesh", "{img}", "--smooth", "-2"], "--smooth must be"),
         (["mesh", "{img}", "--boundary-tol", "-1"], "--boundary-tol must be"),
+        (["mesh", "{img}", "--min-across", "-1"], "--min-across must be"),
         (["mesh", "{json}"], "'shape' and 'rings'"),
         (["mesh", "{img}", "--metric", "medial", "--scale-axis", "0.5"], "--scale-axis must be"),
         (["mesh", "{img}", "--metric", "medial", "--aspect", "0.5"], "--aspect must be"),
@@ -165,3 +166,14 @@ def test_mesh_cli_fit_pixels_flag(tmp_path, ring_png, capsys):
         far[flag] = np.min([point_polyline_distance(p, c.points) for c in curves], axis=0).max()
     assert far["--no-fit-pixels"] < 1e-6
     assert 0.01 < far["--fit-pixels"] <= FIT_BAND + 1e-6
+
+
+def test_mesh_cli_min_across_flag(tmp_path, ring_png, capsys):
+    """The ring is 11 px wide: at --size 8 the default bound (4 edges across) refines it."""
+    counts = {}
+    for flag in ("4", "0"):
+        out = tmp_path / f"ring{flag}.vtk"
+        args = ["mesh", str(ring_png), "--size", "8", "--min-across", flag, "--out", str(out)]
+        assert main(args) == 0
+        counts[flag] = len(meshio.read(out).cells_dict["triangle"])
+    assert counts["4"] > 3 * counts["0"]

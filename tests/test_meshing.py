@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from anigeo import Metric
+from anigeo import Metric, width_bounded_metric
 from anigeo.meshing import Domain, Mesh, MeshError, check_triangulation, mesh, mesh_quality
 
 
@@ -70,12 +70,16 @@ def test_horse_valid():
     m = mesh(metric, dom, rho=1.5, size="unit")
     m.check()
     # The straight mesh covers the traced contour's area to within its chords,
-    # with a unit count near the ideal area / (√3/4 · 3²) and usable shapes.
+    # with a unit count near the ideal ∫ sqrt(det H) / (√3/4) of the metric meshed
+    # (3 px edges, and finer in the legs, 2-4 px wide: the width bound) and usable shapes.
     a = m.points[m.triangles]
     e1, e2 = a[:, 1] - a[:, 0], a[:, 2] - a[:, 0]
     area = 0.5 * np.abs(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]).sum()
     assert abs(area - dom.area) <= 0.01 * dom.area
-    ideal = dom.area / (np.sqrt(3) / 4 * 9)
+    metric = width_bounded_metric(metric, mask)
+    det = metric.h00 * metric.h11 - metric.h01**2
+    ideal = np.sqrt(det)[mask].sum() / (np.sqrt(3) / 4)
+    assert dom.area / (np.sqrt(3) / 4 * 9) < 0.7 * ideal  # the bound matters here
     assert 0.7 * ideal <= m.n_triangles <= 1.3 * ideal
     q = mesh_quality(m, metric)
     assert q.q_mean >= 0.85 and q.angle_p5 >= 25

@@ -19,6 +19,7 @@ from .metric import (
     parametric_surface_metric,
     structure_tensor,
     surface_metric,
+    width_bounded_metric,
 )
 from .voronoi import VoronoiDiagram, farthest_point_sampling, voronoi_diagram
 
@@ -41,4 +42,5 @@ __all__ += [  # metric design (paper §3)
     "boundary_distance_metric",
     "surface_metric",
     "parametric_surface_metric",
+    "width_bounded_metric",
 ]

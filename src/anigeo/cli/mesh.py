@@ -92,6 +92,15 @@ from .core import echo_result, overwrite_option, show_progress
     "so that the chords cut off as much of the mask as they add.",
 )
 @click.option(
+    "--min-across",
+    "min_across",
+    type=float,
+    default=4.0,
+    show_default=True,
+    help="With --size: at least this many edges across the mask's local width (the "
+    "metric is scaled up where its edges are wider than the domain; 0: off).",
+)
+@click.option(
     "--out", "out", required=True, type=click.Path(), help="Mesh file (.vtk .vtu .msh .obj ...)."
 )
 @click.option(

@@ -15,8 +15,16 @@ from dataclasses import replace
 
 import numpy as np
 
-from .._validate import as_bool_mask, check_mesh_size, grid_spacing, instance, renamed_arguments
+from .._validate import (
+    as_bool_mask,
+    check_mesh_size,
+    grid_spacing,
+    instance,
+    positive_number,
+    renamed_arguments,
+)
 from ..metric import Metric
+from ..metric.width import WIDTH_ACROSS, WIDTH_MESH_PIXELS, _bounded
 from .assemble import assemble
 from .assemble import curved_edges as edge_paths
 from .coarse import coarse_problem, fine_factor, fine_problem, grid_factor
@@ -68,6 +76,7 @@ def mesh(
     smooth: int | None = None,
     boundary_tol: float | str | None = "auto",
     fit_pixels: bool = True,
+    min_across: float | None = WIDTH_ACROSS,
 ) -> Mesh:
     """Anisotropic triangle mesh of a planar domain by geodesic Delaunay refinement.
 
@@ -146,6 +155,21 @@ def mesh(
         docs/design.md, Meshing, "Boundary fit"). The points then lie within
         0.3 px of the contour rather than on it, inside the band between
         inside and outside pixel centres. No effect on polygon domains.
+    min_across : float or None
+        With a size target, at least about this many edges across the
+        domain's local width: where the metric's shortest edge of length
+        ``size`` would exceed ``hb = 2ρ / min_across`` (``ρ`` the half-width
+        of the piece of the mask a pixel lies in; ``hb`` at least a pixel and
+        graded), :func:`anigeo.width_bounded_metric` makes the metric there
+        isotropic of edge ``hb`` (beyond the paper: a uniform size wider than
+        the strokes of a mask cannot be met; docs/design.md, "Width bound").
+        ``stats.width_bounded`` is the share of the domain's pixels changed;
+        :func:`anigeo.mesh_quality` of the result is best taken in the
+        bounded metric. A medial metric of the same mask (``across`` >= this)
+        is left unchanged (0 pixels of a 1024² horse). Applied on grids of
+        at most ``WIDTH_MESH_PIXELS`` (2048²) pixels; on larger ones, or with
+        None, the metric is meshed as given (call
+        :func:`anigeo.width_bounded_metric` first to bound it).
 
     Returns
     -------
@@ -190,6 +214,8 @@ def mesh(
     instance(metric, Metric, "metric")
     if not isinstance(fit_pixels, (bool, np.bool_)):
         raise TypeError(f"fit_pixels must be True or False, got {fit_pixels!r}")
+    if min_across is not None:
+        min_across = positive_number(min_across, "min_across")
     domain = _as_domain(domain, spacing)
     if metric.shape != domain.shape:
         raise ValueError(f"metric has shape {metric.shape}, the domain {domain.shape}")
@@ -204,7 +230,10 @@ def mesh(
         smooth=smooth,
         boundary_tol=boundary_tol,
     )
-    unresolved = None
+    unresolved = bounded = None
+    if opts.target is not None and min_across is not None and domain.mask.size <= WIDTH_MESH_PIXELS:
+        metric, nb = _bounded(metric, domain.mask, min_across, opts.target, domain.spacing)
+        bounded = nb / max(int(domain.mask.sum()), 1)
     if opts.target is not None:
         unresolved = check_mesh_size(opts.target, metric, domain.mask, domain.spacing)
         if unresolved > 0:
@@ -271,6 +300,7 @@ def mesh(
         **counts,
         **assembly,
         size_unresolved=unresolved,
+        width_bounded=bounded,
         smooth_flips=flips,
         smooth_moves=moves,
         boundary_fitted=fitted,

@@ -212,6 +212,10 @@ class MeshStats(DictAccess):
     size_unresolved : float or None
         With ``size``: share of the domain's pixels where a target edge is
         shorter than a pixel.
+    width_bounded : float or None
+        With ``size`` and ``min_across``: share of the domain's pixels where
+        the metric was scaled up so that edges fit the domain's width
+        (:func:`anigeo.width_bounded_metric`).
     slivers, slivers_exempt : int or None
         With ``rho``: output triangles above ``ρ*``, and how many of them are
         exempt (sharp input corners, below the grid's resolution).
@@ -263,6 +267,7 @@ class MeshStats(DictAccess):
     output_insertions: int = 0
     stop: str = "converged"
     size_unresolved: float | None = None
+    width_bounded: float | None = None
     slivers: int | None = None
     slivers_exempt: int | None = None
     raw_triangles: int = 0

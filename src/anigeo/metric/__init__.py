@@ -19,6 +19,7 @@ from .image import (
 from .shape import boundary_distance_metric, medial_axis_metric
 from .surface import parametric_surface_metric, surface_metric
 from .tensor import Metric, TensorField
+from .width import width_bounded_metric
 
 __all__ = [
     "Metric",
@@ -33,6 +34,7 @@ __all__ = [
     "image_size_metric",
     "medial_axis_metric",
     "boundary_distance_metric",
+    "width_bounded_metric",
     "surface_metric",
     "parametric_surface_metric",
 ]

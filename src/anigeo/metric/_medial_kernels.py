@@ -284,3 +284,87 @@ def lengths_to_components(h_along, h_across, c2, s2, hmin, sp, h00, h01, h11):
             h00[i, j] = mean + half * c
             h01[i, j] = half * s
             h11[i, j] = mean - half * c
+
+
+@njit(cache=True)
+def scale_to_width(h00, h01, h11, hb, f, aspect, tol, inside, size, write, out00, out01, out11):
+    """Scale each tensor up where its shortest edge exceeds the bound ``hb``.
+
+    ``h00, h01, h11`` (n0, n1) the metric (per physical unit); ``hb`` the
+    largest element size across (physical units) on blocks of ``f x f``
+    pixels, interpolated bilinearly at each pixel (:func:`upsample_blocks`);
+    ``size`` the metric edge length of the mesh. Where ``size / sqrt(λ_max)``
+    exceeds the bound by more than the share ``tol``, the tensor is
+    multiplied by ``(size / (hb sqrt(λ_max)))²``, which keeps its directions
+    and brings its shortest edge to ``hb``; there its longest edge is then
+    capped at ``aspect · hb``. Elsewhere it is copied. Returns the number of
+    ``inside`` pixels scaled; ``out*`` (may alias the inputs) are written
+    only if ``write``, so that a first call can tell whether a copy is needed
+    at all (fresh grid-sized arrays cost their pages).
+    """
+    n0, n1 = h00.shape
+    nc0, nc1 = hb.shape
+    i0, wi = _block_coordinates(n0, nc0, f)
+    j0, wj = _block_coordinates(n1, nc1, f)
+    count = 0
+    s2 = size * size
+    inv_a2 = 1.0 / (aspect * aspect)
+    for i in range(n0):
+        k = i0[i]
+        k1 = min(k + 1, nc0 - 1)
+        u = wi[i]
+        for j in range(n1):
+            a = h00[i, j]
+            b = h01[i, j]
+            c = h11[i, j]
+            m = j0[j]
+            m1 = min(m + 1, nc1 - 1)
+            v = wj[j]
+            top = hb[k, m] + v * (hb[k, m1] - hb[k, m])
+            bottom = hb[k1, m] + v * (hb[k1, m1] - hb[k1, m])
+            h = top + u * (bottom - top)
+            half = 0.5 * (a + c)
+            rad = np.sqrt(0.25 * (a - c) * (a - c) + b * b)
+            lmax = half + rad
+            need = s2 / (h * h)  # the λ_max of an edge of h
+            if not lmax * (1.0 + tol) * (1.0 + tol) < need:
+                if write:
+                    out00[i, j] = a
+                    out01[i, j] = b
+                    out11[i, j] = c
+                continue
+            if inside[i, j]:
+                count += 1
+            if not write:
+                continue
+            fac = need / lmax
+            lmin = max((half - rad) * fac, need * inv_a2)
+            # H fac = need e eᵀ + lmin (I - e eᵀ), e the unit eigenvector of λ_max,
+            # e eᵀ = (H - λ_min I) / (λ_max - λ_min)
+            if rad > 0.0:
+                w = 1.0 / (2.0 * rad)
+                e00 = (a - (half - rad)) * w
+                e01 = b * w
+                e11 = (c - (half - rad)) * w
+            else:
+                e00, e01, e11 = 1.0, 0.0, 0.0
+            out00[i, j] = lmin + (need - lmin) * e00
+            out01[i, j] = (need - lmin) * e01
+            out11[i, j] = lmin + (need - lmin) * e11
+    return count
+
+
+@njit(cache=True)
+def longest_short_edge(h00, h01, h11, inside, size):
+    """Largest ``size / sqrt(λ_max)`` over the ``inside`` pixels (physical units)."""
+    best = 0.0
+    n0, n1 = h00.shape
+    for i in range(n0):
+        for j in range(n1):
+            if inside[i, j]:
+                a = h00[i, j]
+                c = h11[i, j]
+                b = h01[i, j]
+                lmax = 0.5 * (a + c) + np.sqrt(0.25 * (a - c) * (a - c) + b * b)
+                best = max(best, size / np.sqrt(lmax))
+    return best

@@ -156,6 +156,7 @@ def check_mesh(
     time_limit=600.0,
     smooth=None,
     boundary_tol="auto",
+    min_across=None,
     **_,
 ) -> None:
     """Everything :func:`run_mesh` can check before reading a domain.
@@ -172,6 +173,8 @@ def check_mesh(
     from ..meshing import MeshOptions
 
     size = parse_size(size)
+    if min_across is not None and not min_across >= 0:
+        raise ValueError(f"--min-across must be >= 0 (0: off), got {min_across}")
     if smooth is not None and smooth < 0:
         raise ValueError(f"--smooth must be >= 0 iterations, got {smooth}")
     boundary_tol = parse_boundary_tol(boundary_tol)
@@ -214,6 +217,7 @@ def run_mesh(
     smooth: int | None = None,
     boundary_tol="auto",
     fit_pixels: bool = True,
+    min_across: float | None = 4.0,
     msh_version: str = "2.2",
     overwrite: bool = False,
     progress: bool = False,
@@ -244,6 +248,9 @@ def run_mesh(
     fit_pixels : bool
         As for :func:`anigeo.mesh`: on a mask, boundary points fitted to the
         pixels within the half-pixel band.
+    min_across : float or None
+        As for :func:`anigeo.mesh` (0 or None: off); the quality figures are
+        then taken in the bounded metric, the one meshed.
     msh_version : {"2.2", "4.1"}
         gmsh file version of a ``.msh`` mesh.
     overwrite, progress
@@ -283,7 +290,9 @@ def run_mesh(
         time_limit=time_limit,
         smooth=smooth,
         boundary_tol=boundary_tol,
+        min_across=min_across,
     )
+    across_bound = min_across or None  # 0: off
     if size is None and rho is None and metric != "uniform":
         size = "unit"  # designed metrics ask for unit edges
     paths = {role: Path(p) for role, p in outputs.items()}
@@ -308,7 +317,19 @@ def run_mesh(
             smooth=smooth,
             boundary_tol=parse_boundary_tol(boundary_tol),
             fit_pixels=fit_pixels,
+            min_across=across_bound,
         )
+        if m.stats.width_bounded:
+            from ..metric import width_bounded_metric
+
+            # the metric meshed (the mask's half-width is remembered: no second medial axis)
+            H = width_bounded_metric(
+                H,
+                domain.mask,
+                across=across_bound,
+                size=1.0 if size == "unit" else float(size),
+                spacing=domain.spacing,
+            )
         if "mesh" in paths:
             m.write(outs.path(paths["mesh"]), msh_version=msh_version)
         if "picture" in paths:

@@ -1,0 +1,215 @@
+"""Element sizes bounded by the local width of a domain (beyond the paper).
+
+See docs/design.md, "Width bound".
+
+A metric says how long an edge may be; a mask says how wide the domain is. Where
+the metric's edges are wider than the domain (a uniform 8 px size on 3 px vessels or
+strokes of text) no triangle of that size fits: the refinement then splits the
+boundary until its chords follow the walls, and the triangles between those tiny
+chords and the large interior ones are badly shaped. :func:`width_bounded_metric`
+scales the metric up where its shortest edge would exceed the local width
+``2ρ`` divided by ``across``, with ``ρ`` the half-width of the piece of the
+mask a pixel lies in (:func:`_part_radius`: the largest disk inside the mask
+that reaches it, so that corners of 84° or more and the walls of a disk keep
+the size of their piece), and the bound graded like the medial metric's sizes,
+so that the mesher resolves the domain with well-shaped triangles instead.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import ndimage
+
+from .._validate import grid_mask, grid_spacing, positive_number
+from ._medial_kernels import grade_sizes, longest_short_edge, scale_to_width
+from .tensor import Metric
+
+__all__ = ["width_bounded_metric", "WIDTH_ACROSS"]
+
+#: Default number of edges across the local width ``2ρ``: the medial metric's default
+#: ``across``. Of 2, 3 and 4 on the text and the central vessel quarter of
+#: benchmarks/meshing_real.py (uniform and image metrics; the other masks held out),
+#: 3 left the image metric's IoU at 0.969 (text) and 0.983 (vessels), 4 at 0.991, 0.996.
+WIDTH_ACROSS = 4.0
+#: Growth of the bound away from a narrow part (the medial metric's ``gradation``).
+WIDTH_GRADATION = 1.3
+#: Where the bound applies, the longest edge is at most this many times ``hb``: there
+#: the metric was too coarse for the domain, and its elements become the domain's
+#: (isotropic). Elements longer along the walls than the strokes are wide cut the
+#: curves of text: with an image metric, IoU 0.948 with its own anisotropy (16:1),
+#: 0.974 capped at 3:1, 0.987 at 1:1.
+WIDTH_ASPECT = 1.0
+#: Edges at most this share longer than the bound are left alone: the part radius is
+#: measured on a ladder, and a medial metric of the mask (its own radii, smoothed)
+#: exceeded it by at most 0.5% on 264 pixels of a 1024² horse, and by 1.6% on one
+#: pixel of the 3x horse (measured on 2 x 2 blocks).
+WIDTH_TOL = 0.02
+#: The bound is never below a pixel (finer edges are not resolved by the grid).
+WIDTH_FLOOR = 1.0
+
+
+#: ``anigeo.mesh`` bounds the metric by default on grids of at most this many pixels
+#: (2048²): on a 4096² grid measuring the mask costs about 1 s and a bounded copy of
+#: the metric another (three fresh grid-sized arrays), 15% of a medial-metric mesh
+#: there, which the bound changes in 1% of the pixels by a few percent.
+WIDTH_MESH_PIXELS = 2**22
+#: Grids of more pixels than this are measured on a mask averaged over blocks of
+#: ``f`` pixels, the fewest that bring it under this count; the bound is then
+#: interpolated to the full grid.
+WIDTH_PIXELS = 2**20
+#: A disk of radius ``r`` inside the mask makes every pixel within ``WIDTH_REACH · r``
+#: of its centre part of a piece at least ``r`` in half-width. Above √2, the
+#: corner of a square takes the square's radius, not its own vanishing one
+#: (a corner of angle ``θ`` does when ``sin(θ / 2) >= 1 / WIDTH_REACH``: 84° and more).
+WIDTH_REACH = 1.5
+#: Radii of the ladder grow by this ratio; the disks of radius ``r`` are found on
+#: the mask averaged over blocks of at most ``r / WIDTH_BLOCK`` pixels.
+WIDTH_RATIO = np.sqrt(2.0)
+WIDTH_BLOCK = 8.0
+
+
+def _blocks(m: np.ndarray, b: int) -> np.ndarray:
+    """``m`` averaged over ``b x b`` blocks, at least half inside (outside the grid: outside)."""
+    if b == 1:
+        return m
+    n0, n1 = -(-m.shape[0] // b) * b, -(-m.shape[1] // b) * b
+    p = np.zeros((n0, n1), np.uint8)
+    p[: m.shape[0], : m.shape[1]] = m
+    return 2 * p.reshape(n0 // b, b, n1 // b, b).sum(axis=(1, 3), dtype=np.int64) >= b * b
+
+
+def _part_radius(m: np.ndarray, f: int, r_stop: float) -> np.ndarray:
+    """Half-width ``ρ`` of the piece of the mask each pixel lies in, pixels of ``m``.
+
+    ``ρ(x)`` is the largest radius ``r`` of a ladder (ratio ``WIDTH_RATIO``
+    from 2 px) for which a disk of radius ``r`` inside the mask has its centre
+    within ``WIDTH_REACH · r`` of ``x``, rounded up to the next radius of the
+    ladder and at most ``r_stop``: a pixel of a strip ``w`` wide gets about
+    ``w / 2``, every pixel of a disk its radius (walls included), a corner of
+    84° or more the piece it ends. ``m`` is the mask averaged over ``f x f``
+    blocks; radii are in pixels of the full grid. The centres of radius ``r``
+    are found with one distance transform on blocks of at most
+    ``r / WIDTH_BLOCK`` pixels.
+    """
+    rho = np.full(m.shape, 2.0)
+    levels: dict[int, tuple] = {}
+    r = 2.0
+    while r < r_stop:
+        k = 1
+        while 2 * k * f <= r / WIDTH_BLOCK:
+            k *= 2
+        if k not in levels:
+            mk = _blocks(m, k)
+            # distances to the nearest outside pixel centre, as the medial metric's radii
+            levels = {k: (mk, ndimage.distance_transform_edt(np.pad(mk, 1))[1:-1, 1:-1])}
+        mk, dk = levels[k]
+        centres = dk * (k * f) >= r
+        if not centres.any():
+            break
+        # Reach of the next rung: a pixel whose best disk has a radius between r and
+        # the next rung is within reach of a centre of this one, so ρ rounds up.
+        up = min(r * WIDTH_RATIO, r_stop)
+        near = ndimage.distance_transform_edt(~centres) * (k * f) <= WIDTH_REACH * up
+        if k > 1:
+            near = np.repeat(np.repeat(near, k, 0), k, 1)[: m.shape[0], : m.shape[1]]
+        rho[near & m] = up
+        r = up
+    return rho
+
+
+def _bounded(metric: Metric, mask: np.ndarray, across: float, size: float, spacing: float):
+    """``(metric or its bounded copy, mask pixels scaled)``: :func:`width_bounded_metric`."""
+    f = max(1, int(np.ceil(np.sqrt(mask.size / WIDTH_PIXELS))))
+    # Past the part radius at which the bound meets the metric's largest shortest
+    # edge nothing is bounded: the ladder stops there.
+    m = _blocks(mask, f)
+    r_stop = 0.5 * across * longest_short_edge(metric.h00, metric.h01, metric.h11, mask, size)
+    r_stop /= spacing
+    hb = np.maximum(2.0 * _part_radius(m, f, max(r_stop, 2.0)) / across, WIDTH_FLOOR)
+    grade_sizes(hb, np.ascontiguousarray(m), (WIDTH_GRADATION - 1.0) * f)
+    # Outside the (averaged) mask the bound is that of the nearest inside pixel, so
+    # that the metric sampled on the walls is the inside one. On blocks, only within
+    # one block: farther, inside pixels of the full mask are in parts thinner than a
+    # block, which get the floor.
+    dist, idx = ndimage.distance_transform_edt(~m, return_indices=True)
+    hb = hb[tuple(idx)] if f == 1 else np.where(dist <= 1.0, hb[tuple(idx)], WIDTH_FLOOR)
+    hb *= spacing
+    args = (metric.h00, metric.h01, metric.h11, hb, f, WIDTH_ASPECT, WIDTH_TOL, mask, size)
+    none = np.empty((1, 1))
+    count = scale_to_width(*args, False, none, none, none)
+    if count == 0:
+        return metric, 0
+    out = [np.empty(metric.shape) for _ in range(3)]
+    scale_to_width(*args, True, *out)
+    return Metric._from_components(*out, "width-bounded metric"), int(count)
+
+
+def width_bounded_metric(
+    metric: Metric,
+    mask,
+    *,
+    across: float = WIDTH_ACROSS,
+    size: float = 1.0,
+    spacing: float = 1.0,
+) -> Metric:
+    """The metric, scaled up where its edges would be wider than the domain.
+
+    Where the shortest edge of length ``size`` in ``metric`` (``size`` over the
+    square root of the largest eigenvalue) exceeds ``hb = 2ρ / across``, the
+    tensor becomes ``Id (size / hb)²``: there the metric is too coarse for the
+    domain, and its elements become the domain's (an element much longer
+    than a curved stroke is wide cannot follow its walls; the kernel keeps
+    the directions of any anisotropy allowed by ``WIDTH_ASPECT``, 1 here). ``ρ`` is the half-width
+    of the piece of the mask each pixel lies in, pixels: the radius of the
+    largest disk inside the mask whose centre lies within 1.5 radii of the
+    pixel (on a ladder of radii, ratio √2, rounded up), so that a strip ``w``
+    wide has ``ρ ≈ w / 2`` and a disk its radius up to its walls, and a corner
+    of 84° or more is not a narrow part (a sharper tip is). ``hb`` is at
+    least a pixel and grows away from narrow parts by at most 0.3 per unit of
+    distance (the medial metric's gradation), so that sizes change slowly
+    enough for well-shaped triangles. On grids over 2²⁰ pixels ``ρ`` and
+    ``hb`` are computed on the mask averaged over blocks and interpolated.
+    :func:`anigeo.mesh` applies it by default (``min_across``);
+    docs/design.md, "Width bound".
+
+    Parameters
+    ----------
+    metric : Metric, shape (n0, n1)
+        Tensors per physical unit.
+    mask : array_like bool, shape (n0, n1)
+        The domain (True inside), not empty.
+    across : float
+        Least number of edges across the local width ``2ρ`` (> 0).
+    size : float
+        The metric edge length the mesh will use (1 for ``size="unit"``).
+    spacing : float
+        Physical size of a pixel.
+
+    Returns
+    -------
+    Metric, shape (n0, n1)
+        ``metric`` itself when no pixel of ``mask`` needs the bound.
+
+    Examples
+    --------
+    A uniform 8 px size on a strip 5 px wide: edges of at most 2.5 px across it.
+
+    >>> import numpy as np
+    >>> from anigeo import Metric, width_bounded_metric
+    >>> mask = np.zeros((20, 60), bool)
+    >>> mask[8:13, 5:55] = True
+    >>> H = width_bounded_metric(Metric.constant(np.eye(2) / 64, mask.shape), mask)
+    >>> bool(1 / np.sqrt(H.h00[10, 30]) < 3.0)
+    True
+    """
+    if not isinstance(metric, Metric):
+        raise TypeError(f"metric must be an anigeo.Metric, got {type(metric).__name__}")
+    m = grid_mask(mask)
+    if not m.any():
+        raise ValueError("mask is empty (no True pixel)")
+    if m.shape != metric.shape:
+        raise ValueError(f"mask has shape {m.shape}, the metric {metric.shape}")
+    acr = positive_number(across, "across")
+    s = positive_number(size, "size")
+    sp = grid_spacing(spacing)
+    return _bounded(metric, m, acr, s, sp)[0]

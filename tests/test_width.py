@@ -1,0 +1,147 @@
+"""The width bound of meshing metrics (docs/design.md, "Width bound").
+
+A metric whose edges are wider than the domain is scaled up there, keeping its
+directions; a mesh of a thin mask at a uniform size wider than its strokes then
+resolves the strokes with well-shaped triangles.
+"""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from anigeo import Metric, medial_axis_metric, mesh, mesh_quality, width_bounded_metric
+from anigeo.metric._medial_kernels import scale_to_width
+from anigeo.metric.width import WIDTH_ASPECT, WIDTH_TOL
+
+
+def _strip(width, n0=40, n1=120, tilt=0.0):
+    i, j = np.mgrid[0:n0, 0:n1] + 0.5
+    return np.abs(i - n0 / 2 - tilt * (j - n1 / 2)) < width / 2
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.floats(0.0, np.pi),
+    st.floats(0.01, 4.0),
+    st.floats(1.0, 30.0),
+    st.floats(0.5, 20.0),
+    st.floats(0.3, 3.0),
+)
+def test_scale_to_width_against_the_eigendecomposition(theta, lam, ratio, hb, size):
+    e = np.array([np.cos(theta), np.sin(theta)])
+    H = lam * ratio * np.outer(e, e) + lam * (np.eye(2) - np.outer(e, e))
+    comp = [np.full((1, 1), v) for v in (H[0, 0], H[0, 1], H[1, 1])]
+    out = [np.empty((1, 1)) for _ in range(3)]
+    inside = np.ones((1, 1), bool)
+    n = scale_to_width(
+        *comp, np.full((1, 1), hb), 1, WIDTH_ASPECT, WIDTH_TOL, inside, size, True, *out
+    )
+    G = np.array([[out[0][0, 0], out[1][0, 0]], [out[1][0, 0], out[2][0, 0]]])
+    need = size**2 / hb**2  # the λ_max of an edge of hb
+    if lam * ratio * (1 + WIDTH_TOL) ** 2 >= need:
+        assert n == 0
+        np.testing.assert_array_equal(G, H)
+        return
+    assert n == 1
+    f = need / (lam * ratio)
+    # the strong direction is kept and its edge becomes hb ...
+    np.testing.assert_allclose(G @ e, need * e, rtol=1e-9, atol=1e-12 * need)
+    # ... the other one is scaled alike, and its edge capped at WIDTH_ASPECT hb
+    p = np.array([-e[1], e[0]])
+    np.testing.assert_allclose(p @ G @ p, max(f * lam, need / WIDTH_ASPECT**2), rtol=1e-9)
+
+
+def test_uniform_size_on_a_thin_strip_resolves_it():
+    mask = _strip(5.0, tilt=0.1)
+    H = Metric.constant(np.eye(2) / 8.0**2, mask.shape)
+    plain = mesh(H, mask, size="unit", min_across=None)
+    bounded = mesh(H, mask, size="unit")
+    assert plain.stats.width_bounded is None
+    assert bounded.stats.width_bounded > 0.95
+    P, T = bounded.points, bounded.triangles
+    a, b, c = P[T[:, 0]], P[T[:, 1]], P[T[:, 2]]
+    area = 0.5 * np.abs((b - a)[:, 0] * (c - a)[:, 1] - (b - a)[:, 1] * (c - a)[:, 0]).sum()
+    assert abs(area / mask.sum() - 1) < 0.03
+    # Four edges across the width: 2ρ / 4 with ρ = 3 (the centre pixel's distance to
+    # the outside, as the medial metric's radii), rounded up by the ladder (√2);
+    # and edges wider than the strip are gone.
+    Hb = width_bounded_metric(H, mask)
+    h = 1 / np.sqrt(Hb.h00[mask])
+    assert 1.5 - 1e-9 <= h.min() and h.max() <= 1.5 * np.sqrt(2) + 1e-9
+    e = np.concatenate([P[T[:, 1]] - P[T[:, 0]], P[T[:, 2]] - P[T[:, 1]], P[T[:, 0]] - P[T[:, 2]]])
+    assert np.hypot(*e.T).max() < 4.0  # the strip is 5 px wide, the metric asked for 8
+    q = mesh_quality(bounded, Hb)
+    assert q.q_mean > 0.9 and q.angle_min > 25.0
+
+    # Without the bound every triangle spans the strip (no interior point);
+    # with it, several rows of triangles do.
+    def interior_share(m):
+        return 1 - len(np.unique(np.concatenate(m.boundary_loops))) / m.n_points
+
+    assert interior_share(plain) == 0.0 and interior_share(bounded) > 0.3
+
+
+def test_metrics_that_fit_are_left_alone():
+    i, j = np.mgrid[0:80, 0:80]
+    disk = np.hypot(i - 39.5, j - 39.5) < 35
+    H = Metric.constant(np.diag([1 / 4.0**2, 1 / 7.0**2]), disk.shape)
+    assert width_bounded_metric(H, disk) is H
+    assert mesh(H, disk, size="unit").stats.width_bounded == 0.0
+    # A medial metric of the same mask: its edges across the axis are 2R / 4 already,
+    # with R its own half-width (scale axis, smoothed), at most the part radius.
+    y, x = (np.mgrid[0:90, 0:150] + 0.5) / 90
+    slot = ((x - 0.8) / 0.7) ** 2 + ((y - 0.5) / 0.4) ** 2 < 1
+    slot &= ~((np.abs(y - 0.5) < 0.05) & (x > 0.5))
+    M = medial_axis_metric(slot)
+    assert width_bounded_metric(M, slot) is M
+
+
+def test_part_radius_of_a_strip_a_disk_and_a_square():
+    from anigeo.metric.width import _part_radius
+
+    i, j = np.mgrid[0:120, 0:120] + 0.5
+    for mask, want in [
+        (np.abs(i - 60) < 6, 6.0),  # strip 12 px wide: about 6 everywhere
+        (np.hypot(i - 60, j - 60) < 40, 40.0),  # disk: its radius, walls included
+        ((np.abs(i - 60) < 40) & (np.abs(j - 60) < 40), 40.0),  # square: corners too
+    ]:
+        rho = _part_radius(mask, 1, 1e9)[mask]
+        # the ladder (ratio √2) rounds up; the walls lie half a pixel inside
+        assert want / 1.2 <= rho.min() and rho.max() <= want * 1.5, (want, rho.min(), rho.max())
+
+
+def test_the_bound_is_in_physical_units():
+    mask = _strip(4.0)
+    H = Metric.constant(np.eye(2) / 6.0**2, mask.shape)
+    px = width_bounded_metric(H, mask)
+    sp = 0.25
+    phys = width_bounded_metric(
+        Metric.constant(np.eye(2) / (6.0 * sp) ** 2, mask.shape), mask, spacing=sp
+    )
+    np.testing.assert_allclose(phys.h00 * sp**2, px.h00, rtol=1e-12)
+    # size S: edges of S unit lengths, so the metric is scaled by S² less
+    half = width_bounded_metric(H, mask, size=2.0)
+    np.testing.assert_allclose(half.h00[mask], 4 * px.h00[mask], rtol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "word"),
+    [({"across": 0}, "across"), ({"size": -1.0}, "size"), ({"spacing": 0.0}, "spacing")],
+)
+def test_bad_arguments_are_named(kwargs, word):
+    mask = _strip(4.0)
+    H = Metric.constant(np.eye(2), mask.shape)
+    with pytest.raises(ValueError, match=word):
+        width_bounded_metric(H, mask, **kwargs)
+
+
+def test_bad_inputs_of_the_public_function_and_of_mesh():
+    mask = _strip(4.0)
+    H = Metric.constant(np.eye(2), mask.shape)
+    with pytest.raises(TypeError, match="metric"):
+        width_bounded_metric(np.eye(2), mask)
+    with pytest.raises(ValueError, match="shape"):
+        width_bounded_metric(H, mask[:, :50])
+    with pytest.raises(ValueError, match="min_across"):
+        mesh(H, mask, size="unit", min_across=0.0)
