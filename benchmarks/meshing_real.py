@@ -53,7 +53,9 @@ ellipse with a slot; ``CHORD_FLOOR`` also on the coins' uniform mesh; the
 optimiser's boundary slides (``SLIDE_TOL``) on the horse only. The
 vessel map, text and blobs (and the coins under the medial and image
 metrics) were not looked at before the constants were fixed: they are held
-out.
+out. The width bound's ``across`` (4) and aspect cap were chosen on the text and
+``vessels256`` under the uniform and image metrics; the horse, coins, blobs,
+``horse3x`` and the full vessel map are held out for it.
 """
 
 from __future__ import annotations

@@ -419,6 +419,34 @@ row(
 )
 row("image_size_metric", "h_min 0", lambda: dsn.image_size_metric(image(), h_min=0), E, "h_min")
 row("image_size_metric", "1d", lambda: dsn.image_size_metric(np.ones(5)), E, "image")
+row(
+    "width_bounded_metric",
+    "metric",
+    lambda: dsn.width_bounded_metric(np.eye(2), np.ones((N, N), bool)),
+    T,
+    r"metric must be",
+)
+row(
+    "width_bounded_metric",
+    "shape",
+    lambda: dsn.width_bounded_metric(metric(), np.ones((N, N + 1), bool)),
+    E,
+    r"mask has shape",
+)
+row(
+    "width_bounded_metric",
+    "across nan",
+    lambda: dsn.width_bounded_metric(metric(), np.ones((N, N), bool), across=NAN),
+    E,
+    r"across",
+)
+row(
+    "mesh",
+    "min_across 0",
+    lambda: me(metric(), domain(), size="unit", min_across=0),
+    E,
+    r"min_across",
+)
 row("medial_axis_metric", "empty", lambda: dsn.medial_axis_metric(np.zeros((N, N), bool)), E, "ma")
 row(
     "medial_axis_metric",

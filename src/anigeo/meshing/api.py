@@ -24,7 +24,7 @@ from .._validate import (
     renamed_arguments,
 )
 from ..metric import Metric
-from ..metric.width import WIDTH_ACROSS, WIDTH_MESH_PIXELS, _bounded
+from ..metric.width import WIDTH_ACROSS, WIDTH_MESH_PIXELS, bound_to_width
 from .assemble import assemble
 from .assemble import curved_edges as edge_paths
 from .coarse import coarse_problem, fine_factor, fine_problem, grid_factor
@@ -232,7 +232,7 @@ def mesh(
     )
     unresolved = bounded = None
     if opts.target is not None and min_across is not None and domain.mask.size <= WIDTH_MESH_PIXELS:
-        metric, nb = _bounded(metric, domain.mask, min_across, opts.target, domain.spacing)
+        metric, nb = bound_to_width(metric, domain.mask, min_across, opts.target, domain.spacing)
         bounded = nb / max(int(domain.mask.sum()), 1)
     if opts.target is not None:
         unresolved = check_mesh_size(opts.target, metric, domain.mask, domain.spacing)

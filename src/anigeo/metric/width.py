@@ -27,9 +27,9 @@ from .tensor import Metric
 __all__ = ["width_bounded_metric", "WIDTH_ACROSS"]
 
 #: Default number of edges across the local width ``2ρ``: the medial metric's default
-#: ``across``. Of 2, 3 and 4 on the text and the central vessel quarter of
-#: benchmarks/meshing_real.py (uniform and image metrics; the other masks held out),
-#: 3 left the image metric's IoU at 0.969 (text) and 0.983 (vessels), 4 at 0.991, 0.996.
+#: ``across``, chosen of 2, 3 and 4 on the text and the central vessel quarter of
+#: benchmarks/meshing_real.py (uniform and image metrics; the other masks held out):
+#: fewer left the IoU of the text or the vessels under 0.99 (docs/design.md).
 WIDTH_ACROSS = 4.0
 #: Growth of the bound away from a narrow part (the medial metric's ``gradation``).
 WIDTH_GRADATION = 1.3
@@ -117,7 +117,7 @@ def _part_radius(m: np.ndarray, f: int, r_stop: float) -> np.ndarray:
     return rho
 
 
-def _bounded(metric: Metric, mask: np.ndarray, across: float, size: float, spacing: float):
+def bound_to_width(metric: Metric, mask: np.ndarray, across: float, size: float, spacing: float):
     """``(metric or its bounded copy, mask pixels scaled)``: :func:`width_bounded_metric`."""
     f = max(1, int(np.ceil(np.sqrt(mask.size / WIDTH_PIXELS))))
     # Past the part radius at which the bound meets the metric's largest shortest
@@ -212,4 +212,4 @@ def width_bounded_metric(
     acr = positive_number(across, "across")
     s = positive_number(size, "size")
     sp = grid_spacing(spacing)
-    return _bounded(metric, m, acr, s, sp)[0]
+    return bound_to_width(metric, m, acr, s, sp)[0]
