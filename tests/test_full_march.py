@@ -32,7 +32,7 @@ def general_full(prop, stop_value=np.inf):
     e = np.empty(0)
     code, _, _, npop = K.march(
         *prop.shape, dist, vdist, labels, state, pos, st.offsets, st.ostride, st.weights,
-        st.wstride, st.rptr, st.rent, st.shared, st.blocked, st.bstride, hk, hv, 0, pix, val,
+        st.wstride, *st.reverse_args, st.blocked, st.bstride, hk, hv, 0, pix, val,
         lab, False, np.empty(0, np.int64), e, e, np.empty(0, np.int32), np.empty(0, np.uint8), 0,
         stop_value, prop._seeds, prop._seed_h, prop.spacing, prop._factored_r2(), rec, 0,
     )  # fmt: skip

@@ -58,6 +58,8 @@ from ._scheme import (
     TRIAL,
     VDIFF,
     _pop_root,
+    _rev_next,
+    _rev_start,
     _sift_up,
 )
 
@@ -120,9 +122,10 @@ def march_full(
     ostride,
     weights,
     wstride,
+    rmask,
+    rtab,
     rptr,
     rent,
-    shared,
     blocked,
     bstride,
     start_pix,
@@ -213,9 +216,10 @@ def march_full(
             ostride,
             weights,
             wstride,
+            rmask,
+            rtab,
             rptr,
             rent,
-            shared,
             blocked,
             bstride,
             stop_value,
@@ -261,9 +265,10 @@ def _march_loop(
     ostride,
     weights,
     wstride,
+    rmask,
+    rtab,
     rptr,
     rent,
-    shared,
     blocked,
     bstride,
     stop_value,
@@ -299,12 +304,7 @@ def _march_loop(
                 if not (sflag[t] & GENERAL):
                     _sync(t, hk[spos[t]], dist, vdist, labels, state, spix, slab, sflag, multi)
             return STOPPED, hsize, npop
-        if shared:
-            base = 0
-            nrev = rent.shape[0]
-        else:
-            base = rptr[x]
-            nrev = rptr[x + 1] - base
+        bits, base, nrev = _rev_start(x, rmask, rptr)
         sxs = state[x]
         nfb = 8 if sxs & NEARFB else 0
         if hsize + nrev + nfb > hk.shape[0]:
@@ -341,8 +341,7 @@ def _march_loop(
         xj = x - xi * n1
         for t in range(nrev + nfb):
             if t < nrev:
-                di = rent[base + t, 0]
-                dj = rent[base + t, 1]
+                di, dj, bits = _rev_next(bits, base, t, rmask, rtab, rent)
             else:
                 di = _NB8[t - nrev, 0]
                 dj = _NB8[t - nrev, 1]

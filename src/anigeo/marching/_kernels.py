@@ -36,6 +36,8 @@ from ._scheme import (
     VDIFF,
     _factor_corr,
     _pop_root,
+    _rev_next,
+    _rev_start,
     _root,
     _sift_up,
     edge_length,
@@ -294,9 +296,10 @@ def march(
     ostride,
     weights,
     wstride,
+    rmask,
+    rtab,
     rptr,
     rent,
-    shared,
     blocked,
     bstride,
     hk,
@@ -378,12 +381,7 @@ def march(
         x = hv[0]
         if u > stop_value:
             return STOPPED, hsize, nlog, npop
-        if shared:
-            base = 0
-            nrev = rent.shape[0]
-        else:
-            base = rptr[x]
-            nrev = rptr[x + 1] - base
+        bits, base, nrev = _rev_start(x, rmask, rptr)
         nfb = 8 if state[x] & NEARFB else 0
         if hsize + nrev + nfb > cap:
             return HEAP_FULL, hsize, nlog, npop
@@ -399,8 +397,9 @@ def march(
         xj = x - xi * n1
         for t in range(nrev + nfb):
             if t < nrev:
-                yi = xi + rent[base + t, 0]
-                yj = xj + rent[base + t, 1]
+                di, dj, bits = _rev_next(bits, base, t, rmask, rtab, rent)
+                yi = xi + di
+                yj = xj + dj
                 if yi < 0 or yi >= n0 or yj < 0 or yj >= n1:
                     continue
             else:

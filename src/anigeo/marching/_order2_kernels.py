@@ -32,6 +32,8 @@ from ._scheme import (
     _factor_corr,
     _frozen,
     _pop_root,
+    _rev_next,
+    _rev_start,
     _root,
     _sift_up,
     edge_length,
@@ -273,7 +275,7 @@ def update_pixels(
 
 @njit(cache=True, inline="always")
 def _push_dependents(
-    y, n0, n1, dist1, state, rptr, rent, shared, hk, hv, pos, hsize, done, ndone
+    y, n0, n1, dist1, state, rmask, rtab, rptr, rent, hk, hv, pos, hsize, done, ndone
 ):  # fmt: skip
     """Queue the pixels whose second-order update may read ``y``.
 
@@ -286,12 +288,8 @@ def _push_dependents(
     """
     yi = y // n1
     yj = y - yi * n1
-    if shared:
-        base = 0
-        nrev = rent.shape[0]
-    else:
-        base = rptr[y]
-        nrev = rptr[y + 1] - base
+    bits0, base, nrev = _rev_start(y, rmask, rptr)
+    bits = bits0
     u = dist1[y]
     nfb = 8 if state[y] & NEARFB else 0
     if hsize + 2 * nrev + nfb > hk.shape[0] or ndone + 2 * nrev + nfb > done.shape[0]:
@@ -299,9 +297,11 @@ def _push_dependents(
     for t in range(2 * nrev + nfb):
         if t < 2 * nrev:
             mult = 1 + (t >= nrev)
-            e = base + (t - nrev if t >= nrev else t)
-            zi = yi + mult * rent[e, 0]
-            zj = yj + mult * rent[e, 1]
+            if t == nrev:  # the second pass, at two offsets
+                bits = bits0
+            di, dj, bits = _rev_next(bits, base, t - nrev if t >= nrev else t, rmask, rtab, rent)
+            zi = yi + mult * di
+            zj = yj + mult * dj
         else:
             zi = yi + _NB8[t - 2 * nrev, 0]
             zj = yj + _NB8[t - 2 * nrev, 1]
@@ -322,8 +322,8 @@ def _push_dependents(
 @njit(cache=True, error_model="numpy")
 def resweep(
     changed, n0, n1, dist1, dist2, labels, state, offsets, ostride, weights, wstride,
-    blocked, bstride, mask, tau, seed_pos, seed_h, spacing, seed_r2, rptr, rent, shared,
-    hk, hv, pos, done, log_idx, log_val,
+    blocked, bstride, mask, tau, seed_pos, seed_h, spacing, seed_r2, rmask, rtab,
+    rptr, rent, hk, hv, pos, done, log_idx, log_val,
 ):  # fmt: skip
     """Recompute ``U2`` after a local first-order update that changed ``changed``.
 
@@ -361,7 +361,7 @@ def resweep(
         if (state[y] & STATUS) == OUTSIDE:
             continue
         hsize, ndone, ok = _push_dependents(
-            y, n0, n1, dist1, state, rptr, rent, shared, hk, hv, pos, hsize, done, ndone
+            y, n0, n1, dist1, state, rmask, rtab, rptr, rent, hk, hv, pos, hsize, done, ndone
         )
     while ok and hsize > 0:
         y = hv[0]
@@ -383,7 +383,7 @@ def resweep(
             log_val[nlog] = old
             nlog += 1
             hsize, ndone, ok = _push_dependents(
-                y, n0, n1, dist1, state, rptr, rent, shared, hk, hv, pos, hsize, done, ndone
+                y, n0, n1, dist1, state, rmask, rtab, rptr, rent, hk, hv, pos, hsize, done, ndone
             )
     for t in range(ndone):
         pos[done[t]] = -1

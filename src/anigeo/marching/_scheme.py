@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 from numba import njit
+from numba.cpython.unsafe.numbers import trailing_zeros
 
 FAR = 0  # never reached
 TRIAL = 1  # tentative value, in the heap
@@ -38,6 +39,40 @@ STOPPED = 3
 _NB8 = np.array(
     [[-1, -1], [-1, 0], [-1, 1], [0, -1], [0, 1], [1, -1], [1, 0], [1, 1]], dtype=np.int64
 )
+
+
+# --------------------------------------------------------------------------- reverse table
+@njit(cache=True, inline="always")
+def _popcount(b):
+    """Number of set bits of the uint64 ``b``."""
+    b = b - ((b >> np.uint64(1)) & np.uint64(0x5555555555555555))
+    b = (b & np.uint64(0x3333333333333333)) + ((b >> np.uint64(2)) & np.uint64(0x3333333333333333))
+    b = (b + (b >> np.uint64(4))) & np.uint64(0x0F0F0F0F0F0F0F0F)
+    return np.int64((b * np.uint64(0x0101010101010101)) >> np.uint64(56))
+
+
+@njit(cache=True, inline="always")
+def _rev_start(x, rmask, rptr):
+    """``(bits, base, nrev)``: where the reverse neighbours of pixel ``x`` are listed.
+
+    With a bit mask (``rmask`` not empty; one word for all pixels when the
+    stencil is shared) bit ``b`` of ``bits`` stands for the offset ``rtab[b]``;
+    otherwise they are the CSR entries ``rent[base : base + nrev]``.
+    """
+    if rmask.shape[0] > 0:
+        bits = rmask[x if rmask.shape[0] > 1 else 0]
+        return bits, 0, _popcount(bits)
+    base = rptr[x]
+    return np.uint64(0), base, rptr[x + 1] - base
+
+
+@njit(cache=True, inline="always")
+def _rev_next(bits, base, t, rmask, rtab, rent):
+    """``(di, dj, bits)``: entry ``t`` of :func:`_rev_start`'s list (in order), the bits left."""
+    if rmask.shape[0] > 0:
+        b = trailing_zeros(bits)
+        return np.int64(rtab[b, 0]), np.int64(rtab[b, 1]), bits & (bits - np.uint64(1))
+    return np.int64(rent[base + t, 0]), np.int64(rent[base + t, 1]), bits
 
 
 # --------------------------------------------------------------------------- indexed heap

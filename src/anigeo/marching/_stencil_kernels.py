@@ -180,11 +180,20 @@ def _crosses_wall(i, j, di, dj, inside, n0, n1, sat):
 
 
 @njit(cache=True)
-def _state_row(i, n0, n1, inside, offsets, ostride, weights, wstride, state, blocked, walls, sat):
+def _state_row(
+    i, n0, n1, inside, offsets, ostride, weights, wstride, state, blocked, walls, sat, reach
+):  # fmt: skip
     """:func:`init_state` on row ``i`` without NEARFB; returns its pixels with a blocked offset."""
     nblocked = 0
+    # Without walls a pixel farther than ``reach`` from the border keeps its
+    # whole stencil in the domain: FAR, nothing blocked, no offset to test.
+    far = not walls and reach <= i < n0 - reach
     for j in range(n1):
         p = i * n1 + j
+        if far and reach <= j < n1 - reach:
+            state[p] = FAR
+            blocked[p] = 0
+            continue
         blocked[p] = 0
         if not inside[p]:
             state[p] = OUTSIDE
@@ -217,9 +226,13 @@ def _state_row(i, n0, n1, inside, offsets, ostride, weights, wstride, state, blo
 
 
 @njit(cache=True)
-def _nearfb_row(i, n0, n1, state):
+def _nearfb_row(i, n0, n1, state, walls, reach):
     """NEARFB on row ``i``, gathered from the 8 neighbours (rows may run in parallel)."""
+    # Without walls only pixels within ``reach`` of the border are FALLBACK.
+    far = not walls and reach < i < n0 - 1 - reach
     for j in range(n1):
+        if far and reach < j < n1 - 1 - reach:
+            continue
         p = i * n1 + j
         if (state[p] & STATUS) == OUTSIDE:
             continue
@@ -232,7 +245,7 @@ def _nearfb_row(i, n0, n1, state):
 
 
 @njit(cache=True, parallel=True)
-def init_state(n0, n1, inside, offsets, ostride, weights, wstride, state, blocked):
+def init_state(n0, n1, inside, offsets, ostride, weights, wstride, state, blocked, reach):
     """OUTSIDE/FAR per pixel, FALLBACK where a stencil leaves the domain, NEARFB around those.
 
     A stencil leaves the domain where an offset's end lies outside it, or where
@@ -241,7 +254,9 @@ def init_state(n0, n1, inside, offsets, ostride, weights, wstride, state, blocke
     sign ``2s - 1``, and the march never reads that neighbour. Returns the
     number of pixels with a blocked offset. Rows run in parallel (two
     threads); without outside pixels no segment crosses a wall, and the
-    summed-area table is not built.
+    summed-area table is not built. ``reach`` bounds ``|di|`` and ``|dj|``
+    over the offsets of nonzero weight: without walls the pixels farther from
+    the border need no test.
     """
     walls = not inside.all()
     w = n1 + 1
@@ -268,33 +283,97 @@ def init_state(n0, n1, inside, offsets, ostride, weights, wstride, state, blocke
             blocked,
             walls,
             sat,
+            reach,
         )
     for i in prange(n0):
-        _nearfb_row(np.int64(i), n0, n1, state)
+        _nearfb_row(np.int64(i), n0, n1, state, walls, reach)
     return nblocked
 
 
 @njit(cache=True)
-def build_reverse(n0, n1, offsets, weights, state, blocked, bstride):
+def offset_reach(tab):
+    """Largest ``|di|`` or ``|dj|`` of the offsets ``tab`` (int8 (m, 2)), in pixels."""
+    r = 0
+    for q in range(tab.shape[0]):
+        r = max(r, abs(np.int64(tab[q, 0])), abs(np.int64(tab[q, 1])))
+    return r
+
+
+@njit(cache=True)
+def reverse_offsets(offsets, weights):
+    """The distinct offsets ``y - x`` a reverse table can list, in increasing ``(di, dj)``.
+
+    They are ``±v_k`` over the pixels' offsets of nonzero weight; int8 (m, 2).
+    Sorted so that a reverse list read in table order is in increasing ``y``
+    (``y = x + di n1 + dj``), the order :func:`build_reverse`'s CSR has.
+    """
+    seen = np.zeros(255 * 255, dtype=np.bool_)
+    for p in range(offsets.shape[0]):
+        for k in range(3):
+            if weights[p, k] != 0.0:
+                v0 = np.int64(offsets[p, k, 0])
+                v1 = np.int64(offsets[p, k, 1])
+                seen[(v0 + 127) * 255 + v1 + 127] = True
+                seen[(127 - v0) * 255 + 127 - v1] = True
+    m = 0
+    for q in range(seen.shape[0]):
+        m += seen[q]
+    tab = np.empty((m, 2), dtype=np.int8)
+    m = 0
+    for q in range(seen.shape[0]):
+        if seen[q]:
+            tab[m, 0] = q // 255 - 127
+            tab[m, 1] = q % 255 - 127
+            m += 1
+    return tab
+
+
+@njit(cache=True)
+def build_reverse(n0, n1, offsets, weights, state, blocked, bstride, rtab, walls):
     """Reverse stencils: for each pixel ``x``, the pixels ``y`` whose update reads ``x``.
 
-    Returns ``(ptr, entries)``: CSR row pointers (int32, n + 1) and the entries
-    ``y - x`` as int8 pairs. The 8-neighbour fallback is not listed here (the
-    NEARFB bit covers it).
+    ``rtab`` is :func:`reverse_offsets`. With at most 64 of them the table is
+    a bit mask per pixel (uint64, n): bit ``b`` of ``rmask[x]`` says that
+    ``y = x + rtab[b]`` reads ``x``; one pass, 8 bytes per pixel. Otherwise it
+    is CSR: row pointers (int32, n + 1) and the entries ``y - x`` as int8
+    pairs in increasing ``y``, about 16 bytes per pixel. Returns ``(rmask,
+    ptr, entries)`` with the unused ones empty. The 8-neighbour fallback is
+    not listed here (the NEARFB bit covers it). ``walls``: whether the domain
+    has outside pixels; without, a pixel farther than the offsets' reach from
+    the border needs no test.
     """
     n = n0 * n1
-    ptr = np.zeros(n + 1, dtype=np.int32)
+    use_mask = rtab.shape[0] <= 64
+    bit = np.zeros(255 * 255, dtype=np.int8)
+    for b in range(rtab.shape[0] if use_mask else 0):
+        bit[(np.int64(rtab[b, 0]) + 127) * 255 + np.int64(rtab[b, 1]) + 127] = b
+    rmask = np.zeros(n if use_mask else 0, dtype=np.uint64)
+    ptr = np.zeros(0 if use_mask else n + 1, dtype=np.int32)
     entries = np.empty((0, 2), dtype=np.int8)
     fill = np.empty(0, dtype=np.int32)
-    for phase in range(2):  # 0: count, 1: fill
+    reach = offset_reach(rtab)
+    first, last = (2, 3) if use_mask else (0, 2)
+    for phase in range(first, last):  # 0: count, 1: fill, 2: mask
         if phase == 1:
             for p in range(n):
                 ptr[p + 1] += ptr[p]
             entries = np.empty((ptr[n], 2), dtype=np.int8)
             fill = ptr[:-1].copy()
         for i in range(n0):
+            far = phase == 2 and not walls and reach <= i < n0 - reach
             for j in range(n1):
                 y = i * n1 + j
+                if far and reach <= j < n1 - reach:
+                    # Every offset lands in the grid and the domain, none is blocked.
+                    for t in range(6):
+                        k = t >> 1
+                        if weights[y, k] != 0.0:
+                            sgn = 2 * (t & 1) - 1
+                            di = sgn * np.int64(offsets[y, k, 0])
+                            dj = sgn * np.int64(offsets[y, k, 1])
+                            b = bit[(127 - di) * 255 + 127 - dj]
+                            rmask[y + di * n1 + dj] |= np.uint64(1) << np.uint64(b)
+                    continue
                 if (state[y] & STATUS) == OUTSIDE:
                     continue
                 for t in range(6):
@@ -302,8 +381,8 @@ def build_reverse(n0, n1, offsets, weights, state, blocked, bstride):
                     if weights[y, k] == 0.0 or (blocked[y * bstride] >> t) & 1:
                         continue
                     sgn = 2 * (t & 1) - 1
-                    di = sgn * offsets[y, k, 0]
-                    dj = sgn * offsets[y, k, 1]
+                    di = sgn * np.int64(offsets[y, k, 0])
+                    dj = sgn * np.int64(offsets[y, k, 1])
                     xi = i + di
                     xj = j + dj
                     if xi < 0 or xi >= n0 or xj < 0 or xj >= n1:
@@ -311,11 +390,14 @@ def build_reverse(n0, n1, offsets, weights, state, blocked, bstride):
                     x = xi * n1 + xj
                     if (state[x] & STATUS) == OUTSIDE:
                         continue
-                    if phase == 0:
+                    if phase == 2:
+                        b = bit[(127 - di) * 255 + 127 - dj]
+                        rmask[x] |= np.uint64(1) << np.uint64(b)
+                    elif phase == 0:
                         ptr[x + 1] += 1
                     else:
                         e = fill[x]
                         entries[e, 0] = -di
                         entries[e, 1] = -dj
                         fill[x] = e + 1
-    return ptr, entries
+    return rmask, ptr, entries

@@ -29,8 +29,10 @@ class Stencil:
     Built once per (metric, domain, spacing) and shared by every propagation on
     them. When all pixels share the same offsets (isotropic and constant
     metrics) a single stencil is stored and the reverse table is that stencil;
-    otherwise 18 bytes per pixel for the stencils and about 4 + 2·6 bytes per
-    pixel for the reverse table.
+    otherwise 18 bytes per pixel for the stencils and, for the reverse table,
+    a 64-bit mask per pixel over the distinct offsets ``rtab`` when there are
+    at most 64 of them (smooth metrics), else CSR (about 4 + 2·6 bytes per
+    pixel). docs/design.md, "Dijkstra ordering and reverse table".
     """
 
     shape: tuple[int, int]
@@ -38,8 +40,10 @@ class Stencil:
     offsets: np.ndarray  # int8 (n or 1, 3, 2)
     weights: np.ndarray  # float32 (n or 1, 3), rho_k / h^2
     state0: np.ndarray  # uint8 (n,), FAR / OUTSIDE, FALLBACK and NEARFB bits
-    rptr: np.ndarray  # int32 (n + 1,), or (1,) when shared
-    rent: np.ndarray  # int8 (nnz, 2); the 6 common entries when shared
+    rmask: np.ndarray  # uint64 (n,) bit b: y = x + rtab[b] reads x; (1,) when shared; (0,): CSR
+    rtab: np.ndarray  # int8 (m, 2) the offsets y - x the bits stand for
+    rptr: np.ndarray  # int32 (n + 1,) CSR row pointers when rmask is empty, else (0,)
+    rent: np.ndarray  # int8 (nnz, 2) CSR entries y - x when rmask is empty
     shared: bool
     blocked: np.ndarray  # uint8 (n,) offsets crossing a wall, bit 2k + s; (1,) zero if none
 
@@ -88,25 +92,32 @@ class Stencil:
             if (weights == weights[0]).all():
                 weights = weights[:1].copy()
         inside = np.ones(n, dtype=bool) if domain is None else domain.ravel()
+        walls = domain is not None and not inside.all()
         blocked = np.empty(n, np.uint8)
         st = cls(
-            (n0, n1), spacing, offsets, weights, np.empty(n, np.uint8), None, None, shared, blocked
-        )
-        nblocked = SK.init_state(
-            n0, n1, inside, offsets, st.ostride, weights, st.wstride, st.state0, blocked
-        )
-        if nblocked == 0:
-            st.blocked = np.zeros(1, np.uint8)
+            (n0, n1), spacing, offsets, weights, np.empty(n, np.uint8), None, None, None, None,
+            shared, blocked,
+        )  # fmt: skip
         if shared:
             # The common stencil is symmetric, so it is its own reverse.
             o = offsets[0].astype(np.int64)
-            st.rent = np.concatenate([o, -o]).astype(np.int8)
-            st.rptr = np.zeros(1, dtype=np.int32)
+            st.rtab = np.concatenate([o, -o]).astype(np.int8)
         else:
-            if 6 * n >= 2**31:
+            st.rtab = SK.reverse_offsets(offsets, weights)
+        nblocked = SK.init_state(
+            n0, n1, inside, offsets, st.ostride, weights, st.wstride, st.state0, blocked,
+            SK.offset_reach(st.rtab),
+        )  # fmt: skip
+        if nblocked == 0:
+            st.blocked = np.zeros(1, np.uint8)
+        if shared:
+            st.rmask = np.full(1, 63, dtype=np.uint64)
+            st.rptr, st.rent = np.zeros(0, np.int32), np.empty((0, 2), np.int8)
+        else:
+            if st.rtab.shape[0] > 64 and 6 * n >= 2**31:
                 raise ValueError(f"grid {metric.shape} is too large for the reverse table")
-            st.rptr, st.rent = SK.build_reverse(
-                n0, n1, st.offsets, st.weights, st.state0, st.blocked, st.bstride
+            st.rmask, st.rptr, st.rent = SK.build_reverse(
+                n0, n1, st.offsets, st.weights, st.state0, st.blocked, st.bstride, st.rtab, walls
             )
         return st
 
@@ -123,19 +134,22 @@ class Stencil:
         )
 
     def march_args(self) -> tuple:
-        """``(offsets, ostride, weights, wstride, rptr, rent, shared, blocked, bstride)``,
+        """``(offsets, ostride, weights, wstride, rmask, rtab, rptr, rent, blocked, bstride)``,
         as both march kernels take them."""
         return (
             self.offsets,
             self.ostride,
             self.weights,
             self.wstride,
-            self.rptr,
-            self.rent,
-            self.shared,
+            *self.reverse_args,
             self.blocked,
             self.bstride,
         )
+
+    @property
+    def reverse_args(self) -> tuple:
+        """``(rmask, rtab, rptr, rent)``: the reverse table (:func:`._scheme._rev_start`)."""
+        return (self.rmask, self.rtab, self.rptr, self.rent)
 
     @property
     def reach(self) -> float:
@@ -170,7 +184,7 @@ class Stencil:
     def nbytes(self) -> int:
         return sum(
             a.nbytes
-            for a in (self.offsets, self.weights, self.state0, self.rptr, self.rent, self.blocked)
+            for a in (self.offsets, self.weights, self.state0, self.blocked, *self.reverse_args)
         )
 
 
