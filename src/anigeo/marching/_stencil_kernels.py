@@ -29,6 +29,7 @@ def _selling_one(d00, d01, d11, off, wts):
     a0, a1, b0, b1, c0, c1 = 1, 0, 0, 1, -1, -1
     tol = 1e-13 * (d00 + d11)
     steps = 0
+    sbc = sac = 0.0
     while True:
         sab = a0 * (d00 * b0 + d01 * b1) + a1 * (d01 * b0 + d11 * b1)
         if sab > tol:
@@ -50,9 +51,7 @@ def _selling_one(d00, d01, d11, off, wts):
         steps += 1
         if steps > 200:
             return -1
-    sab = a0 * (d00 * b0 + d01 * b1) + a1 * (d01 * b0 + d11 * b1)
-    sbc = b0 * (d00 * c0 + d01 * c1) + b1 * (d01 * c0 + d11 * c1)
-    sac = a0 * (d00 * c0 + d01 * c1) + a1 * (d01 * c0 + d11 * c1)
+    # The loop ends on a superbase whose three products it has just computed.
     # rho_k = -e_i.D.e_j for the pair (i, j) not containing k; v_k = e_k^perp
     wts[0] = max(0.0, -sbc)
     off[0, 0] = -a1
