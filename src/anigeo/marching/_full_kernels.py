@@ -85,6 +85,14 @@ def _new_slot(y, key, flag, lab, slot, hk, hv, spos, spix, sacc, sflag, slab, hs
     return hsize + 1
 
 
+@njit(cache=True, inline="always")
+def _keep_stencil(s, y, sacc, offsets, ostride, weights, wstride):
+    """Copy pixel ``y``'s weights and offsets (as codes ``256 di + dj``) into slot ``s``."""
+    for k in range(3):
+        sacc[s, 4 + k] = weights[y * wstride, k]
+        sacc[s, 7 + k] = np.float64(offsets[y * ostride, k, 0]) * 256.0 + offsets[y * ostride, k, 1]
+
+
 @njit(cache=True)
 def _grown(a, cap):
     b = np.empty((cap,) + a.shape[1:], dtype=a.dtype)
@@ -172,7 +180,8 @@ def march_full(
     hv = np.empty(cap, dtype=np.int32)  # heap entries are slot numbers
     spos = np.empty(cap, dtype=np.int32)  # heap position of each slot
     spix = np.empty(cap, dtype=np.int64)  # pixel of each slot
-    sacc = np.empty((cap, 4))  # a, b, c and the root, terms added in order
+    # a, b, c and the root (terms added in order), the weights, the offsets' codes
+    sacc = np.empty((cap, 10))
     sflag = np.empty(cap, dtype=np.uint8)  # bit k: offset k seen; GENERAL
     slab = np.empty(cap, dtype=np.int32)  # label (of the first arrival)
     hsize = 0
@@ -201,6 +210,7 @@ def march_full(
             hsize = _new_slot(
                 p, v, flag, start_lab[t], slot, hk, hv, spos, spix, sacc, sflag, slab, hsize
             )
+            _keep_stencil(hsize - 1, p, sacc, offsets, ostride, weights, wstride)
 
     npop = 0
     while True:
@@ -330,7 +340,7 @@ def _march_loop(
             spos[sx] = spos[hsize]
             sflag[sx] = sflag[hsize]
             slab[sx] = slab[hsize]
-            for c in range(4):
+            for c in range(10):
                 sacc[sx, c] = sacc[hsize, c]
             slot[spix[sx]] = sx
             hv[spos[sx]] = sx
@@ -418,16 +428,26 @@ def _march_loop(
                         )
                 continue
             # Incremental update: x is y's neighbour along offset k, and the
-            # first one accepted along it gives m_k = U(x).
-            yo = y * ostride
+            # first one accepted along it gives m_k = U(x). A slot keeps its
+            # pixel's stencil: later arrivals read the pool, not the arrays.
             k = 0
-            for kk in range(3):
-                o0 = offsets[yo, kk, 0]
-                o1 = offsets[yo, kk, 1]
-                if (o0 == -di and o1 == -dj) or (o0 == di and o1 == dj):
-                    k = kk
-                    break
-            w = np.float64(weights[y * wstride, k])
+            if s >= 0:
+                code = np.float64(di * 256 + dj)
+                for kk in range(3):
+                    ck = sacc[s, 7 + kk]
+                    if ck == code or ck == -code:
+                        k = kk
+                        break
+                w = sacc[s, 4 + k]
+            else:
+                yo = y * ostride
+                for kk in range(3):
+                    o0 = offsets[yo, kk, 0]
+                    o1 = offsets[yo, kk, 1]
+                    if (o0 == -di and o1 == -dj) or (o0 == di and o1 == dj):
+                        k = kk
+                        break
+                w = np.float64(weights[y * wstride, k])
             if w == 0.0:  # a shared stencil's reverse table lists its zero-weight offset
                 continue
             if s >= 0:
@@ -468,4 +488,5 @@ def _march_loop(
                 sacc[s, 1] = b
                 sacc[s, 2] = c
                 sacc[s, 3] = val
+                _keep_stencil(s, y, sacc, offsets, ostride, weights, wstride)
     return DONE, hsize, npop
