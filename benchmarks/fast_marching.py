@@ -20,7 +20,8 @@ Prints one table; every figure comes from this run:
   as the reference: HFM is not installable by pip, so it does not run here.
   ``ORDER2_TAU`` was chosen on "shear6"; the other metrics are held out.
 
-Run: ``python benchmarks/fast_marching.py [--sizes 512,1024,2048] [--full-runs 20]``.
+Run: ``python benchmarks/fast_marching.py [--sizes 512,1024,2048] [--full-runs 20]``
+(``--only-rotating``: the rotating rows and the memory only).
 Times are the best of ``--repeat`` runs of process CPU time.
 """
 
@@ -237,10 +238,17 @@ def main(argv=None):
     ap.add_argument("--full-runs", type=int, default=20)
     ap.add_argument("--varying-sizes", default="257,513,1025")
     ap.add_argument("--only-varying", action="store_true", help="Only the second table.")
+    ap.add_argument(
+        "--only-rotating", action="store_true", help="Only the rotating-field rows and the memory."
+    )
     args = ap.parse_args(argv)
     sizes = [int(s) for s in args.sizes.split(",")]
     fast_marching(rotating(64), [[3, 3], [40, 40]])  # compile or load the kernels
     print(f"anigeo {anigeo.__version__}, numpy {np.__version__}, {os.cpu_count()} cores")
+    if args.only_rotating:
+        rows = [("case", "anigeo", "peer / detail", "ratio")]
+        print_table(rows + rotating_rows(sizes, args.repeat) + memory_row(max(sizes)))
+        return
     if not args.only_varying:
         print_table(first_rows(sizes, args))
         print()
