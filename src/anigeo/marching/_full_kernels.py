@@ -58,6 +58,8 @@ from ._scheme import (
     TRIAL,
     VDIFF,
     _pop_root,
+    _rev_next,
+    _rev_start,
     _sift_up,
 )
 
@@ -81,6 +83,14 @@ def _new_slot(y, key, flag, lab, slot, hk, hv, spos, spix, sacc, sflag, slab, hs
     sacc[hsize, 3] = np.inf
     _sift_up(hk, hv, spos, hsize, key, hsize)
     return hsize + 1
+
+
+@njit(cache=True, inline="always")
+def _keep_stencil(s, y, sacc, offsets, ostride, weights, wstride):
+    """Copy pixel ``y``'s weights and offsets (as codes ``256 di + dj``) into slot ``s``."""
+    for k in range(3):
+        sacc[s, 4 + k] = weights[y * wstride, k]
+        sacc[s, 7 + k] = np.float64(offsets[y * ostride, k, 0]) * 256.0 + offsets[y * ostride, k, 1]
 
 
 @njit(cache=True)
@@ -120,9 +130,10 @@ def march_full(
     ostride,
     weights,
     wstride,
+    rmask,
+    rtab,
     rptr,
     rent,
-    shared,
     blocked,
     bstride,
     start_pix,
@@ -169,7 +180,8 @@ def march_full(
     hv = np.empty(cap, dtype=np.int32)  # heap entries are slot numbers
     spos = np.empty(cap, dtype=np.int32)  # heap position of each slot
     spix = np.empty(cap, dtype=np.int64)  # pixel of each slot
-    sacc = np.empty((cap, 4))  # a, b, c and the root, terms added in order
+    # a, b, c and the root (terms added in order), the weights, the offsets' codes
+    sacc = np.empty((cap, 10))
     sflag = np.empty(cap, dtype=np.uint8)  # bit k: offset k seen; GENERAL
     slab = np.empty(cap, dtype=np.int32)  # label (of the first arrival)
     hsize = 0
@@ -198,6 +210,7 @@ def march_full(
             hsize = _new_slot(
                 p, v, flag, start_lab[t], slot, hk, hv, spos, spix, sacc, sflag, slab, hsize
             )
+            _keep_stencil(hsize - 1, p, sacc, offsets, ostride, weights, wstride)
 
     npop = 0
     while True:
@@ -213,9 +226,10 @@ def march_full(
             ostride,
             weights,
             wstride,
+            rmask,
+            rtab,
             rptr,
             rent,
-            shared,
             blocked,
             bstride,
             stop_value,
@@ -261,9 +275,10 @@ def _march_loop(
     ostride,
     weights,
     wstride,
+    rmask,
+    rtab,
     rptr,
     rent,
-    shared,
     blocked,
     bstride,
     stop_value,
@@ -299,12 +314,7 @@ def _march_loop(
                 if not (sflag[t] & GENERAL):
                     _sync(t, hk[spos[t]], dist, vdist, labels, state, spix, slab, sflag, multi)
             return STOPPED, hsize, npop
-        if shared:
-            base = 0
-            nrev = rent.shape[0]
-        else:
-            base = rptr[x]
-            nrev = rptr[x + 1] - base
+        bits, base, nrev = _rev_start(x, rmask, rptr)
         sxs = state[x]
         nfb = 8 if sxs & NEARFB else 0
         if hsize + nrev + nfb > hk.shape[0]:
@@ -330,7 +340,7 @@ def _march_loop(
             spos[sx] = spos[hsize]
             sflag[sx] = sflag[hsize]
             slab[sx] = slab[hsize]
-            for c in range(4):
+            for c in range(10):
                 sacc[sx, c] = sacc[hsize, c]
             slot[spix[sx]] = sx
             hv[spos[sx]] = sx
@@ -341,8 +351,7 @@ def _march_loop(
         xj = x - xi * n1
         for t in range(nrev + nfb):
             if t < nrev:
-                di = rent[base + t, 0]
-                dj = rent[base + t, 1]
+                di, dj, bits = _rev_next(bits, base, t, rmask, rtab, rent)
             else:
                 di = _NB8[t - nrev, 0]
                 dj = _NB8[t - nrev, 1]
@@ -419,16 +428,26 @@ def _march_loop(
                         )
                 continue
             # Incremental update: x is y's neighbour along offset k, and the
-            # first one accepted along it gives m_k = U(x).
-            yo = y * ostride
+            # first one accepted along it gives m_k = U(x). A slot keeps its
+            # pixel's stencil: later arrivals read the pool, not the arrays.
             k = 0
-            for kk in range(3):
-                o0 = offsets[yo, kk, 0]
-                o1 = offsets[yo, kk, 1]
-                if (o0 == -di and o1 == -dj) or (o0 == di and o1 == dj):
-                    k = kk
-                    break
-            w = np.float64(weights[y * wstride, k])
+            if s >= 0:
+                code = np.float64(di * 256 + dj)
+                for kk in range(3):
+                    ck = sacc[s, 7 + kk]
+                    if ck == code or ck == -code:
+                        k = kk
+                        break
+                w = sacc[s, 4 + k]
+            else:
+                yo = y * ostride
+                for kk in range(3):
+                    o0 = offsets[yo, kk, 0]
+                    o1 = offsets[yo, kk, 1]
+                    if (o0 == -di and o1 == -dj) or (o0 == di and o1 == dj):
+                        k = kk
+                        break
+                w = np.float64(weights[y * wstride, k])
             if w == 0.0:  # a shared stencil's reverse table lists its zero-weight offset
                 continue
             if s >= 0:
@@ -469,4 +488,5 @@ def _march_loop(
                 sacc[s, 1] = b
                 sacc[s, 2] = c
                 sacc[s, 3] = val
+                _keep_stencil(s, y, sacc, offsets, ostride, weights, wstride)
     return DONE, hsize, npop
