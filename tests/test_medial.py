@@ -296,9 +296,8 @@ def test_thin_masks_keep_the_full_resolution():
     assert _coarse_plan(thick, 4.0, 2.0)[0] == 1
 
 
-def test_width_bound_leaves_the_coarse_path_metric_alone(horse_full_and_coarse):
-    from anigeo import width_bounded_metric
+def test_width_bound_caps_only_long_edges_of_the_coarse_path_metric(horse_full_and_coarse):
+    from test_width import assert_only_long_edges_capped
 
     mask = horse_full_and_coarse[0]
-    H = medial_axis_metric(mask)  # the coarse path; it remembers its across sizes
-    assert width_bounded_metric(H, mask) is H
+    assert_only_long_edges_capped(medial_axis_metric(mask), mask)  # the coarse path

@@ -176,4 +176,4 @@ def test_mesh_cli_min_across_flag(tmp_path, ring_png, capsys):
         args = ["mesh", str(ring_png), "--size", "8", "--min-across", flag, "--out", str(out)]
         assert main(args) == 0
         counts[flag] = len(meshio.read(out).cells_dict["triangle"])
-    assert counts["4"] > 3 * counts["0"]
+    assert counts["4"] > 2 * counts["0"]

@@ -87,11 +87,12 @@ def _ears(m, metric):
 
 def test_a_thin_bent_strip_loses_its_ears(monkeypatch):
     # A half ring 5 px wide meshed with 8 px elements: one element across, so the
-    # refinement leaves triangles spanning the strip with no interior vertex.
+    # refinement leaves triangles spanning the strip with no interior vertex (the
+    # width bound, which would give it four across, is off).
     mask = _half_ring()
     metric = Metric.constant(np.eye(2) / 64, mask.shape)
     dom = Domain.from_mask(mask)
-    m = mesh(metric, dom, size="unit")
+    m = mesh(metric, dom, size="unit", min_across=None)
     ang, ears = _ears(m, metric)
     assert not ears.any()
     assert ang.min() >= 30.0  # 33.0° measured; 26.9° without the split
@@ -100,12 +101,12 @@ def test_a_thin_bent_strip_loses_its_ears(monkeypatch):
         for p in (m.points[lp] for lp in m.boundary_loops)
     )
     assert math.isclose(_tri_area2(m.points, m.triangles).sum() / 2, area, rel_tol=1e-12)
-    again = mesh(metric, dom, size="unit")
+    again = mesh(metric, dom, size="unit", min_across=None)
     np.testing.assert_array_equal(again.points, m.points)
     np.testing.assert_array_equal(again.triangles, m.triangles)
     # without the step, the same run keeps its ears (so the test above can fail)
     monkeypatch.setattr(api, "split_ears", lambda P, T, loops, sampler: (P, T))
-    bare = mesh(metric, dom, size="unit")
+    bare = mesh(metric, dom, size="unit", min_across=None)
     ang0, ears0 = _ears(bare, metric)
     assert ears0.sum() >= 2 and ang0.min() < 30.0
     assert len(bare.triangles) < len(m.triangles) <= len(bare.triangles) + 2 * ears0.sum()

@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from anigeo import Metric, medial_axis_metric, mesh, mesh_quality, width_bounded_metric
-from anigeo.metric._medial_kernels import scale_to_width
+from anigeo.metric._medial_kernels import bound_width
 from anigeo.metric.width import WIDTH_ASPECT, WIDTH_TOL
 
 
@@ -28,28 +28,28 @@ def _strip(width, n0=40, n1=120, tilt=0.0):
     st.floats(0.5, 20.0),
     st.floats(0.3, 3.0),
 )
-def test_scale_to_width_against_the_eigendecomposition(theta, lam, ratio, hb, size):
+def test_bound_width_against_the_eigendecomposition(theta, lam, ratio, hb, size):
     e = np.array([np.cos(theta), np.sin(theta)])
-    H = lam * ratio * np.outer(e, e) + lam * (np.eye(2) - np.outer(e, e))
+    p = np.array([-e[1], e[0]])
+    H = lam * ratio * np.outer(e, e) + lam * np.outer(p, p)
     comp = [np.full((1, 1), v) for v in (H[0, 0], H[0, 1], H[1, 1])]
     out = [np.empty((1, 1)) for _ in range(3)]
     inside = np.ones((1, 1), bool)
-    n = scale_to_width(
-        *comp, np.full((1, 1), hb), 1, WIDTH_ASPECT, WIDTH_TOL, inside, size, True, *out
-    )
+    args = (np.full((1, 1), hb), 1, WIDTH_ASPECT, WIDTH_TOL, inside, size, True)
+    n = bound_width(*comp, *args, *out)
     G = np.array([[out[0][0, 0], out[1][0, 0]], [out[1][0, 0], out[2][0, 0]]])
-    need = size**2 / hb**2  # the λ_max of an edge of hb
-    if lam * ratio * (1 + WIDTH_TOL) ** 2 >= need:
+    need = size**2 / hb**2  # the eigenvalue of an edge of hb
+    t2 = (1 + WIDTH_TOL) ** 2
+    if lam * ratio * t2 < need:  # coarser than the domain: isotropic, edge hb
+        assert n == 1
+        np.testing.assert_allclose(G, need * np.eye(2), rtol=1e-12)
+    elif lam * t2 < need / WIDTH_ASPECT**2:  # long edge capped at WIDTH_ASPECT hb
+        assert n == 1
+        np.testing.assert_allclose(G @ e, lam * ratio * e, rtol=1e-9, atol=1e-12 * need)
+        np.testing.assert_allclose(p @ G @ p, need / WIDTH_ASPECT**2, rtol=1e-9)
+    else:
         assert n == 0
         np.testing.assert_array_equal(G, H)
-        return
-    assert n == 1
-    f = need / (lam * ratio)
-    # the strong direction is kept and its edge becomes hb ...
-    np.testing.assert_allclose(G @ e, need * e, rtol=1e-9, atol=1e-12 * need)
-    # ... the other one is scaled alike, and its edge capped at WIDTH_ASPECT hb
-    p = np.array([-e[1], e[0]])
-    np.testing.assert_allclose(p @ G @ p, max(f * lam, need / WIDTH_ASPECT**2), rtol=1e-9)
 
 
 def test_uniform_size_on_a_thin_strip_resolves_it():
@@ -89,12 +89,24 @@ def test_metrics_that_fit_are_left_alone():
     assert width_bounded_metric(H, disk) is H
     assert mesh(H, disk, size="unit").stats.width_bounded == 0.0
     # A medial metric of the same mask: its edges across the axis are 2R / 4 already,
-    # with R its own half-width (scale axis, smoothed), at most the part radius.
+    # with R its own half-width (scale axis, smoothed), at most the part radius; only
+    # its long edges change, where its aspect exceeds 3 (graded across, not along).
     y, x = (np.mgrid[0:90, 0:150] + 0.5) / 90
     slot = ((x - 0.8) / 0.7) ** 2 + ((y - 0.5) / 0.4) ** 2 < 1
     slot &= ~((np.abs(y - 0.5) < 0.05) & (x > 0.5))
-    M = medial_axis_metric(slot)
-    assert width_bounded_metric(M, slot) is M
+    assert_only_long_edges_capped(medial_axis_metric(slot), slot)
+
+
+def assert_only_long_edges_capped(M, mask):
+    B = width_bounded_metric(M, mask)
+    (l1, l2, _), (b1, b2, _) = M.eigen(), B.eigen()
+    big, small = np.maximum(l1, l2), np.minimum(l1, l2)
+    np.testing.assert_allclose(np.maximum(b1, b2)[mask], big[mask], rtol=1e-9)
+    changed = np.minimum(b1, b2) > small * (1 + 1e-9)
+    assert (big[changed & mask] > WIDTH_ASPECT**2 * small[changed & mask]).all()
+    np.testing.assert_allclose(
+        np.minimum(b1, b2)[changed & mask], big[changed & mask] / WIDTH_ASPECT**2, rtol=0.05
+    )
 
 
 def test_part_radius_of_a_strip_a_disk_and_a_square():

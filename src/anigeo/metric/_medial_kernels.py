@@ -287,20 +287,21 @@ def lengths_to_components(h_along, h_across, c2, s2, hmin, sp, h00, h01, h11):
 
 
 @njit(cache=True)
-def scale_to_width(h00, h01, h11, hb, f, aspect, tol, inside, size, write, out00, out01, out11):
-    """Scale each tensor up where its shortest edge exceeds the bound ``hb``.
+def bound_width(h00, h01, h11, hb, f, aspect, tol, inside, size, write, out00, out01, out11):
+    """Bound each tensor's edges by the width: shortest at most ``hb``, longest ``aspect hb``.
 
     ``h00, h01, h11`` (n0, n1) the metric (per physical unit); ``hb`` the
     largest element size across (physical units) on blocks of ``f x f``
     pixels, interpolated bilinearly at each pixel (:func:`upsample_blocks`);
-    ``size`` the metric edge length of the mesh. Where ``size / sqrt(λ_max)``
-    exceeds the bound by more than the share ``tol``, the tensor is
-    multiplied by ``(size / (hb sqrt(λ_max)))²``, which keeps its directions
-    and brings its shortest edge to ``hb``; there its longest edge is then
-    capped at ``aspect · hb``. Elsewhere it is copied. Returns the number of
-    ``inside`` pixels scaled; ``out*`` (may alias the inputs) are written
-    only if ``write``, so that a first call can tell whether a copy is needed
-    at all (fresh grid-sized arrays cost their pages).
+    ``size`` the metric edge length of the mesh. With ``need = (size / hb)²``
+    (the eigenvalue of an edge of ``hb``): where the larger eigenvalue is
+    below ``need`` (every edge longer than ``hb``) the tensor becomes
+    ``need Id``; elsewhere the smaller one is raised to at least
+    ``need / aspect²``, the eigenvectors kept. Edges within the share ``tol``
+    of their bound are left alone. Returns the number of ``inside`` pixels
+    changed; ``out*`` (may alias the inputs) are written only if ``write``,
+    so that a first call can tell whether a copy is needed at all (fresh
+    grid-sized arrays cost their pages).
     """
     n0, n1 = h00.shape
     nc0, nc1 = hb.shape
@@ -308,6 +309,7 @@ def scale_to_width(h00, h01, h11, hb, f, aspect, tol, inside, size, write, out00
     j0, wj = _block_coordinates(n1, nc1, f)
     count = 0
     s2 = size * size
+    t2 = (1.0 + tol) * (1.0 + tol)
     inv_a2 = 1.0 / (aspect * aspect)
     for i in range(n0):
         k = i0[i]
@@ -326,8 +328,10 @@ def scale_to_width(h00, h01, h11, hb, f, aspect, tol, inside, size, write, out00
             half = 0.5 * (a + c)
             rad = np.sqrt(0.25 * (a - c) * (a - c) + b * b)
             lmax = half + rad
-            need = s2 / (h * h)  # the λ_max of an edge of h
-            if not lmax * (1.0 + tol) * (1.0 + tol) < need:
+            lmin = half - rad
+            need = s2 / (h * h)
+            coarse = lmax * t2 < need
+            if not coarse and not lmin * t2 < need * inv_a2:
                 if write:
                     out00[i, j] = a
                     out01[i, j] = b
@@ -337,27 +341,32 @@ def scale_to_width(h00, h01, h11, hb, f, aspect, tol, inside, size, write, out00
                 count += 1
             if not write:
                 continue
-            fac = need / lmax
-            lmin = max((half - rad) * fac, need * inv_a2)
-            # H fac = need e eᵀ + lmin (I - e eᵀ), e the unit eigenvector of λ_max,
+            if coarse:
+                out00[i, j] = need
+                out01[i, j] = 0.0
+                out11[i, j] = need
+                continue
+            lo = need * inv_a2
+            # lmax e eᵀ + lo (I - e eᵀ), e the unit eigenvector of λ_max,
             # e eᵀ = (H - λ_min I) / (λ_max - λ_min)
-            if rad > 0.0:
-                w = 1.0 / (2.0 * rad)
-                e00 = (a - (half - rad)) * w
-                e01 = b * w
-                e11 = (c - (half - rad)) * w
-            else:
-                e00, e01, e11 = 1.0, 0.0, 0.0
-            out00[i, j] = lmin + (need - lmin) * e00
-            out01[i, j] = (need - lmin) * e01
-            out11[i, j] = lmin + (need - lmin) * e11
+            w = 1.0 / (2.0 * rad)
+            e00 = (a - lmin) * w
+            e01 = b * w
+            e11 = (c - lmin) * w
+            out00[i, j] = lo + (lmax - lo) * e00
+            out01[i, j] = (lmax - lo) * e01
+            out11[i, j] = lo + (lmax - lo) * e11
     return count
 
 
 @njit(cache=True)
-def longest_short_edge(h00, h01, h11, inside, size):
-    """Largest ``size / sqrt(λ_max)`` over the ``inside`` pixels (physical units)."""
-    best = 0.0
+def longest_edges(h00, h01, h11, inside, size):
+    """Largest ``size / sqrt(λ_max)`` and ``size / sqrt(λ_min)`` over the ``inside`` pixels.
+
+    The longest of the shortest edges and the longest edge (physical units).
+    """
+    short = 0.0
+    long = 0.0
     n0, n1 = h00.shape
     for i in range(n0):
         for j in range(n1):
@@ -365,6 +374,8 @@ def longest_short_edge(h00, h01, h11, inside, size):
                 a = h00[i, j]
                 c = h11[i, j]
                 b = h01[i, j]
-                lmax = 0.5 * (a + c) + np.sqrt(0.25 * (a - c) * (a - c) + b * b)
-                best = max(best, size / np.sqrt(lmax))
-    return best
+                half = 0.5 * (a + c)
+                rad = np.sqrt(0.25 * (a - c) * (a - c) + b * b)
+                short = max(short, size / np.sqrt(half + rad))
+                long = max(long, size / np.sqrt(max(half - rad, 1e-300)))
+    return short, long

@@ -213,8 +213,8 @@ def medial_axis_metric(
     Returns
     -------
     Metric, shape (n0, n1)
-        Defined on the whole grid (outside ``mask`` the values are meaningless
-        but SPD).
+        Defined on the whole grid: outside ``mask``, the tensor of the nearest
+        inside pixel (a mesh samples the metric across its walls).
 
     Notes
     -----
@@ -298,6 +298,13 @@ def _medial_lengths(m, a, acr, s, sa, sag, grad, hmin, size_px):
         h_along = _graded(h_along, m, grad)
     h_across = np.maximum(np.minimum(h_across, h_along), hmin)
     h_along = np.maximum(h_along, h_across)
+    if not m.all():
+        # Outside the domain, the tensor of the nearest inside pixel: a mesh's wall
+        # points sample the metric across the wall (bilinearly), and its quality is
+        # read at the pixel nearest a triangle's centroid, which may lie outside.
+        c2, s2 = np.cos(2 * theta), np.sin(2 * theta)
+        c2, s2, h_along, h_across = _extend_nearest([c2, s2, h_along, h_across], m)
+        theta = 0.5 * np.arctan2(s2, c2)
     return theta, h_along, h_across
 
 

@@ -7,8 +7,9 @@ the metric's edges are wider than the domain (a uniform 8 px size on 3 px vessel
 strokes of text) no triangle of that size fits: the refinement then splits the
 boundary until its chords follow the walls, and the triangles between those tiny
 chords and the large interior ones are badly shaped. :func:`width_bounded_metric`
-scales the metric up where its shortest edge would exceed the local width
-``2ρ`` divided by ``across``, with ``ρ`` the half-width of the piece of the
+bounds the metric's edges by ``2ρ / across``, the local width divided by ``across``
+(isotropic where the metric is coarser than that, its longest edge at most three
+times that elsewhere), with ``ρ`` the half-width of the piece of the
 mask a pixel lies in (:func:`_part_radius`: the largest disk inside the mask
 that reaches it, so that corners of 84° or more and the walls of a disk keep
 the size of their piece), and the bound graded like the medial metric's sizes,
@@ -21,7 +22,7 @@ import numpy as np
 from scipy import ndimage
 
 from .._validate import grid_mask, grid_spacing, positive_number
-from ._medial_kernels import grade_sizes, longest_short_edge, scale_to_width
+from ._medial_kernels import bound_width, grade_sizes, longest_edges
 from .tensor import Metric
 
 __all__ = ["width_bounded_metric", "WIDTH_ACROSS"]
@@ -33,12 +34,13 @@ __all__ = ["width_bounded_metric", "WIDTH_ACROSS"]
 WIDTH_ACROSS = 4.0
 #: Growth of the bound away from a narrow part (the medial metric's ``gradation``).
 WIDTH_GRADATION = 1.3
-#: Where the bound applies, the longest edge is at most this many times ``hb``: there
-#: the metric was too coarse for the domain, and its elements become the domain's
-#: (isotropic). Elements longer along the walls than the strokes are wide cut the
-#: curves of text: with an image metric, IoU 0.948 with its own anisotropy (16:1),
-#: 0.974 capped at 3:1, 0.987 at 1:1.
-WIDTH_ASPECT = 1.0
+#: Where the metric is finer than the bound across, its longest edge is still at
+#: most this many times ``hb`` (the medial metric's default ``aspect``, so that a
+#: medial metric is left alone): an element much longer than a curved stroke is
+#: wide cannot follow its walls. Where it is coarser, its elements become the
+#: domain's, isotropic: with a 3:1 cap there the text's IoU under the image metric
+#: was 0.974, 0.987 isotropic (docs/design.md).
+WIDTH_ASPECT = 3.0
 #: Edges at most this share longer than the bound are left alone: the part radius is
 #: measured on a ladder, and a medial metric of the mask (its own radii, smoothed)
 #: exceeded it by at most 0.5% on 264 pixels of a 1024² horse, and by 1.6% on one
@@ -120,11 +122,12 @@ def _part_radius(m: np.ndarray, f: int, r_stop: float) -> np.ndarray:
 def bound_to_width(metric: Metric, mask: np.ndarray, across: float, size: float, spacing: float):
     """``(metric or its bounded copy, mask pixels scaled)``: :func:`width_bounded_metric`."""
     f = max(1, int(np.ceil(np.sqrt(mask.size / WIDTH_PIXELS))))
-    # Past the part radius at which the bound meets the metric's largest shortest
-    # edge nothing is bounded: the ladder stops there.
+    # Past the part radius at which the bound meets the metric's longest shortest
+    # edge, and its aspect cap the longest edge, nothing is bounded: the ladder
+    # stops there.
     m = _blocks(mask, f)
-    r_stop = 0.5 * across * longest_short_edge(metric.h00, metric.h01, metric.h11, mask, size)
-    r_stop /= spacing
+    short, long = longest_edges(metric.h00, metric.h01, metric.h11, mask, size)
+    r_stop = 0.5 * across * max(short, long / WIDTH_ASPECT) / spacing
     hb = np.maximum(2.0 * _part_radius(m, f, max(r_stop, 2.0)) / across, WIDTH_FLOOR)
     grade_sizes(hb, np.ascontiguousarray(m), (WIDTH_GRADATION - 1.0) * f)
     # Outside the (averaged) mask the bound is that of the nearest inside pixel, so
@@ -136,11 +139,11 @@ def bound_to_width(metric: Metric, mask: np.ndarray, across: float, size: float,
     hb *= spacing
     args = (metric.h00, metric.h01, metric.h11, hb, f, WIDTH_ASPECT, WIDTH_TOL, mask, size)
     none = np.empty((1, 1))
-    count = scale_to_width(*args, False, none, none, none)
+    count = bound_width(*args, False, none, none, none)
     if count == 0:
         return metric, 0
     out = [np.empty(metric.shape) for _ in range(3)]
-    scale_to_width(*args, True, *out)
+    bound_width(*args, True, *out)
     return Metric._from_components(*out, "width-bounded metric"), int(count)
 
 
@@ -152,25 +155,28 @@ def width_bounded_metric(
     size: float = 1.0,
     spacing: float = 1.0,
 ) -> Metric:
-    """The metric, scaled up where its edges would be wider than the domain.
+    """The metric with its edges bounded by the domain's width.
 
-    Where the shortest edge of length ``size`` in ``metric`` (``size`` over the
-    square root of the largest eigenvalue) exceeds ``hb = 2ρ / across``, the
-    tensor becomes ``Id (size / hb)²``: there the metric is too coarse for the
-    domain, and its elements become the domain's (an element much longer
-    than a curved stroke is wide cannot follow its walls; the kernel keeps
-    the directions of any anisotropy allowed by ``WIDTH_ASPECT``, 1 here). ``ρ`` is the half-width
-    of the piece of the mask each pixel lies in, pixels: the radius of the
-    largest disk inside the mask whose centre lies within 1.5 radii of the
-    pixel (on a ladder of radii, ratio √2, rounded up), so that a strip ``w``
-    wide has ``ρ ≈ w / 2`` and a disk its radius up to its walls, and a corner
-    of 84° or more is not a narrow part (a sharper tip is). ``hb`` is at
-    least a pixel and grows away from narrow parts by at most 0.3 per unit of
-    distance (the medial metric's gradation), so that sizes change slowly
-    enough for well-shaped triangles. On grids over 2²⁰ pixels ``ρ`` and
-    ``hb`` are computed on the mask averaged over blocks and interpolated.
-    :func:`anigeo.mesh` applies it by default (``min_across``);
-    docs/design.md, "Width bound".
+    With ``hb = 2ρ / across``: where every edge of length ``size`` in
+    ``metric`` (``size`` over the square root of an eigenvalue) would be
+    longer than ``hb``, the metric was coarser than the domain there, and
+    its elements become the domain's: the tensor becomes isotropic, of edge
+    ``hb``. Elsewhere its longest edge is capped at ``3 hb`` (the medial
+    metric's default aspect: an element much longer than a curved stroke is
+    wide cannot follow its walls), its eigenvectors kept. ``ρ`` is the
+    half-width of the piece of the mask each pixel lies in, pixels: the
+    radius of the largest disk inside the mask whose centre lies within 1.5
+    radii of the pixel (on a ladder of radii, ratio √2, rounded up), so that
+    a strip ``w`` wide has ``ρ ≈ w / 2`` and a disk its radius up to its
+    walls, and a corner of 84° or more is not a narrow part (a sharper tip
+    is). ``hb`` is at least a pixel and grows away from narrow parts by at
+    most 0.3 per unit of distance (the medial metric's gradation), so that
+    sizes change slowly enough for well-shaped triangles; edges within 2% of
+    their bound are left alone. A medial metric of the same mask, with
+    ``across`` at least this one's, is left unchanged. On grids over 2²⁰
+    pixels ``ρ`` and ``hb`` are computed on the mask averaged over blocks
+    and interpolated. :func:`anigeo.mesh` applies it by default
+    (``min_across``); docs/design.md, "Width bound".
 
     Parameters
     ----------
@@ -199,7 +205,7 @@ def width_bounded_metric(
     >>> mask = np.zeros((20, 60), bool)
     >>> mask[8:13, 5:55] = True
     >>> H = width_bounded_metric(Metric.constant(np.eye(2) / 64, mask.shape), mask)
-    >>> bool(1 / np.sqrt(H.h00[10, 30]) < 3.0)
+    >>> bool(1 / np.sqrt(H.h00[10, 30]) < 3.0 and 1 / np.sqrt(H.h11[10, 30]) < 3.0)
     True
     """
     if not isinstance(metric, Metric):
