@@ -56,7 +56,8 @@ def test_uniform_size_on_a_thin_strip_resolves_it():
     mask = _strip(5.0, tilt=0.1)
     H = Metric.constant(np.eye(2) / 8.0**2, mask.shape)
     plain = mesh(H, mask, size="unit", min_across=None)
-    bounded = mesh(H, mask, size="unit")
+    with pytest.warns(RuntimeWarning, match="wider than the domain"):
+        bounded = mesh(H, mask, size="unit")
     assert plain.stats.width_bounded is None
     assert bounded.stats.width_bounded > 0.95
     P, T = bounded.points, bounded.triangles
@@ -157,3 +158,16 @@ def test_bad_inputs_of_the_public_function_and_of_mesh():
         width_bounded_metric(H, mask[:, :50])
     with pytest.raises(ValueError, match="min_across"):
         mesh(H, mask, size="unit", min_across=0.0)
+
+
+def test_mesh_warns_when_the_bound_multiplies_the_count():
+    mask = _strip(5.0, tilt=0.1)
+    H = Metric.constant(np.eye(2) / 8.0**2, mask.shape)
+    with pytest.warns(RuntimeWarning, match=r"wider than the domain .* asks for \d+\.\dx"):
+        mesh(H, mask, size="unit")
+    # a size the strip holds: no warning
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        mesh(Metric.constant(np.eye(2), mask.shape), mask, size="unit")

@@ -41,6 +41,19 @@ from .result import Mesh
 __all__ = ["mesh"]
 
 
+#: ``mesh()`` warns when the width bound multiplies the ideal triangle count by more.
+WIDTH_WARN_RATIO = 2.0
+
+
+def _ideal_ratio(metric: Metric, given: Metric, mask: np.ndarray) -> float:
+    """``∫ sqrt(det H) / ∫ sqrt(det H_given)`` over the mask: the ideal counts' ratio."""
+
+    def area(m):
+        return float(np.sqrt(np.maximum(m.h00 * m.h11 - m.h01**2, 0.0))[mask].sum())
+
+    return area(metric) / max(area(given), 1e-300)
+
+
 def _is_domain_like(value) -> bool:
     return isinstance(value, (Domain, np.ndarray)) and not isinstance(value, Metric)
 
@@ -168,7 +181,9 @@ def mesh(
         graded), :func:`anigeo.width_bounded_metric` makes the metric there
         isotropic of edge ``hb`` (beyond the paper: a uniform size wider than
         the strokes of a mask cannot be met; docs/design.md, "Width bound").
-        ``stats.width_bounded`` is the share of the domain's pixels changed;
+        ``stats.width_bounded`` is the share of the domain's pixels changed,
+        and a ``RuntimeWarning`` says when the bound more than doubles the
+        ideal triangle count (``WIDTH_WARN_RATIO``);
         :func:`anigeo.mesh_quality` of the result is best taken in the
         bounded metric. A medial metric of the same mask (``across`` >= this)
         is left unchanged (0 pixels of a 1024² horse). Applied on grids of
@@ -237,8 +252,18 @@ def mesh(
     )
     unresolved = bounded = None
     if opts.target is not None and min_across is not None and domain.mask.size <= WIDTH_MESH_PIXELS:
+        given = metric
         metric, nb = bound_to_width(metric, domain.mask, min_across, opts.target, domain.spacing)
         bounded = nb / max(int(domain.mask.sum()), 1)
+        grown = _ideal_ratio(metric, given, domain.mask) if nb else 1.0
+        if grown > WIDTH_WARN_RATIO:
+            warnings.warn(
+                f"the metric's edges are wider than the domain on {100 * bounded:.1f}% of it: "
+                f"bounded by its width (min_across={min_across:g}) it asks for {grown:.1f}x "
+                "as many triangles (stats.width_bounded; min_across=None meshes it as given)",
+                RuntimeWarning,
+                stacklevel=3,
+            )
     if opts.target is not None:
         unresolved = check_mesh_size(opts.target, metric, domain.mask, domain.spacing)
         if unresolved > 0:
