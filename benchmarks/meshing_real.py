@@ -275,7 +275,7 @@ def main(argv=None):
     ap.add_argument("--masks", default="horse,horse3x,coins,vessels,text,blobs")
     ap.add_argument("--metrics", default="uniform,medial,image")
     ap.add_argument("--size", type=float, default=8.0, help="uniform edge length, px")
-    ap.add_argument("--max-points", type=int, default=20000)
+    ap.add_argument("--max-points", type=int, default=100000)
     ap.add_argument("--no-gmsh", action="store_true")
     ap.add_argument(
         "--no-fit", action="store_true", help="mesh(fit_pixels=False): points on the contour"

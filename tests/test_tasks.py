@@ -118,7 +118,7 @@ def test_mesh_bar_counts_points_out_of_max_points(tmp_path, capsys):
     np.save(tmp_path / "sq.npy", np.ones((30, 30)))
     r = run_mesh(tmp_path / "sq.npy", {"mesh": tmp_path / "sq.vtk"}, size=4, progress=True)
     err = capsys.readouterr().err
-    assert "points, at most 20000" in err
+    assert "points, at most 100000" in err
     # a run that converged closes the bar at the points it kept
     assert f"anigeo mesh: {r.figures['points']} points |██████████|" in err
 

@@ -64,7 +64,7 @@ from .core import echo_result, overwrite_option, show_progress
 @click.option("--rho", type=float, default=None, help="Quality bound ρ* (default √2).")
 @click.option("--size", "size", default=None, help="Target metric edge length, or 'unit'.")
 @click.option("--spacing", default=1.0, show_default=True, help="Physical size of a pixel.")
-@click.option("--max-points", default=20000, show_default=True, help="Cap on the points.")
+@click.option("--max-points", default=100000, show_default=True, help="Cap on the points.")
 @click.option(
     "--time-limit", default=600.0, show_default=True, help="Refinement budget in seconds."
 )

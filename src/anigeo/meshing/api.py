@@ -84,7 +84,7 @@ def mesh(
     rho: float | None = None,
     max_distance: float | None = None,
     size=None,
-    max_points: int = 20000,
+    max_points: int = 100000,
     time_limit: float | None = TIME_LIMIT,
     progress: bool = False,
     curved_edges: bool = False,
@@ -132,7 +132,11 @@ def mesh(
         domain's pixels) say so.
     max_points : int
         Hard cap on the number of points; reaching it stops the refinement with
-        a ``RuntimeWarning`` (the result is still a valid mesh).
+        a ``RuntimeWarning`` (the result is still a valid mesh, but an
+        unfinished refinement is poor and slow to repair: the full 512² vessel
+        map of benchmarks/meshing_real.py needs 20,000–21,000 points, and
+        under a 20,000 cap its meshes took 345–562 s, mean Q 0.82–0.84,
+        against 33–51 s and 0.947–0.951 converged).
     time_limit : float or None
         Wall-clock budget of the refinement in seconds (None: no limit). When
         it runs out the refinement stops with a ``RuntimeWarning`` and the

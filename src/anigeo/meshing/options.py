@@ -105,7 +105,7 @@ class MeshOptions:
     rho: float | None = None
     max_distance: float | None = None
     size: float | str | None = None
-    max_points: int = 20000
+    max_points: int = 100000
     time_limit: float | None = TIME_LIMIT
     progress: bool = False
     curved_edges: bool = False
