@@ -13,10 +13,11 @@ The modules follow the data flow (docs/design.md, Meshing):
 - ``ears``: a Steiner point in poor triangles with no interior vertex, then
   a second optimisation;
 - ``check``, ``quality``: validity of a triangulation, quality in a metric;
-- ``result``, ``api``: the :class:`Mesh` and :func:`mesh`.
+- ``result``, ``api``: the :class:`Mesh` and :func:`mesh` (:func:`mesh_with_metric`
+  also returns the metric it meshed in).
 """
 
-from .api import mesh
+from .api import mesh, mesh_with_metric
 from .check import MeshError, check_triangulation
 from .domain import Domain
 from .options import MeshOptions, MeshStats
@@ -33,4 +34,5 @@ __all__ = [
     "check_triangulation",
     "mesh",
     "mesh_quality",
+    "mesh_with_metric",
 ]

@@ -38,7 +38,7 @@ from .quality import _metric_sampler, straight_rho
 from .refine import _Mesher, metric_start
 from .result import Mesh
 
-__all__ = ["mesh"]
+__all__ = ["mesh", "mesh_with_metric"]
 
 
 #: ``mesh()`` warns when the width bound multiplies the ideal triangle count by more.
@@ -227,7 +227,6 @@ def mesh(
     >>> q.q_mean > 0.85
     True
     """
-    t0 = time.perf_counter()
     if not isinstance(metric, Metric) and _is_domain_like(metric) and isinstance(domain, Metric):
         warnings.warn(
             "mesh(domain, metric) is deprecated: the metric comes first, mesh(metric, domain)",
@@ -235,6 +234,55 @@ def mesh(
             stacklevel=3,  # past renamed_arguments' wrapper
         )
         metric, domain = domain, metric
+    return _mesh(
+        metric,
+        domain,
+        stacklevel=4,  # _mesh, mesh, renamed_arguments' wrapper, the caller
+        spacing=spacing,
+        rho=rho,
+        max_distance=max_distance,
+        size=size,
+        max_points=max_points,
+        time_limit=time_limit,
+        progress=progress,
+        curved_edges=curved_edges,
+        smooth=smooth,
+        boundary_tol=boundary_tol,
+        fit_pixels=fit_pixels,
+        min_across=min_across,
+    )[0]
+
+
+def mesh_with_metric(metric: Metric, domain, **options) -> tuple[Mesh, Metric]:
+    """:func:`mesh` and the metric it meshed in (the width-bounded one, ``min_across``).
+
+    Same arguments as :func:`mesh`; the second result is ``metric`` itself when
+    the width bound left it alone. For callers that measure the mesh in the
+    metric it was made for (``anigeo mesh``'s figures) without bounding it again.
+    """
+    return _mesh(metric, domain, stacklevel=3, **options)
+
+
+def _mesh(
+    metric,
+    domain,
+    *,
+    stacklevel,
+    spacing=None,
+    rho=None,
+    max_distance=None,
+    size=None,
+    max_points=100000,
+    time_limit=TIME_LIMIT,
+    progress=False,
+    curved_edges=False,
+    smooth=None,
+    boundary_tol="auto",
+    fit_pixels=True,
+    min_across=WIDTH_ACROSS,
+) -> tuple[Mesh, Metric]:
+    """The body of :func:`mesh`; warnings name the frame ``stacklevel`` up (the caller's)."""
+    t0 = time.perf_counter()
     instance(metric, Metric, "metric")
     if not isinstance(fit_pixels, (bool, np.bool_)):
         raise TypeError(f"fit_pixels must be True or False, got {fit_pixels!r}")
@@ -266,7 +314,7 @@ def mesh(
                 f"bounded by its width (min_across={min_across:g}) it asks for {grown:.1f}x "
                 "as many triangles (stats.width_bounded; min_across=None meshes it as given)",
                 RuntimeWarning,
-                stacklevel=3,
+                stacklevel=stacklevel,
             )
     if opts.target is not None:
         unresolved = check_mesh_size(opts.target, metric, domain.mask, domain.spacing)
@@ -275,7 +323,7 @@ def mesh(
                 f"size={opts.target:g} is below a pixel on {100 * unresolved:.1f}% of the "
                 "domain: edges there stay at about a pixel (stats.size_unresolved)",
                 RuntimeWarning,
-                stacklevel=3,
+                stacklevel=stacklevel,
             )
     rdom, rmetric, ropts = domain, metric, opts
     if metric_start(opts):
@@ -344,4 +392,4 @@ def mesh(
     if curved_edges:
         out.curved_edges = edge_paths(out, ref.vor, rh)
     out.check()
-    return out
+    return out, metric

@@ -276,8 +276,7 @@ def run_mesh(
     >>> r.figures["stop"], r.figures["triangles"] > 10
     ('converged', True)
     """
-    from ..meshing import mesh as make_mesh
-    from ..meshing import mesh_quality
+    from ..meshing import mesh_quality, mesh_with_metric
 
     size = parse_size(size)
     medial = _medial_options(aspect, across, min_size, scale_axis, sagitta, gradation)
@@ -306,7 +305,8 @@ def run_mesh(
     with recorded_warnings() as caught, outs:
         domain = load_domain(domain_path, spacing)
         H = build_metric(metric, domain, domain.spacing, medial)
-        m = make_mesh(
+        # H becomes the metric meshed (width-bounded), in which the figures are taken
+        m, H = mesh_with_metric(
             H,
             domain,
             rho=rho,
@@ -319,17 +319,6 @@ def run_mesh(
             fit_pixels=fit_pixels,
             min_across=across_bound,
         )
-        if m.stats.width_bounded:
-            from ..metric import width_bounded_metric
-
-            # the metric meshed (the mask's half-width is remembered: no second medial axis)
-            H = width_bounded_metric(
-                H,
-                domain.mask,
-                across=across_bound,
-                size=1.0 if size == "unit" else float(size),
-                spacing=domain.spacing,
-            )
         if "mesh" in paths:
             m.write(outs.path(paths["mesh"]), msh_version=msh_version)
         if "picture" in paths:
