@@ -228,6 +228,20 @@ def _block_coordinates(n, nc, f):
     return i0, w
 
 
+@njit(cache=True, inline="always")
+def _bilinear(a, k, k1, u, m, m1, v):
+    """Bilinear interpolation of ``a``: rows ``k, k1`` (weight ``u``), columns ``m, m1`` (``v``)."""
+    top = a[k, m] + v * (a[k, m1] - a[k, m])
+    bottom = a[k1, m] + v * (a[k1, m1] - a[k1, m])
+    return top + u * (bottom - top)
+
+
+@njit(cache=True, inline="always")
+def _half_rad(a, b, c):
+    """Mean and half-gap of the eigenvalues of ``[[a, b], [b, c]]``: ``λ = half ± rad``."""
+    return 0.5 * (a + c), np.sqrt(0.25 * (a - c) * (a - c) + b * b)
+
+
 @njit(cache=True)
 def upsample_blocks(a, f, scale, out):
     """``scale`` times the bilinear interpolation of block values ``a`` at pixel centres.
@@ -246,11 +260,7 @@ def upsample_blocks(a, f, scale, out):
         u = wi[i]
         for j in range(n1):
             m = j0[j]
-            m1 = min(m + 1, nc1 - 1)
-            v = wj[j]
-            top = a[k, m] + v * (a[k, m1] - a[k, m])
-            bottom = a[k1, m] + v * (a[k1, m1] - a[k1, m])
-            out[i, j] = scale * (top + u * (bottom - top))
+            out[i, j] = scale * _bilinear(a, k, k1, u, m, min(m + 1, nc1 - 1), wj[j])
 
 
 @njit(cache=True)
@@ -320,13 +330,8 @@ def bound_width(h00, h01, h11, hb, f, aspect, tol, inside, size, write, out00, o
             b = h01[i, j]
             c = h11[i, j]
             m = j0[j]
-            m1 = min(m + 1, nc1 - 1)
-            v = wj[j]
-            top = hb[k, m] + v * (hb[k, m1] - hb[k, m])
-            bottom = hb[k1, m] + v * (hb[k1, m1] - hb[k1, m])
-            h = top + u * (bottom - top)
-            half = 0.5 * (a + c)
-            rad = np.sqrt(0.25 * (a - c) * (a - c) + b * b)
+            h = _bilinear(hb, k, k1, u, m, min(m + 1, nc1 - 1), wj[j])
+            half, rad = _half_rad(a, b, c)
             lmax = half + rad
             lmin = half - rad
             need = s2 / (h * h)
@@ -371,11 +376,7 @@ def longest_edges(h00, h01, h11, inside, size):
     for i in range(n0):
         for j in range(n1):
             if inside[i, j]:
-                a = h00[i, j]
-                c = h11[i, j]
-                b = h01[i, j]
-                half = 0.5 * (a + c)
-                rad = np.sqrt(0.25 * (a - c) * (a - c) + b * b)
+                half, rad = _half_rad(h00[i, j], h01[i, j], h11[i, j])
                 short = max(short, size / np.sqrt(half + rad))
                 long = max(long, size / np.sqrt(max(half - rad, 1e-300)))
     return short, long

@@ -107,6 +107,16 @@ def _block_mean(a: np.ndarray, b: int) -> np.ndarray:
     return p.reshape(n0 // b, b, n1 // b, b).mean(axis=(1, 3))
 
 
+def _block_majority(m: np.ndarray, b: int) -> np.ndarray:
+    """The mask on ``b x b`` blocks: at least half of a block inside (outside the grid: outside)."""
+    if b == 1:
+        return m
+    n0, n1 = -(-m.shape[0] // b) * b, -(-m.shape[1] // b) * b
+    p = np.zeros((n0, n1), np.uint8)
+    p[: m.shape[0], : m.shape[1]] = m
+    return 2 * p.reshape(n0 // b, b, n1 // b, b).sum(axis=(1, 3), dtype=np.int64) >= b * b
+
+
 def _graded(h: np.ndarray, inside: np.ndarray, gradation: float) -> np.ndarray:
     """``h`` with its growth bounded, ``h(x) <= h(y) + (gradation - 1) |x - y|`` (pixels)."""
     out = np.ascontiguousarray(h, dtype=np.float64).copy()
@@ -417,12 +427,7 @@ def _coarse_medial_metric(m, f, r, crops, a, acr, s, sa, sag, grad, hmin, size_p
     lengths are graded again on the full grid (its mask may hold necks that
     the coarse one closed) and floored at ``min_size``.
     """
-    n0, n1 = -(-m.shape[0] // f) * f, -(-m.shape[1] // f) * f
-    padded = np.zeros((n0, n1), np.uint8)
-    padded[: m.shape[0], : m.shape[1]] = m
-    # At least half of each block inside (outside the grid counts as outside).
-    mc = 2 * padded.reshape(n0 // f, f, n1 // f, f).sum(axis=(1, 3), dtype=np.int64) >= f * f
-    del padded
+    mc = _block_majority(m, f)
     theta, h_along, h_across = _medial_lengths(
         mc, a, acr, s / f, sa, sag, grad, hmin / f, None if size_px is None else size_px / f
     )

@@ -23,6 +23,7 @@ from scipy import ndimage
 
 from .._validate import grid_mask, grid_spacing, positive_number
 from ._medial_kernels import bound_width, grade_sizes, longest_edges
+from .shape import _block_majority
 from .tensor import Metric
 
 __all__ = ["width_bounded_metric", "WIDTH_ACROSS"]
@@ -53,7 +54,7 @@ WIDTH_FLOOR = 1.0
 #: ``anigeo.mesh`` bounds the metric by default on grids of at most this many pixels
 #: (2048²): on a 4096² grid measuring the mask costs about 1 s and a bounded copy of
 #: the metric another (three fresh grid-sized arrays), 15% of a medial-metric mesh
-#: there, which the bound changes in 1% of the pixels by a few percent.
+#: there.
 WIDTH_MESH_PIXELS = 2**22
 #: Grids of more pixels than this are measured on a mask averaged over blocks of
 #: ``f`` pixels, the fewest that bring it under this count; the bound is then
@@ -70,16 +71,6 @@ WIDTH_RATIO = np.sqrt(2.0)
 WIDTH_BLOCK = 8.0
 
 
-def _blocks(m: np.ndarray, b: int) -> np.ndarray:
-    """``m`` averaged over ``b x b`` blocks, at least half inside (outside the grid: outside)."""
-    if b == 1:
-        return m
-    n0, n1 = -(-m.shape[0] // b) * b, -(-m.shape[1] // b) * b
-    p = np.zeros((n0, n1), np.uint8)
-    p[: m.shape[0], : m.shape[1]] = m
-    return 2 * p.reshape(n0 // b, b, n1 // b, b).sum(axis=(1, 3), dtype=np.int64) >= b * b
-
-
 def _part_radius(m: np.ndarray, f: int, r_stop: float) -> np.ndarray:
     """Half-width ``ρ`` of the piece of the mask each pixel lies in, pixels of ``m``.
 
@@ -94,17 +85,16 @@ def _part_radius(m: np.ndarray, f: int, r_stop: float) -> np.ndarray:
     ``r / WIDTH_BLOCK`` pixels.
     """
     rho = np.full(m.shape, 2.0)
-    levels: dict[int, tuple] = {}
+    k_done, dk = 0, None
     r = 2.0
     while r < r_stop:
         k = 1
         while 2 * k * f <= r / WIDTH_BLOCK:
             k *= 2
-        if k not in levels:
-            mk = _blocks(m, k)
+        if k != k_done:  # rungs share a block size until the radius doubles
             # distances to the nearest outside pixel centre, as the medial metric's radii
-            levels = {k: (mk, ndimage.distance_transform_edt(np.pad(mk, 1))[1:-1, 1:-1])}
-        mk, dk = levels[k]
+            dk = ndimage.distance_transform_edt(np.pad(_block_majority(m, k), 1))[1:-1, 1:-1]
+            k_done = k
         centres = dk * (k * f) >= r
         if not centres.any():
             break
@@ -122,10 +112,10 @@ def _part_radius(m: np.ndarray, f: int, r_stop: float) -> np.ndarray:
 def bound_to_width(metric: Metric, mask: np.ndarray, across: float, size: float, spacing: float):
     """``(metric or its bounded copy, mask pixels scaled)``: :func:`width_bounded_metric`."""
     f = max(1, int(np.ceil(np.sqrt(mask.size / WIDTH_PIXELS))))
+    m = _block_majority(mask, f)
     # Past the part radius at which the bound meets the metric's longest shortest
     # edge, and its aspect cap the longest edge, nothing is bounded: the ladder
     # stops there.
-    m = _blocks(mask, f)
     short, long = longest_edges(metric.h00, metric.h01, metric.h11, mask, size)
     r_stop = 0.5 * across * max(short, long / WIDTH_ASPECT) / spacing
     hb = np.maximum(2.0 * _part_radius(m, f, max(r_stop, 2.0)) / across, WIDTH_FLOOR)
@@ -173,7 +163,8 @@ def width_bounded_metric(
     most 0.3 per unit of distance (the medial metric's gradation), so that
     sizes change slowly enough for well-shaped triangles; edges within 2% of
     their bound are left alone. A medial metric of the same mask, with
-    ``across`` at least this one's, is left unchanged. On grids over 2²⁰
+    ``across`` at least this one's, keeps its shortest edges; its longest are
+    capped only where its own aspect exceeds 3. On grids over 2²⁰
     pixels ``ρ`` and ``hb`` are computed on the mask averaged over blocks
     and interpolated. :func:`anigeo.mesh` applies it by default
     (``min_across``); docs/design.md, "Width bound".
