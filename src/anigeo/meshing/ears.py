@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._opt_kernels import neighbours
 from .quality import _tri_measures
 
 #: Triangles with all three vertices on the boundary and a metric angle below
@@ -59,17 +60,8 @@ def split_ears(P: np.ndarray, T: np.ndarray, loops, sampler, angle: float = EAR_
     cand = np.flatnonzero(on_b[T].all(axis=1) & (worst < angle))
     if len(cand) == 0:
         return P, T
-    # The triangle across each edge: an edge key (lo * n + hi) seen twice is interior.
     n = len(P)
-    u, v = T[:, [1, 2, 0]], T[:, [2, 0, 1]]  # edge k is opposite vertex k
-    keys = (np.minimum(u, v) * n + np.maximum(u, v)).ravel()
-    order = np.argsort(keys, kind="stable")
-    ks = keys[order]
-    across = -np.ones(3 * len(T), dtype=np.int64)
-    same = np.flatnonzero(ks[1:] == ks[:-1])
-    across[order[same]] = order[same + 1] // 3
-    across[order[same + 1]] = order[same] // 3
-    across = across.reshape(-1, 3)
+    across = neighbours(T, n)  # the triangle across the edge opposite vertex k
     used = np.zeros(len(T), dtype=bool)
     new_pts, halves, drop = [], [], []
     for t in cand[np.argsort(worst[cand], kind="stable")]:  # worst first: deterministic
