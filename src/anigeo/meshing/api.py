@@ -183,14 +183,16 @@ def mesh(
         ``size`` would exceed ``hb = 2ρ / min_across`` (``ρ`` the half-width
         of the piece of the mask a pixel lies in; ``hb`` at least a pixel and
         graded), :func:`anigeo.width_bounded_metric` makes the metric there
-        isotropic of edge ``hb`` (beyond the paper: a uniform size wider than
-        the strokes of a mask cannot be met; docs/design.md, "Width bound").
+        isotropic of edge ``hb``, and elsewhere caps its longest edge at
+        ``3 hb`` (beyond the paper: a uniform size wider than the strokes of
+        a mask cannot be met; docs/design.md, "Width bound").
         ``stats.width_bounded`` is the share of the domain's pixels changed,
         and a ``RuntimeWarning`` says when the bound more than doubles the
         ideal triangle count (``WIDTH_WARN_RATIO``);
         :func:`anigeo.mesh_quality` of the result is best taken in the
-        bounded metric. A medial metric of the same mask (``across`` >= this)
-        is left unchanged (0 pixels of a 1024² horse). Applied on grids of
+        bounded metric (:func:`mesh_with_metric` returns it). A medial metric
+        of the same mask (``across`` >= this) keeps its shortest edges (0
+        pixels of a 1024² horse change). Applied on grids of
         at most ``WIDTH_MESH_PIXELS`` (2048²) pixels; on larger ones, or with
         None, the metric is meshed as given (call
         :func:`anigeo.width_bounded_metric` first to bound it).

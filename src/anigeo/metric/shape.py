@@ -117,6 +117,11 @@ def _block_majority(m: np.ndarray, b: int) -> np.ndarray:
     return 2 * p.reshape(n0 // b, b, n1 // b, b).sum(axis=(1, 3), dtype=np.int64) >= b * b
 
 
+def _block_expand(a: np.ndarray, b: int, shape) -> np.ndarray:
+    """Block values ``a`` repeated over their ``b x b`` pixels, cut to ``shape``."""
+    return np.repeat(np.repeat(a, b, 0), b, 1)[: shape[0], : shape[1]]
+
+
 def _graded(h: np.ndarray, inside: np.ndarray, gradation: float) -> np.ndarray:
     """``h`` with its growth bounded, ``h(x) <= h(y) + (gradation - 1) |x - y|`` (pixels)."""
     out = np.ascontiguousarray(h, dtype=np.float64).copy()
@@ -378,7 +383,7 @@ def _coarse_plan(m: np.ndarray, across: float, size_px: float | None):
             thin_b = pooled & (
                 ndimage.distance_transform_edt(~core) > (1.0 + COARSE_THIN_DEPTH) * r
             )
-            thin = m & np.repeat(np.repeat(thin_b, b, 0), b, 1)[: m.shape[0], : m.shape[1]]
+            thin = m & _block_expand(thin_b, b, m.shape)
             if thin.sum() <= COARSE_THIN_SHARE * n:
                 crops = _thin_crops(thin, thin_b, b, r, m.shape)
                 if sum(c[0].size * c[1].size for c, _ in crops) <= COARSE_CROP_SHARE * m.size:

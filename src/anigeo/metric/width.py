@@ -23,7 +23,7 @@ from scipy import ndimage
 
 from .._validate import grid_mask, grid_spacing, positive_number
 from ._medial_kernels import bound_width, grade_sizes, longest_edges
-from .shape import _block_majority
+from .shape import _block_expand, _block_majority
 from .tensor import Metric
 
 __all__ = ["width_bounded_metric", "WIDTH_ACROSS"]
@@ -64,6 +64,8 @@ WIDTH_PIXELS = 2**20
 #: of its centre part of a piece at least ``r`` in half-width. Above √2, the
 #: corner of a square takes the square's radius, not its own vanishing one
 #: (a corner of angle ``θ`` does when ``sin(θ / 2) >= 1 / WIDTH_REACH``: 84° and more).
+#: It is the medial metric's thin-part test (``shape.COARSE_THIN_DEPTH`` = 0.5: within
+#: ``0.5 r`` of the opening of radius ``r`` is within ``1.5 r`` of its disks' centres).
 WIDTH_REACH = 1.5
 #: Radii of the ladder grow by this ratio; the disks of radius ``r`` are found on
 #: the mask averaged over blocks of at most ``r / WIDTH_BLOCK`` pixels.
@@ -103,7 +105,7 @@ def _part_radius(m: np.ndarray, f: int, r_stop: float) -> np.ndarray:
         up = min(r * WIDTH_RATIO, r_stop)
         near = ndimage.distance_transform_edt(~centres) * (k * f) <= WIDTH_REACH * up
         if k > 1:
-            near = np.repeat(np.repeat(near, k, 0), k, 1)[: m.shape[0], : m.shape[1]]
+            near = _block_expand(near, k, m.shape)
         rho[near & m] = up
         r = up
     return rho
