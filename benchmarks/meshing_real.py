@@ -45,6 +45,13 @@ Masks: the horse silhouette (native and 3x upscaled: bilinear, threshold
 retinal vessel map (Frangi filter of the green channel at 512², threshold;
 ``vessels256`` is its central 256² quarter, whose medial mesh takes minutes
 rather than ten), scanned text (Otsu, inverted), and seeded binary blobs.
+Held out for every constant so far, added when the fourth round's constants
+were fixed: ``blobs2`` (other blobs, finer and at 384²), ``page``
+(``skimage.data.page``, a local threshold: text on an uneven background),
+``coins2x`` (the coins' mask upscaled 2x: its staircase is two pixels) and
+``horse_noisy`` (20% of the horse's boundary pixels flipped). On the last two
+the IoU measures the staircase and the noise, which the chord bound is meant
+to ignore (raster independence); the table says so.
 
 Tuning: the chord bound's constants (``CHORD_ACROSS``, ``CHORD_FLOOR``) and
 the medial metric's ``sagitta`` and ``gradation`` were chosen on the horse
@@ -55,7 +62,9 @@ vessel map, text and blobs (and the coins under the medial and image
 metrics) were not looked at before the constants were fixed: they are held
 out. The width bound's ``across`` (4) and aspect cap were chosen on the text and
 ``vessels256`` under the uniform and image metrics; the horse, coins, blobs,
-``horse3x`` and the full vessel map are held out for it.
+``horse3x`` and the full vessel map are held out for it. The chord floor's
+``CHORD_WIDTH`` was chosen on the text, the medial metric's ``sagitta`` 0.07
+and ``FIT_BAND`` 0.35 on the coins' medial mesh; the rest is held out for them.
 """
 
 from __future__ import annotations
@@ -120,6 +129,26 @@ def masks(names):
         elif name == "blobs":
             m = data.binary_blobs(256, blob_size_fraction=0.15, volume_fraction=0.4, rng=3)
             out[name] = (_largest(m, 50), None)
+        elif name == "blobs2":
+            m = data.binary_blobs(384, blob_size_fraction=0.08, volume_fraction=0.35, rng=7)
+            out[name] = (_largest(m, 50), None)
+        elif name == "page":
+            # A scanned page with an uneven background: a local threshold.
+            img = data.page().astype(float) / 255
+            ink = img < filters.threshold_local(img, 35, offset=0.05)
+            out[name] = (_largest(ink, 20), img)
+        elif name == "coins2x":
+            ((m, img),) = masks(["coins"]).values()
+            m, img = m[PAD:-PAD, PAD:-PAD], img[PAD:-PAD, PAD:-PAD]
+            up = tr.resize(m.astype(float), (2 * m.shape[0], 2 * m.shape[1]), order=1)
+            out[name] = (up >= 0.5, tr.resize(img, up.shape, order=1))
+        elif name == "horse_noisy":
+            # The horse with 20% of its boundary pixels (inside and outside) flipped.
+            m = ~data.horse()
+            edge = m ^ ndimage.binary_erosion(m) | (ndimage.binary_dilation(m) ^ m)
+            rng = np.random.default_rng(5)
+            flip = edge & (rng.random(m.shape) < 0.2)
+            out[name] = (_largest(m ^ flip, 50), None)
         else:
             raise SystemExit(f"unknown mask {name!r}")
     # A margin of background, so that no contour (nor gmsh's spline through
@@ -272,7 +301,9 @@ def measure(P, T, metric, mask, ideal):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--masks", default="horse,horse3x,coins,vessels,text,blobs")
+    ap.add_argument(
+        "--masks", default="horse,horse3x,coins,vessels,text,blobs,blobs2,page,coins2x,horse_noisy"
+    )
     ap.add_argument("--metrics", default="uniform,medial,image")
     ap.add_argument("--size", type=float, default=8.0, help="uniform edge length, px")
     ap.add_argument("--max-points", type=int, default=100000)
