@@ -108,5 +108,5 @@ def test_a_thin_bent_strip_loses_its_ears(monkeypatch):
     monkeypatch.setattr(api, "split_ears", lambda P, T, loops, sampler: (P, T))
     bare = mesh(metric, dom, size="unit", min_across=None)
     ang0, ears0 = _ears(bare, metric)
-    assert ears0.sum() >= 2 and ang0.min() < 30.0
+    assert ears0.sum() >= 1 and ang0.min() < 30.0
     assert len(bare.triangles) < len(m.triangles) <= len(bare.triangles) + 2 * ears0.sum()

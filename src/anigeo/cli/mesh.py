@@ -52,7 +52,7 @@ from .core import echo_result, overwrite_option, show_progress
     type=float,
     default=None,
     help="--metric medial: largest distance of a unit edge along a curved wall from "
-    "the wall, as a share of the unit length across (default 0.1; 0: off).",
+    "the wall, as a share of the unit length across (default 0.07; 0: off).",
 )
 @click.option(
     "--gradation",

@@ -170,12 +170,12 @@ def mesh(
         ``size`` and encroachment).
     fit_pixels : bool
         On a mask domain (:meth:`Domain.from_mask`), move each boundary point
-        across its contour, by at most ``FIT_BAND`` (0.3 px), so that its two
+        across its contour, by at most ``FIT_BAND`` (0.35 px), so that its two
         chords cut off as much of the mask as they add: the contour is known
         only to half a pixel, and chords inscribed in it lose area on every
         convex wall (IoU and area of the rasterised mesh against the mask;
         docs/design.md, Meshing, "Boundary fit"). The points then lie within
-        0.3 px of the contour rather than on it, inside the band between
+        0.35 px of the contour rather than on it, inside the band between
         inside and outside pixel centres. No effect on polygon domains.
     min_across : float or None
         With a size target, at least about this many edges across the
@@ -346,7 +346,7 @@ def _mesh(
     flips = moves = None
     if opts.smooth:
         rest = (loops, metric, h, opts.target, opts.smooth, ref.corners * rh)
-        rest += (domain.curves, opts.boundary_tol)
+        rest += (domain.curves, opts.boundary_tol, domain.mask)
         P, T, flips, moves = optimise(P, T, *rest)
         # Triangles the optimiser could not mend for want of an interior vertex.
         P2, T2 = split_ears(P, T, loops, sampler)

@@ -41,6 +41,19 @@ CHORD_ACROSS = 0.1
 #: edges that follows cost quality (coins at a uniform 8 px: mean Q 0.890 with
 #: 0.5 px, 0.923 with 1 px; the horse's medial mesh 0.875 against 0.910).
 CHORD_FLOOR = 1.0
+#: ... scaled down where the mask is thin: by ``ρ / CHORD_WIDTH`` where the
+#: half-width ``ρ`` (pixels, :func:`part_radius_at`) of the part a boundary
+#: point ends is below this (:func:`chord_floor`). A sagitta ``s`` cuts about
+#: ``s / ρ`` of such a part's area, so on 3 px strokes a 1 px floor loses
+#: pixels at every step the chords skip (scanned text at a uniform 8 px,
+#: width-bounded to 1-2 px elements: IoU 0.986; 0.9936 with 6, 0.9971 with 8),
+#: while elements there are a pixel or two wide and following the raster
+#: costs them little. Tuned on the text only.
+CHORD_WIDTH = 8.0
+#: ... but not below half a pixel: the contour passes 0.35-0.5 px from the
+#: pixel centres on either side, so chords within half a pixel of it keep
+#: them on their side along a straight run.
+CHORD_FLOOR_MIN = 0.5
 #: Half-width (pixels) of the arc over which the curve's normal is taken for
 #: :data:`CHORD_ACROSS`: wide enough to see past one staircase step.
 NORMAL_SPAN = 2.0
@@ -84,15 +97,75 @@ def marchable_points(mask: np.ndarray, pts: np.ndarray) -> np.ndarray:
     return out
 
 
+def part_radius_at(mask: np.ndarray, pts: np.ndarray, r_max: float) -> np.ndarray:
+    """Half-width ``ρ`` (pixels, shape (k,)) of the part of ``mask`` each point lies in or ends.
+
+    The rule of :func:`anigeo.metric.width._part_radius` (the largest ladder
+    radius ``r`` with a disk of radius ``r`` inside the mask centred within
+    ``WIDTH_REACH · r`` of the point, rounded up, at least 2 and at most
+    ``r_max``), evaluated at points rather than on the grid: the nearest
+    centre of radius ``r`` from outside their set lies on its rim (a pixel
+    step, at most √2, nearer the point is not a centre, so the distance to
+    the wall there is under ``r + √2``; the rim taken is ``[r, r + 2)``), so
+    one distance transform and a k-d tree of each rung's rim answer it.
+    """
+    from scipy import ndimage
+    from scipy.spatial import cKDTree
+
+    from ..metric.width import WIDTH_RATIO, WIDTH_REACH
+
+    p = np.asarray(pts, dtype=np.float64).reshape(-1, 2)
+    rho = np.full(len(p), 2.0)
+    if r_max <= 2.0 or not len(p):
+        return np.minimum(rho, max(r_max, 0.0))
+    d = ndimage.distance_transform_edt(np.pad(mask, 1))[1:-1, 1:-1]
+    ij = np.rint(p).astype(np.int64)
+    on = (ij >= 0).all(axis=1) & (ij[:, 0] < mask.shape[0]) & (ij[:, 1] < mask.shape[1])
+    depth = np.zeros(len(p))
+    depth[on] = d[ij[on, 0], ij[on, 1]]
+    r = 2.0
+    while r < r_max:
+        rim = np.argwhere((d >= r) & (d < r + 2.0))
+        if not len(rim):
+            break
+        up = min(r * WIDTH_RATIO, r_max)
+        # (the bound is strict in cKDTree, inclusive in the grid rule)
+        reach = np.nextafter(WIDTH_REACH * up, np.inf)
+        dist, _ = cKDTree(rim).query(p, distance_upper_bound=reach)
+        rho[np.isfinite(dist) | (depth >= r)] = up  # near a centre, or one itself
+        r = up
+    return rho
+
+
+def chord_floor(mask: np.ndarray, pts: np.ndarray, pixel: float = 1.0) -> np.ndarray:
+    """The chord bound's floor at points of the boundary of ``mask``: pixels of its grid, (k,).
+
+    :data:`CHORD_FLOOR` input pixels (``pixel`` of this grid each), times
+    ``min(1, ρ / CHORD_WIDTH)`` with ``ρ`` the half-width of the part
+    (:func:`part_radius_at`, in input pixels), at least
+    :data:`CHORD_FLOOR_MIN` input pixels. On grids over
+    ``WIDTH_MESH_PIXELS`` (where :func:`anigeo.mesh` does not bound the metric
+    by the width either) the floor is :data:`CHORD_FLOOR` everywhere.
+    """
+    from ..metric.width import WIDTH_MESH_PIXELS
+
+    full = np.full(len(np.asarray(pts).reshape(-1, 2)), CHORD_FLOOR * pixel)
+    if mask.size > WIDTH_MESH_PIXELS:
+        return full
+    rho = part_radius_at(mask, pts, CHORD_WIDTH * pixel)
+    return np.minimum(full, CHORD_FLOOR * np.maximum(rho / CHORD_WIDTH, CHORD_FLOOR_MIN * pixel))
+
+
 def chord_bound(
-    curve, s: np.ndarray, sampler, h: float, size: float, floor: float = CHORD_FLOOR
+    curve, s: np.ndarray, sampler, h: float, size: float, floor=CHORD_FLOOR
 ) -> np.ndarray:
     """``boundary_tol="auto"`` at arc lengths ``s`` (m,) of ``curve``: pixels, shape (m,).
 
     :data:`CHORD_ACROSS` of the element size across the curve,
     ``size / (h sqrt(nᵀ H n))`` pixels with ``n`` the normal over
-    :data:`NORMAL_SPAN`, at least ``floor`` pixels (:data:`CHORD_FLOOR` of the
-    input grid: ``MeshOptions.grid_pixel`` on a coarser one); ``sampler`` maps pixel
+    :data:`NORMAL_SPAN`, at least ``floor`` pixels (one per sample, or a number:
+    :func:`chord_floor` of the input grid, ``MeshOptions.grid_pixel`` on
+    another one); ``sampler`` maps pixel
     points to the metric ``(h00, h01, h11)``, ``size`` is the target edge
     length (metric units). The refinement fits its chords to it and the
     optimiser's boundary slides keep to it.
@@ -304,6 +377,7 @@ class _Boundary:
         self.corner_edges: dict[int, float] = {}  # corner seed -> shorter input edge, px
         self.curves: list[_Curve] = []
         self._other_trees: dict = {}
+        self._floors = None  # chord_floor at each curve's fit samples, when first needed
         first = 0
         for k, c in enumerate(domain.curves):
             cv = _Curve(c, k, first, step=0.5)
@@ -351,7 +425,7 @@ class _Boundary:
         ``"auto"`` with a target edge length ``size`` (metric units):
         :data:`CHORD_ACROSS` of the element size across the curve at each
         sample, ``size / (h sqrt(nᵀ H n))`` pixels, at least
-        :data:`CHORD_FLOOR`; without ``size``, one pixel.
+        :func:`chord_floor`; without ``size``, one pixel.
         """
         if tol != "auto":
             return tol * self.pixel  # pixels of the input grid
@@ -359,9 +433,13 @@ class _Boundary:
             return self.pixel
         cv = self.curves[ci]
         if cv._tol is None:
+            if self._floors is None:  # one distance transform for every curve
+                fits = [c.fit_samples()[1] for c in self.curves]
+                at = np.cumsum([0] + [len(f) for f in fits])
+                fl = chord_floor(self.mask, np.concatenate(fits), self.pixel)
+                self._floors = [fl[a:b] for a, b in zip(at[:-1], at[1:], strict=True)]
             s = cv.fit_samples()[0]
-            floor = CHORD_FLOOR * self.pixel
-            cv._tol = chord_bound(cv.curve, s, self.sampler, self.h, size, floor=floor)
+            cv._tol = chord_bound(cv.curve, s, self.sampler, self.h, size, floor=self._floors[ci])
         return cv._tol
 
     def chord_splits(self, ci: int, tol) -> np.ndarray:
@@ -541,7 +619,7 @@ class _Boundary:
         if sb <= sa:
             sb += L
         length = sb - sa
-        if length < 1.0:  # below a pixel the grid cannot tell the cells apart
+        if length < max(1.0, self.pixel):  # below a pixel (of this grid and of the mask) cells blur
             return None
         mid = sa + length / 2
         ss = cv.s[k_samples - cv.first]

@@ -31,8 +31,9 @@ import numpy as np
 __all__ = ["FIT_BAND", "fit_to_pixels"]
 
 #: Largest move of a boundary point across its contour, pixels: inside the
-#: half-pixel band (a pixel centre is at least 0.354 px from the contour).
-FIT_BAND = 0.3
+#: half-pixel band (a pixel centre is at least 0.354 px from the contour, at
+#: a staircase corner).
+FIT_BAND = 0.35
 #: A move may lower the smallest metric angle of a triangle by this many
 #: degrees at most, unless it stays above :data:`FIT_ANGLE_KEEP` (the fit is
 #: about area, not worth a worse element).

@@ -162,7 +162,7 @@ def medial_axis_metric(
     sigma: float = 2.0,
     min_size: float = 1.0,
     scale_axis: float = 1.35,
-    sagitta: float | None = 0.1,
+    sagitta: float | None = 0.07,
     gradation: float | None = 1.3,
     spacing: float = 1.0,
 ) -> Metric:
@@ -187,6 +187,8 @@ def medial_axis_metric(
     the wall then strays from it by at most ``c · h_across``, so a mesh can
     follow the wall with chords its own size (a long element on a curved
     wall either cuts the corner or is crushed by shorter boundary edges).
+    The default 0.07 stays under the mesher's chord bound (0.1 of the size
+    across) by a margin for the pixel staircase (docs/design.md).
     Last, both lengths are graded: they grow by at most ``gradation - 1``
     per unit of distance (Borouchaki et al. 1998's size gradation, mmg's
     ``-hgrad``), since refinement cannot keep triangles well shaped where
