@@ -160,3 +160,25 @@ def test_full_march_equals_general_march_random(n0, n1, ratio, nseeds, walls, se
         full = fast_marching(m, np.vstack([seeds, cells[:1]]), domain=domain, order=1)
         fin = np.isfinite(full._dist)
         assert np.allclose(prop._dist[fin], full._dist[fin], rtol=1e-12, atol=1e-12)
+
+
+def test_all_seed_pixels_equals_one_call_per_seed():
+    """The one-call start of many seeds is each seed's ball, concatenated in seed order."""
+    from anigeo.marching.propagation import SEED_METRIC_TOL, SEED_RADIUS
+
+    rng = np.random.default_rng(5)
+    n0, n1 = 50, 61
+    m = smooth_metric(rng, n0, n1, 10.0)
+    inside = rng.random(n0 * n1) > 0.05
+    pts = np.argwhere(inside.reshape(n0, n1))[rng.choice(int(inside.sum()), 40, replace=False)]
+    pts = pts + rng.uniform(-0.4, 0.4, pts.shape)
+    comps = [np.ascontiguousarray(c).ravel() for c in (m.h00, m.h01, m.h11)]
+    args = (SEED_RADIUS, SEED_METRIC_TOL, n0, n1, inside, *comps, 0.5)
+    pix, val, lab, radii = K.all_seed_pixels(pts, 7, *args)
+    parts = [K.seed_pixels(float(i), float(j), *args) for i, j in pts]
+    assert np.array_equal(pix, np.concatenate([p for p, _, _ in parts]))
+    assert np.array_equal(val, np.concatenate([v for _, v, _ in parts]))
+    sizes = [len(p) for p, _, _ in parts]
+    assert np.array_equal(lab, np.repeat(np.arange(7, 47, dtype=np.int32), sizes))
+    assert np.array_equal(radii, [r for _, _, r in parts])
+    assert lab.dtype == np.int32 and pix.dtype == np.int64

@@ -709,6 +709,40 @@ def seed_pixels(si, sj, radius, tol, n0, n1, inside, h00, h01, h11, spacing):
     return pix[:cnt], val[:cnt], np.sqrt(r2)
 
 
+@njit(cache=True)
+def all_seed_pixels(pts, first_label, radius, tol, n0, n1, inside, h00, h01, h11, spacing):
+    """:func:`seed_pixels` of every seed ``pts[k]``, concatenated in seed order.
+
+    Returns ``(pix, val, lab, radii)`` with ``lab`` the label ``first_label + k``
+    of each entry's seed; one call instead of one per seed (the mesher's packed
+    start has tens of thousands).
+    """
+    m = pts.shape[0]
+    cap = 64 * m + 64
+    pix = np.empty(cap, dtype=np.int64)
+    val = np.empty(cap)
+    lab = np.empty(cap, dtype=np.int32)
+    radii = np.empty(m)
+    cnt = 0
+    for k in range(m):
+        p, v, rb = seed_pixels(
+            pts[k, 0], pts[k, 1], radius, tol, n0, n1, inside, h00, h01, h11, spacing
+        )
+        if cnt + p.shape[0] > cap:
+            cap = 2 * (cnt + p.shape[0])
+            pix2, val2, lab2 = np.empty(cap, dtype=np.int64), np.empty(cap), np.empty(cap, np.int32)
+            pix2[:cnt] = pix[:cnt]
+            val2[:cnt] = val[:cnt]
+            lab2[:cnt] = lab[:cnt]
+            pix, val, lab = pix2, val2, lab2
+        pix[cnt : cnt + p.shape[0]] = p
+        val[cnt : cnt + p.shape[0]] = v
+        lab[cnt : cnt + p.shape[0]] = first_label + k
+        cnt += p.shape[0]
+        radii[k] = rb
+    return pix[:cnt].copy(), val[:cnt].copy(), lab[:cnt].copy(), radii
+
+
 # --------------------------------------------------------------------------- flow
 @njit(cache=True)
 def upwind_flow(n0, n1, dist, state, offsets, ostride, weights, wstride, blocked, bstride, flow):

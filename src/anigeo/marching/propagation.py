@@ -304,27 +304,18 @@ class Propagation:
         inside = self._inside_flat()
         # Once for all seeds: a component that is a strided view ravels into a copy.
         h00, h01, h11 = (np.ascontiguousarray(c).ravel() for c in (m.h00, m.h01, m.h11))
-        pix, val, lab, balls = [], [], [], []
-        for k, (si, sj) in enumerate(pts):
-            p, v, rb = K.seed_pixels(
-                float(si),
-                float(sj),
-                SEED_RADIUS,
-                SEED_METRIC_TOL,
-                *self.shape,
-                inside,
-                h00,
-                h01,
-                h11,
-                self.spacing,
-            )
-            pix.append(p)
-            val.append(v)
-            lab.append(np.full(p.shape[0], first_label + k, dtype=np.int32))
-            balls.append(rb)
-        pix = np.concatenate(pix)
-        val = np.concatenate(val)
-        lab = np.concatenate(lab)
+        pix, val, lab, balls = K.all_seed_pixels(
+            np.asarray(pts, dtype=np.float64).reshape(-1, 2),
+            first_label,
+            SEED_RADIUS,
+            SEED_METRIC_TOL,
+            *self.shape,
+            inside,
+            h00,
+            h01,
+            h11,
+            self.spacing,
+        )
         # Several seeds may claim a pixel: the smallest exact value wins, ties to the
         # lower label, whatever the order of insertion. The labels ascend in this
         # order already, so a stable sort on the values is lexsort((lab, val)).
@@ -334,7 +325,7 @@ class Propagation:
         ii = np.clip(np.rint(pts[:, 0]), 0, self.shape[0] - 1).astype(np.int64)
         jj = np.clip(np.rint(pts[:, 1]), 0, self.shape[1] - 1).astype(np.int64)
         hs = np.stack([m.h00[ii, jj], m.h01[ii, jj], m.h11[ii, jj]], axis=1).astype(np.float64)
-        return pix[order], val[order], lab[order], hs, np.array(balls, dtype=np.float64)
+        return pix[order], val[order], lab[order], hs, balls
 
     def _inside_flat(self) -> np.ndarray:
         if self.domain is None:
