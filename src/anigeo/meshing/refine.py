@@ -63,8 +63,12 @@ from .quality import _metric_circumcenter, _metric_sampler, straight_rho
 from .slivers import SMALL, _Exemptions
 
 #: Largest number of insertions made from one Voronoi diagram (independent
-#: far-apart triangles; see ``_Mesher._refine_step``).
+#: far-apart triangles; see ``_Mesher._refine_step``), or ``1 / BATCH_SHARE``
+#: of the points if more: each diagram and its measures cost time in
+#: proportion to the mesh, so a fixed batch made the loop quadratic
+#: (docs/design.md, Meshing, "Cost").
 BATCH = 64
+BATCH_SHARE = 64
 
 
 def metric_start(options) -> bool:
@@ -352,6 +356,7 @@ class _Mesher:
         ).astype(np.int64)
         d0 = dist[pix].copy()
         done = tried = 0
+        batch = max(self.batch, len(self.points) // BATCH_SHARE)
         for r, (v, key) in enumerate(cand):
             # An insertion of this batch reached the vertex: its triangle is gone.
             if dist[pix[r]] < d0[r]:
@@ -363,7 +368,7 @@ class _Mesher:
             if ok:
                 self.counts.inserted_vertices += 1
                 done += 1
-                if done >= self.batch:
+                if done >= batch:
                     break
         # A rejected trial is progress too (its key joins ``rejected``, and the
         # diagram has finitely many vertices): go on until nothing is left to try.
