@@ -743,6 +743,31 @@ def all_seed_pixels(pts, first_label, radius, tol, n0, n1, inside, h00, h01, h11
     return pix[:cnt].copy(), val[:cnt].copy(), lab[:cnt].copy(), radii
 
 
+@njit(cache=True)
+def first_claims(pix, val, best):
+    """Which entries of a multi-seed start a fresh march keeps: per pixel, the first smallest.
+
+    ``best`` is a scratch of ``inf`` per pixel (a fresh distance array), left
+    as it was. The march keeps, of the entries claiming a pixel, the smallest
+    value, ties to the first (the lower label); it skips the others, so they
+    need not be sorted. Returns a bool mask over the entries.
+    """
+    m = pix.shape[0]
+    for t in range(m):
+        p = pix[t]
+        if val[t] < best[p]:
+            best[p] = val[t]
+    keep = np.zeros(m, dtype=np.bool_)
+    for t in range(m):
+        p = pix[t]
+        if val[t] == best[p]:
+            keep[t] = True
+            best[p] = -np.inf  # taken: a later equal entry is not
+    for t in range(m):
+        best[pix[t]] = np.inf
+    return keep
+
+
 # --------------------------------------------------------------------------- flow
 @njit(cache=True)
 def upwind_flow(n0, n1, dist, state, offsets, ostride, weights, wstride, blocked, bstride, flow):

@@ -299,7 +299,7 @@ class Propagation:
         )
 
     # ----------------------------------------------------------------- marching
-    def _seed_start(self, pts: np.ndarray, first_label: int):
+    def _seed_start(self, pts: np.ndarray, first_label: int, fresh: bool = False):
         m = self.metric
         inside = self._inside_flat()
         # Once for all seeds: a component that is a strided view ravels into a copy.
@@ -319,6 +319,12 @@ class Propagation:
         # Several seeds may claim a pixel: the smallest exact value wins, ties to the
         # lower label, whatever the order of insertion. The labels ascend in this
         # order already, so a stable sort on the values is lexsort((lab, val)).
+        if fresh and len(pts) > 1:
+            # On a fresh state (the distances all inf) the march skips every
+            # other claim of a pixel: drop them before the sort (the mesher's
+            # packed start: 1.33 M entries for 561 k pixels, case b at s = 4).
+            keep = K.first_claims(pix, val, self._dist)
+            pix, val, lab = pix[keep], val[keep], lab[keep]
         order = np.argsort(val, kind="stable")
         # The tensor at each seed's nearest pixel, as Metric.at reads it.
         pts = np.asarray(pts, dtype=np.float64).reshape(-1, 2)
@@ -434,7 +440,7 @@ class Propagation:
         self._hv = np.resize(self._hv, cap)
 
     def _run_full(self, pts: np.ndarray, stop_value: float = np.inf) -> None:
-        pix, val, lab, hs, balls = self._seed_start(pts, 0)
+        pix, val, lab, hs, balls = self._seed_start(pts, 0, fresh=True)
         self._seeds = pts.copy()
         self._seed_h = hs
         self._seed_ball = balls
