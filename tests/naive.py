@@ -16,7 +16,7 @@ Two details follow the library on purpose, so that the comparison can be made
 to 1e-9 rather than to the scheme's error: the weights ``ρ_k / h²`` are rounded
 to float32 as the library stores them, and the pixels near a seed start from
 the exact distance of the metric frozen at the seed, in the same ball
-(``anigeo.marching.SEED_RADIUS``, shrunk as ``_kernels.seed_pixels`` does).
+(``anigeo.marching.SEED_RADIUS``, shrunk as ``_seed_kernels.seed_pixels`` does).
 The references cover the plain scheme only: ``factoring=0`` and seeds at
 pixel centres.
 """

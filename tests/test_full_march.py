@@ -17,6 +17,7 @@ from scipy import ndimage
 from anigeo import Metric, fast_marching
 from anigeo.marching import _kernels as K
 from anigeo.marching import _order2_kernels as O2
+from anigeo.marching import _seed_kernels as SK
 
 
 def general_full(prop, stop_value=np.inf):
@@ -174,8 +175,8 @@ def test_all_seed_pixels_equals_one_call_per_seed():
     pts = pts + rng.uniform(-0.4, 0.4, pts.shape)
     comps = [np.ascontiguousarray(c).ravel() for c in (m.h00, m.h01, m.h11)]
     args = (SEED_RADIUS, SEED_METRIC_TOL, n0, n1, inside, *comps, 0.5)
-    pix, val, lab, radii = K.all_seed_pixels(pts, 7, *args)
-    parts = [K.seed_pixels(float(i), float(j), *args) for i, j in pts]
+    pix, val, lab, radii = SK.all_seed_pixels(pts, 7, *args)
+    parts = [SK.seed_pixels(float(i), float(j), *args) for i, j in pts]
     assert np.array_equal(pix, np.concatenate([p for p, _, _ in parts]))
     assert np.array_equal(val, np.concatenate([v for _, v, _ in parts]))
     sizes = [len(p) for p, _, _ in parts]

@@ -18,6 +18,7 @@ from ..metric import Metric
 from . import _full_kernels as FK
 from . import _kernels as K
 from . import _order2_kernels as O2
+from . import _seed_kernels as SK
 from .stencil import Stencil, clear_stencil_cache, get_stencil  # noqa: F401  (re-exported)
 
 __all__ = [
@@ -304,7 +305,7 @@ class Propagation:
         inside = self._inside_flat()
         # Once for all seeds: a component that is a strided view ravels into a copy.
         h00, h01, h11 = (np.ascontiguousarray(c).ravel() for c in (m.h00, m.h01, m.h11))
-        pix, val, lab, balls = K.all_seed_pixels(
+        pix, val, lab, balls = SK.all_seed_pixels(
             np.asarray(pts, dtype=np.float64).reshape(-1, 2),
             first_label,
             SEED_RADIUS,
@@ -323,7 +324,7 @@ class Propagation:
             # On a fresh state (the distances all inf) the march skips every
             # other claim of a pixel: drop them before the sort (the mesher's
             # packed start: 1.33 M entries for 561 k pixels, case b at s = 4).
-            keep = K.first_claims(pix, val, self._dist)
+            keep = SK.first_claims(pix, val, self._dist)
             pix, val, lab = pix[keep], val[keep], lab[keep]
         order = np.argsort(val, kind="stable")
         # The tensor at each seed's nearest pixel, as Metric.at reads it.
@@ -447,7 +448,7 @@ class Propagation:
         if self.factoring > 0:
             m, st = self.metric, self._stencil
             radii = [
-                K.factoring_radius(
+                SK.factoring_radius(
                     float(si),
                     float(sj),
                     float(self.factoring),

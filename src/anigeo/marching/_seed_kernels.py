@@ -1,0 +1,172 @@
+"""Numba kernels of a march's start: the seeds' exact balls and the factorisation radius.
+
+docs/design.md, "Seeds and their exact balls" and "Source factorisation".
+Nothing here checks its input; pixels are addressed by their linear index
+``p = i * n1 + j``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def factoring_radius(si, sj, radius, tol, reach, n0, n1, h00, h01, h11, a, b, c):
+    """Radius around the seed ``(si, sj)`` where source factorisation is consistent.
+
+    The factorised scheme corrects each upwind difference by the second-order
+    part of ``t(x) = |x - s|_A`` with ``A = [[a, b], [b, c]]`` the metric frozen
+    at the seed. That correction is consistent only where the true distance
+    minus ``t`` is smooth, i.e. where the metric stays close to ``A``: across a
+    jump of the metric the frozen gradient can be far from unit length in the
+    local metric and the corrected values go below the true distance (even
+    negative). The radius is therefore the distance from the seed to the
+    nearest pixel whose tensor ``B`` departs from ``A`` by more than ``tol``
+    (largest ``|log λ|`` over the eigenvalues ``λ`` of ``A⁻¹B``), less
+    ``reach``, the longest stencil offset, so that every neighbour a corrected
+    update reads lies in that ball too; at most ``radius``, at least 0.
+    """
+    det_a = a * c - b * b
+    # A^-1 = [[c, -b], [-b, a]] / det_a
+    lim = radius + reach
+    r = int(np.ceil(lim)) + 1
+    best2 = lim * lim
+    ci = int(np.floor(si + 0.5))
+    cj = int(np.floor(sj + 0.5))
+    for i in range(max(ci - r, 0), min(ci + r + 1, n0)):
+        di = i - si
+        for j in range(max(cj - r, 0), min(cj + r + 1, n1)):
+            dj = j - sj
+            e2 = di * di + dj * dj
+            if e2 >= best2:
+                continue
+            p = i * n1 + j
+            x0, x1, x2 = h00[p], h01[p], h11[p]
+            # Eigenvalues of A^-1 B from its trace and determinant.
+            tr = (c * x0 - 2.0 * b * x1 + a * x2) / det_a
+            dt = (x0 * x2 - x1 * x1) / det_a
+            disc = np.sqrt(max(0.25 * tr * tr - dt, 0.0))
+            lmax = 0.5 * tr + disc
+            lmin = 0.5 * tr - disc
+            if lmin <= 0.0 or max(np.log(lmax), -np.log(lmin)) > tol:
+                best2 = e2
+    return min(radius, max(np.sqrt(best2) - reach, 0.0))
+
+
+@njit(cache=True)
+def seed_pixels(si, sj, radius, tol, n0, n1, inside, h00, h01, h11, spacing):
+    """Pixels near the seed ``(si, sj)`` with the exact local distance.
+
+    The local distance is ``h sqrt((x - s)ᵀ H (x - s))`` with ``H`` the tensor at
+    the pixel nearest to the seed, which is always included. The ball has
+    radius ``radius`` pixels, shrunk to stay clear of any pixel outside the
+    domain (a wall must not be crossed in a straight line) and of any pixel
+    whose tensor differs from ``H`` by more than ``tol`` (relative Frobenius
+    norm), so that the frozen metric is only trusted where it holds, but never
+    below 1.5 px.
+
+    Returns ``(pix, val, radius)``, ``radius`` that of the ball in pixels.
+    """
+    ci = min(max(int(np.floor(si + 0.5)), 0), n0 - 1)
+    cj = min(max(int(np.floor(sj + 0.5)), 0), n1 - 1)
+    c = ci * n1 + cj
+    a, b, d = h00[c], h01[c], h11[c]
+    hn = np.sqrt(a * a + 2.0 * b * b + d * d)
+    r = int(np.ceil(radius)) + 1
+    r2 = radius * radius
+    for i in range(ci - r, ci + r + 1):
+        for j in range(cj - r, cj + r + 1):
+            di = i - si
+            dj = j - sj
+            e2 = di * di + dj * dj
+            if e2 >= r2:
+                continue
+            bad = i < 0 or i >= n0 or j < 0 or j >= n1
+            if not bad:
+                p = i * n1 + j
+                if not inside[p]:
+                    bad = True
+                else:
+                    x0 = h00[p] - a
+                    x1 = h01[p] - b
+                    x2 = h11[p] - d
+                    bad = np.sqrt(x0 * x0 + 2.0 * x1 * x1 + x2 * x2) > tol * hn
+            if bad and not (i < 0 or i >= n0 or j < 0 or j >= n1):
+                # The grid's own edge does not shrink the ball, and the 8 nearest
+                # pixels always keep the frozen value, far better than a first
+                # march step from a point.
+                r2 = max(e2, 2.25)
+    cnt = 0
+    pix = np.empty((2 * r + 1) * (2 * r + 1), dtype=np.int64)
+    val = np.empty((2 * r + 1) * (2 * r + 1))
+    for i in range(max(ci - r, 0), min(ci + r + 1, n0)):
+        for j in range(max(cj - r, 0), min(cj + r + 1, n1)):
+            p = i * n1 + j
+            di = i - si
+            dj = j - sj
+            if p != c and (di * di + dj * dj >= r2 or not inside[p]):
+                continue
+            pix[cnt] = p
+            val[cnt] = spacing * np.sqrt(max(a * di * di + 2.0 * b * di * dj + d * dj * dj, 0.0))
+            cnt += 1
+    return pix[:cnt], val[:cnt], np.sqrt(r2)
+
+
+@njit(cache=True)
+def all_seed_pixels(pts, first_label, radius, tol, n0, n1, inside, h00, h01, h11, spacing):
+    """:func:`seed_pixels` of every seed ``pts[k]``, concatenated in seed order.
+
+    Returns ``(pix, val, lab, radii)`` with ``lab`` the label ``first_label + k``
+    of each entry's seed; one call instead of one per seed (the mesher's packed
+    start has tens of thousands).
+    """
+    m = pts.shape[0]
+    cap = 64 * m + 64
+    pix = np.empty(cap, dtype=np.int64)
+    val = np.empty(cap)
+    lab = np.empty(cap, dtype=np.int32)
+    radii = np.empty(m)
+    cnt = 0
+    for k in range(m):
+        p, v, rb = seed_pixels(
+            pts[k, 0], pts[k, 1], radius, tol, n0, n1, inside, h00, h01, h11, spacing
+        )
+        if cnt + p.shape[0] > cap:
+            cap = 2 * (cnt + p.shape[0])
+            pix2, val2, lab2 = np.empty(cap, dtype=np.int64), np.empty(cap), np.empty(cap, np.int32)
+            pix2[:cnt] = pix[:cnt]
+            val2[:cnt] = val[:cnt]
+            lab2[:cnt] = lab[:cnt]
+            pix, val, lab = pix2, val2, lab2
+        pix[cnt : cnt + p.shape[0]] = p
+        val[cnt : cnt + p.shape[0]] = v
+        lab[cnt : cnt + p.shape[0]] = first_label + k
+        cnt += p.shape[0]
+        radii[k] = rb
+    return pix[:cnt].copy(), val[:cnt].copy(), lab[:cnt].copy(), radii
+
+
+@njit(cache=True)
+def first_claims(pix, val, best):
+    """Which entries of a multi-seed start a fresh march keeps: per pixel, the first smallest.
+
+    ``best`` is a scratch of ``inf`` per pixel (a fresh distance array), left
+    as it was. The march keeps, of the entries claiming a pixel, the smallest
+    value, ties to the first (the lower label); it skips the others, so they
+    need not be sorted. Returns a bool mask over the entries.
+    """
+    m = pix.shape[0]
+    for t in range(m):
+        p = pix[t]
+        if val[t] < best[p]:
+            best[p] = val[t]
+    keep = np.zeros(m, dtype=np.bool_)
+    for t in range(m):
+        p = pix[t]
+        if val[t] == best[p]:
+            keep[t] = True
+            best[p] = -np.inf  # taken: a later equal entry is not
+    for t in range(m):
+        best[pix[t]] = np.inf
+    return keep
