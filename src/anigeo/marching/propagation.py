@@ -18,6 +18,7 @@ from ..metric import Metric
 from . import _full_kernels as FK
 from . import _kernels as K
 from . import _order2_kernels as O2
+from . import _seed_kernels as SK
 from .stencil import Stencil, clear_stencil_cache, get_stencil  # noqa: F401  (re-exported)
 
 __all__ = [
@@ -299,42 +300,39 @@ class Propagation:
         )
 
     # ----------------------------------------------------------------- marching
-    def _seed_start(self, pts: np.ndarray, first_label: int):
+    def _seed_start(self, pts: np.ndarray, first_label: int, fresh: bool = False):
         m = self.metric
         inside = self._inside_flat()
         # Once for all seeds: a component that is a strided view ravels into a copy.
         h00, h01, h11 = (np.ascontiguousarray(c).ravel() for c in (m.h00, m.h01, m.h11))
-        pix, val, lab, balls = [], [], [], []
-        for k, (si, sj) in enumerate(pts):
-            p, v, rb = K.seed_pixels(
-                float(si),
-                float(sj),
-                SEED_RADIUS,
-                SEED_METRIC_TOL,
-                *self.shape,
-                inside,
-                h00,
-                h01,
-                h11,
-                self.spacing,
-            )
-            pix.append(p)
-            val.append(v)
-            lab.append(np.full(p.shape[0], first_label + k, dtype=np.int32))
-            balls.append(rb)
-        pix = np.concatenate(pix)
-        val = np.concatenate(val)
-        lab = np.concatenate(lab)
+        pix, val, lab, balls = SK.all_seed_pixels(
+            np.asarray(pts, dtype=np.float64).reshape(-1, 2),
+            first_label,
+            SEED_RADIUS,
+            SEED_METRIC_TOL,
+            *self.shape,
+            inside,
+            h00,
+            h01,
+            h11,
+            self.spacing,
+        )
         # Several seeds may claim a pixel: the smallest exact value wins, ties to the
         # lower label, whatever the order of insertion. The labels ascend in this
         # order already, so a stable sort on the values is lexsort((lab, val)).
+        if fresh and len(pts) > 1:
+            # On a fresh state (the distances all inf) the march skips every
+            # other claim of a pixel: drop them before the sort (the mesher's
+            # packed start: 1.33 M entries for 561 k pixels, case b at s = 4).
+            keep = SK.first_claims(pix, val, self._dist)
+            pix, val, lab = pix[keep], val[keep], lab[keep]
         order = np.argsort(val, kind="stable")
         # The tensor at each seed's nearest pixel, as Metric.at reads it.
         pts = np.asarray(pts, dtype=np.float64).reshape(-1, 2)
         ii = np.clip(np.rint(pts[:, 0]), 0, self.shape[0] - 1).astype(np.int64)
         jj = np.clip(np.rint(pts[:, 1]), 0, self.shape[1] - 1).astype(np.int64)
         hs = np.stack([m.h00[ii, jj], m.h01[ii, jj], m.h11[ii, jj]], axis=1).astype(np.float64)
-        return pix[order], val[order], lab[order], hs, np.array(balls, dtype=np.float64)
+        return pix[order], val[order], lab[order], hs, balls
 
     def _inside_flat(self) -> np.ndarray:
         if self.domain is None:
@@ -443,14 +441,14 @@ class Propagation:
         self._hv = np.resize(self._hv, cap)
 
     def _run_full(self, pts: np.ndarray, stop_value: float = np.inf) -> None:
-        pix, val, lab, hs, balls = self._seed_start(pts, 0)
+        pix, val, lab, hs, balls = self._seed_start(pts, 0, fresh=True)
         self._seeds = pts.copy()
         self._seed_h = hs
         self._seed_ball = balls
         if self.factoring > 0:
             m, st = self.metric, self._stencil
             radii = [
-                K.factoring_radius(
+                SK.factoring_radius(
                     float(si),
                     float(sj),
                     float(self.factoring),
