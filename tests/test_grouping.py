@@ -226,6 +226,24 @@ def test_cocircularity_refuses_staggered_cross_links_keeps_arcs():
     np.testing.assert_allclose(graph._cocircularity_error(axis, v, e), 0.0, atol=1e-9)
 
 
+def test_spacing_and_continuation_beside_parallel_rows():
+    # Three rows 5 px apart, their points 18 px along and aligned across:
+    # the second nearest point is across (10 px), the spacing the one along.
+    rows = np.array([[i, j] for i in (0.0, 5.0, 10.0) for j in range(0, 126, 18)])
+    assert graph.point_spacing(rows) == pytest.approx(18.0)
+    axis, coherence = point_orientations(rows)
+    assert np.abs(axis[:, 1]).min() > 0.93 and coherence.min() > 0.3  # the ends lean in
+    # Euclidean Table 1 takes the 5 px links across first; with continuation
+    # the rows come out, each exactly.
+    img = np.zeros((40, 160))
+    truth = {(k, k + 1) for r in range(3) for k in range(7 * r, 7 * r + 6)}
+    g = group(img, rows + [10.0, 15.0], metric="euclidean")
+    assert g.edge_set() == truth
+    # Along one curve it is the distance between consecutive points.
+    line = np.array([[0.0, j] for j in range(0, 200, 10)], float)
+    assert graph.point_spacing(line) == 10.0
+
+
 def test_continuation_helps_touching_curves():
     # Dots of two touching curves, no image information (Euclidean): good
     # continuation stops Table 1 from bouncing back at the contact.

@@ -44,10 +44,12 @@ RELIABLE_ANISOTROPY = 0.5
 #: between the two after the data scale (a safety margin, not a fit).
 ISOTROPIC_ANISOTROPY = 0.25
 
-#: Data scale: ``sigma_grad = DATA_SCALE x`` the median distance from a point
-#: to its second nearest point (the spacing along a curve), ``sigma`` half of
-#: it. Tuned on the dot renderings of the tuning seeds (0.4, 0.5, 0.6 tried:
-#: F1 0.910, 0.924, 0.924; exact curves 0.63, 0.55, 0.49; 0.4 has the best sum).
+#: Data scale: ``sigma_grad = DATA_SCALE x`` the spacing of the points along
+#: their curves (:func:`~anigeo.grouping.graph.point_spacing`: the median
+#: distance to the second nearest point, unless a close parallel curve
+#: crowds the points), ``sigma`` half of it. Tuned on the dot renderings of
+#: the tuning seeds (0.4, 0.5, 0.6 tried: F1 0.910, 0.924, 0.924; exact
+#: curves 0.63, 0.55, 0.49; 0.4 has the best sum).
 DATA_SCALE = 0.4
 
 

@@ -84,23 +84,95 @@ ORIENTATION_RADIUS = 1.4
 COCIRCULARITY_ANGLE = 60.0
 COCIRCULARITY_COHERENCE = 0.4
 
+#: :func:`point_spacing`: two neighbours are on opposite sides of a point
+#: when they make at least this angle (degrees) there (a turn of 60° or
+#: less, the curviest scenes' turns), at even distances within a factor
+#: SPACING_EVEN, sought among SPACING_NEIGHBOURS nearest neighbours (sets of
+#: no more points keep the plain median); a point is crowded when its two
+#: nearest neighbours lie off that pair, the nearest more than
+#: SPACING_CROWDED times closer than the pair; the pairs count when at least
+#: SPACING_CROWDED_SHARE of the points are crowded (the outer curves of a
+#: stack of parallel curves, two thirds of its points with three). Set by
+#: the geometry of the scenes (parallel curves closer than a third of the
+#: spacing), not tuned; docs/design.md, "Grouping".
+SPACING_OPPOSITE = 120.0
+SPACING_EVEN = 1.5
+SPACING_CROWDED = 1.5
+SPACING_CROWDED_SHARE = 0.25
+SPACING_NEIGHBOURS = 12
+
 
 # --------------------------------------------------------------------------- geometry
-def point_spacing(points) -> float:
-    """Median distance from a point to its second nearest point (first if only two), pixels.
+def point_spacing(points, *, crowding: bool = True) -> float:
+    """Spacing of the points along their curves: a median distance, pixels (0 for one point).
+
+    The median over the points of the distance to the second nearest point
+    (first if only two), unless many points are crowded by a parallel curve.
+    The two-sided pair of ``p`` is the two neighbours ``q``, ``r`` on
+    opposite sides of it (the angle ``qpr`` at least
+    :data:`SPACING_OPPOSITE`) at even distances (within a factor
+    :data:`SPACING_EVEN`) with the smallest ``max(|pq|, |pr|)``; ``p`` is
+    crowded when its two nearest points lie off that pair, the nearest more
+    than :data:`SPACING_CROWDED` times closer than the pair. Along one curve
+    the nearest points are the pair and nothing changes; beside a close
+    parallel curve the nearest and second nearest points are across, on the
+    other curve, and the pair runs along the curve. When at least
+    :data:`SPACING_CROWDED_SHARE` of the points are crowded, the median is
+    taken over the points that have a pair, of the pair's distance at the
+    crowded ones and of the second nearest distance at the others (a curve
+    end has no pair, and its second nearest point is across).
+
+    Parameters
+    ----------
+    points : array_like float, shape (N, 2)
+        Pixels.
+    crowding : bool
+        False: the plain median distance to the second nearest point (for
+        points that are not samples along curves, e.g. fragment ends, two of
+        which face each other across every gap).
 
     Examples
     --------
     >>> from anigeo.grouping.graph import point_spacing
     >>> point_spacing([[0, 0], [0, 10], [0, 20], [0, 30], [0, 40]])  # ends: 20, others: 10
     10.0
+
+    Two rows 3 px apart, their points 10 px apart along each row and
+    staggered by 5 px: the two nearest points are across (5.8 px), the
+    spacing is the one along the rows.
+
+    >>> rows = [[i, j + 5 * (i > 0)] for i in (0, 3) for j in range(0, 100, 10)]
+    >>> point_spacing(rows)
+    10.0
     """
     from scipy.spatial import cKDTree
 
-    pts = np.asarray(points, dtype=np.float64)
-    k = min(3, pts.shape[0])
-    d, _ = cKDTree(pts).query(pts, k=k)
-    return float(np.median(d[:, k - 1]))
+    pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    if pts.shape[0] < 2:
+        return 0.0
+    k = min(pts.shape[0], SPACING_NEIGHBOURS + 1)
+    d, idx = cKDTree(pts).query(pts, k=k)
+    d, u = d[:, 1:], pts[idx[:, 1:]] - pts[:, None, :]
+    second = d[:, min(1, d.shape[1] - 1)]
+    if not crowding or pts.shape[0] <= SPACING_NEIGHBOURS:
+        # With so few points the two-sided pairs of a point span the whole set.
+        return float(np.median(second))
+    unit = u / np.maximum(d, 1e-300)[..., None]
+    opposite = np.einsum("nad,nbd->nab", unit, unit) <= np.cos(np.radians(SPACING_OPPOSITE))
+    far = np.maximum(d[:, :, None], d[:, None, :])
+    even = far <= SPACING_EVEN * np.minimum(d[:, :, None], d[:, None, :])
+    pair = np.where(opposite & even, far, np.inf).reshape(d.shape[0], -1)
+    best = pair.argmin(axis=1)
+    two_sided = pair[np.arange(d.shape[0]), best]
+    # Neighbours 0 and 1 (the two nearest) in neither place of the pair: across.
+    q, r = best // d.shape[1], best % d.shape[1]
+    crowded = (
+        np.isfinite(two_sided) & (np.minimum(q, r) > 1) & (SPACING_CROWDED * d[:, 0] < two_sided)
+    )
+    if crowded.mean() >= SPACING_CROWDED_SHARE:
+        paired = np.isfinite(two_sided)
+        return float(np.median(np.where(crowded, two_sided, second)[paired]))
+    return float(np.median(second))
 
 
 def point_orientations(points, radius: float | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -163,9 +235,10 @@ def point_orientations(points, radius: float | None = None) -> tuple[np.ndarray,
     return out, coherence
 
 
-def _continuation_refused(points, e) -> np.ndarray:
+def _continuation_refused(points, e, crowding=True) -> np.ndarray:
     """Edges whose chord makes more than CONTINUATION_ANGLE with both ends' orientation."""
-    t_all, coherence = point_orientations(points)
+    radius = ORIENTATION_RADIUS * point_spacing(points, crowding=crowding)
+    t_all, coherence = point_orientations(points, radius=radius)
     t = np.where((coherence >= MIN_COHERENCE)[:, None], t_all, 0.0)
     u = points[e[:, 1]] - points[e[:, 0]]
     u = u / np.maximum(np.linalg.norm(u, axis=1, keepdims=True), 1e-300)
@@ -330,7 +403,10 @@ def greedy_selection(
         pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
         if pts.shape[0] != n_points:
             raise ValueError(f"points has {pts.shape[0]} rows for {n_points} points")
-        refused = _continuation_refused(pts, np.stack([lo, hi], axis=1))
+        # Fragments (fixed edges) mean the points are fragment ends, not
+        # samples along curves: their spacing is the plain one.
+        crowding = fixed is None or np.size(fixed) == 0
+        refused = _continuation_refused(pts, np.stack([lo, hi], axis=1), crowding)
         # The turn between a kept edge (p -> a) and (a -> b) is the angle
         # between their directions: TURN_ANGLE at cosine cos(TURN_ANGLE).
         cos_turn = float(np.cos(np.radians(TURN_ANGLE)))
