@@ -340,8 +340,10 @@ def greedy_selection(
         Not in the paper (None: no geometry is used). With the points'
         positions, good continuation: an edge is refused when its chord makes
         more than :data:`CONTINUATION_ANGLE` with the orientation of the
-        points (:func:`point_orientations`, where its coherence reaches
-        :data:`MIN_COHERENCE`) at both its ends, when at an
+        points (:func:`point_orientations` over :data:`ORIENTATION_RADIUS`
+        times :func:`point_spacing`, the spacing along the curves, or the
+        plain one when ``fixed`` edges are given; where its coherence
+        reaches :data:`MIN_COHERENCE`) at both its ends, when at an
         end that already has kept edges (fixed ones included) it turns by
         more than :data:`TURN_ANGLE` from one of them, or when its ends'
         orientations are not tangent to one circle through them by more

@@ -490,7 +490,8 @@ def group(
         edge is refused when its chord crosses the local orientation of the
         points at both its ends (by more than 40°; the orientation is the
         principal axis of each point's neighbours within 1.4 point spacings,
-        so it needs no image and holds for dots), when it turns by more
+        the spacing along the curves even beside close parallel curves, so
+        it needs no image and holds for dots), when it turns by more
         than 100° from an edge already kept at one of its ends, or when its
         ends' orientations are not tangent to one circle through them (by
         more than 60°). It keeps the
