@@ -127,8 +127,25 @@ def mask_child(n: int, phase: str, path: str) -> None:
         out["ideal"] = float(np.sqrt(np.maximum(det, 0))[mask].sum() / (math.sqrt(3) / 4))
         out.update(tris=m.n_triangles, q=q.q_mean, p5=q.angle_p5, amin=q.angle_min)
         out["stop"] = m.stats.stop
-    out["peak_gib"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20  # KiB -> GiB
+    out["peak_gib"] = _peak_gib(resource)
     print(json.dumps(out))
+
+
+def _peak_gib(resource) -> float:
+    """This process's peak resident memory, GiB.
+
+    ``VmHWM`` of ``/proc/self/status`` where there is one: Linux keeps
+    ``ru_maxrss`` across ``execve``, so a child forked from a parent that
+    had grown to 2 GiB (after the s = 8 rows) reported 2 GiB whatever it did.
+    """
+    try:
+        with open("/proc/self/status") as f:
+            for line in f:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) / 2**20  # KiB -> GiB
+    except OSError:
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20
 
 
 def run_mask(n: int) -> None:
