@@ -171,3 +171,27 @@ def test_mesh_warns_when_the_bound_multiplies_the_count():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         mesh(Metric.constant(np.eye(2), mask.shape), mask, size="unit")
+
+
+@pytest.mark.parametrize("seed", range(4))
+@pytest.mark.parametrize("r_stop", [3.0, 11.0, 40.0, 120.0])
+def test_the_last_rung_shortcut_agrees_with_the_ladder(seed, r_stop):
+    # _all_at_top says the whole ladder would end at r_stop everywhere; when it
+    # does, the ladder must say so, and when every pixel ends there it must too.
+    from scipy import ndimage
+
+    from anigeo.metric.width import _all_at_top, _part_radius
+
+    rng = np.random.default_rng(seed)
+    f = ndimage.gaussian_filter(rng.random((160, 200)), 6.0 + 4 * seed)
+    m = np.zeros(f.shape, dtype=bool)
+    m[4:-4, 4:-4] = (f > np.percentile(f, 40))[4:-4, 4:-4]
+    for mask in (m, np.pad(np.ones((150, 150), dtype=bool), 5)):
+        rho = _part_radius(mask, 1, r_stop)
+        assert _all_at_top(mask, 1, r_stop) == bool((rho[mask] == r_stop).all())
+
+
+def test_a_wide_domain_under_a_coarse_metric_is_returned_as_it_is():
+    mask = np.pad(np.ones((300, 300), dtype=bool), 2)
+    metric = Metric.constant(np.eye(2) / 30.0**2, mask.shape)
+    assert width_bounded_metric(metric, mask) is metric

@@ -90,9 +90,7 @@ def _part_radius(m: np.ndarray, f: int, r_stop: float) -> np.ndarray:
     k_done, dk = 0, None
     r = 2.0
     while r < r_stop:
-        k = 1
-        while 2 * k * f <= r / WIDTH_BLOCK:
-            k *= 2
+        k = _block_size(r, f)
         if k != k_done:  # rungs share a block size until the radius doubles
             # distances to the nearest outside pixel centre, as the medial metric's radii
             dk = ndimage.distance_transform_edt(np.pad(_block_majority(m, k), 1))[1:-1, 1:-1]
@@ -111,6 +109,48 @@ def _part_radius(m: np.ndarray, f: int, r_stop: float) -> np.ndarray:
     return rho
 
 
+def _block_size(r: float, f: int) -> int:
+    """Block side (pixels of ``m``) of the centres of radius ``r``: at most ``r / WIDTH_BLOCK``."""
+    k = 1
+    while 2 * k * f <= r / WIDTH_BLOCK:
+        k *= 2
+    return k
+
+
+def _near_centres(m: np.ndarray, f: int, r: float, up: float) -> np.ndarray:
+    """Pixels of ``m`` within ``WIDTH_REACH · up`` of a centre of radius ``r``, as in the ladder."""
+    k = _block_size(r, f)
+    dk = ndimage.distance_transform_edt(np.pad(_block_majority(m, k), 1))[1:-1, 1:-1]
+    centres = dk * (k * f) >= r
+    near = ndimage.distance_transform_edt(~centres) * (k * f) <= WIDTH_REACH * up
+    return _block_expand(near, k, m.shape) if k > 1 else near
+
+
+def _all_at_top(m: np.ndarray, f: int, r_stop: float) -> bool:
+    """Whether :func:`_part_radius` gives ``r_stop`` at every pixel of ``m``.
+
+    True when every pixel of ``m`` is within reach of a centre of the
+    ladder's last rung (whose value is ``r_stop``) and every rung has centres
+    (the ladder does not stop early). Tried first, the last rung alone costs
+    two distance transforms on its blocks.
+    """
+    rungs = [2.0]
+    while min(rungs[-1] * WIDTH_RATIO, r_stop) < r_stop:
+        rungs.append(min(rungs[-1] * WIDTH_RATIO, r_stop))
+    if not _near_centres(m, f, rungs[-1], r_stop)[m].all():
+        return False
+    # Within one block size the centres shrink as r grows: the largest rung of
+    # each block size having centres means that every rung has them.
+    top_of = {}
+    for r in rungs:
+        top_of[_block_size(r, f)] = r
+    for k, r in top_of.items():
+        dk = ndimage.distance_transform_edt(np.pad(_block_majority(m, k), 1))[1:-1, 1:-1]
+        if not (dk * (k * f) >= r).any():
+            return False
+    return True
+
+
 def bound_to_width(metric: Metric, mask: np.ndarray, across: float, size: float, spacing: float):
     """``(metric or its bounded copy, mask pixels scaled)``: :func:`width_bounded_metric`."""
     f = max(1, int(np.ceil(np.sqrt(mask.size / WIDTH_PIXELS))))
@@ -120,6 +160,11 @@ def bound_to_width(metric: Metric, mask: np.ndarray, across: float, size: float,
     # stops there.
     short, long = longest_edges(metric.h00, metric.h01, metric.h11, mask, size)
     r_stop = 0.5 * across * max(short, long / WIDTH_ASPECT) / spacing
+    if r_stop > 2.0 and _all_at_top(m, f, r_stop):
+        # Every part is as wide as the metric's longest edges need: the bound
+        # would be those edges, constant, and change nothing (a unit square
+        # under a coarse metric took 17 distance transforms to find that out).
+        return metric, 0
     hb = np.maximum(2.0 * _part_radius(m, f, max(r_stop, 2.0)) / across, WIDTH_FLOOR)
     grade_sizes(hb, np.ascontiguousarray(m), (WIDTH_GRADATION - 1.0) * f)
     # Outside the (averaged) mask the bound is that of the nearest inside pixel, so
