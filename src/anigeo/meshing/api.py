@@ -28,6 +28,7 @@ from ..metric import Metric
 from ..metric.width import WIDTH_ACROSS, WIDTH_MESH_PIXELS, bound_to_width
 from .assemble import assemble
 from .assemble import curved_edges as edge_paths
+from .boundary import chord_floors
 from .coarse import coarse_problem, fine_factor, fine_problem, grid_factor
 from .domain import Domain
 from .ears import split_ears
@@ -346,7 +347,15 @@ def _mesh(
     flips = moves = None
     if opts.smooth:
         rest = (loops, metric, h, opts.target, opts.smooth, ref.corners * rh)
-        rest += (domain.curves, opts.boundary_tol, domain.mask)
+        floors = None
+        if opts.boundary_tol == "auto" and opts.target is not None:
+            # the refiner's floors where it ran on this grid; else from the mask
+            floors = (
+                ref.wall_floors
+                if rdom is domain
+                else chord_floors(domain.mask, [c.points for c in domain.curves])
+            )
+        rest += (domain.curves, opts.boundary_tol, floors)
         P, T, flips, moves = optimise(P, T, *rest)
         # Triangles the optimiser could not mend for want of an interior vertex.
         P2, T2 = split_ears(P, T, loops, sampler)

@@ -156,6 +156,13 @@ def chord_floor(mask: np.ndarray, pts: np.ndarray, pixel: float = 1.0) -> np.nda
     return np.minimum(full, CHORD_FLOOR * np.maximum(rho / CHORD_WIDTH, CHORD_FLOOR_MIN * pixel))
 
 
+def chord_floors(mask: np.ndarray, point_sets, pixel: float = 1.0) -> list[np.ndarray]:
+    """:func:`chord_floor` of each of a list of (k_i, 2) point sets, with one distance transform."""
+    at = np.cumsum([0] + [len(p) for p in point_sets])
+    fl = chord_floor(mask, np.concatenate(point_sets), pixel)
+    return [fl[a:b] for a, b in zip(at[:-1], at[1:], strict=True)]
+
+
 def chord_bound(
     curve, s: np.ndarray, sampler, h: float, size: float, floor=CHORD_FLOOR
 ) -> np.ndarray:
@@ -433,14 +440,28 @@ class _Boundary:
             return self.pixel
         cv = self.curves[ci]
         if cv._tol is None:
-            if self._floors is None:  # one distance transform for every curve
-                fits = [c.fit_samples()[1] for c in self.curves]
-                at = np.cumsum([0] + [len(f) for f in fits])
-                fl = chord_floor(self.mask, np.concatenate(fits), self.pixel)
-                self._floors = [fl[a:b] for a, b in zip(at[:-1], at[1:], strict=True)]
             s = cv.fit_samples()[0]
-            cv._tol = chord_bound(cv.curve, s, self.sampler, self.h, size, floor=self._floors[ci])
+            floor = self._fit_floors()[ci]
+            cv._tol = chord_bound(cv.curve, s, self.sampler, self.h, size, floor=floor)
         return cv._tol
+
+    def _fit_floors(self) -> list[np.ndarray]:
+        """:func:`chord_floor` at each curve's fit samples, pixels of this grid (computed once)."""
+        if self._floors is None:
+            fits = [c.fit_samples()[1] for c in self.curves]
+            self._floors = chord_floors(self.mask, fits, self.pixel)
+        return self._floors
+
+    def vertex_floors(self) -> list[np.ndarray]:
+        """:func:`chord_floor` at each curve's polyline vertices (they are among its fit samples).
+
+        For the optimiser's slides on the same grid, without a second distance
+        transform of the mask.
+        """
+        return [
+            fl[np.searchsorted(cv.fit_samples()[0], cv.curve.vertex_params)]
+            for fl, cv in zip(self._fit_floors(), self.curves, strict=True)
+        ]
 
     def chord_splits(self, ci: int, tol) -> np.ndarray:
         """Arc lengths of the seeds curve ``ci`` needs for every chord to be within ``tol``.

@@ -56,7 +56,7 @@ def _arc_lengths(curve, pts: np.ndarray) -> np.ndarray:
     return out % curve.length
 
 
-def _slides(X, loops, curves, is_corner, tol, sampler, h, size, mask=None):
+def _slides(X, loops, curves, is_corner, tol, sampler, h, size, floors=None):
     """The boundary slides of :func:`._opt_kernels._constrain`, and which points stay fixed.
 
     Returns ``(fixed (n,), (cid, S, prv, nxt, V, C, TOL, O))``: each
@@ -64,10 +64,11 @@ def _slides(X, loops, curves, is_corner, tol, sampler, h, size, mask=None):
     length ``S`` and boundary neighbours; ``V``, ``C`` and ``TOL`` are every
     curve's closed polyline (its first vertex repeated), arc lengths and chord
     bound per vertex (``boundary_tol``: pixels, ``"auto"``
-    (:func:`.boundary.chord_bound`, its floor :func:`.boundary.chord_floor` of
-    ``mask``), or None: no bound), ``O`` their offsets.
+    (:func:`.boundary.chord_bound`, its floor ``floors[k]`` at curve ``k``'s
+    vertices, :func:`.boundary.chord_floor`, or 1 px), or None: no bound),
+    ``O`` their offsets.
     """
-    from .boundary import chord_bound, chord_floor
+    from .boundary import chord_bound
 
     n = len(X)
     fixed = np.zeros(n, dtype=bool)
@@ -76,12 +77,6 @@ def _slides(X, loops, curves, is_corner, tol, sampler, h, size, mask=None):
     prv = -np.ones(n, dtype=np.int64)
     nxt = -np.ones(n, dtype=np.int64)
     V, C, TOL, O = [], [], [], [0]
-    floors = None
-    if tol == "auto" and size is not None and curves and mask is not None:
-        pts = [cv.points for cv in curves]
-        at = np.cumsum([0] + [len(q) for q in pts])
-        fl = chord_floor(mask, np.concatenate(pts))
-        floors = [fl[a:b] for a, b in zip(at[:-1], at[1:], strict=True)]
     for k, lp in enumerate(loops):
         lp = np.asarray(lp, dtype=np.int64)
         fixed[lp] = True
@@ -131,7 +126,7 @@ def optimise(
     corners,
     curves=None,
     boundary_tol=None,
-    mask=None,
+    floors=None,
 ):
     """Quality flips and metric smoothing of the straight-edge mesh (interior points move).
 
@@ -141,8 +136,9 @@ def optimise(
     along their input curve, ``curves[k]`` for loop ``k`` (pixel units; None:
     they stay), between their boundary neighbours, each chord kept within
     ``boundary_tol`` (as :class:`~anigeo.meshing.MeshOptions` has it) of its
-    sub-curve (the ``"auto"`` bound's floor follows the width of ``mask``, the
-    domain's pixels, when given). If the result is not a valid triangulation of the loops (a
+    sub-curve (the ``"auto"`` bound's floor is ``floors[k]`` at the vertices of
+    curve ``k`` when given, :func:`.boundary.chord_floor`). If the result is not a
+    valid triangulation of the loops (a
     chord crossed another curve), it is redone with the boundary points held.
     Returns new ``(points, triangles, flips, moves)``.
     """
@@ -161,7 +157,7 @@ def optimise(
         is_corner = (d <= 1e-9 * max(h, 1e-300) + 1e-12 * np.abs(P).max()).any(axis=1)
     H = np.ascontiguousarray(H)
     sampler = _metric_sampler(metric, 1.0)
-    fixed, sl = _slides(X, loops, curves, is_corner, boundary_tol, sampler, h, size, mask)
+    fixed, sl = _slides(X, loops, curves, is_corner, boundary_tol, sampler, h, size, floors)
     flips, moves = run_kernels(
         X, H, T2, fixed, sl, iterations, Q_FLOOR, size is not None, Q_BELOW, SMOOTH_TOL
     )

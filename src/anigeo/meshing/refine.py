@@ -97,6 +97,9 @@ class Refinement:
     corners: np.ndarray
     sharp_corners: list
     counts: MeshStats
+    #: ``boundary_tol="auto"`` with a size target: the chord floor at each curve's
+    #: vertices on this grid (:meth:`.boundary._Boundary.vertex_floors`), else None.
+    wall_floors: list | None = None
 
 
 class _Mesher:
@@ -520,6 +523,11 @@ class _Mesher:
             corners=np.array([self.points[k] for k in self.bnd.corner_angles], dtype=np.float64),
             sharp_corners=[self.points[k] for k in self.rules.sharp_corners()],
             counts=self.counts,
+            wall_floors=(
+                self.bnd.vertex_floors()
+                if self.opt.boundary_tol == "auto" and self.opt.target is not None
+                else None
+            ),
         )
 
     def output_slivers(self, vor):
