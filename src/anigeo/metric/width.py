@@ -92,21 +92,30 @@ def _part_radius(m: np.ndarray, f: int, r_stop: float) -> np.ndarray:
     while r < r_stop:
         k = _block_size(r, f)
         if k != k_done:  # rungs share a block size until the radius doubles
-            # distances to the nearest outside pixel centre, as the medial metric's radii
-            dk = ndimage.distance_transform_edt(np.pad(_block_majority(m, k), 1))[1:-1, 1:-1]
-            k_done = k
+            dk, k_done = _wall_distance(m, k), k
         centres = dk * (k * f) >= r
         if not centres.any():
             break
         # Reach of the next rung: a pixel whose best disk has a radius between r and
         # the next rung is within reach of a centre of this one, so ρ rounds up.
         up = min(r * WIDTH_RATIO, r_stop)
-        near = ndimage.distance_transform_edt(~centres) * (k * f) <= WIDTH_REACH * up
-        if k > 1:
-            near = _block_expand(near, k, m.shape)
-        rho[near & m] = up
+        rho[_reached(centres, k, f, up, m.shape) & m] = up
         r = up
     return rho
+
+
+def _wall_distance(m: np.ndarray, k: int) -> np.ndarray:
+    """Distance (in blocks) from each ``k x k`` block of ``m`` to the nearest outside one.
+
+    Distances to outside pixel centres, as the medial metric's radii.
+    """
+    return ndimage.distance_transform_edt(np.pad(_block_majority(m, k), 1))[1:-1, 1:-1]
+
+
+def _reached(centres: np.ndarray, k: int, f: int, up: float, shape) -> np.ndarray:
+    """Pixels of ``m`` (``shape``) within ``WIDTH_REACH · up`` of a centre on ``k x k`` blocks."""
+    near = ndimage.distance_transform_edt(~centres) * (k * f) <= WIDTH_REACH * up
+    return _block_expand(near, k, shape) if k > 1 else near
 
 
 def _block_size(r: float, f: int) -> int:
@@ -115,15 +124,6 @@ def _block_size(r: float, f: int) -> int:
     while 2 * k * f <= r / WIDTH_BLOCK:
         k *= 2
     return k
-
-
-def _near_centres(m: np.ndarray, f: int, r: float, up: float) -> np.ndarray:
-    """Pixels of ``m`` within ``WIDTH_REACH · up`` of a centre of radius ``r``, as in the ladder."""
-    k = _block_size(r, f)
-    dk = ndimage.distance_transform_edt(np.pad(_block_majority(m, k), 1))[1:-1, 1:-1]
-    centres = dk * (k * f) >= r
-    near = ndimage.distance_transform_edt(~centres) * (k * f) <= WIDTH_REACH * up
-    return _block_expand(near, k, m.shape) if k > 1 else near
 
 
 def _all_at_top(m: np.ndarray, f: int, r_stop: float) -> bool:
@@ -137,18 +137,16 @@ def _all_at_top(m: np.ndarray, f: int, r_stop: float) -> bool:
     rungs = [2.0]
     while min(rungs[-1] * WIDTH_RATIO, r_stop) < r_stop:
         rungs.append(min(rungs[-1] * WIDTH_RATIO, r_stop))
-    if not _near_centres(m, f, rungs[-1], r_stop)[m].all():
+    k = _block_size(rungs[-1], f)
+    centres = _wall_distance(m, k) * (k * f) >= rungs[-1]
+    if not centres.any() or not _reached(centres, k, f, r_stop, m.shape)[m].all():
         return False
     # Within one block size the centres shrink as r grows: the largest rung of
     # each block size having centres means that every rung has them.
     top_of = {}
-    for r in rungs:
+    for r in rungs[:-1]:
         top_of[_block_size(r, f)] = r
-    for k, r in top_of.items():
-        dk = ndimage.distance_transform_edt(np.pad(_block_majority(m, k), 1))[1:-1, 1:-1]
-        if not (dk * (k * f) >= r).any():
-            return False
-    return True
+    return all((_wall_distance(m, kk) * (kk * f) >= r).any() for kk, r in top_of.items() if kk != k)
 
 
 def bound_to_width(metric: Metric, mask: np.ndarray, across: float, size: float, spacing: float):
