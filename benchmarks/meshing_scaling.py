@@ -103,8 +103,6 @@ def mask_child(n: int, phase: str, path: str) -> None:
     ``metric``: build the medial metric of the mask and save it to ``path``;
     ``mesh``: load it, warm numba's caches on a small mesh, then mesh the mask.
     """
-    import resource
-
     import anigeo
 
     mask = horse_mask(n)
@@ -127,11 +125,11 @@ def mask_child(n: int, phase: str, path: str) -> None:
         out["ideal"] = float(np.sqrt(np.maximum(det, 0))[mask].sum() / (math.sqrt(3) / 4))
         out.update(tris=m.n_triangles, q=q.q_mean, p5=q.angle_p5, amin=q.angle_min)
         out["stop"] = m.stats.stop
-    out["peak_gib"] = _peak_gib(resource)
+    out["peak_gib"] = _peak_gib()
     print(json.dumps(out))
 
 
-def _peak_gib(resource) -> float:
+def _peak_gib() -> float:
     """This process's peak resident memory, GiB.
 
     ``VmHWM`` of ``/proc/self/status`` where there is one: Linux keeps
@@ -145,6 +143,8 @@ def _peak_gib(resource) -> float:
                     return int(line.split()[1]) / 2**20  # KiB -> GiB
     except OSError:
         pass
+    import resource
+
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20
 
 
