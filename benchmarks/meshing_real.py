@@ -92,6 +92,13 @@ def _largest(mask: np.ndarray, min_px: int) -> np.ndarray:
     return np.isin(lab, keep)
 
 
+def _flip_boundary(m: np.ndarray, share: float, seed: int) -> np.ndarray:
+    """``m`` with a random ``share`` of its boundary pixels (either side of the wall) flipped."""
+    edge = m ^ ndimage.binary_erosion(m) | (ndimage.binary_dilation(m) ^ m)
+    flip = edge & (np.random.default_rng(seed).random(m.shape) < share)
+    return m ^ flip
+
+
 def masks(names):
     """``{name: (mask, image or None)}`` for the requested names."""
     import skimage.data as data
@@ -144,11 +151,19 @@ def masks(names):
             out[name] = (up >= 0.5, tr.resize(img, up.shape, order=1))
         elif name == "horse_noisy":
             # The horse with 20% of its boundary pixels (inside and outside) flipped.
-            m = ~data.horse()
-            edge = m ^ ndimage.binary_erosion(m) | (ndimage.binary_dilation(m) ^ m)
-            rng = np.random.default_rng(5)
-            flip = edge & (rng.random(m.shape) < 0.2)
-            out[name] = (_largest(m ^ flip, 50), None)
+            out[name] = (_largest(_flip_boundary(~data.horse(), 0.2, 5), 50), None)
+        elif name == "horse2x_noisy":
+            # Held out for the shape of the contours: the horse upscaled twice
+            # (a two-pixel staircase), then 10% of its boundary pixels flipped.
+            m = (~data.horse()).astype(float)
+            up = tr.resize(m, (m.shape[0] * 2, m.shape[1] * 2), order=1, anti_aliasing=False)
+            out[name] = (_largest(_flip_boundary(up >= 0.5, 0.1, 13), 50), None)
+        elif name == "blobs_noisy":
+            # Held out for the shape of the contours: the blobs with 20% of
+            # their boundary pixels flipped, at another seed.
+            ((m, _),) = masks(["blobs"]).values()
+            m = m[PAD:-PAD, PAD:-PAD]
+            out[name] = (_largest(_flip_boundary(m, 0.2, 11), 50), None)
         else:
             raise SystemExit(f"unknown mask {name!r}")
     # A margin of background, so that no contour (nor gmsh's spline through
@@ -302,7 +317,9 @@ def measure(P, T, metric, mask, ideal):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument(
-        "--masks", default="horse,horse3x,coins,vessels,text,blobs,blobs2,page,coins2x,horse_noisy"
+        "--masks",
+        default="horse,horse3x,coins,vessels,text,blobs,blobs2,page,coins2x,horse_noisy,"
+        "horse2x_noisy,blobs_noisy",
     )
     ap.add_argument("--metrics", default="uniform,medial,image")
     ap.add_argument("--size", type=float, default=8.0, help="uniform edge length, px")

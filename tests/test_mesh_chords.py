@@ -110,3 +110,83 @@ def test_medial_metric_asks_for_chords_the_boundary_can_keep():
     wall = (cnt[inv] == 1).reshape(-1, 3)
     assert np.median(lens[wall]) >= 0.75, np.median(lens[wall])
     assert q[wall.any(axis=1)].mean() >= 0.88, q[wall.any(axis=1)].mean()
+
+
+def _disk(n: int, r: float, c: float) -> np.ndarray:
+    ii, jj = np.mgrid[0:n, 0:n]
+    return (ii - c) ** 2 + (jj - c) ** 2 <= r * r
+
+
+def test_shape_vertices_are_the_vertices_on_polygons_and_thin_parts():
+    from anigeo.meshing.boundary import shape_vertices
+
+    poly = Domain.from_polygons([[(2, 2), (2, 30), (30, 30)]], (33, 33)).curves[0]
+    assert shape_vertices(poly) is poly.points
+    stair = Domain.from_mask(np.kron(_disk(40, 15, 19.5), np.ones((2, 2), bool))).curves[0]
+    # where the chord floor is CHORD_FLOOR_MIN (thin parts) the chords follow the raster
+    np.testing.assert_array_equal(shape_vertices(stair, CHORD_FLOOR_MIN), stair.points)
+    moved = np.hypot(*(shape_vertices(stair) - stair.points).T)
+    assert 0.0 < moved.max() < 1.0, moved.max()
+
+
+def test_shape_of_a_two_pixel_staircase_is_nearer_the_circle_it_digitises():
+    # A disk of radius 30 digitised, then each pixel doubled: a circle of
+    # radius 60 (centre 69.5) behind a staircase two pixels high.
+    from anigeo.meshing.boundary import SHAPE_BAND, shape_vertices
+
+    c = Domain.from_mask(np.kron(_disk(70, 30, 34.5), np.ones((2, 2), bool))).curves[0]
+    raw = np.abs(np.hypot(*(c.points - 69.5).T) - 60.0)
+    shape = np.abs(np.hypot(*(shape_vertices(c) - 69.5).T) - 60.0)
+    assert raw.max() > 1.0, raw.max()
+    assert shape.max() < raw.max() - 0.15, (shape.max(), raw.max())
+    assert np.mean(shape) < np.mean(raw), (np.mean(shape), np.mean(raw))
+    # no vertex within the band of the smoothed curve moves: the one-pixel
+    # staircase of the same disk keeps most of its vertices
+    one = Domain.from_mask(_disk(70, 30, 34.5)).curves[0]
+    kept = (shape_vertices(one) == one.points).all(axis=1).mean()
+    assert kept > 0.9 and SHAPE_BAND > 0, kept
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_fit_chords_hold_the_shape_within_the_bound(seed):
+    # _fit_chords with the shape: every shape sample lies within the bound of
+    # the chord between its sub-curve's seeds (on the contour), recomputed here.
+    from anigeo.meshing.boundary import _Curve, _fit_chords, shape_vertices
+
+    mask = np.kron(_blobs(seed), np.ones((2, 2), bool))
+    for c in Domain.from_mask(mask).curves:
+        cv = _Curve(c, 0, 0, 0.5)
+        s, p = cv.fit_samples()
+        q = shape_vertices(c)
+        ref = np.stack([np.interp(s, c.vertex_params, q[:, d], period=c.length) for d in (0, 1)], 1)
+        seeds = _fit_chords(s, p, c.length, np.arange(0, c.length, 9.0), 1.0, None, ref)
+        ends = np.stack([np.interp(seeds, s, p[:, d], period=c.length) for d in (0, 1)], 1)
+        sub = (np.searchsorted(seeds, s, side="right") - 1) % len(seeds)
+        a, b = ends[sub], ends[(sub + 1) % len(seeds)]
+        u = b - a
+        t = np.clip(((ref - a) * u).sum(1) / np.maximum((u * u).sum(1), 1e-300), 0, 1)
+        dev = np.hypot(*(ref - a - t[:, None] * u).T)
+        assert dev.max() <= 1.0 + 1e-9, dev.max()
+        # and fewer seeds than the staircase itself asks for
+        raw = _fit_chords(s, p, c.length, np.arange(0, c.length, 9.0), 1.0)
+        assert len(seeds) <= len(raw)
+
+
+def test_two_pixel_staircase_keeps_fewer_boundary_edges(monkeypatch):
+    # Raster independence: the 2x disk (r = 60 behind 2 px steps) at a uniform
+    # 8 px gets nearer the 49 boundary edges of the same disk digitised at
+    # r = 60 than the raw staircase's chords give (92 with the test off).
+    import anigeo.meshing.boundary as bnd
+
+    mask = np.kron(_disk(70, 30, 34.5), np.ones((2, 2), bool))
+
+    def wall_edges():
+        m = mesh(Metric.constant(np.eye(2) / 64, mask.shape), Domain.from_mask(mask), size="unit")
+        T = m.triangles
+        e = np.sort(np.concatenate([T[:, [0, 1]], T[:, [1, 2]], T[:, [2, 0]]]), axis=1)
+        return int((np.unique(e, axis=0, return_counts=True)[1] == 1).sum())
+
+    shape = wall_edges()
+    monkeypatch.setattr(bnd, "SHAPE_BAND", np.inf)
+    raw = wall_edges()
+    assert shape <= 0.9 * raw, (shape, raw)

@@ -249,7 +249,7 @@ def _constrain(P, sl, v, x, y):
     Boundary points therefore stay on the curves, in order, and the boundary
     within ``boundary_tol`` of them.
     """
-    cid, S, prv, nxt, V, C, TOL, O = sl
+    cid, S, prv, nxt, V, C, TOL, O, R = sl
     c = cid[v]
     if c < 0:
         return x, y, 0.0, True
@@ -290,14 +290,15 @@ def _constrain(P, sl, v, x, y):
         if k == m:
             k = 0
             wrap += 1
-    d1, l1 = _chord_dev(V, C, TOL, o, m, lo, bu, P[a, 0], P[a, 1], bx, by)
-    d2, l2 = _chord_dev(V, C, TOL, o, m, bu, hi, bx, by, P[b, 0], P[b, 1])
+    # Distances from the shape R (the refinement's rule), the slide along V.
+    d1, l1 = _chord_dev(R, C, TOL, o, m, lo, bu, P[a, 0], P[a, 1], bx, by)
+    d2, l2 = _chord_dev(R, C, TOL, o, m, bu, hi, bx, by, P[b, 0], P[b, 1])
     if d1 > l1 or d2 > l2:
         return P[v, 0], P[v, 1], sv, False
     # Nor farther from the curve than the two chords were: the bound is what
     # the refinement may reach, and chords grown to it cut convex walls (IoU).
-    e1, _ = _chord_dev(V, C, TOL, o, m, lo, sv, P[a, 0], P[a, 1], P[v, 0], P[v, 1])
-    e2, _ = _chord_dev(V, C, TOL, o, m, sv, hi, P[v, 0], P[v, 1], P[b, 0], P[b, 1])
+    e1, _ = _chord_dev(R, C, TOL, o, m, lo, sv, P[a, 0], P[a, 1], P[v, 0], P[v, 1])
+    e2, _ = _chord_dev(R, C, TOL, o, m, sv, hi, P[v, 0], P[v, 1], P[b, 0], P[b, 1])
     if max(d1, d2) > max(e1, e2, SLIDE_TOL * min(l1, l2)) + 1e-9:
         return P[v, 0], P[v, 1], sv, False
     return bx, by, bu % L, True

@@ -59,6 +59,62 @@ CHORD_FLOOR_MIN = 0.5
 NORMAL_SPAN = 2.0
 
 
+#: :func:`shape_vertices`: the Gaussian (input pixels of arc length) that
+#: smooths a mask contour to the shape its staircase steps around; wide enough
+#: to average the two-pixel steps of a mask upscaled twice and bumps of boundary
+#: noise a pixel or two wide.
+SHAPE_SIGMA = 2.0
+#: ... and how far (input pixels) a contour vertex may stay from that smoothed
+#: curve before it is pulled in.
+SHAPE_BAND = 0.5
+#: Resampling step (input pixels of arc length) of the smoothing.
+SHAPE_STEP = 0.25
+
+
+def shape_vertices(curve, floor=CHORD_FLOOR, pixel: float = 1.0) -> np.ndarray:
+    """The vertices of ``curve`` on the shape its staircase steps around: (m, 2), pixels.
+
+    For a mask contour (``curve.raster``): each vertex ``p`` is pulled toward
+    the point ``g`` of the curve smoothed along its arc length (a Gaussian of
+    :data:`SHAPE_SIGMA` input pixels) until it lies within
+    :data:`SHAPE_BAND` of it, by ``w (|p - g| - SHAPE_BAND)``, with ``w``
+    going from 1 where the chord floor ``floor`` (pixels of this grid, a
+    number or one per vertex, :func:`chord_floor`) is :data:`CHORD_FLOOR`
+    input pixels to 0 where it is :data:`CHORD_FLOOR_MIN`: on thin parts the
+    chords follow the raster. Chords are held to this curve
+    (:func:`_fit_chords`, the optimiser's slides) while the mesh points stay
+    on ``curve.points`` (docs/design.md, Meshing, "Boundary chords"). A
+    polygon's vertices are returned as they are.
+    """
+    pts = curve.points
+    if not getattr(curve, "raster", False):
+        return pts
+    from scipy.ndimage import gaussian_filter1d
+
+    cum = np.append(curve.vertex_params, curve.length)
+    length = float(cum[-1])
+    # A curve a few Gaussians long would be smoothed to a point.
+    sigma = min(SHAPE_SIGMA * pixel, length / 16)
+    n = max(int(math.ceil(length / (SHAPE_STEP * pixel))), 8)
+    s = np.arange(n) * (length / n)
+    ring = np.vstack([pts, pts[:1]])
+    g = [
+        gaussian_filter1d(np.interp(s, cum, ring[:, d]), sigma * n / length, mode="wrap")
+        for d in (0, 1)
+    ]
+    g = np.stack([np.interp(cum[:-1], s, gd, period=length) for gd in g], 1)
+    r = pts - g
+    d = np.hypot(r[:, 0], r[:, 1])
+    w = np.clip(
+        (np.broadcast_to(floor, d.shape) / pixel - CHORD_FLOOR_MIN)
+        / (CHORD_FLOOR - CHORD_FLOOR_MIN),
+        0.0,
+        1.0,
+    )
+    pull = w * np.maximum(d - SHAPE_BAND * pixel, 0.0) / np.maximum(d, 1e-300)
+    return pts - pull[:, None] * r
+
+
 def marchable_points(mask: np.ndarray, pts: np.ndarray) -> np.ndarray:
     """Marchable stand-ins (k, 2) for ``pts``: the same point if its nearest pixel is inside.
 
@@ -201,6 +257,7 @@ def _fit_chords(
     seeds: np.ndarray,
     tol,
     others=None,
+    ref=None,
 ) -> np.ndarray:
     """Add boundary seeds until every chord lies within ``tol`` pixels of its sub-curve.
 
@@ -221,6 +278,11 @@ def _fit_chords(
     other way too: the sub-curve runs from one end of the chord to the other,
     so its nearest-point projection onto the chord covers the chord, and each
     chord point is the projection of a curve point within ``tol`` of it.
+
+    With ``ref`` (m, 2), the samples' points on the curve's shape
+    (:func:`shape_vertices`), the distance is that of ``ref``
+    from the chord between the seeds' points on the curve: the chords follow
+    the shape, not the staircase.
     """
     seeds = np.unique(np.asarray(seeds, dtype=np.float64) % length)
     for _ in range(64):
@@ -228,7 +290,7 @@ def _fit_chords(
         sub = (np.searchsorted(seeds, s, side="right") - 1) % k  # sub-curve of each sample
         ends = np.stack([np.interp(seeds, s, pts[:, d], period=length) for d in (0, 1)], 1)
         p0, u = ends[sub], ends[(sub + 1) % k] - ends[sub]
-        w = pts - p0
+        w = (pts if ref is None else ref) - p0
         t = np.clip((w * u).sum(1) / np.maximum((u * u).sum(1), 1e-300), 0.0, 1.0)
         dev = np.hypot(*(w - t[:, None] * u).T)
         order = np.lexsort((dev, sub))  # by sub-curve, then deviation: the last is the worst
@@ -347,6 +409,7 @@ class _Curve:
         self.params: list[float] = []  # arc lengths of boundary seeds, sorted
         self.seeds: list[int] = []  # matching seed indices
         self._fit = None
+        self._shape = None
         self._tol = None  # per fit sample, for boundary_tol="auto" (_Boundary.chord_tol)
 
     def fit_samples(self) -> tuple[np.ndarray, np.ndarray]:
@@ -363,6 +426,26 @@ class _Curve:
             s, first = np.unique(s, return_index=True)
             self._fit = (s, p[first])
         return self._fit
+
+    def fit_shape(self, floor, pixel: float) -> np.ndarray:
+        """The fit samples' points on the curve's shape (:func:`shape_vertices`), (k, 2).
+
+        The same arc lengths on the polyline through the shape's vertices
+        (which has the curve's vertex arc lengths); the fit samples themselves
+        on a polygon. ``floor``: :func:`chord_floor` at the vertices.
+        """
+        if self._shape is None:
+            s, p = self.fit_samples()
+            c = self.curve
+            q = shape_vertices(c, floor, pixel)
+            if q is c.points:
+                self._shape = p
+            else:
+                v = c.vertex_params
+                self._shape = np.stack(
+                    [np.interp(s, v, q[:, d], period=c.length) for d in (0, 1)], 1
+                )
+        return self._shape
 
 
 class _Boundary:
@@ -452,6 +535,13 @@ class _Boundary:
             self._floors = chord_floors(self.mask, fits, self.pixel)
         return self._floors
 
+    def _shape(self, ci: int) -> np.ndarray:
+        """Curve ``ci``'s fit samples on its shape (:meth:`_Curve.fit_shape`)."""
+        cv = self.curves[ci]
+        if cv._shape is None and getattr(cv.curve, "raster", False):
+            return cv.fit_shape(self.vertex_floors()[ci], self.pixel)
+        return cv.fit_shape(CHORD_FLOOR * self.pixel, self.pixel)
+
     def vertex_floors(self) -> list[np.ndarray]:
         """:func:`chord_floor` at each curve's polyline vertices (they are among its fit samples).
 
@@ -472,7 +562,9 @@ class _Boundary:
         """
         cv = self.curves[ci]
         have = np.asarray(cv.params, dtype=np.float64)
-        fit = _fit_chords(*cv.fit_samples(), cv.curve.length, have, tol, self._others(ci))
+        fit = _fit_chords(
+            *cv.fit_samples(), cv.curve.length, have, tol, self._others(ci), self._shape(ci)
+        )
         return np.setdiff1d(fit, have)
 
     def point_at(self, ci: int, s: float) -> np.ndarray:
@@ -534,7 +626,9 @@ class _Boundary:
                 svals = np.array([0.0, c.length / 3, 2 * c.length / 3])
             if tol is not None:
                 bound = self.chord_tol(k, tol, size)
-                svals = _fit_chords(*cv.fit_samples(), c.length, svals, bound, self._others(k))
+                svals = _fit_chords(
+                    *cv.fit_samples(), c.length, svals, bound, self._others(k), self._shape(k)
+                )
             for s in svals:
                 pts.append(c.at(float(s)))
                 info.append((k, float(s)))

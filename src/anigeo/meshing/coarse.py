@@ -153,6 +153,6 @@ def _resampled(domain: Domain, metric: Metric, ii, jj, num: int, den: int):
     for c in domain.curves:
         pts = np.ascontiguousarray(c.points * num / den)
         toggle_polygon(pts, mask)
-        curves.append(BoundaryCurve(pts, c.corners.copy(), c.is_hole, c.component))
+        curves.append(BoundaryCurve(pts, c.corners.copy(), c.is_hole, c.component, c.raster))
     _mark_boundary_pixels(mask, curves)
     return Domain(mask, curves, domain.spacing * den / num, domain.kind), rmetric

@@ -59,6 +59,11 @@ class BoundaryCurve:
         Whether the curve bounds a hole (negative signed area).
     component : int
         Index of the outer curve of the connected component it belongs to.
+    raster : bool
+        Whether the curve is a mask contour (:meth:`Domain.from_mask`), whose
+        staircase is the raster's: the mesher holds its chords to the shape
+        the staircase steps around (docs/design.md, Meshing, "Boundary
+        chords"), not to the vertices.
 
     Examples
     --------
@@ -74,6 +79,7 @@ class BoundaryCurve:
     corners: np.ndarray
     is_hole: bool
     component: int = 0
+    raster: bool = False
     _cum: np.ndarray = field(default=None, repr=False)
 
     def __post_init__(self):
@@ -195,6 +201,8 @@ class Domain:
         if not curves:
             raise ValueError("mask has no boundary curve (empty or degenerate mask)")
         out = cls(m, _orient_and_nest(curves, corners=False), h, "mask")
+        for c in out.curves:
+            c.raster = True
         return out
 
     @classmethod

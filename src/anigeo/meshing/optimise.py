@@ -59,16 +59,18 @@ def _arc_lengths(curve, pts: np.ndarray) -> np.ndarray:
 def _slides(X, loops, curves, is_corner, tol, sampler, h, size, floors=None):
     """The boundary slides of :func:`._opt_kernels._constrain`, and which points stay fixed.
 
-    Returns ``(fixed (n,), (cid, S, prv, nxt, V, C, TOL, O))``: each
+    Returns ``(fixed (n,), (cid, S, prv, nxt, V, C, TOL, O, R))``: each
     boundary point that is not an input corner gets its curve ``cid``, arc
     length ``S`` and boundary neighbours; ``V``, ``C`` and ``TOL`` are every
     curve's closed polyline (its first vertex repeated), arc lengths and chord
     bound per vertex (``boundary_tol``: pixels, ``"auto"``
     (:func:`.boundary.chord_bound`, its floor ``floors[k]`` at curve ``k``'s
     vertices, :func:`.boundary.chord_floor`, or 1 px), or None: no bound),
-    ``O`` their offsets.
+    ``O`` their offsets, ``R`` the polylines' vertices on the shape
+    (:func:`.boundary.shape_vertices`), from which a chord's distance is
+    taken (as the refinement's :func:`.boundary._fit_chords` does).
     """
-    from .boundary import chord_bound
+    from .boundary import chord_bound, shape_vertices
 
     n = len(X)
     fixed = np.zeros(n, dtype=bool)
@@ -76,7 +78,7 @@ def _slides(X, loops, curves, is_corner, tol, sampler, h, size, floors=None):
     S = np.zeros(n)
     prv = -np.ones(n, dtype=np.int64)
     nxt = -np.ones(n, dtype=np.int64)
-    V, C, TOL, O = [], [], [], [0]
+    V, C, TOL, O, R = [], [], [], [0], []
     for k, lp in enumerate(loops):
         lp = np.asarray(lp, dtype=np.int64)
         fixed[lp] = True
@@ -85,6 +87,8 @@ def _slides(X, loops, curves, is_corner, tol, sampler, h, size, floors=None):
             O.append(O[-1])
             continue
         V.append(np.vstack([cv.points, cv.points[:1]]))
+        shape = shape_vertices(cv, 1.0 if floors is None else floors[k])
+        R.append(np.vstack([shape, shape[:1]]))
         C.append(np.append(cv.vertex_params, cv.length))
         if tol is None:
             bound = np.full(len(cv.points), np.inf)
@@ -109,10 +113,10 @@ def _slides(X, loops, curves, is_corner, tol, sampler, h, size, floors=None):
         nxt[lp[move]] = np.roll(lp, -1)[move]
         fixed[lp[move]] = False
     if V:
-        V, C, TOL = (np.ascontiguousarray(np.concatenate(a)) for a in (V, C, TOL))
+        V, C, TOL, R = (np.ascontiguousarray(np.concatenate(a)) for a in (V, C, TOL, R))
     else:  # typed placeholders for numba
-        V, C, TOL = np.zeros((1, 2)), np.zeros(1), np.zeros(1)
-    return fixed, (cid, S, prv, nxt, V, C, TOL, np.asarray(O, dtype=np.int64))
+        V, C, TOL, R = np.zeros((1, 2)), np.zeros(1), np.zeros(1), np.zeros((1, 2))
+    return fixed, (cid, S, prv, nxt, V, C, TOL, np.asarray(O, dtype=np.int64), R)
 
 
 def optimise(
