@@ -64,8 +64,12 @@ NORMAL_SPAN = 2.0
 #: to average the two-pixel steps of a mask upscaled twice and bumps of boundary
 #: noise a pixel or two wide.
 SHAPE_SIGMA = 2.0
-#: ... and how far (input pixels) a contour vertex may stay from that smoothed
-#: curve before it is pulled in.
+#: ... and how far (input pixels) a contour vertex may lie from that smoothed
+#: curve and be kept: a one-pixel staircase's vertices lie within it (but at
+#: corners), a two-pixel one's and noise bumps' beyond. Tuned on coins2x and
+#: horse_noisy (0.3-0.5, clamped or falling off as below) and held to the
+#: first six masks' IoU 0.99 (0.4 lost it on the coins' and blobs' medial
+#: meshes, 0.989).
 SHAPE_BAND = 0.5
 #: Resampling step (input pixels of arc length) of the smoothing.
 SHAPE_STEP = 0.25
@@ -74,10 +78,12 @@ SHAPE_STEP = 0.25
 def shape_vertices(curve, floor=CHORD_FLOOR, pixel: float = 1.0) -> np.ndarray:
     """The vertices of ``curve`` on the shape its staircase steps around: (m, 2), pixels.
 
-    For a mask contour (``curve.raster``): each vertex ``p`` is pulled toward
-    the point ``g`` of the curve smoothed along its arc length (a Gaussian of
-    :data:`SHAPE_SIGMA` input pixels) until it lies within
-    :data:`SHAPE_BAND` of it, by ``w (|p - g| - SHAPE_BAND)``, with ``w``
+    For a mask contour (``curve.raster``): with ``g`` the point of the curve
+    smoothed along its arc length (a Gaussian of :data:`SHAPE_SIGMA` input
+    pixels) at a vertex ``p``, ``d = |p - g|`` and ``b`` = :data:`SHAPE_BAND`,
+    a vertex within ``b`` of ``g`` stays and one farther is pulled toward
+    ``g`` to ``b² / d`` from it (the farther, the likelier noise), by the
+    share ``w`` of that pull, with ``w``
     going from 1 where the chord floor ``floor`` (pixels of this grid, a
     number or one per vertex, :func:`chord_floor`) is :data:`CHORD_FLOOR`
     input pixels to 0 where it is :data:`CHORD_FLOOR_MIN`: on thin parts the
@@ -111,7 +117,10 @@ def shape_vertices(curve, floor=CHORD_FLOOR, pixel: float = 1.0) -> np.ndarray:
         0.0,
         1.0,
     )
-    pull = w * np.maximum(d - SHAPE_BAND * pixel, 0.0) / np.maximum(d, 1e-300)
+    band = SHAPE_BAND * pixel
+    # Beyond the band the farther the likelier noise: keep band² / d of it.
+    keep = np.where(d > band, band * band / np.maximum(d, 1e-300), d)
+    pull = w * (d - keep) / np.maximum(d, 1e-300)
     return pts - pull[:, None] * r
 
 
