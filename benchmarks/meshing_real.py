@@ -45,13 +45,19 @@ Masks: the horse silhouette (native and 3x upscaled: bilinear, threshold
 retinal vessel map (Frangi filter of the green channel at 512², threshold;
 ``vessels256`` is its central 256² quarter, whose medial mesh takes minutes
 rather than ten), scanned text (Otsu, inverted), and seeded binary blobs.
-Held out for every constant so far, added when the fourth round's constants
-were fixed: ``blobs2`` (other blobs, finer and at 384²), ``page``
+Held out for every constant of the fourth round, added when they were fixed:
+``blobs2`` (other blobs, finer and at 384²), ``page``
 (``skimage.data.page``, a local threshold: text on an uneven background),
 ``coins2x`` (the coins' mask upscaled 2x: its staircase is two pixels) and
-``horse_noisy`` (20% of the horse's boundary pixels flipped). On the last two
-the IoU measures the staircase and the noise, which the chord bound is meant
-to ignore (raster independence); the table says so.
+``horse_noisy`` (20% of the horse's boundary pixels flipped). The fifth
+round (chords held to the shape, ``boundary.shape_vertices``) was TUNED on
+``coins2x`` and ``horse_noisy`` (``SHAPE_BAND``, the fall-off beyond it),
+with the first six masks and blobs2 and page as the regression set, and two
+masks made after its constants were fixed are held out for it:
+``horse2x_noisy`` (the horse upscaled 2x, then 10% of its boundary pixels
+flipped) and ``blobs_noisy`` (the blobs with 20% flipped, another seed). On
+the upscaled and noisy masks the IoU also measures the staircase and the
+noise, which the chords are meant to ignore (raster independence).
 
 Tuning: the chord bound's constants (``CHORD_ACROSS``, ``CHORD_FLOOR``) and
 the medial metric's ``sagitta`` and ``gradation`` were chosen on the horse
@@ -175,6 +181,34 @@ def masks(names):
 
 
 PAD = 4
+
+
+def source_mask(name: str):
+    """The mask an upscaled or noisy mask was made from, at its grid (padded), or None.
+
+    For the IoU against the shape rather than its staircase or noise (printed
+    as ``src``, not a target): ``horse_noisy`` and ``blobs_noisy`` their mask
+    before the flips, ``horse2x_noisy`` the 2x horse before them, ``coins2x``
+    the coins' smoothed image upscaled 2x (bilinear) and then thresholded
+    (Otsu of the image, components over 800 px): the shape the 2x staircase
+    digitises twice as coarsely.
+    """
+    import skimage.data as data
+    import skimage.filters as filters
+    import skimage.transform as tr
+
+    if name in ("horse_noisy", "blobs_noisy"):
+        ((m, _),) = masks([name.split("_")[0]]).values()
+        return m
+    if name == "horse2x_noisy":
+        m = (~data.horse()).astype(float)
+        up = tr.resize(m, (m.shape[0] * 2, m.shape[1] * 2), order=1, anti_aliasing=False)
+        return np.pad(_largest(up >= 0.5, 50), PAD)
+    if name == "coins2x":
+        sm = filters.gaussian(data.coins().astype(float) / 255, 2)
+        up = tr.resize(sm, (2 * sm.shape[0], 2 * sm.shape[1]), order=1)
+        return np.pad(_largest(up > filters.threshold_otsu(sm), 800), PAD)
+    return None
 
 
 # ------------------------------------------------------------------ metrics
@@ -365,6 +399,9 @@ def main(argv=None):
                 )
             secs = time.perf_counter() - t0
             r = measure(m.points, m.triangles, metric, mask, ideal)
+            src = source_mask(name)
+            if src is not None:
+                r["iou_src"] = iou(m.points, m.triangles, src)
             r.update(
                 user=len(m.triangles) / user_ideal,
                 mask=name,
@@ -453,7 +490,9 @@ def _line(r):
         f"{r['mask']:8s} {r['metric']:8s} {r['mesher']:6s} tris {r['tris']:6d} "
         f"/ideal {r['ratio']:5.2f} (given {r['user']:5.2f})  Q {r['q']:.3f}  p5 {r['p5']:5.1f}  "
         f"min {r['min']:5.1f}  "
-        f"min* {r['min_x']:5.1f} ({r['sharp']} sharp)  IoU {r['iou']:.4f}  {r['sec']:6.2f} s  "
+        f"min* {r['min_x']:5.1f} ({r['sharp']} sharp)  IoU {r['iou']:.4f}"
+        + (f" (src {r['iou_src']:.4f})" if "iou_src" in r else "")
+        + f"  {r['sec']:6.2f} s  "
         f"raw valid {r['raw']} {r['why']}  stop {r['stop']}"
     )
 
