@@ -199,6 +199,7 @@ def test_optimise_keeps_valid_mesh_and_boundary(seed, l1, l2, deg):
         np.zeros(1),
         np.zeros(1),
         np.zeros(1, dtype=np.int64),
+        np.zeros((1, 2)),
     )
     optimise(P1, H, T1, fixed, no_slides, 5, 0.5, False, 0.8, 0.0)
     np.testing.assert_array_equal(P1[fixed], P0[fixed])
