@@ -9,7 +9,9 @@ chord lies within ``boundary_tol`` pixels of its curve (:func:`_fit_chords`);
 the default ``"auto"`` bound is :data:`CHORD_ACROSS` of the target element size
 *across* the curve (:meth:`_Boundary.chord_tol`), never below
 :data:`CHORD_FLOOR` pixels, so that the boundary follows the metric and not
-the raster.
+the raster. On a mask contour the chords are measured against the shape its
+staircase steps around (:func:`shape_vertices`), not against the steps or
+boundary noise.
 A boundary sub-curve ``θ_ij`` between consecutive boundary seeds is
 *encroached* when a sample of it belongs to another cell than ``C_i`` or
 ``C_j``; it is split at the point of ``θ_ij ∩ C_k`` nearest its arc midpoint.

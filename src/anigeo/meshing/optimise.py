@@ -11,7 +11,8 @@ kernels of :mod:`._opt_kernels`). The points move off the geodesic Voronoi
 vertices, and the triangles need no longer be the geodesic Delaunay complex.
 Boundary points other than input corners slide along their input curve
 (straight edge or mask contour alike) between their boundary neighbours, each
-chord kept within the mesher's ``boundary_tol`` of its sub-curve.
+chord kept within the mesher's ``boundary_tol`` of its sub-curve (of a mask
+contour's shape, :func:`.boundary.shape_vertices`, as in the refinement).
 """
 
 from __future__ import annotations
