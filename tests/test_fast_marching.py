@@ -407,3 +407,33 @@ def test_bad_inputs_get_clear_errors():
         p.add_seed([[1, 2], [3, 4]])
     with pytest.raises(ValueError, match=r"metric at pixel \(0, 0\) is too badly conditioned"):
         fast_marching(Metric.constant(constant_H(1e5, 0.3), (20, 20)), [1, 1])
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    vals=st.lists(
+        st.sampled_from([0.0, 0.5, 1.0, 1.0 + 2**-52, 3.0, np.inf]) | st.floats(0, 10),
+        min_size=0,
+        max_size=300,
+    )
+)
+def test_start_order_is_the_stable_argsort(vals):
+    """The seeds' start entries are ordered as a stable sort would, ties by index."""
+    from anigeo.marching.propagation import _stable_order
+
+    val = np.array(vals, dtype=np.float64)
+    order, srt = _stable_order(val)
+    assert np.array_equal(order, np.argsort(val, kind="stable"))
+    assert np.array_equal(srt, val[order])
+
+
+def test_start_order_of_many_ties():
+    """Long runs of ties, where numpy's default sort leaves indices out of order."""
+    from anigeo.marching.propagation import _stable_order
+
+    val = np.random.default_rng(1).integers(0, 50, 100_000).astype(np.float64)
+    val[::7] = np.inf
+    assert not np.array_equal(np.argsort(val), np.argsort(val, kind="stable"))
+    order, srt = _stable_order(val)
+    assert np.array_equal(order, np.argsort(val, kind="stable"))
+    assert np.array_equal(srt, val[order])

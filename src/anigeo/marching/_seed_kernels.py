@@ -170,3 +170,23 @@ def first_claims(pix, val, best):
     for t in range(m):
         best[pix[t]] = np.inf
     return keep
+
+
+@njit(cache=True)
+def order_ties(order, sorted_val):
+    """Put each run of equal values of a sort back in index order, in place.
+
+    ``order`` is an argsort of some values and ``sorted_val`` those values in
+    that order. Within a run of equal values the indices are sorted
+    ascending, which makes ``order`` the stable argsort (the only one with
+    that property), whatever order the sort left them in.
+    """
+    n = order.shape[0]
+    i = 0
+    while i < n:
+        j = i + 1
+        while j < n and sorted_val[j] == sorted_val[i]:
+            j += 1
+        if j - i > 1:
+            order[i:j] = np.sort(order[i:j])
+        i = j

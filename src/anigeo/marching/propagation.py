@@ -72,6 +72,21 @@ DEFAULT_ORDER = 2
 _EMPTY_I64 = np.empty(0, dtype=np.int64)
 
 
+def _stable_order(val: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``np.argsort(val, kind="stable")`` and ``val`` in that order, the same arrays.
+
+    Numpy's stable sort of doubles (a merge sort) took 2.1-2.7 s for the
+    7.8 M start entries of the mesher's packed start (case c at s = 8), its
+    default sort 1.1 s: that sort, then the runs of equal values put back in
+    index order, which only the stable order has.
+    """
+    order = np.argsort(val)
+    srt = val[order]
+    if np.any(srt[1:] == srt[:-1]):
+        SK.order_ties(order, srt)
+    return order, srt
+
+
 class Propagation:
     """Result of a fast marching: distance map, Voronoi labels, seeds, and local updates.
 
@@ -326,13 +341,13 @@ class Propagation:
             # packed start: 1.33 M entries for 561 k pixels, case b at s = 4).
             keep = SK.first_claims(pix, val, self._dist)
             pix, val, lab = pix[keep], val[keep], lab[keep]
-        order = np.argsort(val, kind="stable")
+        order, val = _stable_order(val)
         # The tensor at each seed's nearest pixel, as Metric.at reads it.
         pts = np.asarray(pts, dtype=np.float64).reshape(-1, 2)
         ii = np.clip(np.rint(pts[:, 0]), 0, self.shape[0] - 1).astype(np.int64)
         jj = np.clip(np.rint(pts[:, 1]), 0, self.shape[1] - 1).astype(np.int64)
         hs = np.stack([m.h00[ii, jj], m.h01[ii, jj], m.h11[ii, jj]], axis=1).astype(np.float64)
-        return pix[order], val[order], lab[order], hs, balls
+        return pix[order], val, lab[order], hs, balls
 
     def _inside_flat(self) -> np.ndarray:
         if self.domain is None:
