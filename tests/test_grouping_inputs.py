@@ -9,11 +9,19 @@ import numpy as np
 import pytest
 
 from anigeo.grouping import ImageContentWarning, OrientationWarning
-from anigeo.grouping.design import DATA_SCALE, point_spacing
+from anigeo.grouping.design import (
+    DATA_SCALE,
+    ISOTROPIC_ANISOTROPY,
+    RELIABLE_ANISOTROPY,
+    _anisotropy_along,
+    _point_chords,
+    point_spacing,
+)
 from anigeo.grouping.fragments import fragment_endpoints, sparse_curve_check
 from anigeo.grouping.graph import merge_close_points, split_merged
 from anigeo.grouping.grouping import group
-from anigeo.grouping.scenes import dashed_image, make_scene, score
+from anigeo.grouping.scenes import dashed_image, make_scene, scene_from_curves, score
+from anigeo.metric import Metric
 
 
 def quiet(fn, *args, **kwargs):
@@ -157,6 +165,55 @@ def test_dots_take_the_scale_from_the_spacing():
     assert score(sc, paper.edges)["f1"] < f_aniso
     with pytest.raises(ValueError, match="image is flat"):
         group(np.zeros((40, 40)), [[5, 5], [30, 30]], adapt=False)
+
+
+def test_point_chords_join_consecutive_points():
+    rng = np.random.default_rng(3)
+    order = rng.permutation(7)
+    row = np.zeros((7, 2))
+    row[order, 1] = 10.0 * np.arange(7)  # a row along j, in shuffled order
+    chords = {tuple(sorted((int(order[k]), int(order[k + 1])))) for k in range(6)}
+    assert set(map(tuple, _point_chords(row).tolist())) == chords
+
+
+@pytest.mark.parametrize(("axis", "expected"), [(0, 0.5), (1, -0.5), (None, 0.0)])
+def test_anisotropy_along_the_chords_is_exact(axis, expected):
+    # H = diag(1, 3): travel along i costs 1, along j 3, at 45 degrees 2;
+    # 1 - 2 u'Hu / tr H is then 0.5, -0.5 and 0.
+    comp = np.zeros((60, 60, 3))
+    comp[..., 0], comp[..., 2] = 1.0, 3.0
+    s = np.arange(5.0) * 10 + 5
+    pts = {0: np.stack([s, np.full(5, 30.0)], 1), 1: np.stack([np.full(5, 30.0), s], 1)}
+    pts[None] = np.stack([s, s], 1)
+    assert _anisotropy_along(Metric(comp), pts[axis]) == pytest.approx(expected, abs=1e-12)
+    # The corners of a square have no axis (two neighbours at a right angle): no chord.
+    square = np.array([[10.0, 10.0], [10.0, 20.0], [20.0, 10.0], [20.0, 20.0]])
+    assert _anisotropy_along(Metric(comp), square) is None
+
+
+def test_dots_whose_metric_crosses_their_chords_blend_to_isotropic():
+    # Six small dotted circles 6 px apart, 7-8 dots each: at the data scale the
+    # tensor sees each dot's own ring, anisotropic at the points but running
+    # across the circles; a gentle dotted wave at the same spacing keeps the chain.
+    t = np.linspace(0, 2 * np.pi, 200, endpoint=False)
+    rings = [
+        np.stack([52 + 50 * ci + 22 * np.cos(t), 52 + 50 * cj + 22 * np.sin(t)], 1)
+        for ci in range(2)
+        for cj in range(3)
+    ]
+    sc = scene_from_curves(rings, [True] * 6, (154, 254), spacing=18.0, render="dots")
+    with pytest.warns(OrientationWarning, match="along the points' chords"):
+        g = group(sc.image, sc.points)
+    assert g.design.along < ISOTROPIC_ANISOTROPY and g.design.isotropic_share == 1.0
+    # The test at the points alone would blend less than 10 % toward isotropic.
+    span = RELIABLE_ANISOTROPY - ISOTROPIC_ANISOTROPY
+    assert g.design.anisotropy > RELIABLE_ANISOTROPY - 0.1 * span
+    u = np.linspace(0, 1, 400)
+    wave = np.stack([60 + 30 * np.sin(2 * np.pi * u), 20 + 160 * u], 1)
+    sc = scene_from_curves([wave], [False], (120, 200), spacing=18.0, render="dots")
+    g = quiet(group, sc.image, sc.points)
+    assert g.design.along > RELIABLE_ANISOTROPY and g.design.isotropic_share == 0.0
+    assert score(sc, g.edges)["f1"] > 0.9
 
 
 def test_dashes_keep_the_paper_chain():

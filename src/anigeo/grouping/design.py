@@ -7,8 +7,11 @@ drawing of isolated dots does not (the tensor of a dot is isotropic and the
 confidence region is empty). :func:`design_metric` measures that orientation
 where it matters, at the points, and when it is missing first takes a scale
 from the point spacing (blurred dots become ridges), then blends toward the
-isotropic metric, with an :class:`OrientationWarning`. It never raises on a
-valid image.
+isotropic metric, with an :class:`OrientationWarning`: as far as the
+tensor's anisotropy at the points falls short, or the metric's anisotropy
+along the chords the points themselves trace (dots too far apart to merge
+into ridges leave each dot's own ring in the tensor, anisotropic at the
+points yet running across the curves). It never raises on a valid image.
 """
 
 from __future__ import annotations
@@ -20,7 +23,7 @@ import numpy as np
 
 from ..metric import Metric, grouping_metric, isotropic_image_metric, structure_tensor
 from .fragments import GroupingWarning
-from .graph import point_spacing
+from .graph import CONTINUATION_ANGLE, MIN_COHERENCE, point_orientations, point_spacing
 
 __all__ = [
     "OrientationWarning",
@@ -28,6 +31,7 @@ __all__ = [
     "design_metric",
     "RELIABLE_ANISOTROPY",
     "ISOTROPIC_ANISOTROPY",
+    "ALONG_ISOTROPIC",
     "DATA_SCALE",
 ]
 
@@ -43,6 +47,17 @@ RELIABLE_ANISOTROPY = 0.5
 #: isotropic share grows linearly in between. Not tuned: no tuning scene falls
 #: between the two after the data scale (a safety margin, not a fit).
 ISOTROPIC_ANISOTROPY = 0.25
+
+#: Anisotropy of the metric along the chords the points trace (signed, see
+#: ``MetricDesign.along``; only when the image had no orientation at the
+#: given scale) at or below which the metric is the isotropic one; from
+#: RELIABLE_ANISOTROPY down to it the isotropic share grows linearly.
+#: Measured on dotted tuning scenes (seed 100, 12-28 px): separated,
+#: parallel, tangent, curvy and many 0.48-0.85, the horse outline 0.64-0.84;
+#: sparse and touching 0.27-0.69; the coin outlines 0.71-0.74 at 12 px,
+#: 0.29-0.32 at 18 px, 0.21-0.24 at 24 px. Tuned on the tuning seeds (0.25,
+#: 0.35, 0.45 tried; docs/design.md, "Grouping").
+ALONG_ISOTROPIC = 0.35
 
 #: Data scale: ``sigma_grad = DATA_SCALE x`` the spacing of the points along
 #: their curves (:func:`~anigeo.grouping.graph.point_spacing`: the median
@@ -71,6 +86,12 @@ class MetricDesign:
         Weight of the isotropic metric in the blend, in [0, 1] (0: the §3 chain).
     note : str or None
         The warning issued, if any.
+    along : float or None
+        When the image had no reliable orientation at the given scale: the
+        median anisotropy of the anisotropic metric along the chords the
+        points trace (signed, on the scale of ``anisotropy``; negative where
+        the metric favours crossing them), which bounds the blend too. None
+        otherwise, or when the points trace no chord.
     """
 
     sigma: float
@@ -78,6 +99,7 @@ class MetricDesign:
     anisotropy: float
     isotropic_share: float
     note: str | None = None
+    along: float | None = None
 
 
 def _on_features(img, points, sigma) -> np.ndarray:
@@ -113,6 +135,64 @@ def _anisotropy_at(img, points, sigma, sigma_grad, support) -> float:
         alpha = structure_tensor(img, sigma=s, sigma_grad=sigma_grad).anisotropy()
         vals = np.maximum(vals, ndimage.map_coordinates(alpha, points.T, order=1, mode="nearest"))
     return float(np.median(np.where(support, vals, 0.0)))
+
+
+def _point_chords(points) -> np.ndarray:
+    """Chords the points themselves trace: from each point to its nearest neighbour on each side.
+
+    A side is one half of the point's own axis (:func:`point_orientations`,
+    where its coherence reaches ``MIN_COHERENCE``); a neighbour counts when
+    its chord makes at most ``CONTINUATION_ANGLE`` with that axis, the
+    chords good continuation would let through. Shape (C, 2), index pairs
+    ``i < j``, each once.
+    """
+    from scipy.spatial import cKDTree
+
+    axis, coherence = point_orientations(points)
+    k = min(points.shape[0], 9)
+    d, idx = cKDTree(points).query(points, k=k)
+    u = points[idx[:, 1:]] - points[:, None, :]
+    cos = np.einsum("nkd,nd->nk", u, axis) / np.maximum(d[:, 1:], 1e-300)
+    aligned = (np.abs(cos) >= np.cos(np.radians(CONTINUATION_ANGLE))) & (
+        coherence >= MIN_COHERENCE
+    )[:, None]
+    chords = []
+    for side in (cos > 0, cos < 0):
+        ok = aligned & side
+        has = ok.any(axis=1)
+        first = ok.argmax(axis=1)  # neighbours come nearest first
+        rows = np.flatnonzero(has)
+        chords.append(np.stack([rows, idx[rows, 1 + first[rows]]], axis=1))
+    c = np.sort(np.concatenate(chords), axis=1)
+    return np.unique(c, axis=0) if c.size else c.reshape(0, 2)
+
+
+def _anisotropy_along(H: Metric, points) -> float | None:
+    """Median anisotropy of ``H`` along the chords the points trace, signed; None without chords.
+
+    At three points of each chord (its quarters), ``1 - 2 uᵀHu / tr H`` for
+    the chord's direction ``u``: ``α(H) cos 2θ`` with ``θ`` the angle between
+    the chord and ``H``'s cheap axis, on the scale of ``α``. 1 where travel
+    along the chord is as cheap as ``H`` allows, 0 for an isotropic ``H``,
+    negative where ``H`` favours crossing it. Averaged over the chord, then
+    the median over the chords.
+    """
+    from scipy import ndimage
+
+    c = _point_chords(points)
+    if c.shape[0] == 0:
+        return None
+    a, b = points[c[:, 0]], points[c[:, 1]]
+    u = (b - a) / np.maximum(np.linalg.norm(b - a, axis=1, keepdims=True), 1e-300)
+    vals = np.zeros(c.shape[0])
+    for t in (0.25, 0.5, 0.75):
+        x = (a + t * (b - a)).T
+        h00, h01, h11 = (
+            ndimage.map_coordinates(f, x, order=1, mode="nearest") for f in (H.h00, H.h01, H.h11)
+        )
+        along = h00 * u[:, 0] ** 2 + 2.0 * h01 * u[:, 0] * u[:, 1] + h11 * u[:, 1] ** 2
+        vals += (1.0 - 2.0 * along / np.maximum(h00 + h11, 1e-300)) / 3.0
+    return float(np.median(vals))
 
 
 def _normalised(H: Metric) -> np.ndarray:
@@ -201,6 +281,19 @@ def design_metric(
         except ValueError as exc:  # an empty confidence region, a flat image
             share = 1.0
             notes.append(f"the anisotropic chain failed ({exc})")
+    along = None
+    if H_aniso is not None and rho_given < RELIABLE_ANISOTROPY:
+        # The tensor of dots at the data scale can be anisotropic at the
+        # points and still run across the curves (each dot's own ring, a
+        # confidence region off the curves): what counts is how the metric
+        # runs along the chords the points trace (docs/design.md, "Grouping").
+        along = _anisotropy_along(H_aniso, points)
+        if along is not None and along < RELIABLE_ANISOTROPY:
+            span_along = RELIABLE_ANISOTROPY - ALONG_ISOTROPIC
+            share_along = float(np.clip((RELIABLE_ANISOTROPY - along) / span_along, 0.0, 1.0))
+            if share_along > share:
+                notes.append(f"the metric's anisotropy along the points' chords is {along:.2f}")
+                share = share_along
     if share > 0:
         notes.append(
             "used the isotropic metric"
@@ -226,4 +319,4 @@ def design_metric(
             + "; ".join(notes)
         )
         warnings.warn(note, OrientationWarning, stacklevel=3)
-    return H, MetricDesign(s_use, sg_use, rho, share, note)
+    return H, MetricDesign(s_use, sg_use, rho, share, note, along)

@@ -503,7 +503,8 @@ def group(
         reliable orientation at the points at ``sigma_grad`` (median
         anisotropy of the structure tensor below 0.5, e.g. isolated dots),
         take the tensor's scale from the point spacing, and where that is not
-        enough either blend toward the isotropic metric, with an
+        enough either (at the points, or along the chords the points trace:
+        ``Grouping.design.along``) blend toward the isotropic metric, with an
         :class:`~anigeo.grouping.OrientationWarning`; an image never makes
         the metric fail. False: the §3 chain as printed (an empty
         confidence region is a ``ValueError``).
