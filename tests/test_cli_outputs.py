@@ -113,14 +113,22 @@ def test_output_set_failed_rename_puts_old_files_back(tmp_path):
     "sig, exc", [(signal.SIGTERM, Terminated), (signal.SIGINT, KeyboardInterrupt)]
 )
 def test_output_set_signal_unwinds_through_cleanup(tmp_path, sig, exc):
-    before = signal.getsignal(sig)
-    with pytest.raises(exc), OutputSet([tmp_path / "a.txt", tmp_path / "b.txt"]) as outs:
-        outs.path(tmp_path / "a.txt").write_text("a")
-        os.kill(os.getpid(), sig)
-        time.sleep(5)  # the handler interrupts this
-        outs.path(tmp_path / "b.txt").write_text("b")
-    assert snapshot(tmp_path) == {}
-    assert signal.getsignal(sig) is before
+    # A shell starts a background job with SIGINT ignored, and an ignored
+    # signal stays ignored (the test below): handle it here as a terminal would.
+    outer = signal.getsignal(sig)
+    if outer is signal.SIG_IGN:
+        signal.signal(sig, signal.default_int_handler if sig == signal.SIGINT else signal.SIG_DFL)
+    try:
+        before = signal.getsignal(sig)
+        with pytest.raises(exc), OutputSet([tmp_path / "a.txt", tmp_path / "b.txt"]) as outs:
+            outs.path(tmp_path / "a.txt").write_text("a")
+            os.kill(os.getpid(), sig)
+            time.sleep(5)  # the handler interrupts this
+            outs.path(tmp_path / "b.txt").write_text("b")
+        assert snapshot(tmp_path) == {}
+        assert signal.getsignal(sig) is before
+    finally:
+        signal.signal(sig, outer)
 
 
 def test_output_set_leaves_an_ignored_signal_ignored(tmp_path):
