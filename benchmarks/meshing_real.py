@@ -18,7 +18,15 @@ view, which this script does not build (its anisotropic mode is not compared).
 Where gmsh leaves a surface without elements (it cannot recover a boundary
 edge where two splines pass within a pixel: the coins' large component, with
 Frontal-Delaunay, MeshAdapt and Delaunay alike) its row says so and is kept
-out of the angle comparison.
+out of the angle comparison. gmsh's default puts at least three nodes on a
+curve, the first counted twice: a closed spline shorter than about twice the
+size gets two distinct nodes, a hole of zero area, and the surface is meshed
+over it (every one- to three-pixel hole of the noisy masks). The compared row
+(``gmsh``) asks for four (``GMSH_MIN_NODES``), three distinct, so that it
+keeps every hole as anigeo does; where some curve is under three sizes long,
+gmsh's default is run too (``gmsh-3``: another domain, not compared). Each
+row counts the mask's holes the mesh covers whole (``holes filled``; a
+target: zero).
 
 ``mesh()`` bounds every metric by the mask's width by default
 (:func:`anigeo.width_bounded_metric`, ``min_across=4``): where an edge of the
@@ -57,7 +65,10 @@ masks made after its constants were fixed are held out for it:
 ``horse2x_noisy`` (the horse upscaled 2x, then 10% of its boundary pixels
 flipped) and ``blobs_noisy`` (the blobs with 20% flipped, another seed). On
 the upscaled and noisy masks the IoU also measures the staircase and the
-noise, which the chords are meant to ignore (raster independence).
+noise, which the chords are meant to ignore (raster independence). The
+sixth round (a loop of three points keeps a pixel of its curve through the
+slides; gmsh keeping every hole) has no constant: the worst triangles were
+looked at on ``horse_noisy`` only.
 
 Tuning: the chord bound's constants (``CHORD_ACROSS``, ``CHORD_FLOOR``) and
 the medial metric's ``sagitta`` and ``gradation`` were chosen on the horse
@@ -230,16 +241,39 @@ def ideal_count(metric: Metric, mask: np.ndarray) -> float:
 
 
 # ------------------------------------------------------------------ measures
-def iou(P: np.ndarray, T: np.ndarray, mask: np.ndarray) -> float:
-    """IoU of the pixel centres inside some triangle against the mask."""
+def coverage(P: np.ndarray, T: np.ndarray, shape) -> np.ndarray:
+    """The pixels (bool, ``shape``) whose centre lies inside some triangle."""
     from skimage.draw import polygon
 
-    cov = np.zeros(mask.shape, dtype=bool)
+    cov = np.zeros(shape, dtype=bool)
     for t in T:
-        rr, cc = polygon(P[t, 0], P[t, 1], shape=mask.shape)
+        rr, cc = polygon(P[t, 0], P[t, 1], shape=shape)
         cov[rr, cc] = True
+    return cov
+
+
+def iou(P: np.ndarray, T: np.ndarray, mask: np.ndarray, cov=None) -> float:
+    """IoU of the pixel centres inside some triangle against the mask."""
+    if cov is None:
+        cov = coverage(P, T, mask.shape)
     inter = (cov & mask).sum()
     return float(inter / max((cov | mask).sum(), 1))
+
+
+def holes_filled(cov: np.ndarray, mask: np.ndarray) -> int:
+    """How many of the mask's holes have every pixel centre inside the mesh: meshed over.
+
+    A hole is a component of the background (8-connected, as the traced
+    contours have it) that does not reach the grid's edge.
+    """
+    lab, n = ndimage.label(~mask, structure=np.ones((3, 3)))
+    edge = np.unique(np.concatenate([lab[0], lab[-1], lab[:, 0], lab[:, -1]]))
+    size = np.bincount(lab.ravel(), minlength=n + 1)
+    inside = np.bincount(lab.ravel(), weights=cov.ravel(), minlength=n + 1)
+    hole = np.ones(n + 1, dtype=bool)
+    hole[edge] = False
+    hole[0] = False
+    return int((hole & (inside == size)).sum())
 
 
 def min_angle_off_corners(P, T, metric: Metric, limit: float = 20.0):
@@ -266,9 +300,19 @@ def min_angle_off_corners(P, T, metric: Metric, limit: float = 20.0):
 
 
 # ------------------------------------------------------------------ gmsh
-def run_gmsh(dom: Domain, size: float):
+#: Nodes gmsh puts at least on each closed spline, the first counted twice.
+#: Its default, 3, leaves a curve shorter than about twice the size with two
+#: distinct nodes: a hole of zero area, meshed over (every one- to three-pixel
+#: hole of the noisy masks). Four give it three, a triangle: the holes are
+#: kept, as anigeo keeps them.
+GMSH_MIN_NODES = 4
+
+
+def run_gmsh(dom: Domain, size: float, min_nodes: int = GMSH_MIN_NODES):
     """gmsh on the traced polylines of ``dom`` with a uniform size (pixels).
 
+    ``min_nodes`` is gmsh's ``Mesh.MinimumCurveNodes`` (:data:`GMSH_MIN_NODES`;
+    gmsh's own default, 3, meshes over holes shorter than about twice ``size``).
     Returns ``(points, triangles, seconds, empty)``. gmsh's default 2-D
     algorithm (Frontal-Delaunay) can fail to recover a boundary edge where two
     splines pass within a pixel (the coins that touch) and then leaves that
@@ -301,6 +345,7 @@ def run_gmsh(dom: Domain, size: float):
         gmsh.option.setNumber("Mesh.MeshSizeMin", size)
         gmsh.option.setNumber("Mesh.MeshSizeMax", size)
         gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
+        gmsh.option.setNumber("Mesh.MinimumCurveNodes", min_nodes)
         gmsh.model.mesh.generate(2)
 
         def empty_surfaces():
@@ -336,7 +381,9 @@ def run_gmsh(dom: Domain, size: float):
 def measure(P, T, metric, mask, ideal):
     q = mesh_quality((P, T), metric)
     amin_x, n_sharp = min_angle_off_corners(P, T, metric)
+    cov = coverage(P, T, mask.shape)
     return {
+        "filled": holes_filled(cov, mask),
         "tris": int(len(T)),
         "ratio": len(T) / ideal,
         "q": q.q_mean,
@@ -344,7 +391,7 @@ def measure(P, T, metric, mask, ideal):
         "min": q.angle_min,
         "min_x": amin_x,
         "sharp": n_sharp,
-        "iou": iou(P, T, mask),
+        "iou": iou(P, T, mask, cov),
     }
 
 
@@ -415,17 +462,25 @@ def main(argv=None):
             )
             rows.append(r)
             print(_line(r), flush=True)
-            if kind == "uniform" and not args.no_gmsh:
+            if kind != "uniform" or args.no_gmsh:
+                continue
+            # gmsh keeping every curve (the comparison), and where a curve is
+            # short enough for its default to make it two nodes, that default
+            # too (it meshes over such holes: another domain, not compared).
+            variants = [("gmsh", GMSH_MIN_NODES)]
+            if min(c.length for c in dom.curves) < 3 * args.size:
+                variants.append(("gmsh-3", 3))
+            for label, min_nodes in variants:
                 try:
-                    G, GT, tg, empty = run_gmsh(dom, args.size)
+                    G, GT, tg, empty = run_gmsh(dom, args.size, min_nodes)
                 except ImportError:
-                    continue
+                    break
                 g = measure(G, GT, metric, mask, user_ideal)
                 g.update(
                     user=len(GT) / user_ideal,
                     mask=name,
                     metric=kind,
-                    mesher="gmsh",
+                    mesher=label,
                     sec=tg,
                     raw=None,
                     why="",
@@ -437,7 +492,8 @@ def main(argv=None):
                 print(_line(g), flush=True)
 
     print("\ntargets (anigeo): mean Q >= 0.90, p5 >= 30, min* >= 20 (or >= gmsh's), IoU >= 0.99,")
-    print("  count <= 1.3 ideal; min* = min angle off mask corners sharper than 20 degrees")
+    print("  count <= 1.3 ideal, no hole of the mask meshed over; min* = min angle off mask")
+    print("  corners sharper than 20 degrees; gmsh keeping every hole (gmsh-3 is not compared)")
     by_key = {(r["mask"], r["metric"], r["mesher"]): r for r in rows}
     for r in rows:
         if r["mesher"] != "anigeo":
@@ -451,6 +507,7 @@ def main(argv=None):
             "min*": r["min_x"] >= 20 or (g is not None and r["min_x"] >= g["min_x"]),
             "IoU": r["iou"] >= 0.99,
             "count": r["ratio"] <= 1.3,
+            "holes": r["filled"] == 0,
         }
         if g is not None:
             checks["min vs gmsh"] = r["min_x"] >= g["min_x"]
@@ -491,6 +548,7 @@ def _line(r):
         f"/ideal {r['ratio']:5.2f} (given {r['user']:5.2f})  Q {r['q']:.3f}  p5 {r['p5']:5.1f}  "
         f"min {r['min']:5.1f}  "
         f"min* {r['min_x']:5.1f} ({r['sharp']} sharp)  IoU {r['iou']:.4f}"
+        + (f" ({r['filled']} holes filled)" if r["filled"] else "")
         + (f" (src {r['iou_src']:.4f})" if "iou_src" in r else "")
         + f"  {r['sec']:6.2f} s  "
         f"raw valid {r['raw']} {r['why']}  stop {r['stop']}"
