@@ -200,6 +200,7 @@ def test_optimise_keeps_valid_mesh_and_boundary(seed, l1, l2, deg):
         np.zeros(1),
         np.zeros(1, dtype=np.int64),
         np.zeros((1, 2)),
+        np.zeros((1, 2)),
     )
     optimise(P1, H, T1, fixed, no_slides, 5, 0.5, False, 0.8, 0.0)
     np.testing.assert_array_equal(P1[fixed], P0[fixed])
@@ -437,3 +438,38 @@ def test_a_slide_that_breaks_the_mesh_is_redone_with_the_boundary_held(monkeypat
     assert len(calls) == 1  # checked once; the run without slides is not
     np.testing.assert_array_equal(m.points[m.on_boundary], raw.points[raw.on_boundary])
     assert not np.array_equal(m.points, raw.points)  # the interior was still optimised
+
+
+def _covers(P, T, q) -> bool:
+    """Whether some triangle of ``(P, T)`` holds the point ``q`` (its edges included)."""
+    a, b, c = P[T[:, 0]], P[T[:, 1]], P[T[:, 2]]
+
+    def side(u, v):
+        return (v[:, 0] - u[:, 0]) * (q[1] - u[:, 1]) - (v[:, 1] - u[:, 1]) * (q[0] - u[:, 0])
+
+    s = np.stack([side(a, b), side(b, c), side(c, a)])
+    return bool(((s >= 0).all(0) | (s <= 0).all(0)).any())
+
+
+def test_one_pixel_holes_keep_their_pixel_after_the_slides():
+    # Three mesh points on a one-pixel hole: every chord of it is within the
+    # 1 px chord floor, and before the rule that keeps a pixel (_opt_kernels._holds) the
+    # slides turned 3 of these 48 holes into slivers beside their pixel, which
+    # the mesh then covered.
+    rng = np.random.default_rng(0)
+    for _ in range(6):
+        m = np.zeros((48, 48), bool)
+        m[4:44, 4:44] = True
+        holes: set = set()
+        while len(holes) < 8:
+            i, j = (int(x) for x in rng.integers(7, 41, 2))
+            if all(abs(i - a) > 2 or abs(j - b) > 2 for a, b in holes):
+                holes.add((i, j))
+        for i, j in holes:
+            m[i, j] = False
+        dom = Domain.from_mask(m)
+        me = mesh(Metric.constant(np.eye(2) / 36.0, m.shape), dom, size="unit")
+        me.check()
+        assert len(me.boundary_loops) == len(dom.curves) == 9
+        for h in holes:
+            assert not _covers(me.points, me.triangles, np.array(h, float)), h

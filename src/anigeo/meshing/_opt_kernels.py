@@ -249,7 +249,7 @@ def _constrain(P, sl, v, x, y):
     Boundary points therefore stay on the curves, in order, and the boundary
     within ``boundary_tol`` of them.
     """
-    cid, S, prv, nxt, V, C, TOL, O, R = sl
+    cid, S, prv, nxt, V, C, TOL, O, R, G = sl
     c = cid[v]
     if c < 0:
         return x, y, 0.0, True
@@ -301,7 +301,24 @@ def _constrain(P, sl, v, x, y):
     e2, _ = _chord_dev(R, C, TOL, o, m, sv, hi, P[v, 0], P[v, 1], P[b, 0], P[b, 1])
     if max(d1, d2) > max(e1, e2, SLIDE_TOL * min(l1, l2)) + 1e-9:
         return P[v, 0], P[v, 1], sv, False
+    if nxt[b] == a and not _holds(P[a, 0], P[a, 1], bx, by, P[b, 0], P[b, 1], G[c, 0], G[c, 1]):
+        return P[v, 0], P[v, 1], sv, False
     return bx, by, bu % L, True
+
+
+@njit(cache=True)
+def _holds(ax, ay, bx, by, cx, cy, gx, gy):
+    """Whether the triangle ``a b c`` holds ``g`` strictly inside (either orientation).
+
+    A loop of three points (a hole or speck of a pixel or two) keeps one of
+    its curve's pixel centres (:func:`.optimise._keeper`): every chord of so
+    small a curve is within the chord bound, and slides could otherwise turn
+    it into a sliver beside its pixels.
+    """
+    d1 = (bx - ax) * (gy - ay) - (by - ay) * (gx - ax)
+    d2 = (cx - bx) * (gy - by) - (cy - by) * (gx - bx)
+    d3 = (ax - cx) * (gy - cy) - (ay - cy) * (gx - cx)
+    return (d1 > 0.0 and d2 > 0.0 and d3 > 0.0) or (d1 < 0.0 and d2 < 0.0 and d3 < 0.0)
 
 
 @njit(cache=True)

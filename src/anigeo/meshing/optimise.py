@@ -12,7 +12,9 @@ vertices, and the triangles need no longer be the geodesic Delaunay complex.
 Boundary points other than input corners slide along their input curve
 (straight edge or mask contour alike) between their boundary neighbours, each
 chord kept within the mesher's ``boundary_tol`` of its sub-curve (of a mask
-contour's shape, :func:`.boundary.shape_vertices`, as in the refinement).
+contour's shape, :func:`.boundary.shape_vertices`, as in the refinement); a
+loop of three points keeps one of its curve's pixel centres inside (docs/design.md,
+Meshing, "Holes of a pixel").
 """
 
 from __future__ import annotations
@@ -60,7 +62,7 @@ def _arc_lengths(curve, pts: np.ndarray) -> np.ndarray:
 def _slides(X, loops, curves, is_corner, tol, sampler, h, size, floors=None):
     """The boundary slides of :func:`._opt_kernels._constrain`, and which points stay fixed.
 
-    Returns ``(fixed (n,), (cid, S, prv, nxt, V, C, TOL, O, R))``: each
+    Returns ``(fixed (n,), (cid, S, prv, nxt, V, C, TOL, O, R, G))``: each
     boundary point that is not an input corner gets its curve ``cid``, arc
     length ``S`` and boundary neighbours; ``V``, ``C`` and ``TOL`` are every
     curve's closed polyline (its first vertex repeated), arc lengths and chord
@@ -69,7 +71,9 @@ def _slides(X, loops, curves, is_corner, tol, sampler, h, size, floors=None):
     vertices, :func:`.boundary.chord_floor`, or 1 px), or None: no bound),
     ``O`` their offsets, ``R`` the polylines' vertices on the shape
     (:func:`.boundary.shape_vertices`), from which a chord's distance is
-    taken (as the refinement's :func:`.boundary._fit_chords` does).
+    taken (as the refinement's :func:`.boundary._fit_chords` does), and ``G``
+    (loops, 2) the point a loop of three points keeps inside
+    (:func:`_keeper`, :func:`._opt_kernels._holds`; zeros for other loops).
     """
     from .boundary import chord_bound, shape_vertices
 
@@ -80,6 +84,7 @@ def _slides(X, loops, curves, is_corner, tol, sampler, h, size, floors=None):
     prv = -np.ones(n, dtype=np.int64)
     nxt = -np.ones(n, dtype=np.int64)
     V, C, TOL, O, R = [], [], [], [0], []
+    G = np.zeros((max(len(loops), 1), 2))
     for k, lp in enumerate(loops):
         lp = np.asarray(lp, dtype=np.int64)
         fixed[lp] = True
@@ -107,6 +112,8 @@ def _slides(X, loops, curves, is_corner, tol, sampler, h, size, floors=None):
         O.append(O[-1] + len(cv.points) + 1)
         if len(lp) < 3:
             continue
+        if len(lp) == 3:
+            G[k] = _keeper(cv.points)
         S[lp] = _arc_lengths(cv, X[lp])
         move = ~is_corner[lp]
         cid[lp[move]] = k
@@ -117,7 +124,32 @@ def _slides(X, loops, curves, is_corner, tol, sampler, h, size, floors=None):
         V, C, TOL, R = (np.ascontiguousarray(np.concatenate(a)) for a in (V, C, TOL, R))
     else:  # typed placeholders for numba
         V, C, TOL, R = np.zeros((1, 2)), np.zeros(1), np.zeros(1), np.zeros((1, 2))
-    return fixed, (cid, S, prv, nxt, V, C, TOL, np.asarray(O, dtype=np.int64), R)
+    return fixed, (cid, S, prv, nxt, V, C, TOL, np.asarray(O, dtype=np.int64), R, G)
+
+
+def _keeper(ring: np.ndarray) -> np.ndarray:
+    """The point (2,) a loop of three points on the closed polyline ``ring`` (m, 2) keeps inside.
+
+    The pixel centre (integer point, pixel units) inside ``ring`` nearest its
+    area centroid, so that a hole or speck keeps one of its pixels (a hole
+    two pixels long: its centroid lies between them, and a triangle can hold
+    it and neither); the centroid if no centre is inside.
+    """
+    from .domain import _points_in_ring
+
+    a, b = ring, np.roll(ring, -1, axis=0)
+    cr = a[:, 0] * b[:, 1] - b[:, 0] * a[:, 1]
+    area = cr.sum()
+    g = ring.mean(0) if abs(area) < 1e-12 else ((a + b) * cr[:, None]).sum(0) / (3.0 * area)
+    lo, hi = np.ceil(ring.min(0)), np.floor(ring.max(0))
+    if (hi < lo).any() or ((hi - lo + 1).prod() > 4096):
+        return g
+    ii, jj = np.mgrid[lo[0] : hi[0] + 1, lo[1] : hi[1] + 1]
+    c = np.stack([ii.ravel(), jj.ravel()], 1)
+    c = c[_points_in_ring(c, ring)]
+    if not len(c):
+        return g
+    return c[np.argmin(np.hypot(*(c - g).T))]
 
 
 def optimise(
