@@ -190,8 +190,10 @@ def test_mesh_class_roundtrip_props():
 def test_time_limit_stops_with_warning_and_valid_mesh():
     dom = unit_square(81)
     metric = Metric.constant(np.eye(2) * 900, dom.shape)
+    # Far under the whole mesh's time (about 0.06 s on an idle machine, where
+    # 0.05 s sometimes converged first): the first check stops it.
     with pytest.warns(RuntimeWarning, match="time_limit"):
-        m = mesh(metric, dom, size="unit", time_limit=0.05)
+        m = mesh(metric, dom, size="unit", time_limit=1e-4)
     m.check()
     assert m.stats.stop == "time_limit"
     with pytest.raises(ValueError, match="time_limit"):
