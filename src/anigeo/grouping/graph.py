@@ -88,8 +88,8 @@ COCIRCULARITY_COHERENCE = 0.4
 #: when they make at least this angle (degrees) there (a turn of 60° or
 #: less, the curviest scenes' turns), at even distances within a factor
 #: SPACING_EVEN, sought among SPACING_NEIGHBOURS nearest neighbours (sets of
-#: no more points keep the plain median); a point is crowded when its two
-#: nearest neighbours lie off that pair, the nearest more than
+#: no more points keep the plain median); a point is crowded when its
+#: nearest neighbour lies off that pair, more than
 #: SPACING_CROWDED times closer than the pair; the pairs count when at least
 #: SPACING_CROWDED_SHARE of the points are crowded (the outer curves of a
 #: stack of parallel curves, two thirds of its points with three). Set by
@@ -112,8 +112,8 @@ def point_spacing(points, *, crowding: bool = True) -> float:
     opposite sides of it (the angle ``qpr`` at least
     :data:`SPACING_OPPOSITE`) at even distances (within a factor
     :data:`SPACING_EVEN`) with the smallest ``max(|pq|, |pr|)``; ``p`` is
-    crowded when its two nearest points lie off that pair, the nearest more
-    than :data:`SPACING_CROWDED` times closer than the pair. Along one curve
+    crowded when its nearest point lies off that pair, more than
+    :data:`SPACING_CROWDED` times closer than the pair. Along one curve
     the nearest points are the pair and nothing changes; beside a close
     parallel curve the nearest and second nearest points are across, on the
     other curve, and the pair runs along the curve. When at least
@@ -164,10 +164,12 @@ def point_spacing(points, *, crowding: bool = True) -> float:
     pair = np.where(opposite & even, far, np.inf).reshape(d.shape[0], -1)
     best = pair.argmin(axis=1)
     two_sided = pair[np.arange(d.shape[0]), best]
-    # Neighbours 0 and 1 (the two nearest) in neither place of the pair: across.
+    # The nearest neighbour (slot 0) off the pair: across. Not "the two nearest
+    # off the pair": beside one parallel curve with staggered points the second
+    # nearest is often the nearer one of the pair (uneven spacing, jitter).
     q, r = best // d.shape[1], best % d.shape[1]
     crowded = (
-        np.isfinite(two_sided) & (np.minimum(q, r) > 1) & (SPACING_CROWDED * d[:, 0] < two_sided)
+        np.isfinite(two_sided) & (np.minimum(q, r) > 0) & (SPACING_CROWDED * d[:, 0] < two_sided)
     )
     if crowded.mean() >= SPACING_CROWDED_SHARE:
         paired = np.isfinite(two_sided)
