@@ -244,6 +244,18 @@ def test_spacing_and_continuation_beside_parallel_rows():
     assert graph.point_spacing(line) == 10.0
 
 
+def test_spacing_beside_one_staggered_parallel_curve():
+    # Two dotted curves 6.6 px apart, 24 px along, staggered: the nearest point
+    # is across but the second nearest is often the nearer one along, so a
+    # point is crowded by its nearest neighbour alone (0.81 x 24 px before).
+    sc = make_scene("parallel", seed=100, spacing=24, render="dots")
+    along = np.concatenate(
+        [np.linalg.norm(np.diff(sc.points[c], axis=0), axis=1) for c in sc.curves]
+    )
+    assert len(sc.curves) == 2
+    assert graph.point_spacing(sc.points) == pytest.approx(np.median(along), rel=0.03)
+
+
 def test_continuation_helps_touching_curves():
     # Dots of two touching curves, no image information (Euclidean): good
     # continuation stops Table 1 from bouncing back at the contact.
