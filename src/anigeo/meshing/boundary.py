@@ -179,7 +179,7 @@ def part_radius_at(mask: np.ndarray, pts: np.ndarray, r_max: float) -> np.ndarra
     from scipy import ndimage
     from scipy.spatial import cKDTree
 
-    from ..metric.width import WIDTH_RATIO, WIDTH_REACH
+    from ..metric.width import WIDTH_REACH, rungs
 
     p = np.asarray(pts, dtype=np.float64).reshape(-1, 2)
     rho = np.full(len(p), 2.0)
@@ -190,17 +190,14 @@ def part_radius_at(mask: np.ndarray, pts: np.ndarray, r_max: float) -> np.ndarra
     on = (ij >= 0).all(axis=1) & (ij[:, 0] < mask.shape[0]) & (ij[:, 1] < mask.shape[1])
     depth = np.zeros(len(p))
     depth[on] = d[ij[on, 0], ij[on, 1]]
-    r = 2.0
-    while r < r_max:
+    for r, up in rungs(r_max):
         rim = np.argwhere((d >= r) & (d < r + 2.0))
         if not len(rim):
             break
-        up = min(r * WIDTH_RATIO, r_max)
         # (the bound is strict in cKDTree, inclusive in the grid rule)
         reach = np.nextafter(WIDTH_REACH * up, np.inf)
         dist, _ = cKDTree(rim).query(p, distance_upper_bound=reach)
         rho[np.isfinite(dist) | (depth >= r)] = up  # near a centre, or one itself
-        r = up
     return rho
 
 

@@ -88,8 +88,7 @@ def _part_radius(m: np.ndarray, f: int, r_stop: float) -> np.ndarray:
     """
     rho = np.full(m.shape, 2.0)
     k_done, dk = 0, None
-    r = 2.0
-    while r < r_stop:
+    for r, up in rungs(r_stop):
         k = _block_size(r, f)
         if k != k_done:  # rungs share a block size until the radius doubles
             dk, k_done = _wall_distance(m, k), k
@@ -98,10 +97,21 @@ def _part_radius(m: np.ndarray, f: int, r_stop: float) -> np.ndarray:
             break
         # Reach of the next rung: a pixel whose best disk has a radius between r and
         # the next rung is within reach of a centre of this one, so ρ rounds up.
-        up = min(r * WIDTH_RATIO, r_stop)
         rho[_reached(centres, k, f, up, m.shape) & m] = up
-        r = up
     return rho
+
+
+def rungs(r_stop: float):
+    """The ladder's rungs ``(r, up)``, pixels: ``r`` from 2 by ``WIDTH_RATIO``, under ``r_stop``.
+
+    ``up = min(r · WIDTH_RATIO, r_stop)`` is the next rung, the value a pixel
+    within reach of a centre of radius ``r`` takes.
+    """
+    r = 2.0
+    while r < r_stop:
+        up = min(r * WIDTH_RATIO, r_stop)
+        yield r, up
+        r = up
 
 
 def _wall_distance(m: np.ndarray, k: int) -> np.ndarray:
@@ -134,17 +144,15 @@ def _all_at_top(m: np.ndarray, f: int, r_stop: float) -> bool:
     (the ladder does not stop early). Tried first, the last rung alone costs
     two distance transforms on its blocks.
     """
-    rungs = [2.0]
-    while min(rungs[-1] * WIDTH_RATIO, r_stop) < r_stop:
-        rungs.append(min(rungs[-1] * WIDTH_RATIO, r_stop))
-    k = _block_size(rungs[-1], f)
-    centres = _wall_distance(m, k) * (k * f) >= rungs[-1]
+    radii = [r for r, _ in rungs(r_stop)]
+    k = _block_size(radii[-1], f)
+    centres = _wall_distance(m, k) * (k * f) >= radii[-1]
     if not centres.any() or not _reached(centres, k, f, r_stop, m.shape)[m].all():
         return False
     # Within one block size the centres shrink as r grows: the largest rung of
     # each block size having centres means that every rung has them.
     top_of = {}
-    for r in rungs[:-1]:
+    for r in radii[:-1]:
         top_of[_block_size(r, f)] = r
     return all((_wall_distance(m, kk) * (kk * f) >= r).any() for kk, r in top_of.items() if kk != k)
 
