@@ -95,7 +95,7 @@ def shape_vertices(curve, floor=CHORD_FLOOR, pixel: float = 1.0) -> np.ndarray:
     polygon's vertices are returned as they are.
     """
     pts = curve.points
-    if not getattr(curve, "raster", False):
+    if not curve.raster:
         return pts
     from scipy.ndimage import gaussian_filter1d
 
@@ -445,14 +445,10 @@ class _Curve:
         if self._shape is None:
             s, p = self.fit_samples()
             c = self.curve
-            q = shape_vertices(c, floor, pixel)
-            if q is c.points:
-                self._shape = p
-            else:
-                v = c.vertex_params
-                self._shape = np.stack(
-                    [np.interp(s, v, q[:, d], period=c.length) for d in (0, 1)], 1
-                )
+            if c.raster:
+                q, v = shape_vertices(c, floor, pixel), c.vertex_params
+                p = np.stack([np.interp(s, v, q[:, d], period=c.length) for d in (0, 1)], 1)
+            self._shape = p
         return self._shape
 
 
@@ -476,6 +472,7 @@ class _Boundary:
         self.curves: list[_Curve] = []
         self._other_trees: dict = {}
         self._floors = None  # chord_floor at each curve's fit samples, when first needed
+        self._vfloors = None  # ... and at its polyline vertices
         first = 0
         for k, c in enumerate(domain.curves):
             cv = _Curve(c, k, first, step=0.5)
@@ -546,20 +543,22 @@ class _Boundary:
     def _shape(self, ci: int) -> np.ndarray:
         """Curve ``ci``'s fit samples on its shape (:meth:`_Curve.fit_shape`)."""
         cv = self.curves[ci]
-        if cv._shape is None and getattr(cv.curve, "raster", False):
-            return cv.fit_shape(self.vertex_floors()[ci], self.pixel)
-        return cv.fit_shape(CHORD_FLOOR * self.pixel, self.pixel)
+        # Only a mask contour's shape reads the floors (a distance transform).
+        floor = self.vertex_floors()[ci] if cv.curve.raster else CHORD_FLOOR * self.pixel
+        return cv.fit_shape(floor, self.pixel)
 
     def vertex_floors(self) -> list[np.ndarray]:
         """:func:`chord_floor` at each curve's polyline vertices (they are among its fit samples).
 
         For the optimiser's slides on the same grid, without a second distance
-        transform of the mask.
+        transform of the mask. Computed once.
         """
-        return [
-            fl[np.searchsorted(cv.fit_samples()[0], cv.curve.vertex_params)]
-            for fl, cv in zip(self._fit_floors(), self.curves, strict=True)
-        ]
+        if self._vfloors is None:
+            self._vfloors = [
+                fl[np.searchsorted(cv.fit_samples()[0], cv.curve.vertex_params)]
+                for fl, cv in zip(self._fit_floors(), self.curves, strict=True)
+            ]
+        return self._vfloors
 
     def chord_splits(self, ci: int, tol) -> np.ndarray:
         """Arc lengths of the seeds curve ``ci`` needs for every chord to be within ``tol``.

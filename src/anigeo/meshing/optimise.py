@@ -93,16 +93,15 @@ def _slides(X, loops, curves, is_corner, tol, sampler, h, size, floors=None):
             O.append(O[-1])
             continue
         V.append(np.vstack([cv.points, cv.points[:1]]))
-        shape = shape_vertices(cv, 1.0 if floors is None else floors[k])
+        floor = 1.0 if floors is None else floors[k]
+        shape = shape_vertices(cv, floor)
         R.append(np.vstack([shape, shape[:1]]))
         C.append(np.append(cv.vertex_params, cv.length))
         if tol is None:
             bound = np.full(len(cv.points), np.inf)
         elif tol == "auto":
             bound = (
-                chord_bound(
-                    cv, cv.vertex_params, sampler, h, size, 1.0 if floors is None else floors[k]
-                )
+                chord_bound(cv, cv.vertex_params, sampler, h, size, floor)
                 if size is not None
                 else np.ones(len(cv.points))
             )
