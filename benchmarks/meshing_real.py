@@ -109,6 +109,15 @@ def _largest(mask: np.ndarray, min_px: int) -> np.ndarray:
     return np.isin(lab, keep)
 
 
+def _horse_upscaled(k: int) -> np.ndarray:
+    """The horse silhouette upscaled ``k`` times (bilinear, threshold 0.5): a k-pixel staircase."""
+    import skimage.data as data
+    import skimage.transform as tr
+
+    m = (~data.horse()).astype(float)
+    return tr.resize(m, (m.shape[0] * k, m.shape[1] * k), order=1, anti_aliasing=False) >= 0.5
+
+
 def _flip_boundary(m: np.ndarray, share: float, seed: int) -> np.ndarray:
     """``m`` with a random ``share`` of its boundary pixels (either side of the wall) flipped."""
     edge = m ^ ndimage.binary_erosion(m) | (ndimage.binary_dilation(m) ^ m)
@@ -127,9 +136,7 @@ def masks(names):
         if name == "horse":
             out[name] = (~data.horse(), None)
         elif name == "horse3x":
-            m = (~data.horse()).astype(float)
-            up = tr.resize(m, (m.shape[0] * 3, m.shape[1] * 3), order=1, anti_aliasing=False)
-            out[name] = (up >= 0.5, None)
+            out[name] = (_horse_upscaled(3), None)
         elif name == "coins":
             img = data.coins().astype(float) / 255
             sm = filters.gaussian(img, 2)
@@ -172,9 +179,7 @@ def masks(names):
         elif name == "horse2x_noisy":
             # Held out for the shape of the contours: the horse upscaled twice
             # (a two-pixel staircase), then 10% of its boundary pixels flipped.
-            m = (~data.horse()).astype(float)
-            up = tr.resize(m, (m.shape[0] * 2, m.shape[1] * 2), order=1, anti_aliasing=False)
-            out[name] = (_largest(_flip_boundary(up >= 0.5, 0.1, 13), 50), None)
+            out[name] = (_largest(_flip_boundary(_horse_upscaled(2), 0.1, 13), 50), None)
         elif name == "blobs_noisy":
             # Held out for the shape of the contours: the blobs with 20% of
             # their boundary pixels flipped, at another seed.
@@ -212,9 +217,7 @@ def source_mask(name: str):
         ((m, _),) = masks([name.split("_")[0]]).values()
         return m
     if name == "horse2x_noisy":
-        m = (~data.horse()).astype(float)
-        up = tr.resize(m, (m.shape[0] * 2, m.shape[1] * 2), order=1, anti_aliasing=False)
-        return np.pad(_largest(up >= 0.5, 50), PAD)
+        return np.pad(_largest(_horse_upscaled(2), 50), PAD)
     if name == "coins2x":
         sm = filters.gaussian(data.coins().astype(float) / 255, 2)
         up = tr.resize(sm, (2 * sm.shape[0], 2 * sm.shape[1]), order=1)
