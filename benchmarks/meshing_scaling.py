@@ -1,7 +1,7 @@
 """Meshing cost against mesh size (issue 12): anigeo and gmsh's BAMG side by side.
 
 Run ``python benchmarks/meshing_scaling.py [--quick] [--scales 1,2,...] [--cases bc]
-[--mask 4096]``. Each row is one case of ``benchmarks/meshing.py`` (its case
+[--mask 4096] [--grid-budget]``. Each row is one case of ``benchmarks/meshing.py`` (its case
 builders and gmsh driver, imported) with every size divided by ``s`` on a grid of
 ``n = 400 s + 1``, so that an edge keeps its pixel count and the mesh grows
 like ``s²``:
@@ -22,6 +22,11 @@ grid (bilinear, threshold 0.5), meshed at ``size="unit"`` of its
 :func:`anigeo.medial_axis_metric`, in a fresh subprocess whose peak memory
 is read from ``resource.getrusage`` (``ru_maxrss``); the metric's
 construction and the meshing are timed separately.
+
+``--grid-budget``: no meshing; for each case, the share of the raster's
+pixels a march would visit on the refiner's uniform grid, on blocks that
+each take the coarsest grid their finest edge allows (a quadtree), and on a
+grid stretched along the metric (docs/design.md, "Cost").
 """
 
 from __future__ import annotations
@@ -173,6 +178,41 @@ def run_mask(n: int) -> None:
     )
 
 
+def grid_budget(case: str, s: int = 2, blocks=(16, 64)) -> dict:
+    """Pixels a grid that follows the metric would march, as a share of the raster.
+
+    For the case at scale ``s`` (grid ``400 s + 1``): the refiner's uniform
+    grid (:func:`anigeo.meshing.coarse.grid_factor`, every ``k``-th pixel,
+    share ``1 / k²``); blocks of ``T x T`` raster pixels each at the
+    coarsest power-of-two factor that keeps ``PX_PER_EDGE`` coarse pixels on
+    the block's shortest edge (an isotropic quadtree, interfaces free); and a
+    grid stretched along the metric, ``⌊e_min / 5⌋ ⌊e_max / 5⌋`` raster pixels
+    per grid point with ``e_min, e_max`` the edge's pixel lengths along the
+    two eigen-directions (the share no axis-aligned grid beats).
+    """
+    from anigeo.meshing.coarse import PX_PER_EDGE, grid_factor
+
+    n = 400 * s + 1
+    x = np.linspace(0.0, 1.0, n)
+    X, Y = np.meshgrid(x, x)  # x = j h, y = i h, as base.run_anigeo
+    a, b, c = base.metric_xy(case, X, Y, scale=s)
+    root = np.sqrt(0.25 * (a - c) ** 2 + b * b)
+    px = 1.0 / (n - 1)
+    e_min = 1.0 / (px * np.sqrt(0.5 * (a + c) + root))
+    e_max = 1.0 / (px * np.sqrt(np.maximum(0.5 * (a + c) - root, 1e-300)))
+    m = Metric(np.stack([c, b, a], axis=-1))
+    k = grid_factor(m, np.ones((n, n), bool), 1.0, px)
+    out = {"uniform": 1.0 / k**2}
+    for t in blocks:
+        q = n // t
+        e = e_min[: q * t, : q * t].reshape(q, t, q, t).min(axis=(1, 3))
+        f = 2.0 ** np.floor(np.log2(np.maximum(e / PX_PER_EDGE, 1.0)))
+        out[f"blocks {t}"] = float(np.mean(1.0 / f**2))
+    kk = np.maximum(1, np.floor(e_min / PX_PER_EDGE)) * np.maximum(1, np.floor(e_max / PX_PER_EDGE))
+    out["stretched"] = float(np.mean(1.0 / kk))
+    return out
+
+
 def _warm():
     warm = Domain.from_polygons([[(0, 0), (0, 1), (1, 1), (1, 0)]], (41, 41), spacing=1 / 40)
     mesh(Metric.constant(np.eye(2) * 16, (41, 41)), warm, size="unit")
@@ -186,11 +226,21 @@ def main(argv=None):
     ap.add_argument("--cases", default="bc")
     ap.add_argument("--mask", type=int, default=4096, help="mask grid side (0: skip)")
     ap.add_argument("--no-gmsh", action="store_true")
+    ap.add_argument(
+        "--grid-budget",
+        action="store_true",
+        help="print the pixels a metric-following grid would march (no meshing) and exit",
+    )
     ap.add_argument("--mask-child", nargs=3, default=None, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.mask_child:
         n, phase, path = args.mask_child
         mask_child(int(n), phase, path)
+        return
+    if args.grid_budget:
+        for case in args.cases:
+            shares = ", ".join(f"{k} {v:.3f}" for k, v in grid_budget(case).items())
+            print(f"{case}: share of the raster's pixels marched: {shares}")
         return
     if args.scales:
         scales = [int(v) for v in args.scales.split(",")]
