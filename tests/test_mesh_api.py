@@ -147,3 +147,24 @@ def test_write_mesh_in_io(tmp_path):
 def test_top_level_exports():
     for name in ("MeshOptions", "MeshStats", "MeshQuality"):
         assert name in anigeo.__all__ and hasattr(anigeo, name)
+
+
+def test_check_mesh_size_matches_the_numpy_formulation():
+    """The one-pass kernel gives the share (and the error's bounds) of the NumPy formula."""
+    from anigeo.meshing.options import check_mesh_size
+
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        n0, n1 = rng.integers(1, 40, size=2)
+        A = rng.normal(size=(n0, n1, 2, 2)) * rng.uniform(0.1, 3.0)
+        H = A @ np.swapaxes(A, -1, -2) + 1e-3 * np.eye(2)
+        metric = Metric(np.stack([H[..., 0, 0], H[..., 0, 1], H[..., 1, 1]], axis=-1))
+        mask = rng.random((n0, n1)) < rng.uniform(0.2, 1.0)
+        mask.flat[0] = True
+        h = rng.uniform(0.1, 2.0)
+        a, b, c = metric.h00[mask], metric.h01[mask], metric.h11[mask]
+        one_px = h * np.sqrt(0.5 * (a + c) + np.sqrt(0.25 * (a - c) ** 2 + b * b))
+        for size in np.quantile(one_px, [0.0, 0.3, 0.7]).tolist() + [one_px.max() * 1.01]:
+            assert check_mesh_size(size, metric, mask, h) == float((size < one_px).mean())
+        with pytest.raises(ValueError, match=f"give size >= {one_px.min():.3g}"):
+            check_mesh_size(one_px.min() * 0.99, metric, mask, h)

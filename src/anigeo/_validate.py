@@ -303,37 +303,6 @@ def triangle_arrays(points, triangles) -> tuple[np.ndarray, np.ndarray]:
     return P, T.astype(np.int64)
 
 
-def check_mesh_size(size: float, metric, mask: np.ndarray, spacing: float) -> float:
-    """Share of ``mask`` where a metric edge of length ``size`` is shorter than a pixel.
-
-    An edge of metric length ``S`` is ``S / (h sqrt(λmax))`` pixels long in
-    the metric's strongest direction. Below one pixel the grid Voronoi cannot
-    separate its end points, and the mesher's edges stop at about a pixel
-    whatever ``S`` asks (the issue 10 repro), so a target that no pixel of the
-    domain resolves is an error; the share where it is not resolved is
-    returned for the caller to report.
-
-    Raises
-    ------
-    ValueError
-        If ``size`` is below a pixel at every pixel of ``mask``; the message
-        gives the smallest size the grid resolves somewhere and everywhere.
-    """
-    a, b, c = metric.h00[mask], metric.h01[mask], metric.h11[mask]
-    lam = 0.5 * (a + c) + np.sqrt(0.25 * (a - c) ** 2 + b * b)
-    one_px = spacing * np.sqrt(lam)  # metric length of a one-pixel step, strongest direction
-    short = size < one_px
-    if short.all():
-        lo, hi = f"{one_px.min():.3g}", f"{one_px.max():.3g}"
-        more = "" if lo == hi else f" (>= {hi} to resolve it everywhere)"
-        raise ValueError(
-            f"size={size:g} is below what the grid resolves: an edge of that metric length "
-            f"is shorter than a pixel everywhere in the domain; give size >= {lo}{more} "
-            "or a finer grid"
-        )
-    return float(short.mean())
-
-
 def instance(value, cls, name: str):
     """``value`` itself if it is an instance of ``cls``; TypeError naming ``name`` otherwise."""
     if not isinstance(value, cls):

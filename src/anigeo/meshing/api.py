@@ -18,7 +18,6 @@ import numpy as np
 
 from .._validate import (
     as_bool_mask,
-    check_mesh_size,
     grid_spacing,
     instance,
     positive_number,
@@ -33,7 +32,7 @@ from .coarse import coarse_problem, fine_factor, fine_problem, grid_factor
 from .domain import Domain
 from .ears import split_ears
 from .optimise import optimise
-from .options import TIME_LIMIT, MeshOptions
+from .options import TIME_LIMIT, MeshOptions, check_mesh_size
 from .pixelfit import fit_to_pixels
 from .quality import _metric_sampler, straight_rho
 from .refine import _Mesher, metric_start

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..metric.tensor import pixel_steps
 from ._record import DictAccess
 
 __all__ = ["MeshOptions", "MeshStats", "UNIT_RADIUS", "SMOOTH", "TIME_LIMIT"]
@@ -327,3 +328,49 @@ class MeshStats(DictAccess):
                 "curve were left out"
             )
         return out
+
+
+def check_mesh_size(size: float, metric, mask: np.ndarray, spacing: float) -> float:
+    """Share of ``mask`` where a metric edge of length ``size`` is shorter than a pixel.
+
+    An edge of metric length ``S`` is ``S / (h sqrt(λmax))`` pixels long in
+    the metric's strongest direction. Below one pixel the grid Voronoi cannot
+    separate its end points, and the mesher's edges stop at about a pixel
+    whatever ``S`` asks (the issue 10 repro), so a target that no pixel of the
+    domain resolves is an error; the share where it is not resolved is
+    returned for the caller to report.
+
+    Parameters
+    ----------
+    size : float
+        Target edge length, metric units.
+    metric : Metric
+        Tensor field of shape ``(n0, n1)``.
+    mask : ndarray of bool, shape (n0, n1)
+        The domain's pixels.
+    spacing : float
+        Pixel size ``h``, physical units.
+
+    Returns
+    -------
+    float
+        Share of ``mask`` in ``[0, 1]`` where ``size`` is below a pixel.
+
+    Raises
+    ------
+    ValueError
+        If ``size`` is below a pixel at every pixel of ``mask``; the message
+        gives the smallest size the grid resolves somewhere and everywhere.
+    """
+    inside, short, lo, hi = pixel_steps(metric, mask, size, spacing)
+    if inside == 0:
+        return 0.0
+    if short == inside:
+        lo, hi = f"{lo:.3g}", f"{hi:.3g}"
+        more = "" if lo == hi else f" (>= {hi} to resolve it everywhere)"
+        raise ValueError(
+            f"size={size:g} is below what the grid resolves: an edge of that metric length "
+            f"is shorter than a pixel everywhere in the domain; give size >= {lo}{more} "
+            "or a finer grid"
+        )
+    return short / inside

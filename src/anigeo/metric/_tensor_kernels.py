@@ -1,4 +1,4 @@
-"""Numba kernel of the validation of a tensor field (:class:`anigeo.metric.TensorField`).
+"""Numba kernels of the validation of a tensor field (:class:`anigeo.metric.TensorField`).
 
 See docs/design.md, "Metrics".
 
@@ -9,7 +9,11 @@ exactly when it passed before. Without the temporaries of that formulation
 (a determinant, a trace and several masks, each the grid's size) the
 check of a 4096² metric no longer costs a gigabyte of fresh memory.
 
-Nothing here checks its input: :meth:`anigeo.metric.TensorField._set` does.
+:func:`pixel_step_lengths` measures, the same way, how long a pixel is in a
+metric, for the mesher's check that a target size is resolved.
+
+Nothing here checks its input: :meth:`anigeo.metric.TensorField._set` and
+:func:`anigeo.meshing.options.check_mesh_size` do.
 """
 
 from __future__ import annotations
@@ -52,3 +56,39 @@ def first_bad_tensor(h00, h01, h11, definite):
         if not ok:
             first_bad = p
     return first_nonfinite, first_bad
+
+
+@njit(cache=True)
+def pixel_step_lengths(h00, h01, h11, mask, size, spacing):
+    """``(inside, short, lo, hi)`` of the metric length of a one-pixel step on ``mask``.
+
+    The step is taken along the strongest direction: ``spacing sqrt(λmax)``,
+    with the expressions of the NumPy formulation of
+    :func:`anigeo.meshing.options.check_mesh_size` it replaced. ``inside``
+    counts the pixels of ``mask`` (n0, n1) bool, ``short`` those where
+    ``size`` is below that length, ``lo`` / ``hi`` are its extremes on
+    ``mask`` (``inf`` / ``-inf`` if the mask is empty). One pass without the
+    gathered copies and temporaries of the NumPy form (five arrays of the
+    mask's size: about a second on a 3201² grid).
+    """
+    a = h00.ravel()
+    b = h01.ravel()
+    c = h11.ravel()
+    m = mask.ravel()
+    inside = 0
+    short = 0
+    lo = np.inf
+    hi = -np.inf
+    for p in range(a.shape[0]):
+        if not m[p]:
+            continue
+        x = a[p]
+        z = c[p]
+        lam = 0.5 * (x + z) + np.sqrt(0.25 * (x - z) ** 2 + b[p] * b[p])
+        step = spacing * np.sqrt(lam)
+        inside += 1
+        if size < step:
+            short += 1
+        lo = min(lo, step)
+        hi = max(hi, step)
+    return inside, short, lo, hi

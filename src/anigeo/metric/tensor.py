@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._tensor_kernels import first_bad_tensor
+from ._tensor_kernels import first_bad_tensor, pixel_step_lengths
 
 __all__ = ["TensorField", "Metric"]
 
@@ -534,3 +534,34 @@ class Metric(TensorField):
         """
         i, j = (int(np.clip(np.rint(v), 0, n - 1)) for v, n in zip(point, self.shape, strict=True))
         return np.array([[self.h00[i, j], self.h01[i, j]], [self.h01[i, j], self.h11[i, j]]])
+
+
+def pixel_steps(metric: Metric, mask: np.ndarray, size: float, spacing: float):
+    """How a one-pixel step in the strongest direction compares with ``size``, over ``mask``.
+
+    Parameters
+    ----------
+    metric : Metric
+        Tensor field of shape ``(n0, n1)``.
+    mask : ndarray of bool, shape (n0, n1)
+        Pixels to count.
+    size : float
+        A metric length (an edge the mesher is asked for).
+    spacing : float
+        Pixel size ``h``, physical units.
+
+    Returns
+    -------
+    inside, short : int
+        Pixels of ``mask``, and those where ``size < h sqrt(λmax)``.
+    lo, hi : float
+        Least and greatest ``h sqrt(λmax)`` on ``mask`` (metric units; ``inf``
+        and ``-inf`` on an empty mask).
+    """
+    mask = np.ascontiguousarray(mask, dtype=bool)
+    if mask.shape != metric.shape:
+        raise ValueError(f"mask has shape {mask.shape}, the metric {metric.shape}")
+    inside, short, lo, hi = pixel_step_lengths(
+        metric.h00, metric.h01, metric.h11, mask, float(size), float(spacing)
+    )
+    return int(inside), int(short), float(lo), float(hi)
