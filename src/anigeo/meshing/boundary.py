@@ -97,21 +97,9 @@ def shape_vertices(curve, floor=CHORD_FLOOR, pixel: float = 1.0) -> np.ndarray:
     pts = curve.points
     if not curve.raster:
         return pts
-    from scipy.ndimage import gaussian_filter1d
-
-    cum = np.append(curve.vertex_params, curve.length)
-    length = float(cum[-1])
-    # A curve a few Gaussians long would be smoothed to a point.
-    sigma = min(SHAPE_SIGMA * pixel, length / 16)
-    n = max(int(math.ceil(length / (SHAPE_STEP * pixel))), 8)
-    s = np.arange(n) * (length / n)
-    ring = np.vstack([pts, pts[:1]])
-    g = [
-        gaussian_filter1d(np.interp(s, cum, ring[:, d]), sigma * n / length, mode="wrap")
-        for d in (0, 1)
-    ]
-    g = np.stack([np.interp(cum[:-1], s, gd, period=length) for gd in g], 1)
-    r = pts - g
+    s, g = smoothed_contour(curve, SHAPE_SIGMA, pixel)
+    at = curve.vertex_params
+    r = pts - np.stack([np.interp(at, s, g[:, d], period=curve.length) for d in (0, 1)], 1)
     d = np.hypot(r[:, 0], r[:, 1])
     w = np.clip(
         (np.broadcast_to(floor, d.shape) / pixel - CHORD_FLOOR_MIN)
@@ -124,6 +112,30 @@ def shape_vertices(curve, floor=CHORD_FLOOR, pixel: float = 1.0) -> np.ndarray:
     keep = np.where(d > band, band * band / np.maximum(d, 1e-300), d)
     pull = w * (d - keep) / np.maximum(d, 1e-300)
     return pts - pull[:, None] * r
+
+
+def smoothed_contour(curve, sigma: float = SHAPE_SIGMA, pixel: float = 1.0):
+    """``curve`` smoothed along its arc length: arc lengths (n,) and points (n, 2), pixels.
+
+    The curve resampled every :data:`SHAPE_STEP` input pixels (``pixel`` of
+    this grid each) and smoothed by a Gaussian of ``sigma`` input pixels, at
+    most a sixteenth of the curve's length (a curve a few Gaussians long would
+    be smoothed to a point). :func:`shape_vertices` measures the staircase
+    against it; ``benchmarks/iou_budget.py`` rasterises it.
+    """
+    from scipy.ndimage import gaussian_filter1d
+
+    cum = np.append(curve.vertex_params, curve.length)
+    length = float(cum[-1])
+    sig = min(sigma * pixel, length / 16)
+    n = max(int(math.ceil(length / (SHAPE_STEP * pixel))), 8)
+    s = np.arange(n) * (length / n)
+    ring = np.vstack([curve.points, curve.points[:1]])
+    g = [
+        gaussian_filter1d(np.interp(s, cum, ring[:, d]), sig * n / length, mode="wrap")
+        for d in (0, 1)
+    ]
+    return s, np.stack(g, 1)
 
 
 def marchable_points(mask: np.ndarray, pts: np.ndarray) -> np.ndarray:
