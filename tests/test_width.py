@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from scipy import ndimage
 
 from anigeo import Metric, medial_axis_metric, mesh, mesh_quality, width_bounded_metric
 from anigeo.metric._medial_kernels import bound_width
@@ -195,3 +196,63 @@ def test_a_wide_domain_under_a_coarse_metric_is_returned_as_it_is():
     mask = np.pad(np.ones((300, 300), dtype=bool), 2)
     metric = Metric.constant(np.eye(2) / 30.0**2, mask.shape)
     assert width_bounded_metric(metric, mask) is metric
+
+
+def test_a_one_pixel_hole_grades_the_sizes_around_it():
+    # A hole of one pixel is a loop of three points: the bound there is a third
+    # of its four pixel edges, and grows away from it at the gradation's
+    # 0.3 per pixel (chamfer paths, at most 8.24% longer than Euclidean ones).
+    from anigeo.meshing.api import mesh_with_metric
+
+    i, j = np.mgrid[0:90, 0:90]
+    disk = np.hypot(i - 44.5, j - 44.5) < 38
+    holed = disk.copy()
+    holed[45, 45] = False
+    H = Metric.constant(np.eye(2) / 8.0**2, disk.shape)
+    assert width_bounded_metric(H, disk) is H
+    B = width_bounded_metric(H, holed)
+    np.testing.assert_array_equal(B.h01, 0.0)
+    np.testing.assert_array_equal(B.h00, B.h11)
+    h = 1 / np.sqrt(B.h00)
+    d = np.hypot(i - 45, j - 45)
+    wall = holed & (d < 1.5)
+    np.testing.assert_allclose(h[wall], 4 / 3)
+    graded = 4 / 3 + 0.3 * 1.0824 * np.maximum(d[holed] - 1.0, 0.0)
+    assert (h[holed] <= (1 + WIDTH_TOL) * graded).all()  # edges within 2% are left alone
+    assert (h[holed & (d > 25)] == 8.0).all() and h[holed].min() == 4 / 3
+    # Meshed: well-shaped triangles around the hole (as given, a 1 px loop inside
+    # 8 px triangles: mean Q 0.903, smallest angle 21.4 degrees; now 0.942, 34.4).
+    m, Mb = mesh_with_metric(H, holed, size="unit")
+    q = mesh_quality(m, Mb)
+    assert q.q_mean > 0.93 and q.angle_min > 30.0
+
+
+def test_small_holes_cap_their_walls_at_a_third_of_their_perimeter():
+    # Holes of one, two and four pixels (4, 6 and 8 pixel edges) get 4/3, 2 and
+    # 8/3 px on their 8-neighbours; a hole whose cap is no less than the largest
+    # bound, the outside around the square and a mask without holes get none.
+    from anigeo.metric.width import _hole_cap
+
+    sq = np.zeros((60, 90), bool)
+    sq[5:55, 5:85] = True
+    holed = sq.copy()
+    holed[20, 20] = False
+    holed[20, 40:42] = False
+    holed[20:22, 60:62] = False
+    holed[40:50, 40:50] = False  # 40 edges: a cap of 13.3 px, not under 8
+    cap = _hole_cap(holed, 1, 8.0)
+    rings = np.zeros(sq.shape, bool)
+    for box, want in [
+        ((20, 20), 4 / 3),
+        ((20, slice(40, 42)), 2.0),
+        ((slice(20, 22), slice(60, 62)), 8 / 3),
+    ]:
+        hole = np.zeros(sq.shape, bool)
+        hole[box] = True
+        ring = ndimage.binary_dilation(hole, np.ones((3, 3), bool)) & holed
+        np.testing.assert_array_equal(cap[ring], want)
+        rings |= ring
+    assert np.isinf(cap[~rings]).all()
+    # A mask on 2 x 2 blocks: caps in pixels of the full grid.
+    np.testing.assert_array_equal(_hole_cap(holed, 2, 8.0)[20, 19:22], [8 / 3, np.inf, 8 / 3])
+    assert _hole_cap(sq, 1, 8.0) is None and _hole_cap(holed, 1, 0.9) is None

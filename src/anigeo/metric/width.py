@@ -14,6 +14,10 @@ mask a pixel lies in (:func:`_part_radius`: the largest disk inside the mask
 that reaches it, so that corners of 84° or more and the walls of a disk keep
 the size of their piece), and the bound graded like the medial metric's sizes,
 so that the mesher resolves the domain with well-shaped triangles instead.
+Those disks do not see a small hole: a hole of a pixel or two is a loop of
+1 px edges inside elements of the piece's size. :func:`_hole_cap` bounds the
+elements on its wall by a third of its perimeter, and the gradation grows
+them away from it.
 """
 
 from __future__ import annotations
@@ -49,6 +53,12 @@ WIDTH_ASPECT = 3.0
 WIDTH_TOL = 0.02
 #: The bound is never below a pixel (finer edges are not resolved by the grid).
 WIDTH_FLOOR = 1.0
+#: On the wall of a hole the bound is at most its perimeter (pixel edges) over
+#: this: the mesher keeps a hole as a loop of at least three points, and the
+#: elements around it grow from those edges at the gradation's rate. Chosen of
+#: 3, 4 and 5 on horse_noisy, the coins (1x, 2x), the text and the horse
+#: (benchmarks/meshing_real.py); the other masks held out (docs/design.md).
+WIDTH_HOLE_SIDES = 3.0
 
 
 #: ``anigeo.mesh`` bounds the metric by default on grids of at most this many pixels
@@ -157,6 +167,40 @@ def _all_at_top(m: np.ndarray, f: int, r_stop: float) -> bool:
     return all((_wall_distance(m, kk) * (kk * f) >= r).any() for kk, r in top_of.items() if kk != k)
 
 
+def _hole_cap(m: np.ndarray, f: int, h_top: float):
+    """Bound ``hb`` on the walls of the mask's small holes, pixels (inf elsewhere), or None.
+
+    A hole of ``e`` pixel edges gets ``e f / WIDTH_HOLE_SIDES`` on the inside
+    pixels around it (its 8-neighbours): a one-pixel hole is a loop of three
+    edges of about 1.3 px, and the elements around it grow from there (graded
+    with the rest of the bound). Only holes whose bound is under ``h_top``, the largest bound
+    (``2 r_stop / across``), count; None when there are none. Holes are the
+    components of the outside (8-connected, as the traced contours) that do
+    not reach the grid's edge; ``m`` is the mask on ``f x f`` blocks.
+    """
+    padded = np.pad(~m, 1, constant_values=True)
+    lab, n = ndimage.label(padded, structure=np.ones((3, 3)))
+    if n < 2:
+        return None
+    # Pixel edges between each outside component and the mask (components of an
+    # 8-connected outside never share an edge).
+    edges = np.zeros(n + 1)
+    inside = ~padded
+    for a, b in ((lab[1:], inside[:-1]), (lab[:-1], inside[1:])):
+        edges += np.bincount(a[b], minlength=n + 1)
+    for a, b in ((lab[:, 1:], inside[:, :-1]), (lab[:, :-1], inside[:, 1:])):
+        edges += np.bincount(a[b], minlength=n + 1)
+    cap = f * edges / WIDTH_HOLE_SIDES
+    # The frame of outside pixels joins everything that reaches the grid's edge.
+    cap[0] = cap[lab[0, 0]] = np.inf
+    cap[cap >= h_top] = np.inf
+    if not np.isfinite(cap).any():
+        return None
+    out = ndimage.minimum_filter(cap[lab], size=3)[1:-1, 1:-1]
+    out[~m] = np.inf
+    return out
+
+
 def bound_to_width(metric: Metric, mask: np.ndarray, across: float, size: float, spacing: float):
     """``(metric or its bounded copy, mask pixels scaled)``: :func:`width_bounded_metric`."""
     f = max(1, int(np.ceil(np.sqrt(mask.size / WIDTH_PIXELS))))
@@ -166,12 +210,17 @@ def bound_to_width(metric: Metric, mask: np.ndarray, across: float, size: float,
     # stops there.
     short, long = longest_edges(metric.h00, metric.h01, metric.h11, mask, size)
     r_stop = 0.5 * across * max(short, long / WIDTH_ASPECT) / spacing
-    if r_stop > 2.0 and _all_at_top(m, f, r_stop):
+    holes = _hole_cap(m, f, 2.0 * max(r_stop, 2.0) / across)
+    if holes is None and r_stop > 2.0 and _all_at_top(m, f, r_stop):
         # Every part is as wide as the metric's longest edges need: the bound
         # would be those edges, constant, and change nothing (a unit square
         # under a coarse metric took 17 distance transforms to find that out).
         return metric, 0
     hb = np.maximum(2.0 * _part_radius(m, f, max(r_stop, 2.0)) / across, WIDTH_FLOOR)
+    if holes is not None:
+        # Graded with the rest: the elements grow away from a hole's 1 px edges
+        # at the gradation's rate.
+        hb = np.maximum(np.minimum(hb, holes), WIDTH_FLOOR)
     grade_sizes(hb, np.ascontiguousarray(m), (WIDTH_GRADATION - 1.0) * f)
     # Outside the (averaged) mask the bound is that of the nearest inside pixel, so
     # that the metric sampled on the walls is the inside one. On blocks, only within
@@ -212,9 +261,12 @@ def width_bounded_metric(
     radii of the pixel (on a ladder of radii, ratio √2, rounded up), so that
     a strip ``w`` wide has ``ρ ≈ w / 2`` and a disk its radius up to its
     walls, and a corner of 84° or more is not a narrow part (a sharper tip
-    is). ``hb`` is at least a pixel and grows away from narrow parts by at
-    most 0.3 per unit of distance (the medial metric's gradation), so that
-    sizes change slowly enough for well-shaped triangles; edges within 2% of
+    is). On the wall of a hole (its 8-neighbours) ``hb`` is at most a
+    third of the hole's perimeter in pixel edges: a one-pixel hole is a
+    loop of three edges of about 1.3 px. ``hb`` is at least a pixel and grows away
+    from narrow parts (and holes) by at most 0.3 per unit of distance (the
+    medial metric's gradation), so that sizes change slowly enough for
+    well-shaped triangles; edges within 2% of
     their bound are left alone. A medial metric of the same mask, with
     ``across`` at least this one's, keeps its shortest edges; its longest are
     capped only where its own aspect exceeds 3. On grids over 2²⁰
