@@ -23,105 +23,10 @@ naming the cause.
 
 from __future__ import annotations
 
-from collections import deque
-
 import numpy as np
 
+from ._cdt_kernels import FLIP_LIMIT, OK, SEED_ON_EDGE, lawson_flips, recover_segments
 from .check import MeshError
-
-
-def _third(tri, u, v):
-    a, b, c = tri
-    if a != u and a != v:
-        return a
-    if b != u and b != v:
-        return b
-    return c
-
-
-class _Triangulation:
-    """Triangles with a directed-edge map, supporting edge flips."""
-
-    def __init__(self, X, T):
-        self.x = X[:, 0].tolist()
-        self.y = X[:, 1].tolist()
-        self.T = [list(map(int, t)) for t in T]
-        self.E = {}
-        for k, (a, b, c) in enumerate(self.T):
-            self.E[(a, b)] = k
-            self.E[(b, c)] = k
-            self.E[(c, a)] = k
-        span = max(float(np.ptp(X[:, 0])), float(np.ptp(X[:, 1])), 1e-300)
-        self.eps = 1e-12 * span * span
-
-    def orient(self, a, b, c) -> float:
-        x, y = self.x, self.y
-        return (x[b] - x[a]) * (y[c] - y[a]) - (y[b] - y[a]) * (x[c] - x[a])
-
-    def opposite(self, u, v):
-        """Apexes ``(w, x)`` of the triangles ``(u, v, w)`` and ``(v, u, x)``."""
-        t1 = self.E[(u, v)]
-        t2 = self.E[(v, u)]
-        return t1, t2, _third(self.T[t1], u, v), _third(self.T[t2], u, v)
-
-    def flip(self, u, v) -> bool:
-        """Replace the edge ``u-v`` by the other diagonal; False if the quad is not convex."""
-        t1, t2, w, x = self.opposite(u, v)
-        if self.orient(w, u, x) <= self.eps or self.orient(x, v, w) <= self.eps:
-            return False
-        E = self.E
-        del E[(u, v)], E[(v, u)]
-        self.T[t1] = [w, u, x]
-        self.T[t2] = [x, v, w]
-        E[(w, u)] = t1
-        E[(u, x)] = t1
-        E[(x, w)] = t1
-        E[(x, v)] = t2
-        E[(v, w)] = t2
-        E[(w, x)] = t2
-        return True
-
-    def crosses(self, p, q, a, b) -> bool:
-        """Whether segments ``p-q`` and ``a-b`` cross at a point interior to both."""
-        if len({p, q, a, b}) < 4:
-            return False
-        o1 = self.orient(a, b, p)
-        o2 = self.orient(a, b, q)
-        o3 = self.orient(p, q, a)
-        o4 = self.orient(p, q, b)
-        return o1 * o2 < 0 and o3 * o4 < 0
-
-
-def _recover_segment(tr: _Triangulation, a: int, b: int) -> int:
-    """Make ``a-b`` an edge by flipping the edges that cross it; returns the flips."""
-    if (a, b) in tr.E or (b, a) in tr.E:
-        return 0
-    seen = set()
-    crossing = deque()
-    for u, v in tr.E:
-        if u < v and tr.crosses(u, v, a, b):
-            crossing.append((u, v))
-            seen.add((u, v))
-    limit = 50 * len(crossing) + 1000
-    flips = 0
-    it = 0
-    while crossing:
-        it += 1
-        if it > limit:
-            raise MeshError(f"mesh repair could not recover boundary edge {(a, b)} by flips")
-        u, v = crossing.popleft()
-        if (u, v) not in tr.E:
-            continue
-        _, _, w, x = tr.opposite(u, v)
-        if tr.flip(u, v):
-            flips += 1
-            if tr.crosses(w, x, a, b):
-                crossing.append((w, x))
-        else:
-            crossing.append((u, v))
-    if (a, b) not in tr.E and (b, a) not in tr.E:
-        raise MeshError(f"mesh repair could not recover boundary edge {(a, b)}: a seed lies on it")
-    return flips
 
 
 def metric_cdt(P, loops, H, inside_fn, *, max_flip_factor: int = 30):
@@ -155,7 +60,7 @@ def metric_cdt(P, loops, H, inside_fn, *, max_flip_factor: int = 30):
     """
     from scipy.spatial import Delaunay
 
-    P = np.asarray(P, dtype=np.float64)
+    P = np.ascontiguousarray(P, dtype=np.float64)
     n = len(P)
     Hm = H.mean(axis=0)
     M0 = np.array([[Hm[0], Hm[1]], [Hm[1], Hm[2]]])
@@ -185,60 +90,38 @@ def metric_cdt(P, loops, H, inside_fn, *, max_flip_factor: int = 30):
         XA[S[:, 1], 1] - XA[S[:, 0], 1]
     ) * (XA[S[:, 2], 0] - XA[S[:, 0], 0])
     S = np.where((o < 0)[:, None], S[:, [0, 2, 1]], S)
-    tr = _Triangulation(XA, S)
-    seg_flips = 0
-    constrained = set()
+    seg_a, seg_b = [], []
     for lp in loops:
         lp = [int(v) for v in lp]
-        for a, b in zip(lp, lp[1:] + lp[:1], strict=True):
-            seg_flips += _recover_segment(tr, a, b)
-            constrained.add((min(a, b), max(a, b)))
+        seg_a += lp
+        seg_b += lp[1:] + lp[:1]
+    seg_a = np.array(seg_a, dtype=np.int64)
+    seg_b = np.array(seg_b, dtype=np.int64)
+    seg_flips, code, k = recover_segments(XA, S, seg_a, seg_b, _flip_eps(XA))
+    if code != OK:
+        e = (int(seg_a[k]), int(seg_b[k]))
+        if code == FLIP_LIMIT:
+            raise MeshError(f"mesh repair could not recover boundary edge {e} by flips")
+        if code == SEED_ON_EDGE:
+            raise MeshError(f"mesh repair could not recover boundary edge {e}: a seed lies on it")
+        raise MeshError(f"mesh repair: an edge crossing boundary edge {e} bounds one triangle")
     # Keep the triangles inside the polygon (exact once every boundary edge is an edge).
-    T = np.array(tr.T, dtype=np.int64)
+    T = S
     real = (T < n).all(axis=1)
     T = T[real]
     cen = P[T].mean(axis=1)
-    T = T[inside_fn(cen)]
+    T = np.ascontiguousarray(T[inside_fn(cen)])
     # Lawson flips in the local metric, on the physical coordinates.
-    tr = _Triangulation(P, T)
-    h00, h01, h11 = (H[:, k].tolist() for k in range(3))
-    x, y = tr.x, tr.y
-    stack = [e for e in tr.E if e[0] < e[1] and (e[1], e[0]) in tr.E and e not in constrained]
-    queued = set(stack)
-    cap = max_flip_factor * max(len(stack), 1) + 100
-    flips = 0
-    capped = False
-    while stack:
-        u, v = stack.pop()
-        queued.discard((u, v))
-        if (u, v) not in tr.E or (v, u) not in tr.E:
-            continue
-        _, _, w, q = tr.opposite(u, v)
-        m00 = (h00[u] + h00[v] + h00[w] + h00[q]) / 4
-        m01 = (h01[u] + h01[v] + h01[w] + h01[q]) / 4
-        m11 = (h11[u] + h11[v] + h11[w] + h11[q]) / 4
-        # incircle of (u, v, w) (counter-clockwise) against q, lifted with |.|_M^2
-        adx, ady = x[u] - x[q], y[u] - y[q]
-        bdx, bdy = x[v] - x[q], y[v] - y[q]
-        cdx, cdy = x[w] - x[q], y[w] - y[q]
-        al = m00 * adx * adx + 2 * m01 * adx * ady + m11 * ady * ady
-        bl = m00 * bdx * bdx + 2 * m01 * bdx * bdy + m11 * bdy * bdy
-        cl = m00 * cdx * cdx + 2 * m01 * cdx * cdy + m11 * cdy * cdy
-        det = (
-            adx * (bdy * cl - cdy * bl) - ady * (bdx * cl - cdx * bl) + al * (bdx * cdy - bdy * cdx)
-        )
-        scale = (al + bl + cl) * (abs(adx * bdy - ady * bdx) + abs(bdx * cdy - bdy * cdx))
-        if det <= 1e-9 * scale:
-            continue
-        if flips >= cap:
-            capped = True
-            break
-        if tr.flip(u, v):
-            flips += 1
-            for a, b in ((w, u), (u, q), (q, v), (v, w)):
-                e = (min(a, b), max(a, b))
-                if e not in queued and e not in constrained:
-                    queued.add(e)
-                    stack.append(e)
-    T = np.array(tr.T, dtype=np.int64).reshape(-1, 3)
-    return T, {"segment_flips": seg_flips, "lawson_flips": flips, "flip_cap_reached": capped}
+    Hf = np.ascontiguousarray(H, dtype=np.float64)
+    flips, capped = lawson_flips(P, T, Hf, seg_a, seg_b, _flip_eps(P), int(max_flip_factor))
+    return T, {
+        "segment_flips": int(seg_flips),
+        "lawson_flips": int(flips),
+        "flip_cap_reached": bool(capped),
+    }
+
+
+def _flip_eps(X: np.ndarray) -> float:
+    """Orientation threshold of a flip's convexity test, relative to the points' span."""
+    span = max(float(np.ptp(X[:, 0])), float(np.ptp(X[:, 1])), 1e-300)
+    return 1e-12 * span * span
