@@ -544,41 +544,13 @@ def _cdt_recover_segment(tr: _CdtTriangulation, a: int, b: int) -> int:
 def metric_cdt(P, loops, H, inside_fn, *, max_flip_factor: int = 30):
     """The mesh repair as first written in Python: reference of
     :func:`anigeo.meshing._cdt.metric_cdt`, which must return the same
-    triangles in the same order and the same info dict."""
-    from scipy.spatial import Delaunay
-
-    from anigeo.meshing.check import MeshError
+    triangles in the same order and the same info dict. Only qhull's step is
+    shared (numba does not replace it)."""
+    from anigeo.meshing._cdt import mapped_delaunay  # qhull: the same call, not ported
 
     P = np.asarray(P, dtype=np.float64)
     n = len(P)
-    Hm = H.mean(axis=0)
-    M0 = np.array([[Hm[0], Hm[1]], [Hm[1], Hm[2]]])
-    try:
-        L = np.linalg.cholesky(M0)
-    except np.linalg.LinAlgError:
-        L = np.eye(2)
-    X = P @ L  # |x L|^2 = x M0 x^T
-    lo, hi = X.min(axis=0), X.max(axis=0)
-    span = float(max(hi - lo))
-    if not span > 0:
-        raise MeshError("mesh repair needs points that span an area")
-    c = (lo + hi) / 2
-    r = 4.0 * span
-    box = c + r * np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]])
-    XA = np.vstack([X, box])
-    try:
-        dt = Delaunay(XA)
-    except Exception as exc:  # qhull errors carry long messages
-        raise MeshError(
-            f"mesh repair: Delaunay triangulation failed ({type(exc).__name__})"
-        ) from None
-    S = np.asarray(dt.simplices, dtype=np.int64)
-    if len(np.unique(S)) != len(XA):
-        raise MeshError("mesh repair: some seeds coincide (qhull dropped them)")
-    o = (XA[S[:, 1], 0] - XA[S[:, 0], 0]) * (XA[S[:, 2], 1] - XA[S[:, 0], 1]) - (
-        XA[S[:, 1], 1] - XA[S[:, 0], 1]
-    ) * (XA[S[:, 2], 0] - XA[S[:, 0], 0])
-    S = np.where((o < 0)[:, None], S[:, [0, 2, 1]], S)
+    XA, S = mapped_delaunay(P, H)
     tr = _CdtTriangulation(XA, S)
     seg_flips = 0
     constrained = set()

@@ -17,8 +17,12 @@ connectivity:
    metric Delaunay triangulation; for a varying one the number of flips is
    capped (the triangulation stays valid at every step).
 
-Every loop is bounded; failures raise :class:`~.check.MeshError`
-naming the cause.
+qhull, the removal of the outside triangles and the error messages are here;
+steps 2 and 4 are the numba kernels of :mod:`._cdt_kernels`, which reproduce
+the first, pure-Python version (``tests/naive.py``) triangle for triangle,
+including the order in which crossing edges and Lawson candidates are visited
+(docs/design.md, Meshing, step 7). Every loop is bounded; failures raise
+:class:`~.check.MeshError` naming the cause.
 """
 
 from __future__ import annotations
@@ -58,38 +62,9 @@ def metric_cdt(P, loops, H, inside_fn, *, max_flip_factor: int = 30):
     MeshError
         Naming the cause (a boundary edge not recovered, coinciding seeds...).
     """
-    from scipy.spatial import Delaunay
-
     P = np.ascontiguousarray(P, dtype=np.float64)
     n = len(P)
-    Hm = H.mean(axis=0)
-    M0 = np.array([[Hm[0], Hm[1]], [Hm[1], Hm[2]]])
-    try:
-        L = np.linalg.cholesky(M0)
-    except np.linalg.LinAlgError:
-        L = np.eye(2)
-    X = P @ L  # |x L|^2 = x M0 x^T
-    lo, hi = X.min(axis=0), X.max(axis=0)
-    span = float(max(hi - lo))
-    if not span > 0:
-        raise MeshError("mesh repair needs points that span an area")
-    c = (lo + hi) / 2
-    r = 4.0 * span
-    box = c + r * np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]])
-    XA = np.vstack([X, box])
-    try:
-        dt = Delaunay(XA)
-    except Exception as exc:  # qhull errors carry long messages
-        raise MeshError(
-            f"mesh repair: Delaunay triangulation failed ({type(exc).__name__})"
-        ) from None
-    S = np.asarray(dt.simplices, dtype=np.int64)
-    if len(np.unique(S)) != len(XA):
-        raise MeshError("mesh repair: some seeds coincide (qhull dropped them)")
-    o = (XA[S[:, 1], 0] - XA[S[:, 0], 0]) * (XA[S[:, 2], 1] - XA[S[:, 0], 1]) - (
-        XA[S[:, 1], 1] - XA[S[:, 0], 1]
-    ) * (XA[S[:, 2], 0] - XA[S[:, 0], 0])
-    S = np.where((o < 0)[:, None], S[:, [0, 2, 1]], S)
+    XA, S = mapped_delaunay(P, H)
     seg_a, seg_b = [], []
     for lp in loops:
         lp = [int(v) for v in lp]
@@ -119,6 +94,57 @@ def metric_cdt(P, loops, H, inside_fn, *, max_flip_factor: int = 30):
         "lawson_flips": int(flips),
         "flip_cap_reached": bool(capped),
     }
+
+
+def mapped_delaunay(P: np.ndarray, H: np.ndarray):
+    """Step 1: qhull's Delaunay triangulation of ``P`` mapped by ``√M̄`` plus four far points.
+
+    Parameters
+    ----------
+    P : ndarray float64, shape (N, 2)
+        Points (physical ``(i, j)`` coordinates).
+    H : ndarray, shape (N, 3)
+        Metric ``(h00, h01, h11)`` at each point; ``M̄`` is their mean.
+
+    Returns
+    -------
+    XA : ndarray float64, shape (N + 4, 2)
+        The mapped points (``|x L|² = x M̄ xᵀ``, metric units) and the corners
+        of a box four spans wide around them.
+    S : ndarray int64, shape (M, 3)
+        Counter-clockwise triangles of ``XA``, in qhull's order.
+    """
+    from scipy.spatial import Delaunay
+
+    Hm = H.mean(axis=0)
+    M0 = np.array([[Hm[0], Hm[1]], [Hm[1], Hm[2]]])
+    try:
+        L = np.linalg.cholesky(M0)
+    except np.linalg.LinAlgError:
+        L = np.eye(2)
+    X = P @ L  # |x L|^2 = x M0 x^T
+    lo, hi = X.min(axis=0), X.max(axis=0)
+    span = float(max(hi - lo))
+    if not span > 0:
+        raise MeshError("mesh repair needs points that span an area")
+    c = (lo + hi) / 2
+    r = 4.0 * span
+    box = c + r * np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]])
+    XA = np.vstack([X, box])
+    try:
+        dt = Delaunay(XA)
+    except Exception as exc:  # qhull errors carry long messages
+        raise MeshError(
+            f"mesh repair: Delaunay triangulation failed ({type(exc).__name__})"
+        ) from None
+    S = np.asarray(dt.simplices, dtype=np.int64)
+    if len(np.unique(S)) != len(XA):
+        raise MeshError("mesh repair: some seeds coincide (qhull dropped them)")
+    o = (XA[S[:, 1], 0] - XA[S[:, 0], 0]) * (XA[S[:, 2], 1] - XA[S[:, 0], 1]) - (
+        XA[S[:, 1], 1] - XA[S[:, 0], 1]
+    ) * (XA[S[:, 2], 0] - XA[S[:, 0], 0])
+    S = np.where((o < 0)[:, None], S[:, [0, 2, 1]], S)
+    return XA, S
 
 
 def _flip_eps(X: np.ndarray) -> float:

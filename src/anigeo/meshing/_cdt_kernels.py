@@ -3,7 +3,7 @@
 A triangulation is the triangle array ``T`` (M, 3) int64, rows changed in
 place by flips, and a map from directed edges to triangles that behaves as a
 Python ``dict`` keyed by ``(u, v)``, because the repair's output depends on
-the map's iteration order (docs/design.md, "Repair"):
+the map's iteration order (docs/design.md, Meshing, step 7 "Repair"):
 
 - an open-addressing table (linear probing) from the key ``u * np_ + v`` to
   the triangle, to a position in the edge log (``-1``: absent) and to flags
