@@ -5,10 +5,11 @@ place by flips, and a map from directed edges to triangles that behaves as a
 Python ``dict`` keyed by ``(u, v)``, because the repair's output depends on
 the map's iteration order (docs/design.md, Meshing, step 7 "Repair"):
 
-- an open-addressing table (linear probing) from the key ``u * np_ + v`` to
-  the triangle, to a position in the edge log (``-1``: absent) and to flags
-  (queued, constrained) for the Lawson pass; keys are never removed, so no
-  probe tombstones are needed;
+- an open-addressing table (linear probing), one row ``(key, log position,
+  triangle, flags)`` per key ``u * np_ + v`` (one cache line per probe): the
+  log position is ``-1`` when the edge is absent, the flags (queued,
+  constrained) serve the Lawson pass; keys are never removed, so no probe
+  tombstones are needed;
 - an append-only edge log: inserting an absent key appends, assigning to a
   present key keeps its position, deleting marks the entry dead. Walking the
   live entries of the log is walking the dict.
@@ -23,8 +24,8 @@ import numpy as np
 from numba import njit
 
 _MIX = np.int64(-7046029254386353131)  # 2^64 / golden ratio, as int64
-QUEUED = np.int8(1)
-CONSTRAINED = np.int8(2)
+QUEUED = 1
+CONSTRAINED = 2
 
 # error codes of recover_segments
 OK = 0
@@ -34,38 +35,30 @@ NOT_INTERIOR = 3
 
 
 @njit(cache=True)
-def _slot(keys, key):
-    mask = keys.size - 1
+def _slot(tab, key):
+    mask = tab.shape[0] - 1
     h = key * _MIX
     i = (h ^ (h >> 29)) & mask
-    while keys[i] != -1 and keys[i] != key:
+    while tab[i, 0] != -1 and tab[i, 0] != key:
         i = (i + 1) & mask
     return i
 
 
 @njit(cache=True)
-def _new_tables(m):
+def _new_table(m):
     cap = 16
     while cap < 2 * m + 16:
         cap *= 2
-    keys = np.full(cap, -1, dtype=np.int64)
-    pos = np.full(cap, -1, dtype=np.int64)
-    tri = np.zeros(cap, dtype=np.int64)
-    flag = np.zeros(cap, dtype=np.int8)
-    return keys, pos, tri, flag
+    return np.full((cap, 4), -1, dtype=np.int64)
 
 
 @njit(cache=True)
-def _grow_tables(keys, pos, tri, flag):
-    k2, p2, t2, f2 = _new_tables(keys.size)
-    for i in range(keys.size):
-        if keys[i] != -1:
-            s = _slot(k2, keys[i])
-            k2[s] = keys[i]
-            p2[s] = pos[i]
-            t2[s] = tri[i]
-            f2[s] = flag[i]
-    return k2, p2, t2, f2
+def _grow_table(tab):
+    t2 = _new_table(tab.shape[0])
+    for i in range(tab.shape[0]):
+        if tab[i, 0] != -1:
+            t2[_slot(t2, tab[i, 0])] = tab[i]
+    return t2
 
 
 @njit(cache=True)
@@ -81,53 +74,53 @@ def _grow_log(lu, lv, alive):
 
 
 @njit(cache=True)
-def _key_slot(keys, pos, tri, flag, cnt, key):
+def _key_slot(tab, cnt, key):
     """Slot of ``key``, inserted (absent from the dict, no flags) if new."""
-    s = _slot(keys, key)
-    if keys[s] != key:
-        keys[s] = key
-        pos[s] = -1
-        tri[s] = 0
-        flag[s] = 0
+    s = _slot(tab, key)
+    if tab[s, 0] != key:
+        tab[s, 0] = key
+        tab[s, 1] = -1
+        tab[s, 2] = 0
+        tab[s, 3] = 0
         cnt[0] += 1
     return s
 
 
 @njit(cache=True)
-def _find(keys, pos, np_, u, v):
+def _find(tab, np_, u, v):
     """Slot of the directed edge ``(u, v)`` if it is in the dict, else -1."""
     key = u * np_ + v
-    s = _slot(keys, key)
-    if keys[s] == key and pos[s] >= 0:
+    s = _slot(tab, key)
+    if tab[s, 0] == key and tab[s, 1] >= 0:
         return s
     return -1
 
 
 @njit(cache=True)
-def _set(keys, pos, tri, flag, lu, lv, alive, cnt, np_, u, v, t):
+def _set(tab, lu, lv, alive, cnt, np_, u, v, t):
     """``E[(u, v)] = t`` with dict semantics (a new key goes to the end)."""
-    s = _key_slot(keys, pos, tri, flag, cnt, u * np_ + v)
-    if pos[s] < 0:
+    s = _key_slot(tab, cnt, u * np_ + v)
+    if tab[s, 1] < 0:
         i = cnt[1]
         lu[i] = u
         lv[i] = v
         alive[i] = True
-        pos[s] = i
+        tab[s, 1] = i
         cnt[1] = i + 1
-    tri[s] = t
+    tab[s, 2] = t
 
 
 @njit(cache=True)
-def _delete(keys, pos, alive, np_, u, v):
-    s = _slot(keys, u * np_ + v)
-    alive[pos[s]] = False
-    pos[s] = -1
+def _delete(tab, alive, np_, u, v):
+    s = _slot(tab, u * np_ + v)
+    alive[tab[s, 1]] = False
+    tab[s, 1] = -1
 
 
 @njit(cache=True)
 def _build(T, np_):
     m = T.shape[0]
-    keys, pos, tri, flag = _new_tables(3 * m)
+    tab = _new_table(3 * m)
     size = max(3 * m, 16)
     lu = np.empty(size, dtype=np.int64)
     lv = np.empty(size, dtype=np.int64)
@@ -135,10 +128,10 @@ def _build(T, np_):
     cnt = np.zeros(2, dtype=np.int64)
     for k in range(m):
         a, b, c = T[k, 0], T[k, 1], T[k, 2]
-        _set(keys, pos, tri, flag, lu, lv, alive, cnt, np_, a, b, k)
-        _set(keys, pos, tri, flag, lu, lv, alive, cnt, np_, b, c, k)
-        _set(keys, pos, tri, flag, lu, lv, alive, cnt, np_, c, a, k)
-    return keys, pos, tri, flag, lu, lv, alive, cnt
+        _set(tab, lu, lv, alive, cnt, np_, a, b, k)
+        _set(tab, lu, lv, alive, cnt, np_, b, c, k)
+        _set(tab, lu, lv, alive, cnt, np_, c, a, k)
+    return tab, lu, lv, alive, cnt
 
 
 @njit(cache=True)
@@ -169,21 +162,21 @@ def _crosses(X, p, q, a, b):
 
 
 @njit(cache=True)
-def _flip(X, T, keys, pos, tri, flag, lu, lv, alive, cnt, np_, eps, u, v, t1, t2, w, x):
+def _flip(X, T, tab, lu, lv, alive, cnt, np_, eps, u, v, t1, t2, w, x):
     """Replace the edge ``u-v`` of triangles ``t1 = (u, v, w)``, ``t2 = (v, u, x)``
     by ``w-x``; False (nothing changed) if the quadrilateral is not convex."""
     if _orient(X, w, u, x) <= eps or _orient(X, x, v, w) <= eps:
         return False
-    _delete(keys, pos, alive, np_, u, v)
-    _delete(keys, pos, alive, np_, v, u)
+    _delete(tab, alive, np_, u, v)
+    _delete(tab, alive, np_, v, u)
     T[t1, 0], T[t1, 1], T[t1, 2] = w, u, x
     T[t2, 0], T[t2, 1], T[t2, 2] = x, v, w
-    _set(keys, pos, tri, flag, lu, lv, alive, cnt, np_, w, u, t1)
-    _set(keys, pos, tri, flag, lu, lv, alive, cnt, np_, u, x, t1)
-    _set(keys, pos, tri, flag, lu, lv, alive, cnt, np_, x, w, t1)
-    _set(keys, pos, tri, flag, lu, lv, alive, cnt, np_, x, v, t2)
-    _set(keys, pos, tri, flag, lu, lv, alive, cnt, np_, v, w, t2)
-    _set(keys, pos, tri, flag, lu, lv, alive, cnt, np_, w, x, t2)
+    _set(tab, lu, lv, alive, cnt, np_, w, u, t1)
+    _set(tab, lu, lv, alive, cnt, np_, u, x, t1)
+    _set(tab, lu, lv, alive, cnt, np_, x, w, t1)
+    _set(tab, lu, lv, alive, cnt, np_, x, v, t2)
+    _set(tab, lu, lv, alive, cnt, np_, v, w, t2)
+    _set(tab, lu, lv, alive, cnt, np_, w, x, t2)
     return True
 
 
@@ -215,13 +208,13 @@ def recover_segments(X, T, seg_a, seg_b, eps):
         Index of the failed segment (``-1`` if none).
     """
     np_ = X.shape[0]
-    keys, pos, tri, flag, lu, lv, alive, cnt = _build(T, np_)
+    tab, lu, lv, alive, cnt = _build(T, np_)
     qu = np.empty(1024, dtype=np.int64)
     qv = np.empty(1024, dtype=np.int64)
     flips = 0
     for k in range(seg_a.size):
         a, b = seg_a[k], seg_b[k]
-        if _find(keys, pos, np_, a, b) >= 0 or _find(keys, pos, np_, b, a) >= 0:
+        if _find(tab, np_, a, b) >= 0 or _find(tab, np_, b, a) >= 0:
             continue
         # The crossing edges in the dict's order: the order of the flips depends on it.
         nq = 0
@@ -251,20 +244,20 @@ def recover_segments(X, T, seg_a, seg_b, eps):
                 return flips, FLIP_LIMIT, k
             u, v = qu[head], qv[head]
             head += 1
-            s1 = _find(keys, pos, np_, u, v)
+            s1 = _find(tab, np_, u, v)
             if s1 < 0:
                 continue
-            s2 = _find(keys, pos, np_, v, u)
+            s2 = _find(tab, np_, v, u)
             if s2 < 0:
                 return flips, NOT_INTERIOR, k
-            if 2 * cnt[0] + 16 > keys.size:
-                keys, pos, tri, flag = _grow_tables(keys, pos, tri, flag)
+            if 2 * cnt[0] + 16 > tab.shape[0]:
+                tab = _grow_table(tab)
             if cnt[1] + 2 > lu.size:
                 lu, lv, alive = _grow_log(lu, lv, alive)
-            t1, t2 = tri[s1], tri[s2]
+            t1, t2 = tab[s1, 2], tab[s2, 2]
             w = _third(T, t1, u, v)
             x = _third(T, t2, u, v)
-            if _flip(X, T, keys, pos, tri, flag, lu, lv, alive, cnt, np_, eps, u, v, t1, t2, w, x):
+            if _flip(X, T, tab, lu, lv, alive, cnt, np_, eps, u, v, t1, t2, w, x):
                 flips += 1
                 if _crosses(X, w, x, a, b):
                     qu[nq] = w
@@ -274,18 +267,18 @@ def recover_segments(X, T, seg_a, seg_b, eps):
                 qu[nq] = u
                 qv[nq] = v
                 nq += 1
-        if _find(keys, pos, np_, a, b) < 0 and _find(keys, pos, np_, b, a) < 0:
+        if _find(tab, np_, a, b) < 0 and _find(tab, np_, b, a) < 0:
             return flips, SEED_ON_EDGE, k
     return flips, OK, -1
 
 
 @njit(cache=True)
-def _push(keys, pos, tri, flag, cnt, su, sv, ns, np_, a, b):
+def _push(tab, cnt, su, sv, ns, np_, a, b):
     """Queue the undirected edge ``a-b`` unless queued or constrained; new stack size."""
     lo, hi = min(a, b), max(a, b)
-    s = _key_slot(keys, pos, tri, flag, cnt, lo * np_ + hi)
-    if flag[s] == 0:
-        flag[s] = QUEUED
+    s = _key_slot(tab, cnt, lo * np_ + hi)
+    if tab[s, 3] == 0:
+        tab[s, 3] = QUEUED
         su[ns] = lo
         sv[ns] = hi
         ns += 1
@@ -322,22 +315,22 @@ def lawson_flips(P, T, H, con_a, con_b, eps, max_flip_factor):
         Whether the cap stopped the flips.
     """
     np_ = P.shape[0]
-    keys, pos, tri, flag, lu, lv, alive, cnt = _build(T, np_)
+    tab, lu, lv, alive, cnt = _build(T, np_)
     for k in range(con_a.size):
         lo, hi = min(con_a[k], con_b[k]), max(con_a[k], con_b[k])
-        if 2 * cnt[0] + 16 > keys.size:
-            keys, pos, tri, flag = _grow_tables(keys, pos, tri, flag)
-        s = _key_slot(keys, pos, tri, flag, cnt, lo * np_ + hi)
-        flag[s] = CONSTRAINED
+        if 2 * cnt[0] + 16 > tab.shape[0]:
+            tab = _grow_table(tab)
+        s = _key_slot(tab, cnt, lo * np_ + hi)
+        tab[s, 3] = CONSTRAINED
     su = np.empty(max(cnt[1], 16), dtype=np.int64)
     sv = np.empty(max(cnt[1], 16), dtype=np.int64)
     ns = 0
     for i in range(cnt[1]):
         u, v = lu[i], lv[i]
-        if u < v and _find(keys, pos, np_, v, u) >= 0:
-            s = _slot(keys, u * np_ + v)
-            if flag[s] == 0:
-                flag[s] = QUEUED
+        if u < v and _find(tab, np_, v, u) >= 0:
+            s = _slot(tab, u * np_ + v)
+            if tab[s, 3] == 0:
+                tab[s, 3] = QUEUED
                 su[ns] = u
                 sv[ns] = v
                 ns += 1
@@ -346,13 +339,13 @@ def lawson_flips(P, T, H, con_a, con_b, eps, max_flip_factor):
     while ns > 0:
         ns -= 1
         u, v = su[ns], sv[ns]
-        s = _slot(keys, u * np_ + v)
-        flag[s] &= ~QUEUED
-        s1 = _find(keys, pos, np_, u, v)
-        s2 = _find(keys, pos, np_, v, u)
+        s = _slot(tab, u * np_ + v)
+        tab[s, 3] &= ~QUEUED
+        s1 = _find(tab, np_, u, v)
+        s2 = _find(tab, np_, v, u)
         if s1 < 0 or s2 < 0:
             continue
-        t1, t2 = tri[s1], tri[s2]
+        t1, t2 = tab[s1, 2], tab[s2, 2]
         w = _third(T, t1, u, v)
         q = _third(T, t2, u, v)
         # evaluated in the reference's order so that the results match bit for bit
@@ -373,17 +366,17 @@ def lawson_flips(P, T, H, con_a, con_b, eps, max_flip_factor):
             continue
         if flips >= cap:
             return flips, True
-        if 2 * cnt[0] + 16 > keys.size:
-            keys, pos, tri, flag = _grow_tables(keys, pos, tri, flag)
+        if 2 * cnt[0] + 16 > tab.shape[0]:
+            tab = _grow_table(tab)
         if cnt[1] + 2 > lu.size:
             lu, lv, alive = _grow_log(lu, lv, alive)
         if ns + 4 > su.size:
             su = np.concatenate((su, np.empty(su.size, dtype=np.int64)))
             sv = np.concatenate((sv, np.empty(sv.size, dtype=np.int64)))
-        if _flip(P, T, keys, pos, tri, flag, lu, lv, alive, cnt, np_, eps, u, v, t1, t2, w, q):
+        if _flip(P, T, tab, lu, lv, alive, cnt, np_, eps, u, v, t1, t2, w, q):
             flips += 1
-            ns = _push(keys, pos, tri, flag, cnt, su, sv, ns, np_, w, u)
-            ns = _push(keys, pos, tri, flag, cnt, su, sv, ns, np_, u, q)
-            ns = _push(keys, pos, tri, flag, cnt, su, sv, ns, np_, q, v)
-            ns = _push(keys, pos, tri, flag, cnt, su, sv, ns, np_, v, w)
+            ns = _push(tab, cnt, su, sv, ns, np_, w, u)
+            ns = _push(tab, cnt, su, sv, ns, np_, u, q)
+            ns = _push(tab, cnt, su, sv, ns, np_, q, v)
+            ns = _push(tab, cnt, su, sv, ns, np_, v, w)
     return flips, False
