@@ -90,6 +90,22 @@ def _warmup_inputs(folder: Path) -> dict[str, Path]:
     return {"image": image, "points": points, "ring": disk}
 
 
+def _repair_once() -> None:
+    """One constrained repair (the mesher's fallback, docs/design.md "Meshing").
+
+    The ring's meshes are valid as built, so their run leaves the repair's
+    kernels (about 10 s to compile) to a user's first mesh that needs one.
+    """
+    from ..meshing.assemble import metric_cdt
+
+    t = np.linspace(0.0, 2.0 * np.pi, 12, endpoint=False)
+    loop = np.stack([10.0 + 8.0 * np.cos(t), 10.0 + 8.0 * np.sin(t)], axis=1)
+    inner = np.array([[8.0, 9.0], [12.0, 11.0], [10.0, 13.0], [9.5, 6.5]])
+    P = np.vstack([loop, inner])
+    H = np.tile([1.0, 0.2, 2.0], (len(P), 1))
+    metric_cdt(P, [np.arange(len(loop))], H, lambda q: ((q - 10.0) ** 2).sum(axis=1) < 7.9**2)
+
+
 def warmup_cases() -> list[tuple[str, Callable[[Path], object]]]:
     """``(name, case)``: each case runs one command on a tiny input in the given folder."""
     from . import run_distance, run_group, run_mesh, run_voronoi
@@ -113,6 +129,7 @@ def warmup_cases() -> list[tuple[str, Callable[[Path], object]]]:
         f = _warmup_inputs(d)
         run_mesh(f["ring"], {"mesh": d / "m.vtk"}, rho=1.5)
         run_mesh(f["ring"], {"mesh": d / "n.vtk"}, metric="medial")
+        _repair_once()
 
     return [("distance", distance), ("voronoi", voronoi), ("group", group), ("mesh", mesh)]
 
