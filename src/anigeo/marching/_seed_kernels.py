@@ -188,5 +188,5 @@ def order_ties(order, sorted_val):
         while j < n and sorted_val[j] == sorted_val[i]:
             j += 1
         if j - i > 1:
-            order[i:j] = np.sort(order[i:j])
+            order[i:j].sort()  # in place, on the view
         i = j

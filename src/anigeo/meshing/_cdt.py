@@ -30,7 +30,7 @@ from __future__ import annotations
 import numpy as np
 
 from ._cdt_kernels import FLIP_LIMIT, OK, SEED_ON_EDGE, lawson_flips, recover_segments
-from .check import MeshError
+from .check import MeshError, _tri_area2
 
 
 def metric_cdt(P, loops, H, inside_fn, *, max_flip_factor: int = 30):
@@ -81,9 +81,7 @@ def metric_cdt(P, loops, H, inside_fn, *, max_flip_factor: int = 30):
             raise MeshError(f"mesh repair could not recover boundary edge {e}: a seed lies on it")
         raise MeshError(f"mesh repair: an edge crossing boundary edge {e} bounds one triangle")
     # Keep the triangles inside the polygon (exact once every boundary edge is an edge).
-    T = S
-    real = (T < n).all(axis=1)
-    T = T[real]
+    T = S[(S < n).all(axis=1)]
     cen = P[T].mean(axis=1)
     T = np.ascontiguousarray(T[inside_fn(cen)])
     # Lawson flips in the local metric, on the physical coordinates.
@@ -140,10 +138,7 @@ def mapped_delaunay(P: np.ndarray, H: np.ndarray):
     S = np.asarray(dt.simplices, dtype=np.int64)
     if len(np.unique(S)) != len(XA):
         raise MeshError("mesh repair: some seeds coincide (qhull dropped them)")
-    o = (XA[S[:, 1], 0] - XA[S[:, 0], 0]) * (XA[S[:, 2], 1] - XA[S[:, 0], 1]) - (
-        XA[S[:, 1], 1] - XA[S[:, 0], 1]
-    ) * (XA[S[:, 2], 0] - XA[S[:, 0], 0])
-    S = np.where((o < 0)[:, None], S[:, [0, 2, 1]], S)
+    S = np.where((_tri_area2(XA, S) < 0)[:, None], S[:, [0, 2, 1]], S)
     return XA, S
 
 
