@@ -427,6 +427,19 @@ def test_start_order_is_the_stable_argsort(vals):
     assert np.array_equal(srt, val[order])
 
 
+def test_radix_argsort_orders_signs_zeros_and_nans_as_numpy():
+    """The radix sort's key transform: negatives, -0.0 == 0.0, subnormals, NaN last."""
+    from anigeo.marching._seed_kernels import stable_argsort
+
+    rng = np.random.default_rng(3)
+    special = np.array([0.0, -0.0, np.nan, -np.inf, np.inf, 5e-324, -5e-324, 1.0, -1.0])
+    val = np.concatenate([rng.choice(special, 500), rng.normal(size=500) * 1e3])
+    rng.shuffle(val)
+    order, srt = stable_argsort(val)
+    assert np.array_equal(order, np.argsort(val, kind="stable"))
+    assert np.array_equal(srt, val[order], equal_nan=True)
+
+
 def test_start_order_of_many_ties():
     """Long runs of ties, where numpy's default sort leaves indices out of order."""
     from anigeo.marching.propagation import _stable_order

@@ -172,21 +172,61 @@ def first_claims(pix, val, best):
     return keep
 
 
-@njit(cache=True)
-def order_ties(order, sorted_val):
-    """Put each run of equal values of a sort back in index order, in place.
+RADIX_BITS = 11  # 2,048 buckets: the counts and write heads stay in the L1 cache
 
-    ``order`` is an argsort of some values and ``sorted_val`` those values in
-    that order. Within a run of equal values the indices are sorted
-    ascending, which makes ``order`` the stable argsort (the only one with
-    that property), whatever order the sort left them in.
+
+@njit(cache=True)
+def stable_argsort(val):
+    """``np.argsort(val, kind="stable")`` of float64 ``val`` (m,), and ``val`` in that order.
+
+    A least-significant-digit radix sort of the values' bit patterns, made
+    monotone (sign bit set on non-negative values, all bits flipped on
+    negative ones; -0.0 taken as +0.0, every NaN as one NaN placed last, as
+    numpy places them), six passes of 11 bits, each stable, so ties keep
+    their index order. A pass whose digit is the same for every entry is
+    skipped. Returns ``(order int64 (m,), sorted float64 (m,))``.
     """
-    n = order.shape[0]
-    i = 0
-    while i < n:
-        j = i + 1
-        while j < n and sorted_val[j] == sorted_val[i]:
-            j += 1
-        if j - i > 1:
-            order[i:j].sort()  # in place, on the view
-        i = j
+    m = val.shape[0]
+    key = np.empty(m, dtype=np.uint64)
+    sign = np.uint64(1) << np.uint64(63)
+    bits = val.view(np.uint64)
+    for t in range(m):
+        v = val[t]
+        if v == 0.0:
+            k = sign
+        elif v != v:
+            k = np.uint64(0xFFFFFFFFFFFFFFFF)
+        else:
+            k = bits[t]
+            k = ~k if k & sign else k | sign
+        key[t] = k
+    order = np.arange(m)
+    key2 = np.empty(m, dtype=np.uint64)
+    order2 = np.empty(m, dtype=np.int64)
+    nb = 1 << RADIX_BITS
+    mask = np.uint64(nb - 1)
+    count = np.empty(nb, dtype=np.int64)
+    for shift in range(0, 64, RADIX_BITS):
+        sh = np.uint64(shift)
+        count[:] = 0
+        for t in range(m):
+            count[(key[t] >> sh) & mask] += 1
+        if m == 0 or count[(key[0] >> sh) & mask] == m:
+            continue
+        run = 0
+        for d in range(nb):
+            c = count[d]
+            count[d] = run
+            run += c
+        for t in range(m):
+            d = (key[t] >> sh) & mask
+            w = count[d]
+            count[d] = w + 1
+            key2[w] = key[t]
+            order2[w] = order[t]
+        key, key2 = key2, key
+        order, order2 = order2, order
+    srt = np.empty(m)
+    for t in range(m):
+        srt[t] = val[order[t]]
+    return order, srt

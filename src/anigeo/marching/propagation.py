@@ -77,14 +77,11 @@ def _stable_order(val: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
     Numpy's stable sort of doubles (a merge sort) took 2.1-2.7 s for the
     7.8 M start entries of the mesher's packed start (case c at s = 8), its
-    default sort 1.1 s: that sort, then the runs of equal values put back in
-    index order, which only the stable order has.
+    default sort with the runs of ties put back in index order 1.1-1.8 s; a
+    radix sort of the bit patterns (:func:`._seed_kernels.stable_argsort`)
+    gives the same permutation in 0.4x that time.
     """
-    order = np.argsort(val)
-    srt = val[order]
-    if np.any(srt[1:] == srt[:-1]):
-        SK.order_ties(order, srt)
-    return order, srt
+    return SK.stable_argsort(np.ascontiguousarray(val, dtype=np.float64))
 
 
 class Propagation:
