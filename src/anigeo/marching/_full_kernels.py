@@ -117,7 +117,7 @@ def _sync(s, key, dist, vdist, labels, state, spix, slab, sflag, multi):
     state[y] = (state[y] & ~STATUS & ~VDIFF & ~SEEDPIX) | TRIAL | _seed_bit(sflag[s])
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", nogil=True)
 def march_full(
     n0,
     n1,

@@ -19,6 +19,7 @@ from . import _full_kernels as FK
 from . import _kernels as K
 from . import _order2_kernels as O2
 from . import _seed_kernels as SK
+from . import tiles as TL
 from .stencil import Stencil, clear_stencil_cache, get_stencil  # noqa: F401  (re-exported)
 
 __all__ = [
@@ -452,7 +453,7 @@ class Propagation:
         self._hk = np.resize(self._hk, cap)
         self._hv = np.resize(self._hv, cap)
 
-    def _run_full(self, pts: np.ndarray, stop_value: float = np.inf) -> None:
+    def _run_full(self, pts: np.ndarray, stop_value: float = np.inf, tiles: bool = False) -> None:
         pix, val, lab, hs, balls = self._seed_start(pts, 0, fresh=True)
         self._seeds = pts.copy()
         self._seed_h = hs
@@ -475,7 +476,9 @@ class Propagation:
                 for (si, sj), h in zip(pts, hs, strict=True)
             ]
             self._seed_r2 = np.square(np.array(radii, dtype=np.float64))
-        if self.order == 1:
+        if tiles and TL.tiled_possible(self, stop_value, _EMPTY_I64):
+            TL.march_tiled(self, pix, val, lab)
+        elif self.order == 1:
             self._march_full(pix, val, lab, stop_value)
         else:
             rec = np.empty(self._dist.shape[0], dtype=np.int64)
@@ -660,6 +663,7 @@ def fast_marching(
     factoring: float | None = None,
     stop_value: float | None = None,
     order: int | None = None,
+    tiles: bool = False,
 ) -> Propagation:
     """Geodesic distance map and Voronoi labels of ``seeds`` under a Riemannian metric.
 
@@ -713,6 +717,15 @@ def fast_marching(
         (docs/design.md, "Second order"). With several seeds, order 2 is more
         accurate on average but may break the 1-Lipschitz bound next to a
         Voronoi edge, hence the default. The labels are order 1's in both cases.
+    tiles : bool
+        March many seeds tile by tile and repair the tiles' borders
+        (:mod:`anigeo.marching.tiles`; docs/design.md, "Full propagations"):
+        a fraction of the time on large grids, the same distances up to
+        round-off, but labels at exact ties (pixels equally far from two
+        seeds) may differ from the one-grid march's, and so may local updates
+        compared with a full recomputation there. Used with several seeds,
+        order 1, no ``stop_value`` and grids of at least
+        ``MIN_TILES * TILE²`` pixels; otherwise ignored.
 
     Returns
     -------
@@ -767,7 +780,9 @@ def fast_marching(
         order = DEFAULT_ORDER if pts.shape[0] == 1 else 1
     if isinstance(order, bool) or order not in (1, 2):
         raise ValueError(f"order must be 1 or 2, got {order!r}")
+    if not isinstance(tiles, (bool, np.bool_)):
+        raise TypeError(f"tiles must be True or False, got {tiles!r}")
     stencil = get_stencil(metric, dom, h)
     prop = Propagation(metric, dom, h, stencil, factoring, int(order), order_default=defaulted)
-    prop._run_full(pts, stop)
+    prop._run_full(pts, stop, tiles=bool(tiles))
     return prop

@@ -184,7 +184,7 @@ class _Mesher:
         # Order 1: the refinement decides from labels and Voronoi vertices, and
         # its cost is in thousands of local updates (docs/design.md, "Second order").
         self.prop = fast_marching(
-            self.metric, fm_pts, domain=self.dom.mask, spacing=self.h, order=1
+            self.metric, fm_pts, domain=self.dom.mask, spacing=self.h, order=1, tiles=True
         )
         if len(pts) > len(self._pts):
             self._pts = np.zeros((len(pts) + 16, 2))
