@@ -718,9 +718,9 @@ def fast_marching(
         accurate on average but may break the 1-Lipschitz bound next to a
         Voronoi edge, hence the default. The labels are order 1's in both cases.
     tiles : bool
-        March many seeds tile by tile and repair the tiles' borders
-        (:mod:`anigeo.marching.tiles`; docs/design.md, "Full propagations"):
-        a fraction of the time on large grids, the same distances up to
+        March many seeds tile by tile, each tile with a halo checked against
+        its neighbours (:mod:`anigeo.marching.tiles`; docs/design.md, "Cost"
+        in Meshing): less time on large grids, the same distances up to
         round-off, but labels at exact ties (pixels equally far from two
         seeds) may differ from the one-grid march's, and so may local updates
         compared with a full recomputation there. Used with several seeds,
