@@ -130,6 +130,10 @@ def warmup_cases() -> list[tuple[str, Callable[[Path], object]]]:
         run_mesh(f["ring"], {"mesh": d / "m.vtk"}, rho=1.5)
         run_mesh(f["ring"], {"mesh": d / "n.vtk"}, metric="medial")
         _repair_once()
+        # The tiled march's one kernel of its own (the meshes above are too small for tiles).
+        from ..marching.tiles import tile_entries
+
+        tile_entries(np.zeros(1, dtype=np.int64), 4, 4, 2, 1)
 
     return [("distance", distance), ("voronoi", voronoi), ("group", group), ("mesh", mesh)]
 
