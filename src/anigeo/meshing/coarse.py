@@ -32,6 +32,7 @@ import math
 import numpy as np
 
 from ..metric import Metric
+from ._coarse_kernels import cell_area_pixels, edge_pixels
 from ._domain_kernels import toggle_polygon
 from .domain import BoundaryCurve, Domain, _mark_boundary_pixels
 
@@ -56,6 +57,10 @@ FINE_MAX = 3
 FINE_PIXELS = 2**24
 
 
+def _c_mask(mask) -> np.ndarray:
+    return np.ascontiguousarray(mask, dtype=bool)
+
+
 def fine_factor(metric: Metric, mask: np.ndarray, size: float, spacing: float) -> int:
     """Refinement factor ``f ≥ 1`` of the refiner's grid for a target edge ``size``.
 
@@ -69,11 +74,12 @@ def fine_factor(metric: Metric, mask: np.ndarray, size: float, spacing: float) -
     >>> fine_factor(Metric.constant(np.eye(2) / 5**2, (50, 50)), np.ones((50, 50), bool), 1.0, 1.0)
     1
     """
-    a, b, c = metric.h00[mask], metric.h01[mask], metric.h11[mask]
-    if not a.size:
+    cells = cell_area_pixels(
+        metric.h00, metric.h01, metric.h11, _c_mask(mask), float(size) ** 2, float(spacing) ** 2
+    )
+    if not cells.size:
         return 1
-    det = np.maximum(a * c - b * b, 1e-300)
-    area = float(np.quantile(size**2 / (spacing**2 * np.sqrt(det)), EDGE_QUANTILE))
+    area = float(np.quantile(cells, EDGE_QUANTILE))
     if area >= FINE_AREA:
         return 1
     f = int(min(FINE_MAX, math.ceil(math.sqrt(FINE_AREA / max(area, 1e-300)))))
@@ -107,9 +113,9 @@ def grid_factor(metric: Metric, mask: np.ndarray, size: float, spacing: float) -
     >>> grid_factor(m, np.ones((50, 50), bool), 1.0, 1.0)
     2
     """
-    a, b, c = metric.h00[mask], metric.h01[mask], metric.h11[mask]
-    lmax = 0.5 * (a + c) + np.sqrt(0.25 * (a - c) ** 2 + b * b)
-    edge = size / (spacing * np.sqrt(np.maximum(lmax, 1e-300)))
+    edge = edge_pixels(
+        metric.h00, metric.h01, metric.h11, _c_mask(mask), float(size), float(spacing)
+    )
     e = float(np.quantile(edge, EDGE_QUANTILE)) if edge.size else 0.0
     return max(1, int(math.floor(e / PX_PER_EDGE)))
 
@@ -147,7 +153,8 @@ def _resampled(domain: Domain, metric: Metric, ii, jj, num: int, den: int):
     every boundary point (so that any boundary point can be a seed).
     """
     sub = np.ix_(ii, jj)
-    rmetric = Metric(np.stack([metric.h00[sub], metric.h01[sub], metric.h11[sub]], axis=-1))
+    # the gathered components are contiguous already: no (n0, n1, 3) stack to copy apart
+    rmetric = Metric._from_components(metric.h00[sub], metric.h01[sub], metric.h11[sub], "metric")
     mask = np.zeros((len(ii), len(jj)), dtype=bool)
     curves = []
     for c in domain.curves:
