@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._check_kernels import edges_and_euler_hold
 from .domain import signed_area
 
 __all__ = ["MeshError", "check_triangulation"]
@@ -29,6 +30,34 @@ class MeshError(ValueError):
 def _tri_area2(points: np.ndarray, tris: np.ndarray) -> np.ndarray:
     a, b, c = points[tris[:, 0]], points[tris[:, 1]], points[tris[:, 2]]
     return (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+
+
+def _area_holds(pts, loops, a2) -> bool:
+    poly_area = sum(signed_area(pts[np.asarray(lp)]) for lp in loops)
+    area = a2.sum() / 2.0
+    return not abs(area - poly_area) > 1e-9 * max(abs(poly_area), 1e-300)
+
+
+def _fast_pass(pts, t, loops, a2) -> bool:
+    """Whether every condition after orientation holds, by the sort-free kernel.
+
+    False also when the loops are not plain index arrays in range: the NumPy
+    statement below then decides (and names the failure).
+    """
+    n = len(pts)
+    lps = [np.asarray(lp) for lp in loops]
+    if any(lp.ndim != 1 or lp.size == 0 or lp.dtype.kind not in "iu" for lp in lps):
+        return False
+    if lps:
+        ba = np.concatenate(lps).astype(np.int64)
+        if ba.min() < 0 or ba.max() >= n:
+            return False
+        bb = np.concatenate([np.roll(lp, -1) for lp in lps]).astype(np.int64)
+        first = np.array([lp[0] for lp in lps], dtype=np.int64)
+    else:
+        ba = bb = first = np.empty(0, np.int64)
+    tt = np.ascontiguousarray(t, dtype=np.int64)
+    return edges_and_euler_hold(tt, n, ba, bb, first) and _area_holds(pts, loops, a2)
 
 
 def check_triangulation(points, triangles, loops) -> None:
@@ -81,6 +110,8 @@ def check_triangulation(points, triangles, loops) -> None:
     if bad.size:
         k = int(bad[0])
         raise MeshError(f"triangle {k} {tuple(t[k])} is not counter-clockwise (area {a2[k] / 2:g})")
+    if _fast_pass(pts, t, loops, a2):
+        return
     d = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]]).astype(np.int64)
     key = d[:, 0] * n + d[:, 1]
     uk, cnt = np.unique(key, return_counts=True)
@@ -105,9 +136,9 @@ def check_triangulation(points, triangles, loops) -> None:
     if not used.all():
         k = int(np.flatnonzero(~used)[0])
         raise MeshError(f"point {k} is not a vertex of any triangle")
-    poly_area = sum(signed_area(pts[np.asarray(lp)]) for lp in loops)
-    area = a2.sum() / 2.0
-    if abs(area - poly_area) > 1e-9 * max(abs(poly_area), 1e-300):
+    if not _area_holds(pts, loops, a2):
+        poly_area = sum(signed_area(pts[np.asarray(lp)]) for lp in loops)
+        area = a2.sum() / 2.0
         raise MeshError(
             f"mesh area {area:.12g} differs from the boundary polygon's {poly_area:.12g}"
         )
