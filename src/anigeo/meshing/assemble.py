@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._assemble_kernels import chord_distances
 from ._cdt import metric_cdt
 from .check import MeshError, _tri_area2, check_triangulation
 
@@ -23,11 +24,24 @@ def _raw_triangles(P: np.ndarray, vor) -> np.ndarray:
     if len(T) == 0:
         return T
     T = T[(T[:, 0] != T[:, 1]) & (T[:, 1] != T[:, 2]) & (T[:, 0] != T[:, 2])]
-    _, first = np.unique(np.sort(T, axis=1), axis=0, return_index=True)
-    T = T[np.sort(first)]
+    S = np.sort(T, axis=1)
+    # The diagram's rows come one per sorted triple, in increasing order: then
+    # there is nothing to drop, and no row-wise unique (a sort of M rows) to pay.
+    if not _strictly_increasing(S):
+        _, first = np.unique(S, axis=0, return_index=True)
+        T = T[np.sort(first)]
     a2 = _tri_area2(P, T)
     T = np.where((a2 < 0)[:, None], T[:, [0, 2, 1]], T)
     return T[np.abs(a2) > 1e-12]
+
+
+def _strictly_increasing(S: np.ndarray) -> bool:
+    """Whether the rows of ``S`` (M, 3) increase strictly in lexicographic order."""
+    a, b = S[:-1], S[1:]
+    gt = (b[:, 0] > a[:, 0]) | (
+        (b[:, 0] == a[:, 0]) & ((b[:, 1] > a[:, 1]) | ((b[:, 1] == a[:, 1]) & (b[:, 2] > a[:, 2])))
+    )
+    return bool(gt.all())
 
 
 def _in_loops(points: np.ndarray, P: np.ndarray, loops) -> np.ndarray:
@@ -87,24 +101,13 @@ def _span(P: np.ndarray) -> float:
 
 
 def _chord_distance(P: np.ndarray, loops) -> np.ndarray:
-    """Euclidean distance from each point to the nearest boundary chord, shape (N,)."""
+    """Euclidean distance from each point to the nearest boundary chord, shape (N,).
+
+    A seed's distance to its own chords is 0: the chords it ends are ignored.
+    """
     seg = np.concatenate([np.stack([lp, np.roll(lp, -1)], axis=1) for lp in loops])
-    a, b = P[seg[:, 0]], P[seg[:, 1]]
-    ab = b - a
-    ll = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
-    out = np.full(len(P), np.inf)
-    for lo in range(0, len(P), 512):
-        p = P[lo : lo + 512][:, None, :]
-        t = np.clip(np.einsum("pij,ij->pi", p - a[None], ab) / ll, 0, 1)
-        d = p - (a[None] + t[..., None] * ab[None])
-        dd = np.sqrt(np.einsum("pij,pij->pi", d, d))
-        # a seed's distance to its own chords is 0: ignore chords it ends
-        own = (np.arange(lo, lo + p.shape[0])[:, None] == seg[None, :, 0]) | (
-            np.arange(lo, lo + p.shape[0])[:, None] == seg[None, :, 1]
-        )
-        dd[own] = np.inf
-        out[lo : lo + p.shape[0]] = dd.min(axis=1)
-    return out
+    seg = seg.astype(np.int64)
+    return chord_distances(np.ascontiguousarray(P, dtype=np.float64), seg[:, 0], seg[:, 1])
 
 
 def curved_edges(mesh_, vor, h: float) -> dict:
