@@ -319,3 +319,33 @@ def test_speckled_mask_meshes():
     m = mesh(metric, dom, size="unit", max_points=3000)
     m.check()
     assert len(m.boundary_loops) == len(dom.curves)
+
+
+@pytest.mark.parametrize("size", [None, "unit"])
+def test_triangle_tests_memo_equals_recomputation(monkeypatch, size):
+    # The refiner reuses the last diagram's per-triangle tests for the triangles
+    # it still has; each step's arrays must equal a measurement from scratch.
+    from anigeo.meshing import refine
+
+    seen = []
+    memo = refine._Mesher._triangle_tests
+
+    def checked(self, vor, T):
+        rs, tiny, grid = memo(self, vor, T)
+        P = self._pts
+        assert np.array_equal(rs, refine.straight_rho(P, T, self.sampler))
+        assert np.array_equal(tiny, self.rules.small(P, T) | self.rules.distorted(P, T))
+        assert np.array_equal(grid, self.rules.grid_limited(P, T))
+        seen.append(self._tri_memo is not None)
+        return rs, tiny, grid
+
+    monkeypatch.setattr(refine._Mesher, "_triangle_tests", checked)
+    n = 121
+    i, j = np.mgrid[:n, :n]
+    # a circular field: eigenvalues that vary, so triangles keep failing ρ*
+    r = np.hypot(i - 60.0, j - 60.0) + 5.0
+    th = np.arctan2(j - 60.0, i - 60.0)
+    metric = Metric.from_eigen(th, 1 / (0.2 * r) ** 2, 1 / (0.6 * r) ** 2)
+    mask = np.ones((n, n), bool)
+    mesh(metric, Domain.from_mask(mask), rho=1.3, size=size, max_points=3000)
+    assert len(seen) >= 3

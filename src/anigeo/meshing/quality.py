@@ -54,24 +54,31 @@ def _metric_sampler(metric, spacing: float):
     return c
 
 
+def _ip(h, u, v):
+    h00, h01, h11 = h
+    return (
+        h00 * u[:, 0] * v[:, 0]
+        + h01 * (u[:, 0] * v[:, 1] + u[:, 1] * v[:, 0])
+        + (h11 * u[:, 1] * v[:, 1])
+    )
+
+
+def _tri_lengths(P: np.ndarray, T: np.ndarray, sampler):
+    """Squared metric edge lengths (M, 3), the centroid metric ``(h00, h01, h11)`` and corners."""
+    a, b, c = P[T[:, 0]], P[T[:, 1]], P[T[:, 2]]
+    h = sampler((a + b + c) / 3.0)
+    sq = np.stack([_ip(h, x, x) for x in (b - a, c - b, a - c)], axis=1)
+    return sq, h, (a, b, c)
+
+
 def _tri_measures(P: np.ndarray, T: np.ndarray, sampler):
     """Metric edge lengths (M, 3), angles (M, 3) in degrees and Q (M,) per triangle."""
-    a, b, c = P[T[:, 0]], P[T[:, 1]], P[T[:, 2]]
-    h00, h01, h11 = sampler((a + b + c) / 3.0)
-
-    def ip(u, v):
-        return (
-            h00 * u[:, 0] * v[:, 0]
-            + h01 * (u[:, 0] * v[:, 1] + u[:, 1] * v[:, 0])
-            + (h11 * u[:, 1] * v[:, 1])
-        )
-
-    e = [b - a, c - b, a - c]
-    sq = np.stack([ip(x, x) for x in e], axis=1)
+    sq, h, (a, b, c) = _tri_lengths(P, T, sampler)
+    h00, h01, h11 = h
     lens = np.sqrt(np.maximum(sq, 0))
     ang = []
     for u, v in ((b - a, c - a), (c - b, a - b), (a - c, b - c)):
-        cosv = ip(u, v) / np.maximum(np.sqrt(ip(u, u) * ip(v, v)), 1e-300)
+        cosv = _ip(h, u, v) / np.maximum(np.sqrt(_ip(h, u, u) * _ip(h, v, v)), 1e-300)
         ang.append(np.degrees(np.arccos(np.clip(cosv, -1, 1))))
     ang = np.stack(ang, axis=1)
     area = 0.5 * np.abs((b - a)[:, 0] * (c - a)[:, 1] - (b - a)[:, 1] * (c - a)[:, 0])
@@ -104,10 +111,9 @@ def straight_rho(P: np.ndarray, T: np.ndarray, sampler) -> np.ndarray:
     """
     if len(T) == 0:
         return np.zeros(0)
-    lens, _, _ = _tri_measures(P, T, sampler)
-    a, b, c = P[T[:, 0]], P[T[:, 1]], P[T[:, 2]]
+    sq, (h00, h01, h11), (a, b, c) = _tri_lengths(P, T, sampler)
+    lens = np.sqrt(np.maximum(sq, 0))
     area = 0.5 * np.abs((b - a)[:, 0] * (c - a)[:, 1] - (b - a)[:, 1] * (c - a)[:, 0])
-    h00, h01, h11 = sampler((a + b + c) / 3.0)
     area_m = np.sqrt(np.maximum(h00 * h11 - h01 * h01, 0)) * area
     lmin = lens.min(axis=1)
     with np.errstate(divide="ignore", invalid="ignore"):

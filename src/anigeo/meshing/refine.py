@@ -134,6 +134,7 @@ class _Mesher:
         self.batch = BATCH
         self.bar = None
         self.pack = metric_start(options)
+        self._tri_memo = None  # (codes, straight ρ, small | distorted, grid-limited)
 
     # ------------------------------------------------------------- seeds
     def _new_seed(self, p, boundary: bool, curve=None, s=None, trial=False) -> int:
@@ -291,8 +292,11 @@ class _Mesher:
     def _edge_length_lookup(self, vor, n_seeds):
         e = np.asarray(vor.edges, dtype=np.int64)
         key = e[:, 0] * n_seeds + e[:, 1]
+        lens = np.asarray(vor.edge_lengths, dtype=np.float64)
+        if (key[1:] > key[:-1]).all():
+            return key, lens  # the diagram lists its edges sorted already
         order = np.argsort(key)
-        return key[order], np.asarray(vor.edge_lengths, dtype=np.float64)[order]
+        return key[order], lens[order]
 
     def _rho(self, vor, T: np.ndarray, U: np.ndarray) -> np.ndarray:
         n = self.prop.n_seeds
@@ -306,6 +310,36 @@ class _Mesher:
             d = np.where(found, lens[pos] if len(keys) else np.inf, np.inf)
             dmin = np.minimum(dmin, d)
         return U / np.maximum(dmin, 1e-300)
+
+    def _triangle_tests(self, vor, T: np.ndarray):
+        """Per triangle of ``vor``: straight-edge ρ, small or distorted, grid-limited.
+
+        Each depends only on the triangle's three points, which never move
+        during the refinement, and on fixed rules; a seed index is reused only
+        by a trial point undone before the next diagram, never one of a
+        diagram's seeds. So the values of the triangles the last diagram had
+        too (the same sorted triple, hence the same row of ``triangles``) are
+        taken from it, and only the new triangles are measured: the same
+        numbers, at the cost of what changed (docs/design.md, Meshing, "Cost").
+        """
+        codes = vor._tri_codes
+        memo = self._tri_memo
+        if memo is None or not len(memo[0]):
+            new = np.arange(len(T))
+            rs, tiny, grid = np.empty(len(T)), np.empty(len(T), bool), np.empty(len(T), bool)
+        else:
+            pos = np.minimum(np.searchsorted(memo[0], codes), len(memo[0]) - 1)
+            hit = memo[0][pos] == codes
+            rs, tiny, grid = memo[1][pos], memo[2][pos], memo[3][pos]
+            new = np.flatnonzero(~hit)
+        if new.size:
+            Tn = T[new]
+            P = self._pts
+            rs[new] = straight_rho(P, Tn, self.sampler)
+            tiny[new] = self.rules.small(P, Tn) | self.rules.distorted(P, Tn)
+            grid[new] = self.rules.grid_limited(P, Tn)
+        self._tri_memo = (codes, rs, tiny, grid)
+        return rs, tiny.copy(), grid
 
     def _refine_step(self, vor) -> bool:
         """Insert the worst Voronoi vertices (Table 2 step 4); False when all bounds hold.
@@ -339,9 +373,10 @@ class _Mesher:
             # (what the output shows): where the metric varies over a triangle, a
             # geodesically round triangle can be a straight-edge sliver.
             rho = self._rho(vor, T, U)
-            rs = straight_rho(self._pts, T, self.sampler)
-            tiny = self.rules.small(self._pts, T) | self.rules.distorted(self._pts, T)
-            use = np.isfinite(rs) & ~self.rules.exempt(self._pts, T, tiny) & self.rules.straight
+            rs, tiny, grid = self._triangle_tests(vor, T)
+            use = (
+                np.isfinite(rs) & ~self.rules.exempt(self._pts, T, tiny, grid) & self.rules.straight
+            )
             rho = np.where(use, np.maximum(rho, rs), rho)
             if self.opt.target is not None:
                 tiny |= U < SMALL * self.opt.radius

@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from .quality import _tri_measures
+from .quality import _tri_lengths
 
 #: Radius of the zone about an input corner sharper than θ_min where the
 #: straight-edge test is waived, as a fraction of the corner's shorter input edge.
@@ -93,8 +93,8 @@ class _Exemptions:
         """
         if self.size is None or len(T) == 0:
             return np.zeros(len(T), dtype=bool)
-        lens, _, _ = _tri_measures(P, T, self.sampler)
-        return lens.max(axis=1) * self.h < SMALL * self.size
+        sq, _, _ = _tri_lengths(P, T, self.sampler)
+        return np.sqrt(np.maximum(sq, 0)).max(axis=1) * self.h < SMALL * self.size
 
     def distorted(self, P: np.ndarray, T: np.ndarray) -> np.ndarray:
         """Triangles over which the metric changes by more than ``DISTORTION``.
@@ -127,18 +127,19 @@ class _Exemptions:
             worst = np.maximum(worst, np.maximum(lmax, 1 / lmin))
         return worst > DISTORTION
 
-    def exempt(self, P: np.ndarray, T: np.ndarray, unresolved=None) -> np.ndarray:
+    def exempt(self, P: np.ndarray, T: np.ndarray, unresolved=None, grid=None) -> np.ndarray:
         """Triangles at an input corner sharper than ``θ_min`` (they cannot meet ρ*).
 
         That is, incident to such a corner or with a vertex in its zone
         (:meth:`start_straight_checks`); also triangles below the grid's
         resolution (:meth:`grid_limited`), where the pixel grid cannot place
         a better point; and ``unresolved`` ones (:meth:`small` or
-        :meth:`distorted`, computed here unless the caller has them).
+        :meth:`distorted`, computed here unless the caller has them; so is
+        ``grid``, :meth:`grid_limited`).
         """
         if unresolved is None:
             unresolved = self.small(P, T) | self.distorted(P, T)
-        out = self.grid_limited(P, T) | unresolved
+        out = (self.grid_limited(P, T) if grid is None else grid) | unresolved
         for idx in self.sharp_corners():
             out |= (T == idx).any(axis=1)
             r = self.corner_zones.get(idx)

@@ -469,6 +469,7 @@ class VoronoiDiagram:
         self.boundary_double_points = pos.reshape(-1, 2)
         self.boundary_distances = val
         code, val, pos = cache.verts.best()
+        self._tri_codes = code  # one per row of triangles, ascending
         tri = _tri_decode(code).reshape(-1, 3)
         s = self.seeds
         if tri.shape[0]:
