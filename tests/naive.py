@@ -608,3 +608,25 @@ def metric_cdt(P, loops, H, inside_fn, *, max_flip_factor: int = 30):
                     stack.append(e)
     T = np.array(tr.T, dtype=np.int64).reshape(-1, 3)
     return T, {"segment_flips": seg_flips, "lawson_flips": flips, "flip_cap_reached": capped}
+
+
+def overlapping_pairs(triangles, seeds) -> list[tuple[int, int]]:
+    """Pairs ``(t1, t2)``, ``t1 < t2``, of triangles sharing an edge, third vertices on one side.
+
+    The definition of :meth:`anigeo.VoronoiDiagram.overlapping_triangles`, with
+    a dict of edges and exact orientation signs; sorted, without repeats.
+    """
+    by_edge: dict = {}
+    for k, t in enumerate(np.asarray(triangles).tolist()):
+        for s in range(3):
+            a, b, c = t[s], t[(s + 1) % 3], t[(s + 2) % 3]
+            lo, hi = min(a, b), max(a, b)
+            (x0, y0), (x1, y1), (x2, y2) = (np.asarray(seeds)[v].tolist() for v in (lo, hi, c))
+            side = (x1 - x0) * (y2 - y0) - (y1 - y0) * (x2 - x0)
+            by_edge.setdefault((lo, hi), []).append((k, (side > 0) - (side < 0)))
+    out = set()
+    for group in by_edge.values():
+        for (k1, s1), (k2, s2) in itertools.combinations(group, 2):
+            if s1 * s2 > 0:
+                out.add((min(k1, k2), max(k1, k2)))
+    return sorted(out)

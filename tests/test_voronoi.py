@@ -449,3 +449,22 @@ def test_demo_quick(tmp_path):
     for _name, fn in FIGURES:
         for p in fn(tmp_path, True):
             assert p.stat().st_size > 0
+
+
+@settings(deadline=None)
+@given(st.integers(3, 25), st.integers(0, 60), st.integers(0, 2**31 - 1))
+def test_overlapping_triangles_equals_naive(n, m, seed):
+    # random triangles on a small integer lattice: shared edges, groups of two
+    # and more, collinear thirds (side 0), exact signs
+    import naive
+
+    from anigeo.voronoi.diagram import VoronoiDiagram
+
+    rng = np.random.default_rng(seed)
+    seeds = rng.integers(0, 6, (n, 2)).astype(float)
+    T = np.array([rng.choice(n, 3, replace=False) for _ in range(m)], np.int64).reshape(-1, 3)
+    vd = object.__new__(VoronoiDiagram)
+    vd.triangles, vd.seeds = T, seeds
+    got = vd.overlapping_triangles()
+    assert got.dtype == np.int64 and got.shape[1] == 2
+    assert got.tolist() == [list(p) for p in naive.overlapping_pairs(T, seeds)]

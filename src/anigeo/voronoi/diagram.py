@@ -594,16 +594,22 @@ class VoronoiDiagram:
         cuts = np.flatnonzero(codes[1:] != codes[:-1]) + 1
         starts = np.concatenate([[0], cuts])
         ends = np.concatenate([cuts, [codes.size]])
-        pairs = []
-        for s, e in zip(starts[ends - starts > 1], ends[ends - starts > 1], strict=True):
+        # An edge of two triangles (nearly all of them) at once; larger groups one by one.
+        x = starts[ends - starts == 2]
+        x = x[sides[x] * sides[x + 1] > 0]
+        a, b = tids[x], tids[x + 1]
+        pairs = [np.stack([np.minimum(a, b), np.maximum(a, b)], axis=1).astype(np.int64)]
+        more = []
+        for s, e in zip(starts[ends - starts > 2], ends[ends - starts > 2], strict=True):
             for x in range(s, e):
                 for y in range(x + 1, e):
                     if sides[x] * sides[y] > 0:
-                        pairs.append((min(tids[x], tids[y]), max(tids[x], tids[y])))
-        if not pairs:
+                        more.append((min(tids[x], tids[y]), max(tids[x], tids[y])))
+        pairs.append(np.array(more, np.int64).reshape(-1, 2))
+        out = np.concatenate(pairs)
+        if not len(out):
             return np.empty((0, 2), np.int64)
-        out = np.unique(np.array(pairs, np.int64), axis=0)
-        return out
+        return np.unique(out, axis=0)
 
     def is_planar_triangulation(self) -> bool:
         """Whether the straight embedding of the complex is a valid planar triangulation.
