@@ -79,7 +79,7 @@ def fine_factor(metric: Metric, mask: np.ndarray, size: float, spacing: float) -
     )
     if not cells.size:
         return 1
-    area = float(np.quantile(cells, EDGE_QUANTILE))
+    area = float(np.quantile(cells, EDGE_QUANTILE, overwrite_input=True))
     if area >= FINE_AREA:
         return 1
     f = int(min(FINE_MAX, math.ceil(math.sqrt(FINE_AREA / max(area, 1e-300)))))
@@ -116,7 +116,8 @@ def grid_factor(metric: Metric, mask: np.ndarray, size: float, spacing: float) -
     edge = edge_pixels(
         metric.h00, metric.h01, metric.h11, _c_mask(mask), float(size), float(spacing)
     )
-    e = float(np.quantile(edge, EDGE_QUANTILE)) if edge.size else 0.0
+    # (the array is ours: the quantile may partition it in place, without a copy)
+    e = float(np.quantile(edge, EDGE_QUANTILE, overwrite_input=True)) if edge.size else 0.0
     return max(1, int(math.floor(e / PX_PER_EDGE)))
 
 
