@@ -32,7 +32,7 @@ import math
 import numpy as np
 
 from ..metric import Metric
-from ._coarse_kernels import cell_area_pixels, edge_pixels
+from ._coarse_kernels import pixel_measures
 from ._domain_kernels import toggle_polygon
 from .domain import BoundaryCurve, Domain, _mark_boundary_pixels
 
@@ -74,8 +74,14 @@ def fine_factor(metric: Metric, mask: np.ndarray, size: float, spacing: float) -
     >>> fine_factor(Metric.constant(np.eye(2) / 5**2, (50, 50)), np.ones((50, 50), bool), 1.0, 1.0)
     1
     """
-    cells = cell_area_pixels(
-        metric.h00, metric.h01, metric.h11, _c_mask(mask), float(size) ** 2, float(spacing) ** 2
+    cells = pixel_measures(
+        metric.h00,
+        metric.h01,
+        metric.h11,
+        _c_mask(mask),
+        float(size) ** 2,
+        float(spacing) ** 2,
+        True,
     )
     if not cells.size:
         return 1
@@ -113,8 +119,8 @@ def grid_factor(metric: Metric, mask: np.ndarray, size: float, spacing: float) -
     >>> grid_factor(m, np.ones((50, 50), bool), 1.0, 1.0)
     2
     """
-    edge = edge_pixels(
-        metric.h00, metric.h01, metric.h11, _c_mask(mask), float(size), float(spacing)
+    edge = pixel_measures(
+        metric.h00, metric.h01, metric.h11, _c_mask(mask), float(size), float(spacing), False
     )
     # (the array is ours: the quantile may partition it in place, without a copy)
     e = float(np.quantile(edge, EDGE_QUANTILE, overwrite_input=True)) if edge.size else 0.0
