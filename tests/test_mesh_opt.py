@@ -184,7 +184,8 @@ def test_optimise_keeps_valid_mesh_and_boundary(seed, l1, l2, deg):
     rng = np.random.default_rng(seed)
     k = 8
     P, T, fixed = _grid_mesh(k, 3.0, rng)
-    H = np.broadcast_to(rotated(l1, l2, deg)[[0, 0, 1], [0, 1, 1]], (10 * k, 10 * k, 3)).copy()
+    comps = rotated(l1, l2, deg)[[0, 0, 1], [0, 1, 1]]
+    H = tuple(np.full((10 * k, 10 * k), c) for c in comps) + (1.0,)
     P0 = P.copy()
     edges0 = _boundary_edges(T)
     q0 = _qualities(P, H, T)
@@ -202,7 +203,12 @@ def test_optimise_keeps_valid_mesh_and_boundary(seed, l1, l2, deg):
         np.zeros((1, 2)),
         np.zeros((1, 2)),
     )
-    optimise(P1, H, T1, fixed, no_slides, 5, 0.5, False, 0.8, 0.0)
+    P2, T2 = P.copy(), T.copy()
+    out = optimise(P1, H, T1, fixed, no_slides, 5, 0.5, False, 0.8, 0.0)
+    # the skipped decisions are the ones the plain passes take again unchanged
+    assert optimise(P2, H, T2, fixed, no_slides, 5, 0.5, False, 0.8, 0.0, False) == out
+    np.testing.assert_array_equal(P1, P2)
+    np.testing.assert_array_equal(T1, T2)
     np.testing.assert_array_equal(P1[fixed], P0[fixed])
     assert _boundary_edges(T1) == edges0
     q1 = _qualities(P1, H, T1)
@@ -213,6 +219,47 @@ def test_optimise_keeps_valid_mesh_and_boundary(seed, l1, l2, deg):
     assert (Nb >= 0).sum() == 2 * (3 * len(T1) - len(edges0)) // 2
     # the same edge set size (Euler: flips and moves keep the counts)
     assert len(T1) == len(T)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_skipping_equals_the_plain_passes_with_slides(monkeypatch, seed):
+    """The stamps' skips and the cut star evaluations leave every number as it was.
+
+    Each kernel call of mesh() on a random blob (holes, a varying anisotropic
+    metric, sliding contour points) runs twice, with and without skipping
+    (``skip=False``: the plain passes), and the results must be equal to the bit.
+    """
+    import anigeo.meshing._opt_kernels as ok
+
+    run = ok.optimise
+    calls = []
+
+    def both(P, H, T, fixed, sl, *rest):
+        P0, T0, sl0 = P.copy(), T.copy(), tuple(a.copy() for a in sl)
+        ref = run(P0, H, T0, fixed, sl0, *rest, False)
+        out = run(P, H, T, fixed, sl, *rest)
+        assert out == ref
+        np.testing.assert_array_equal(P, P0)
+        np.testing.assert_array_equal(T, T0)
+        np.testing.assert_array_equal(sl[1], sl0[1])
+        calls.append(out)
+        return out
+
+    monkeypatch.setattr(ok, "optimise", both)
+    rng = np.random.default_rng(seed)
+    n = 121
+    ii, jj = np.mgrid[0:n, 0:n].astype(float)
+    mask = np.zeros((n, n), bool)
+    for ci, cj, r in rng.uniform((35, 35, 18), (85, 85, 30), (4, 3)):
+        mask |= (ii - ci) ** 2 + (jj - cj) ** 2 <= r * r
+    for ci, cj in rng.uniform(40, 80, (2, 2)):
+        mask[(ii - ci) ** 2 + (jj - cj) ** 2 <= 9.0] = False
+    theta = np.pi * (ii / n + rng.uniform()) + jj / 40.0
+    h_across = 4.0 + 3.0 * jj / n
+    metric = Metric.from_eigen(theta, 1.0 / (2.5 * h_across) ** 2, 1.0 / h_across**2)
+    m = mesh(metric, Domain.from_mask(mask), size="unit", boundary_tol="auto")
+    m.check()
+    assert calls and sum(c[1] for c in calls) > 0  # points did move
 
 
 def _boundary_edges(T):

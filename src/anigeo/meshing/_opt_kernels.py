@@ -22,8 +22,14 @@ SLIDE_TOL = 0.75
 
 @njit(cache=True, inline="always")
 def _metric_at(H, x, y):
-    """Bilinear ``(h00, h01, h11)`` of the grid metric ``H`` (n0, n1, 3) at pixel ``(x, y)``."""
-    n0, n1 = H.shape[0], H.shape[1]
+    """Bilinear ``(h00, h01, h11)`` of the grid metric ``H`` at pixel ``(x, y)``.
+
+    ``H`` is ``(h00, h01, h11, c)``: the metric's (n0, n1) components and the
+    factor ``c`` they are scaled by, applied to each sample before it is
+    weighted (the same numbers as a scaled copy of the grid, without one).
+    """
+    A0, A1, A2, sc = H
+    n0, n1 = A0.shape[0], A0.shape[1]
     x = min(max(x, 0.0), n0 - 1.0)
     y = min(max(y, 0.0), n1 - 1.0)
     i = min(int(x), n0 - 2) if n0 > 1 else 0
@@ -36,9 +42,24 @@ def _metric_at(H, x, y):
     w01 = (1 - fx) * fy
     w10 = fx * (1 - fy)
     w11 = fx * fy
-    a = w00 * H[i, j, 0] + w01 * H[i, j1, 0] + w10 * H[i1, j, 0] + w11 * H[i1, j1, 0]
-    b = w00 * H[i, j, 1] + w01 * H[i, j1, 1] + w10 * H[i1, j, 1] + w11 * H[i1, j1, 1]
-    c = w00 * H[i, j, 2] + w01 * H[i, j1, 2] + w10 * H[i1, j, 2] + w11 * H[i1, j1, 2]
+    a = (
+        w00 * (A0[i, j] * sc)
+        + w01 * (A0[i, j1] * sc)
+        + w10 * (A0[i1, j] * sc)
+        + w11 * (A0[i1, j1] * sc)
+    )
+    b = (
+        w00 * (A1[i, j] * sc)
+        + w01 * (A1[i, j1] * sc)
+        + w10 * (A1[i1, j] * sc)
+        + w11 * (A1[i1, j1] * sc)
+    )
+    c = (
+        w00 * (A2[i, j] * sc)
+        + w01 * (A2[i, j1] * sc)
+        + w10 * (A2[i1, j] * sc)
+        + w11 * (A2[i1, j1] * sc)
+    )
     return a, b, c
 
 
@@ -103,16 +124,66 @@ def _slot(T, t, u, v):
 
 
 @njit(cache=True)
-def flip_pass(P, H, T, Nb, max_sweeps):
-    """Flip interior edges while the smaller Q of the two triangles grows. Returns flips."""
+def stamps(m, n):
+    """Fresh version stamps of :func:`optimise` for ``m`` triangles and ``n`` points.
+
+    ``(tver (m,), vver (n,), fail (m, 3), seen (3, n), clock (1,))``: a
+    triangle's ``tver`` and a point's ``vver`` take the next ``clock`` when the
+    triangle, or one of the triangles around the point, flips or has a point
+    moved; ``fail[t, k]`` is the clock at which the flip of edge ``k`` of
+    ``t`` was last refused and ``seen[p, v]`` the one at which pass ``p``
+    (smoothing, max-min, max-mean) last left ``v`` where it was. A decision
+    depends only on the triangles it reads, so one whose stamp is not older
+    than those triangles' (or the star's) would be taken again the same way:
+    :func:`flip_pass` and the point passes skip it (docs/design.md, Meshing).
+    """
+    tver = np.zeros(m, dtype=np.int64)
+    vver = np.zeros(n, dtype=np.int64)
+    fail = -np.ones((m, 3), dtype=np.int64)
+    seen = -np.ones((3, n), dtype=np.int64)
+    clock = np.zeros(1, dtype=np.int64)
+    return tver, vver, fail, seen, clock
+
+
+@njit(cache=True)
+def _touch_star(T, ptr, idx, sl, st, v):
+    """Stamp the triangles around ``v`` and their points after ``v`` moved."""
+    tver, vver, _, _, clock = st
+    clock[0] += 1
+    c = clock[0]
+    for r in range(ptr[v], ptr[v + 1]):
+        t = idx[r]
+        tver[t] = c
+        for k in range(3):
+            vver[T[t, k]] = c
+    # _constrain of a boundary neighbour reads v's position and arc length
+    # (a boundary edge of the star already, stamped here for any loop shape)
+    prv, nxt = sl[2], sl[3]
+    if prv[v] >= 0:
+        vver[prv[v]] = c
+    if nxt[v] >= 0:
+        vver[nxt[v]] = c
+
+
+@njit(cache=True)
+def flip_pass(P, H, T, Nb, max_sweeps, st, skip):
+    """Flip interior edges while the smaller Q of the two triangles grows. Returns flips.
+
+    ``st``: the :func:`stamps`, kept up to date; with ``skip``, an edge whose
+    flip was refused since its two triangles last changed is not tried again
+    (the same flips, in the same order, as without).
+    """
     m = T.shape[0]
     flips = 0
+    tver, vver, fail, _, clock = st
     for _sweep in range(max_sweeps):
         changed = 0
         for t in range(m):
             for k in range(3):
                 s = Nb[t, k]
                 if s < 0 or s < t:
+                    continue
+                if skip and fail[t, k] >= tver[t] and fail[t, k] >= tver[s]:
                     continue
                 w, u, v = T[t, k], T[t, (k + 1) % 3], T[t, (k + 2) % 3]
                 ks = _slot(T, s, u, v)
@@ -122,9 +193,11 @@ def flip_pass(P, H, T, Nb, max_sweeps):
                 q_old = min(_tri_q(P, H, T, t), _tri_q(P, H, T, s))
                 q1 = _quality(H, P[w, 0], P[w, 1], P[u, 0], P[u, 1], P[x, 0], P[x, 1])
                 if q1 <= q_old * (1.0 + 1e-9):
+                    fail[t, k] = clock[0]
                     continue
                 q2 = _quality(H, P[x, 0], P[x, 1], P[v, 0], P[v, 1], P[w, 0], P[w, 1])
                 if min(q1, q2) <= q_old * (1.0 + 1e-9) or min(q1, q2) <= 0.0:
+                    fail[t, k] = clock[0]
                     continue
                 # outer neighbours before the flip
                 n_tv = Nb[t, (k + 2) % 3]  # across (w, u): opposite v in t
@@ -142,6 +215,13 @@ def flip_pass(P, H, T, Nb, max_sweeps):
                 if n_tu >= 0:
                     j = _slot(T, n_tu, v, w)
                     Nb[n_tu, j] = s
+                clock[0] += 1
+                tver[t] = clock[0]
+                tver[s] = clock[0]
+                vver[w] = clock[0]
+                vver[u] = clock[0]
+                vver[v] = clock[0]
+                vver[x] = clock[0]
                 changed += 1
                 break  # t changed: its other edges are seen in the next sweep
         flips += changed
@@ -172,6 +252,18 @@ def _incidence(T, n_points):
 @njit(cache=True)
 def _star_q(P, H, T, ptr, idx, v, px, py):
     """(min Q, mean Q) of the triangles around ``v`` with ``v`` moved to ``(px, py)``."""
+    qmin, qmean, _ = _star_q_cut(P, H, T, ptr, idx, v, px, py, -np.inf, -np.inf)
+    return qmin, qmean
+
+
+@njit(cache=True)
+def _star_q_cut(P, H, T, ptr, idx, v, px, py, lt, le):
+    """:func:`_star_q` and False, or ``(q, q, True)`` at the first Q ``q < lt`` or ``q <= le``.
+
+    The smallest Q is then below ``lt`` (or at most ``le``): the callers pass
+    bounds under which they refuse the move, so the rest of the star is not
+    evaluated.
+    """
     qmin = 1e300
     qsum = 0.0
     for r in range(ptr[v], ptr[v + 1]):
@@ -181,9 +273,11 @@ def _star_q(P, H, T, ptr, idx, v, px, py):
         bx, by = (px, py) if b == v else (P[b, 0], P[b, 1])
         cx, cy = (px, py) if c == v else (P[c, 0], P[c, 1])
         q = _quality(H, ax, ay, bx, by, cx, cy)
+        if q < lt or q <= le:
+            return q, q, True
         qmin = min(qmin, q)
         qsum += q
-    return qmin, qsum / max(ptr[v + 1] - ptr[v], 1)
+    return qmin, qsum / max(ptr[v + 1] - ptr[v], 1), False
 
 
 @njit(cache=True)
@@ -329,7 +423,7 @@ def _edge_len(H, ax, ay, bx, by):
 
 
 @njit(cache=True)
-def smooth_pass(P, H, T, fixed, sl, ptr, idx, q_floor, unit):
+def smooth_pass(P, H, T, fixed, sl, ptr, idx, q_floor, unit, st, skip):
     """Move each free vertex toward the point where its edges have the target length.
 
     The target is 1 (``unit``) or the mean metric length of the star's edges.
@@ -337,11 +431,14 @@ def smooth_pass(P, H, T, fixed, sl, ptr, idx, q_floor, unit):
     distance from ``w`` toward ``v`` is a target; ``v`` moves to their mean
     (steps 1, 1/2, 1/4) if the star's smallest Q does not drop, or stays at
     least ``q_floor`` while the star's mean Q grows. Returns the number of moved
-    vertices.
+    vertices. ``st``, ``skip``: as in :func:`flip_pass`, for the stars.
     """
     moved = 0
+    vver, seen, clock = st[1], st[3], st[4]
     for v in range(P.shape[0]):
         if fixed[v] or ptr[v + 1] == ptr[v]:
+            continue
+        if skip and seen[0, v] >= vver[v]:
             continue
         px, py = P[v, 0], P[v, 1]
         target = 1.0
@@ -372,31 +469,45 @@ def smooth_pass(P, H, T, fixed, sl, ptr, idx, q_floor, unit):
         tx /= cnt
         ty /= cnt
         qmin0, qmean0 = _star_q(P, H, T, ptr, idx, v, px, py)
+        # a Q this low (or not positive) fails both acceptance tests below
+        lt = min(qmin0, max(q_floor, 0.8 * qmin0)) if skip else -np.inf
+        le = 0.0 if skip else -np.inf
         step = 1.0
+        hit = False
         for _ in range(3):
             nx, ny, ns, ok = _constrain(P, sl, v, px + step * (tx - px), py + step * (ty - py))
             if ok:
-                qmin1, qmean1 = _star_q(P, H, T, ptr, idx, v, nx, ny)
-                if qmin1 > 0.0 and (
-                    qmin1 >= qmin0
-                    or (qmin1 >= q_floor and qmean1 > qmean0 and qmin1 >= 0.8 * qmin0)
+                qmin1, qmean1, cut = _star_q_cut(P, H, T, ptr, idx, v, nx, ny, lt, le)
+                if (
+                    not cut
+                    and qmin1 > 0.0
+                    and (
+                        qmin1 >= qmin0
+                        or (qmin1 >= q_floor and qmean1 > qmean0 and qmin1 >= 0.8 * qmin0)
+                    )
                 ):
                     P[v, 0], P[v, 1] = nx, ny
                     sl[1][v] = ns
                     moved += 1
+                    hit = True
+                    _touch_star(T, ptr, idx, sl, st, v)
                     break
             step *= 0.5
+        if not hit:
+            seen[0, v] = clock[0]
     return moved
 
 
 @njit(cache=True)
-def _pattern_search(P, H, T, sl, ptr, idx, v, use_mean):
+def _pattern_search(P, H, T, sl, ptr, idx, v, use_mean, cuts):
     """Best position of vertex ``v`` by a pattern search on its star's quality.
 
     Eight directions, the step starting at a quarter of the shortest star edge
     (pixels) and halved when no direction improves, five levels. The
     objective is the star's smallest Q, or (``use_mean``) its mean Q with the
-    smallest Q never below its current value. Returns ``(x, y, moved)``.
+    smallest Q never below its current value. With ``cuts``, a candidate's
+    star is evaluated only until a Q rules it out (:func:`_star_q_cut`).
+    Returns ``(x, y, s, moved)``.
     """
     px, py = P[v, 0], P[v, 1]
     qmin0, qmean0 = _star_q(P, H, T, ptr, idx, v, px, py)
@@ -421,7 +532,15 @@ def _pattern_search(P, H, T, sl, ptr, idx, v, use_mean):
             )
             if not ok:
                 continue
-            q1, m1 = _star_q(P, H, T, ptr, idx, v, nx, ny)
+            lt, le = -np.inf, -np.inf
+            if cuts:
+                if use_mean:
+                    lt = qmin0
+                else:
+                    le = best * (1.0 + 1e-6)
+            q1, m1, cut = _star_q_cut(P, H, T, ptr, idx, v, nx, ny, lt, le)
+            if cut:
+                continue
             score = m1 if use_mean else q1
             if (not use_mean or q1 >= qmin0) and score > best * (1.0 + 1e-6):
                 best = score
@@ -435,41 +554,54 @@ def _pattern_search(P, H, T, sl, ptr, idx, v, use_mean):
 
 
 @njit(cache=True)
-def maxmean_pass(P, H, T, fixed, sl, ptr, idx):
+def maxmean_pass(P, H, T, fixed, sl, ptr, idx, st, skip):
     """Pattern search raising each free vertex's star mean Q, its smallest Q never lower.
 
-    Returns the number of moved vertices.
+    Returns the number of moved vertices. ``st``, ``skip``: as in :func:`smooth_pass`.
     """
     moved = 0
+    vver, seen, clock = st[1], st[3], st[4]
     for v in range(P.shape[0]):
         if fixed[v] or ptr[v + 1] == ptr[v]:
             continue
-        x, y, sv, ok = _pattern_search(P, H, T, sl, ptr, idx, v, True)
+        if skip and seen[2, v] >= vver[v]:
+            continue
+        x, y, sv, ok = _pattern_search(P, H, T, sl, ptr, idx, v, True, skip)
         if ok:
             P[v, 0], P[v, 1] = x, y
             sl[1][v] = sv
             moved += 1
+            _touch_star(T, ptr, idx, sl, st, v)
+        else:
+            seen[2, v] = clock[0]
     return moved
 
 
 @njit(cache=True)
-def maxmin_pass(P, H, T, fixed, sl, ptr, idx, q_below):
+def maxmin_pass(P, H, T, fixed, sl, ptr, idx, q_below, st, skip):
     """Pattern search raising the smallest Q of each free star that has one below ``q_below``.
 
-    Returns the number of moved vertices.
+    Returns the number of moved vertices. ``st``, ``skip``: as in :func:`smooth_pass`.
     """
     moved = 0
+    vver, seen, clock = st[1], st[3], st[4]
     for v in range(P.shape[0]):
         if fixed[v] or ptr[v + 1] == ptr[v]:
             continue
+        if skip and seen[1, v] >= vver[v]:
+            continue
         q0, _ = _star_q(P, H, T, ptr, idx, v, P[v, 0], P[v, 1])
         if q0 >= q_below:
+            seen[1, v] = clock[0]
             continue
-        x, y, sv, ok = _pattern_search(P, H, T, sl, ptr, idx, v, False)
+        x, y, sv, ok = _pattern_search(P, H, T, sl, ptr, idx, v, False, skip)
         if ok:
             P[v, 0], P[v, 1] = x, y
             sl[1][v] = sv
             moved += 1
+            _touch_star(T, ptr, idx, sl, st, v)
+        else:
+            seen[1, v] = clock[0]
     return moved
 
 
@@ -482,7 +614,7 @@ def _mean_q(P, H, T):
 
 
 @njit(cache=True)
-def optimise(P, H, T, fixed, sl, iterations, q_floor, unit, q_below, tol):
+def optimise(P, H, T, fixed, sl, iterations, q_floor, unit, q_below, tol, skip=True):
     """Alternate quality flips and smoothing; returns (flips, moves). Edits P and T in place.
 
     Each iteration: flips, length-equalising smoothing, flips, a max-min
@@ -492,27 +624,30 @@ def optimise(P, H, T, fixed, sl, iterations, q_floor, unit, q_below, tol):
     stops after one that raised the mean Q of the triangles by less than
     ``tol`` (0: never early). The first iterations are not monotone on a
     small mesh (flips and smoothing reshuffle the stars), so an early small
-    gain is not taken for convergence.
+    gain is not taken for convergence. ``skip``: skip the decisions that
+    would be taken again unchanged (:func:`stamps`; False: the plain passes,
+    the same result, the reference of tests/test_mesh_opt.py).
     """
     n = P.shape[0]
     flips = 0
     moves = 0
+    st = stamps(T.shape[0], n)
     q_prev = _mean_q(P, H, T) if tol > 0.0 else 0.0
     for _it in range(iterations):
         Nb = neighbours(T, n)
-        flips += flip_pass(P, H, T, Nb, 50)
+        flips += flip_pass(P, H, T, Nb, 50, st, skip)
         ptr, idx = _incidence(T, n)
-        moves += smooth_pass(P, H, T, fixed, sl, ptr, idx, q_floor, unit)
+        moves += smooth_pass(P, H, T, fixed, sl, ptr, idx, q_floor, unit, st, skip)
         Nb = neighbours(T, n)
-        flips += flip_pass(P, H, T, Nb, 50)
+        flips += flip_pass(P, H, T, Nb, 50, st, skip)
         ptr, idx = _incidence(T, n)
-        moves += maxmin_pass(P, H, T, fixed, sl, ptr, idx, q_below)
-        moves += maxmean_pass(P, H, T, fixed, sl, ptr, idx)
+        moves += maxmin_pass(P, H, T, fixed, sl, ptr, idx, q_below, st, skip)
+        moves += maxmean_pass(P, H, T, fixed, sl, ptr, idx, st, skip)
         if tol > 0.0:
             q = _mean_q(P, H, T)
             if q - q_prev < tol and 2 * (_it + 1) >= iterations:
                 break
             q_prev = q
     Nb = neighbours(T, n)
-    flips += flip_pass(P, H, T, Nb, 50)
+    flips += flip_pass(P, H, T, Nb, 50, st, skip)
     return flips, moves

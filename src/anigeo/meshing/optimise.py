@@ -183,7 +183,9 @@ def optimise(
     from .quality import _metric_sampler
 
     scale = 1.0 if size is None else 1.0 / (size * size)
-    H = np.stack([metric.h00, metric.h01, metric.h11], axis=-1) * (h * h * scale)
+    # The kernels scale each sample as they read it: no grid-sized copy
+    # (about 0.5 s per 128 MB of fresh memory on the benchmark VM).
+    H = (metric.h00, metric.h01, metric.h11, h * h * scale)
     X = np.ascontiguousarray(P / h)
     T2 = np.ascontiguousarray(T, dtype=np.int64).copy()
     n = len(X)
@@ -191,7 +193,6 @@ def optimise(
     if len(corners):
         d = np.hypot(*(P[:, None, :] - corners[None, :, :]).transpose(2, 0, 1))
         is_corner = (d <= 1e-9 * max(h, 1e-300) + 1e-12 * np.abs(P).max()).any(axis=1)
-    H = np.ascontiguousarray(H)
     sampler = _metric_sampler(metric, 1.0)
     fixed, sl = _slides(X, loops, curves, is_corner, boundary_tol, sampler, h, size, floors)
     flips, moves = run_kernels(
