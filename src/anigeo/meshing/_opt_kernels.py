@@ -127,12 +127,14 @@ def _slot(T, t, u, v):
 def stamps(m, n):
     """Fresh version stamps of :func:`optimise` for ``m`` triangles and ``n`` points.
 
-    ``(tver (m,), vver (n,), fail (m, 3), seen (3, n), clock (1,))``: a
+    ``(tver (m,), vver (n,), fail (m, 3), seen (3, n), clock (1,), tq (m,),
+    tqs (m,))``: a
     triangle's ``tver`` and a point's ``vver`` take the next ``clock`` when the
     triangle, or one of the triangles around the point, flips or has a point
     moved; ``fail[t, k]`` is the clock at which the flip of edge ``k`` of
     ``t`` was last refused and ``seen[p, v]`` the one at which pass ``p``
-    (smoothing, max-min, max-mean) last left ``v`` where it was. A decision
+    (smoothing, max-min, max-mean) last left ``v`` where it was; ``tq[t]``
+    is the Q of ``t`` computed at clock ``tqs[t]`` (for the flips). A decision
     depends only on the triangles it reads, so one whose stamp is not older
     than those triangles' (or the star's) would be taken again the same way:
     :func:`flip_pass` and the point passes skip it (docs/design.md, Meshing).
@@ -142,13 +144,27 @@ def stamps(m, n):
     fail = -np.ones((m, 3), dtype=np.int64)
     seen = -np.ones((3, n), dtype=np.int64)
     clock = np.zeros(1, dtype=np.int64)
-    return tver, vver, fail, seen, clock
+    tq = np.zeros(m)
+    tqs = -np.ones(m, dtype=np.int64)
+    return tver, vver, fail, seen, clock, tq, tqs
+
+
+@njit(cache=True)
+def _tri_q_kept(P, H, T, t, st, skip):
+    """:func:`_tri_q`, kept in ``st`` until ``t`` changes (with ``skip``)."""
+    tver, clock, tq, tqs = st[0], st[4], st[5], st[6]
+    if not skip:
+        return _tri_q(P, H, T, t)
+    if tqs[t] < tver[t]:
+        tq[t] = _tri_q(P, H, T, t)
+        tqs[t] = clock[0]
+    return tq[t]
 
 
 @njit(cache=True)
 def _touch_star(T, ptr, idx, sl, st, v):
     """Stamp the triangles around ``v`` and their points after ``v`` moved."""
-    tver, vver, _, _, clock = st
+    tver, vver, clock = st[0], st[1], st[4]
     clock[0] += 1
     c = clock[0]
     for r in range(ptr[v], ptr[v + 1]):
@@ -175,7 +191,7 @@ def flip_pass(P, H, T, Nb, max_sweeps, st, skip):
     """
     m = T.shape[0]
     flips = 0
-    tver, vver, fail, _, clock = st
+    tver, vver, fail, clock = st[0], st[1], st[2], st[4]
     for _sweep in range(max_sweeps):
         changed = 0
         for t in range(m):
@@ -190,7 +206,7 @@ def flip_pass(P, H, T, Nb, max_sweeps, st, skip):
                 if ks < 0:
                     continue
                 x = T[s, ks]
-                q_old = min(_tri_q(P, H, T, t), _tri_q(P, H, T, s))
+                q_old = min(_tri_q_kept(P, H, T, t, st, skip), _tri_q_kept(P, H, T, s, st, skip))
                 q1 = _quality(H, P[w, 0], P[w, 1], P[u, 0], P[u, 1], P[x, 0], P[x, 1])
                 if q1 <= q_old * (1.0 + 1e-9):
                     fail[t, k] = clock[0]
@@ -469,13 +485,17 @@ def smooth_pass(P, H, T, fixed, sl, ptr, idx, q_floor, unit, st, skip):
         tx /= cnt
         ty /= cnt
         qmin0, qmean0 = _star_q(P, H, T, ptr, idx, v, px, py)
+        boundary = sl[0][v] >= 0
         # a Q this low (or not positive) fails both acceptance tests below
         lt = min(qmin0, max(q_floor, 0.8 * qmin0)) if skip else -np.inf
         le = 0.0 if skip else -np.inf
         step = 1.0
         hit = False
         for _ in range(3):
-            nx, ny, ns, ok = _constrain(P, sl, v, px + step * (tx - px), py + step * (ty - py))
+            nx, ny = px + step * (tx - px), py + step * (ty - py)
+            ns, ok = 0.0, True  # what _constrain returns for an interior point
+            if boundary:
+                nx, ny, ns, ok = _constrain(P, sl, v, nx, ny)
             if ok:
                 qmin1, qmean1, cut = _star_q_cut(P, H, T, ptr, idx, v, nx, ny, lt, le)
                 if (
@@ -499,7 +519,7 @@ def smooth_pass(P, H, T, fixed, sl, ptr, idx, q_floor, unit, st, skip):
 
 
 @njit(cache=True)
-def _pattern_search(P, H, T, sl, ptr, idx, v, use_mean, cuts):
+def _pattern_search(P, H, T, sl, ptr, idx, v, use_mean, cuts, dirs):
     """Best position of vertex ``v`` by a pattern search on its star's quality.
 
     Eight directions, the step starting at a quarter of the shortest star edge
@@ -507,7 +527,7 @@ def _pattern_search(P, H, T, sl, ptr, idx, v, use_mean, cuts):
     objective is the star's smallest Q, or (``use_mean``) its mean Q with the
     smallest Q never below its current value. With ``cuts``, a candidate's
     star is evaluated only until a Q rules it out (:func:`_star_q_cut`).
-    Returns ``(x, y, s, moved)``.
+    ``dirs`` (8, 2): :func:`_directions`. Returns ``(x, y, s, moved)``.
     """
     px, py = P[v, 0], P[v, 1]
     qmin0, qmean0 = _star_q(P, H, T, ptr, idx, v, px, py)
@@ -523,13 +543,14 @@ def _pattern_search(P, H, T, sl, ptr, idx, v, use_mean, cuts):
     best = start
     bx, by, bs = px, py, sl[1][v]
     cx, cy, cs = px, py, bs
+    boundary = sl[0][v] >= 0
     for _level in range(5):
         improved = False
         for d in range(8):
-            ang = d * (math.pi / 4.0)
-            nx, ny, ns, ok = _constrain(
-                P, sl, v, bx + step * math.cos(ang), by + step * math.sin(ang)
-            )
+            nx, ny = bx + step * dirs[d, 0], by + step * dirs[d, 1]
+            ns, ok = 0.0, True  # what _constrain returns for an interior point
+            if boundary:
+                nx, ny, ns, ok = _constrain(P, sl, v, nx, ny)
             if not ok:
                 continue
             lt, le = -np.inf, -np.inf
@@ -554,6 +575,17 @@ def _pattern_search(P, H, T, sl, ptr, idx, v, use_mean, cuts):
 
 
 @njit(cache=True)
+def _directions():
+    """The pattern search's eight unit steps (8, 2), ``(cos, sin)`` of multiples of 45°."""
+    dirs = np.empty((8, 2))
+    for d in range(8):
+        ang = d * (math.pi / 4.0)
+        dirs[d, 0] = math.cos(ang)
+        dirs[d, 1] = math.sin(ang)
+    return dirs
+
+
+@njit(cache=True)
 def maxmean_pass(P, H, T, fixed, sl, ptr, idx, st, skip):
     """Pattern search raising each free vertex's star mean Q, its smallest Q never lower.
 
@@ -561,12 +593,13 @@ def maxmean_pass(P, H, T, fixed, sl, ptr, idx, st, skip):
     """
     moved = 0
     vver, seen, clock = st[1], st[3], st[4]
+    dirs = _directions()
     for v in range(P.shape[0]):
         if fixed[v] or ptr[v + 1] == ptr[v]:
             continue
         if skip and seen[2, v] >= vver[v]:
             continue
-        x, y, sv, ok = _pattern_search(P, H, T, sl, ptr, idx, v, True, skip)
+        x, y, sv, ok = _pattern_search(P, H, T, sl, ptr, idx, v, True, skip, dirs)
         if ok:
             P[v, 0], P[v, 1] = x, y
             sl[1][v] = sv
@@ -585,6 +618,7 @@ def maxmin_pass(P, H, T, fixed, sl, ptr, idx, q_below, st, skip):
     """
     moved = 0
     vver, seen, clock = st[1], st[3], st[4]
+    dirs = _directions()
     for v in range(P.shape[0]):
         if fixed[v] or ptr[v + 1] == ptr[v]:
             continue
@@ -594,7 +628,7 @@ def maxmin_pass(P, H, T, fixed, sl, ptr, idx, q_below, st, skip):
         if q0 >= q_below:
             seen[1, v] = clock[0]
             continue
-        x, y, sv, ok = _pattern_search(P, H, T, sl, ptr, idx, v, False, skip)
+        x, y, sv, ok = _pattern_search(P, H, T, sl, ptr, idx, v, False, skip, dirs)
         if ok:
             P[v, 0], P[v, 1] = x, y
             sl[1][v] = sv
@@ -633,12 +667,17 @@ def optimise(P, H, T, fixed, sl, iterations, q_floor, unit, q_below, tol, skip=T
     moves = 0
     st = stamps(T.shape[0], n)
     q_prev = _mean_q(P, H, T) if tol > 0.0 else 0.0
+    # flip_pass keeps Nb up to date, and only flips change T: with skip it is
+    # built once (the plain passes rebuild it, and the tests compare the two)
+    Nb = neighbours(T, n)
     for _it in range(iterations):
-        Nb = neighbours(T, n)
+        if not skip:
+            Nb = neighbours(T, n)
         flips += flip_pass(P, H, T, Nb, 50, st, skip)
         ptr, idx = _incidence(T, n)
         moves += smooth_pass(P, H, T, fixed, sl, ptr, idx, q_floor, unit, st, skip)
-        Nb = neighbours(T, n)
+        if not skip:
+            Nb = neighbours(T, n)
         flips += flip_pass(P, H, T, Nb, 50, st, skip)
         ptr, idx = _incidence(T, n)
         moves += maxmin_pass(P, H, T, fixed, sl, ptr, idx, q_below, st, skip)
@@ -648,6 +687,7 @@ def optimise(P, H, T, fixed, sl, iterations, q_floor, unit, q_below, tol, skip=T
             if q - q_prev < tol and 2 * (_it + 1) >= iterations:
                 break
             q_prev = q
-    Nb = neighbours(T, n)
+    if not skip:
+        Nb = neighbours(T, n)
     flips += flip_pass(P, H, T, Nb, 50, st, skip)
     return flips, moves
