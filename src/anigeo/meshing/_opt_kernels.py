@@ -162,14 +162,20 @@ def _tri_q_kept(P, H, T, t, st, skip):
 
 
 @njit(cache=True)
-def _touch_star(T, ptr, idx, sl, st, v):
-    """Stamp the triangles around ``v`` and their points after ``v`` moved."""
-    tver, vver, clock = st[0], st[1], st[4]
+def _touch_star(T, ptr, idx, sl, st, v, q_new):
+    """Stamp the triangles around ``v`` and their points after ``v`` moved.
+
+    ``q_new``: the triangles' Q at the new position, in star order (the
+    move's own evaluation), kept for the flips (:func:`_tri_q_kept`).
+    """
+    tver, vver, clock, tq, tqs = st[0], st[1], st[4], st[5], st[6]
     clock[0] += 1
     c = clock[0]
     for r in range(ptr[v], ptr[v + 1]):
         t = idx[r]
         tver[t] = c
+        tq[t] = q_new[r - ptr[v]]
+        tqs[t] = c
         for k in range(3):
             vver[T[t, k]] = c
     # _constrain of a boundary neighbour reads v's position and arc length
@@ -266,14 +272,17 @@ def _incidence(T, n_points):
 
 
 @njit(cache=True)
-def _star_q(P, H, T, ptr, idx, v, px, py):
-    """(min Q, mean Q) of the triangles around ``v`` with ``v`` moved to ``(px, py)``."""
-    qmin, qmean, _ = _star_q_cut(P, H, T, ptr, idx, v, px, py, -np.inf, -np.inf)
+def _star_q(P, H, T, ptr, idx, v, px, py, qbuf):
+    """(min Q, mean Q) of the triangles around ``v`` with ``v`` moved to ``(px, py)``.
+
+    Each triangle's Q goes to ``qbuf`` (at least the star's size), in star order.
+    """
+    qmin, qmean, _ = _star_q_cut(P, H, T, ptr, idx, v, px, py, -np.inf, -np.inf, qbuf)
     return qmin, qmean
 
 
 @njit(cache=True)
-def _star_q_cut(P, H, T, ptr, idx, v, px, py, lt, le):
+def _star_q_cut(P, H, T, ptr, idx, v, px, py, lt, le, qbuf):
     """:func:`_star_q` and False, or ``(q, q, True)`` at the first Q ``q < lt`` or ``q <= le``.
 
     The smallest Q is then below ``lt`` (or at most ``le``): the callers pass
@@ -291,6 +300,7 @@ def _star_q_cut(P, H, T, ptr, idx, v, px, py, lt, le):
         q = _quality(H, ax, ay, bx, by, cx, cy)
         if q < lt or q <= le:
             return q, q, True
+        qbuf[r - ptr[v]] = q
         qmin = min(qmin, q)
         qsum += q
     return qmin, qsum / max(ptr[v + 1] - ptr[v], 1), False
@@ -451,6 +461,7 @@ def smooth_pass(P, H, T, fixed, sl, ptr, idx, q_floor, unit, st, skip):
     """
     moved = 0
     vver, seen, clock = st[1], st[3], st[4]
+    qbuf = np.empty(_max_degree(ptr))
     for v in range(P.shape[0]):
         if fixed[v] or ptr[v + 1] == ptr[v]:
             continue
@@ -484,7 +495,7 @@ def smooth_pass(P, H, T, fixed, sl, ptr, idx, q_floor, unit, st, skip):
                 cnt += 1
         tx /= cnt
         ty /= cnt
-        qmin0, qmean0 = _star_q(P, H, T, ptr, idx, v, px, py)
+        qmin0, qmean0 = _star_q(P, H, T, ptr, idx, v, px, py, qbuf)
         boundary = sl[0][v] >= 0
         # a Q this low (or not positive) fails both acceptance tests below
         lt = min(qmin0, max(q_floor, 0.8 * qmin0)) if skip else -np.inf
@@ -497,7 +508,7 @@ def smooth_pass(P, H, T, fixed, sl, ptr, idx, q_floor, unit, st, skip):
             if boundary:
                 nx, ny, ns, ok = _constrain(P, sl, v, nx, ny)
             if ok:
-                qmin1, qmean1, cut = _star_q_cut(P, H, T, ptr, idx, v, nx, ny, lt, le)
+                qmin1, qmean1, cut = _star_q_cut(P, H, T, ptr, idx, v, nx, ny, lt, le, qbuf)
                 if (
                     not cut
                     and qmin1 > 0.0
@@ -510,7 +521,7 @@ def smooth_pass(P, H, T, fixed, sl, ptr, idx, q_floor, unit, st, skip):
                     sl[1][v] = ns
                     moved += 1
                     hit = True
-                    _touch_star(T, ptr, idx, sl, st, v)
+                    _touch_star(T, ptr, idx, sl, st, v, qbuf)
                     break
             step *= 0.5
         if not hit:
@@ -519,7 +530,7 @@ def smooth_pass(P, H, T, fixed, sl, ptr, idx, q_floor, unit, st, skip):
 
 
 @njit(cache=True)
-def _pattern_search(P, H, T, sl, ptr, idx, v, use_mean, cuts, dirs):
+def _pattern_search(P, H, T, sl, ptr, idx, v, use_mean, cuts, dirs, qbuf, qbest):
     """Best position of vertex ``v`` by a pattern search on its star's quality.
 
     Eight directions, the step starting at a quarter of the shortest star edge
@@ -527,10 +538,12 @@ def _pattern_search(P, H, T, sl, ptr, idx, v, use_mean, cuts, dirs):
     objective is the star's smallest Q, or (``use_mean``) its mean Q with the
     smallest Q never below its current value. With ``cuts``, a candidate's
     star is evaluated only until a Q rules it out (:func:`_star_q_cut`).
-    ``dirs`` (8, 2): :func:`_directions`. Returns ``(x, y, s, moved)``.
+    ``dirs`` (8, 2): :func:`_directions`; ``qbuf`` scratch and ``qbest`` the
+    star's Q at the returned position (when moved), as :func:`_star_q` fills
+    them. Returns ``(x, y, s, moved)``.
     """
     px, py = P[v, 0], P[v, 1]
-    qmin0, qmean0 = _star_q(P, H, T, ptr, idx, v, px, py)
+    qmin0, qmean0 = _star_q(P, H, T, ptr, idx, v, px, py, qbuf)
     start = qmean0 if use_mean else qmin0
     emin = 1e300
     for r in range(ptr[v], ptr[v + 1]):
@@ -559,7 +572,7 @@ def _pattern_search(P, H, T, sl, ptr, idx, v, use_mean, cuts, dirs):
                     lt = qmin0
                 else:
                     le = best * (1.0 + 1e-6)
-            q1, m1, cut = _star_q_cut(P, H, T, ptr, idx, v, nx, ny, lt, le)
+            q1, m1, cut = _star_q_cut(P, H, T, ptr, idx, v, nx, ny, lt, le, qbuf)
             if cut:
                 continue
             score = m1 if use_mean else q1
@@ -567,11 +580,22 @@ def _pattern_search(P, H, T, sl, ptr, idx, v, use_mean, cuts, dirs):
                 best = score
                 cx, cy, cs = nx, ny, ns
                 improved = True
+                for r in range(ptr[v + 1] - ptr[v]):
+                    qbest[r] = qbuf[r]
         if improved:
             bx, by, bs = cx, cy, cs
         else:
             step *= 0.5
     return bx, by, bs, best > start
+
+
+@njit(cache=True)
+def _max_degree(ptr):
+    """The largest star (triangles around one point) of the incidence ``ptr``, at least 1."""
+    d = 1
+    for v in range(ptr.shape[0] - 1):
+        d = max(d, ptr[v + 1] - ptr[v])
+    return d
 
 
 @njit(cache=True)
@@ -594,17 +618,19 @@ def maxmean_pass(P, H, T, fixed, sl, ptr, idx, st, skip):
     moved = 0
     vver, seen, clock = st[1], st[3], st[4]
     dirs = _directions()
+    qbuf = np.empty(_max_degree(ptr))
+    qbest = np.empty(_max_degree(ptr))
     for v in range(P.shape[0]):
         if fixed[v] or ptr[v + 1] == ptr[v]:
             continue
         if skip and seen[2, v] >= vver[v]:
             continue
-        x, y, sv, ok = _pattern_search(P, H, T, sl, ptr, idx, v, True, skip, dirs)
+        x, y, sv, ok = _pattern_search(P, H, T, sl, ptr, idx, v, True, skip, dirs, qbuf, qbest)
         if ok:
             P[v, 0], P[v, 1] = x, y
             sl[1][v] = sv
             moved += 1
-            _touch_star(T, ptr, idx, sl, st, v)
+            _touch_star(T, ptr, idx, sl, st, v, qbest)
         else:
             seen[2, v] = clock[0]
     return moved
@@ -619,21 +645,23 @@ def maxmin_pass(P, H, T, fixed, sl, ptr, idx, q_below, st, skip):
     moved = 0
     vver, seen, clock = st[1], st[3], st[4]
     dirs = _directions()
+    qbuf = np.empty(_max_degree(ptr))
+    qbest = np.empty(_max_degree(ptr))
     for v in range(P.shape[0]):
         if fixed[v] or ptr[v + 1] == ptr[v]:
             continue
         if skip and seen[1, v] >= vver[v]:
             continue
-        q0, _ = _star_q(P, H, T, ptr, idx, v, P[v, 0], P[v, 1])
+        q0, _ = _star_q(P, H, T, ptr, idx, v, P[v, 0], P[v, 1], qbuf)
         if q0 >= q_below:
             seen[1, v] = clock[0]
             continue
-        x, y, sv, ok = _pattern_search(P, H, T, sl, ptr, idx, v, False, skip, dirs)
+        x, y, sv, ok = _pattern_search(P, H, T, sl, ptr, idx, v, False, skip, dirs, qbuf, qbest)
         if ok:
             P[v, 0], P[v, 1] = x, y
             sl[1][v] = sv
             moved += 1
-            _touch_star(T, ptr, idx, sl, st, v)
+            _touch_star(T, ptr, idx, sl, st, v, qbest)
         else:
             seen[1, v] = clock[0]
     return moved
