@@ -476,7 +476,7 @@ class Propagation:
                 for (si, sj), h in zip(pts, hs, strict=True)
             ]
             self._seed_r2 = np.square(np.array(radii, dtype=np.float64))
-        if tiles and TL.tiled_possible(self, stop_value, _EMPTY_I64):
+        if tiles and TL.tiled_possible(self, stop_value):
             TL.march_tiled(self, pix, val, lab)
         elif self.order == 1:
             self._march_full(pix, val, lab, stop_value)

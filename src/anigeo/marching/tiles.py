@@ -41,9 +41,9 @@ from ._scheme import OUTSIDE, STATUS
 #: start, 1,690 on its whole 1601² grid), the halo's share falls with it.
 TILE = 256
 
-#: Halo around each tile, pixels. Only the repair's work depends on it: on
-#: case c's start at s = 4 a 32 px halo left 3-12 pixels too large, 16 px
-#: 2,340.
+#: Halo around each tile, pixels (at least twice the wall ring). Exactness does
+#: not depend on it, only how many tiles are marched again with a wider one:
+#: 4 of 49 on case c's start at s = 4, 2 of 169 at s = 8.
 HALO = 32
 
 #: Grids with fewer pixels than this many tiles march in one piece.
@@ -110,7 +110,7 @@ def _wall_ring(state, ring: int, top: bool, bottom: bool, left: bool, right: boo
             state[sl] = (state[sl] & keep) | np.uint8(OUTSIDE)
 
 
-def tiled_possible(prop, stop_value: float, rec) -> bool:
+def tiled_possible(prop, stop_value: float) -> bool:
     """Whether :func:`march_tiled` applies: several seeds, order 1, no stop, no CSR table."""
     n0, n1 = prop.shape
     st = prop._stencil
@@ -119,13 +119,12 @@ def tiled_possible(prop, stop_value: float, rec) -> bool:
         and prop.order == 1
         and prop.factoring == 0
         and np.isinf(stop_value)
-        and rec.shape[0] == 0
         and st.rmask.shape[0] > 0
         and n0 * n1 >= MIN_TILES * TILE * TILE
     )
 
 
-def march_tiled(prop, pix, val, lab, tile: int | None = None, halo: int | None = None) -> int:
+def march_tiled(prop, pix, val, lab) -> int:
     """Full propagation of ``prop`` from its start entries, tile by tile, halos checked.
 
     ``pix, val, lab`` (m,) are the start entries as :meth:`Propagation._seed_start`
@@ -133,15 +132,14 @@ def march_tiled(prop, pix, val, lab, tile: int | None = None, halo: int | None =
     states as :meth:`Propagation._march_full` would (see the module
     docstring for what may differ); returns the number of tile marches run.
     """
-    tile = TILE if tile is None else int(tile)
-    halo = HALO if halo is None else int(halo)
+    tile = TILE
     n0, n1 = prop.shape
     st = prop._stencil
     # A pixel's stencil reads up to ``ring`` pixels away, unchecked unless the
     # pixel is FALLBACK (the grid's border is): inside a crop the outer ring is
     # made a wall, never marched, so the reads stay in the crop and count nothing.
     ring = int(np.ceil(st.reach))
-    halo = max(halo, 2 * ring)
+    halo = max(HALO, 2 * ring)
     prop._vdist = np.full(n0 * n1, np.inf)
     nt0, nt1 = -(-n0 // tile), -(-n1 // tile)
     ptr, idx = tile_entries(pix, n0, n1, tile, halo)
@@ -172,15 +170,13 @@ def march_tiled(prop, pix, val, lab, tile: int | None = None, halo: int | None =
         redo = []
         for t in sorted(check):
             bounds, tdist = seen[t]
-            if not _halo_agrees(bounds, tdist, dist, t, tile, ring, n0, n1):
+            if not _halo_agrees(bounds, tdist, dist, ring):
                 redo.append(t)
         check = set()
         for ti, tj in redo:
             halos[ti, tj] *= 2
             h = int(halos[ti, tj])
-            i0, j0 = ti * tile, tj * tile
-            r0, r1 = max(i0 - h, 0), min(i0 + tile + h, n0)
-            c0, c1 = max(j0 - h, 0), min(j0 + tile + h, n1)
+            _, _, _, _, r0, r1, c0, c1 = _region(ti, tj, tile, h, n0, n1)
             e = np.flatnonzero((pi >= r0) & (pi < r1) & (pj >= c0) & (pj < c1))
             seen[ti, tj] = _march_tile(prop, state0, ti, tj, tile, h, ring, pi, pj, e, val, lab)
             runs += 1
@@ -189,6 +185,14 @@ def march_tiled(prop, pix, val, lab, tile: int | None = None, halo: int | None =
                     if 0 <= ti + di < nt0 and 0 <= tj + dj < nt1:
                         check.add((ti + di, tj + dj))
     return runs
+
+
+def _region(ti, tj, tile, halo, n0, n1):
+    """``(i0, i1, j0, j1, r0, r1, c0, c1)``: tile ``(ti, tj)``'s rows and columns, its region's."""
+    i0, j0 = ti * tile, tj * tile
+    i1, j1 = min(i0 + tile, n0), min(j0 + tile, n1)
+    r0, r1 = max(i0 - halo, 0), min(i1 + halo, n0)
+    return i0, i1, j0, j1, r0, r1, max(j0 - halo, 0), min(j1 + halo, n1)
 
 
 def _march_tile(prop, state0, ti, tj, tile, halo, ring, pi, pj, e, val, lab):
@@ -201,17 +205,15 @@ def _march_tile(prop, state0, ti, tj, tile, halo, ring, pi, pj, e, val, lab):
     offsets, ostride, weights, wstride, rmask, rtab, rptr, rent, blocked, bstride = (
         prop._stencil.march_args()
     )
-    i0, j0 = ti * tile, tj * tile
-    i1, j1 = min(i0 + tile, n0), min(j0 + tile, n1)
-    r0, r1 = max(i0 - halo, 0), min(i1 + halo, n0)
-    c0, c1 = max(j0 - halo, 0), min(j1 + halo, n1)
+    bounds = _region(ti, tj, tile, halo, n0, n1)
+    i0, i1, j0, j1, r0, r1, c0, c1 = bounds
     rows, cols = slice(r0, r1), slice(c0, c1)
     m0, m1 = r1 - r0, c1 - c0
     tdist = np.full(m0 * m1, np.inf)
     tvd = np.full(m0 * m1, np.inf)
     tlab = np.full(m0 * m1, -1, dtype=np.int32)
     # A copy even when the region is the whole grid (the march writes it).
-    tstate = _crop(state0, 1, n0, n1, rows, cols).copy()
+    tstate = state0.reshape(n0, n1)[rows, cols].copy().reshape(-1)
     _wall_ring(tstate.reshape(m0, m1), ring, r0 > 0, r1 < n0, c0 > 0, c1 < n1)
     tslot = np.full(m0 * m1, -1, dtype=prop._pos.dtype)
     FK.march_full(
@@ -251,12 +253,13 @@ def _march_tile(prop, state0, ti, tj, tile, halo, ring, pi, pj, e, val, lab):
         (tstate, prop._state),
     ):
         dst.reshape(n0, n1)[i0:i1, j0:j1] = src.reshape(m0, m1)[own]
-    return (i0, i1, j0, j1, r0, r1, c0, c1), tdist.reshape(m0, m1)
+    return bounds, tdist.reshape(m0, m1)
 
 
-def _halo_agrees(bounds, tdist, dist, t, tile, ring, n0, n1) -> bool:
+def _halo_agrees(bounds, tdist, dist, ring) -> bool:
     """Whether a tile's region holds the neighbours' own distances within ``ring`` of it."""
     i0, i1, j0, j1, r0, r1, c0, c1 = bounds
+    n0, n1 = dist.shape
     a0, a1 = max(i0 - ring, 0), min(i1 + ring, n0)
     b0, b1 = max(j0 - ring, 0), min(j1 + ring, n1)
     mine = tdist[a0 - r0 : a1 - r0, b0 - c0 : b1 - c0]
