@@ -619,7 +619,7 @@ def maxmean_pass(P, H, T, fixed, sl, ptr, idx, st, skip):
     vver, seen, clock = st[1], st[3], st[4]
     dirs = _directions()
     qbuf = np.empty(_max_degree(ptr))
-    qbest = np.empty(_max_degree(ptr))
+    qbest = np.empty_like(qbuf)
     for v in range(P.shape[0]):
         if fixed[v] or ptr[v + 1] == ptr[v]:
             continue
@@ -646,7 +646,7 @@ def maxmin_pass(P, H, T, fixed, sl, ptr, idx, q_below, st, skip):
     vver, seen, clock = st[1], st[3], st[4]
     dirs = _directions()
     qbuf = np.empty(_max_degree(ptr))
-    qbest = np.empty(_max_degree(ptr))
+    qbest = np.empty_like(qbuf)
     for v in range(P.shape[0]):
         if fixed[v] or ptr[v + 1] == ptr[v]:
             continue

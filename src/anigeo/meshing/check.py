@@ -32,10 +32,11 @@ def _tri_area2(points: np.ndarray, tris: np.ndarray) -> np.ndarray:
     return (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
 
 
-def _area_holds(pts, loops, a2) -> bool:
+def _area_gap(pts, loops, a2):
+    """``(mesh area, boundary polygon's area, whether they differ)``."""
     poly_area = sum(signed_area(pts[np.asarray(lp)]) for lp in loops)
     area = a2.sum() / 2.0
-    return not abs(area - poly_area) > 1e-9 * max(abs(poly_area), 1e-300)
+    return area, poly_area, abs(area - poly_area) > 1e-9 * max(abs(poly_area), 1e-300)
 
 
 def _fast_pass(pts, t, loops, a2) -> bool:
@@ -57,7 +58,7 @@ def _fast_pass(pts, t, loops, a2) -> bool:
     else:
         ba = bb = first = np.empty(0, np.int64)
     tt = np.ascontiguousarray(t, dtype=np.int64)
-    return edges_and_euler_hold(tt, n, ba, bb, first) and _area_holds(pts, loops, a2)
+    return edges_and_euler_hold(tt, n, ba, bb, first) and not _area_gap(pts, loops, a2)[2]
 
 
 def check_triangulation(points, triangles, loops) -> None:
@@ -136,9 +137,8 @@ def check_triangulation(points, triangles, loops) -> None:
     if not used.all():
         k = int(np.flatnonzero(~used)[0])
         raise MeshError(f"point {k} is not a vertex of any triangle")
-    if not _area_holds(pts, loops, a2):
-        poly_area = sum(signed_area(pts[np.asarray(lp)]) for lp in loops)
-        area = a2.sum() / 2.0
+    area, poly_area, differs = _area_gap(pts, loops, a2)
+    if differs:
         raise MeshError(
             f"mesh area {area:.12g} differs from the boundary polygon's {poly_area:.12g}"
         )
