@@ -15,6 +15,7 @@ from anigeo.meshing.coarse import (
     fine_factor,
     fine_problem,
     grid_factor,
+    grid_factors,
 )
 from anigeo.meshing.packing import pack_interior
 
@@ -72,6 +73,85 @@ def test_grid_factor_follows_the_finest_edges():
     W = np.full(mask.shape, 1 / 12.0)
     W[:3] = 1 / 2.0
     assert grid_factor(Metric.isotropic(W), mask, 1.0, 1.0) == 1
+
+
+def test_grid_factors_stretch_only_along_an_axis_the_field_is_coarse_along():
+    mask = np.ones((200, 200), bool)
+    # cells of 3 x 60 px: the rows stay, the columns coarsen while an edge
+    # keeps its 3 px and a cell 16 px² (180 / 11)
+    m = Metric.constant(np.diag([1 / 3**2, 1 / 60**2]), mask.shape)
+    assert grid_factors(m, mask, 1.0, 1.0) == (1, 11)
+    assert grid_factors(
+        Metric.constant(np.diag([1 / 60**2, 1 / 3**2]), mask.shape), mask, 1.0, 1.0
+    ) == (
+        11,
+        1,
+    )
+    # isotropic: the square grid of grid_factor
+    m12 = Metric.constant(np.eye(2) / 12**2, mask.shape)
+    assert grid_factors(m12, mask, 1.0, 1.0) == (2, 2)
+    # a layer 2 px across along a wall, tilted by 20 degrees: no axis is coarse
+    i, j = np.mgrid[:200, :200].astype(float)
+    a = np.deg2rad(20)
+    u = np.cos(a) * (j - 100) + np.sin(a) * (i - 100)
+    h = 2.0 + 0.3 * np.abs(u)
+    ln, lt = 1 / h**2, 1 / 60.0**2
+    c, s = np.cos(a), np.sin(a)
+    tilted = Metric(
+        np.stack([lt + (ln - lt) * s * s, (ln - lt) * s * c, lt + (ln - lt) * c * c], -1)
+    )
+    assert grid_factors(tilted, mask, 1.0, 1.0) == (1, 1)
+    # the same layer along the axis: coarse along it
+    along = Metric(
+        np.stack([np.full_like(h, lt), 0 * h, 1 / (2.0 + 0.3 * np.abs(j - 100)) ** 2], -1)
+    )
+    k0, k1 = grid_factors(along, mask, 1.0, 1.0)
+    assert k1 == 1 and k0 >= 2
+
+
+def test_stretched_coarse_problem_keeps_every_curve_length_in_the_metric():
+    hole = [(0.3, 0.3), (0.5, 0.7), (0.7, 0.3)]
+    dom = Domain.from_polygons([SQUARE, hole], (101, 101), spacing=0.01)
+    H = np.array([[30.0, 4.0], [4.0, 2.0]])
+    cd, cm = coarse_problem(dom, Metric.constant(H, dom.shape), (2, 5))
+    assert cd.shape == (51, 21) and cd.spacing == pytest.approx(0.02)
+    for c, f in zip(cd.curves, dom.curves, strict=True):
+        assert np.allclose(c.points * [2, 5], f.points)
+        assert np.array_equal(c.corners, f.corners) and c.is_hole == f.is_hole
+        pix = np.rint(c.at(np.linspace(0, c.length, 500))).astype(int)
+        assert cd.mask[pix[:, 0], pix[:, 1]].all()
+
+        def length(pts, spacing, T):
+            d = np.diff(pts, axis=0) * spacing
+            return np.sqrt(np.einsum("ai,ij,aj->a", d, T, d)).sum()
+
+        Hu = np.array([[cm.h00[3, 3], cm.h01[3, 3]], [cm.h01[3, 3], cm.h11[3, 3]]])
+        assert length(c.points, cd.spacing, Hu) == pytest.approx(length(f.points, dom.spacing, H))
+
+
+def test_mesh_of_a_boundary_layer_on_a_stretched_grid():
+    """A channel whose walls ask for edges of 2.4 px across and 48 px along:
+    the refiner marches a grid 8 times coarser along the walls, and the mesh
+    keeps the quality and the count of the target."""
+    n = 801
+    t = np.linspace(0, 1, n)
+    j = np.broadcast_to(t, (n, n))
+    h = 0.003 + 0.1 * np.minimum(j, 1 - j)
+    metric = Metric(np.stack([np.full((n, n), 1 / 0.06**2), 0 * j, 1 / h**2], -1))
+    dom = _square(n)
+    assert grid_factors(metric, dom.mask, 1.0, dom.spacing) == (8, 1)
+    m = anigeo.mesh(metric, dom, size="unit")
+    m.check()
+    q = anigeo.mesh_quality(m, metric)
+    assert q.q_mean > 0.94 and q.angle_p5 > 38 and q.angle_min > 25
+    assert 0.95 < q.edge_mean < 1.06
+    ideal = np.sqrt(metric.h00 * metric.h11)[dom.mask].sum() * dom.spacing**2 / (np.sqrt(3) / 4)
+    assert 0.9 * ideal < m.n_triangles < 1.1 * ideal
+    for c in SQUARE:  # the corners are mesh points, exactly
+        assert np.hypot(*(m.points - np.array(c, float)).T).min() < 1e-12
+    # boundary points lie on the square's sides, in physical units
+    b = m.points[np.unique(m.boundary_edges)]
+    assert np.minimum(np.abs(b), np.abs(1 - b)).min(axis=1).max() < 1e-9
 
 
 def test_coarse_problem_keeps_curves_corners_and_seedable_boundary():

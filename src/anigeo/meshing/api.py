@@ -28,7 +28,7 @@ from ..metric.width import WIDTH_ACROSS, WIDTH_MESH_PIXELS, bound_to_width
 from .assemble import assemble
 from .assemble import curved_edges as edge_paths
 from .boundary import chord_floors
-from .coarse import coarse_problem, fine_factor, fine_problem, grid_factor
+from .coarse import coarse_problem, fine_factor, fine_problem, grid_factor, grid_factors
 from .domain import Domain
 from .ears import split_ears
 from .optimise import optimise
@@ -328,18 +328,26 @@ def _mesh(
                 stacklevel=stacklevel,
             )
     rdom, rmetric, ropts = domain, metric, opts
+    stretch = None  # the refiner grid's (k0, k1) where its pixels are not square
     if metric_start(opts):
         k = grid_factor(metric, domain.mask, opts.target, domain.spacing)
-        if k > 1:
-            rdom, rmetric = coarse_problem(domain, metric, k)
-            ropts = replace(opts, grid_pixel=1.0 / k)
+        f = fine_factor(metric, domain.mask, opts.target, domain.spacing) if k == 1 else 1
+        if f > 1:
+            rdom, rmetric = fine_problem(domain, metric, f)
+            ropts = replace(opts, grid_pixel=float(f))
         else:
-            f = fine_factor(metric, domain.mask, opts.target, domain.spacing)
-            if f > 1:
-                rdom, rmetric = fine_problem(domain, metric, f)
-                ropts = replace(opts, grid_pixel=float(f))
+            k0, k1 = grid_factors(metric, domain.mask, opts.target, domain.spacing, k)
+            if k0 != k1:
+                stretch = (k0, k1)
+            if max(k0, k1) > 1:
+                rdom, rmetric = coarse_problem(domain, metric, stretch or k)
+                # an input pixel, in the refiner's: its smaller side where the grid is stretched
+                ropts = replace(opts, grid_pixel=1.0 / max(k0, k1))
     ref = _Mesher(rdom, rmetric, ropts).run()
     h, rh = domain.spacing, rdom.spacing
+    if stretch:
+        # the refiner's pixel p is the input's point p · (k0, k1) (coarse_problem)
+        rh = h * np.array(stretch, dtype=np.float64)
     sampler = _metric_sampler(metric, h)
     P, T, loops, assembly = assemble(ref.points * rh, ref.vor, ref.loops, sampler)
     counts = {}

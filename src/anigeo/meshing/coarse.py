@@ -32,7 +32,7 @@ import math
 import numpy as np
 
 from ..metric import Metric
-from ._coarse_kernels import pixel_measures
+from ._coarse_kernels import pixel_measures, stretch_shortfalls
 from ._domain_kernels import toggle_polygon
 from .domain import BoundaryCurve, Domain, _mark_boundary_pixels
 
@@ -55,6 +55,18 @@ EDGE_QUANTILE = 0.01
 FINE_AREA = 16.0
 FINE_MAX = 3
 FINE_PIXELS = 2**24
+
+#: A grid coarser along one axis than along the other is taken only where it
+#: has at most ``1 / AXIS_GAIN`` of the pixels of the square one
+#: (:func:`grid_factors`) ...
+AXIS_GAIN = 2
+#: ... its long factor at most ``AXIS_MAX`` times the short one ...
+AXIS_MAX = 32
+#: ... and at least this many pixels along its coarse axis.
+AXIS_MIN_PIXELS = 16
+#: :func:`grid_factors` counts its shortfalls on every row up to this many
+#: domain pixels, on every ``⌈n / AXIS_SAMPLE⌉``-th row beyond.
+AXIS_SAMPLE = 2**20
 
 
 def _c_mask(mask) -> np.ndarray:
@@ -127,7 +139,70 @@ def grid_factor(metric: Metric, mask: np.ndarray, size: float, spacing: float) -
     return max(1, int(math.floor(e / PX_PER_EDGE)))
 
 
-def coarse_problem(domain: Domain, metric: Metric, k: int) -> tuple[Domain, Metric]:
+def grid_factors(
+    metric: Metric, mask: np.ndarray, size: float, spacing: float, k: int | None = None
+) -> tuple[int, int]:
+    """Coarsening factors ``(k0, k1)`` of the rows and columns for a target edge ``size``.
+
+    ``(k, k)`` with ``k`` of :func:`grid_factor`, unless a grid of every
+    ``k0``-th row and ``k1``-th column with ``max(k0, k1) ≥ AXIS_GAIN k``
+    resolves the unit cells as well: where a field is fine across one axis
+    and coarse along the other (a boundary layer along a straight wall) the
+    square grid keeps the pixels the fine direction needs in both. The long
+    factor ``m`` (the short one is ``k``) is the largest for which no more
+    pixels than on the square grid, or than :data:`EDGE_QUANTILE` of them,
+    have a unit cell's shortest edge under :data:`PX_PER_EDGE` grid pixels,
+    and no more have its area under :data:`FINE_AREA` grid pixels (the two
+    measures behind ``k`` and :func:`fine_factor`, in the stretched grid's
+    pixels). Both only grow with ``m``, so it is found by doubling, then
+    bisection. Where :func:`fine_factor` asks for a finer grid the caller
+    takes that instead. ``k``: :func:`grid_factor`'s, when the caller has it.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from anigeo import Metric
+    >>> m = Metric.constant(np.diag([1 / 3**2, 1 / 60**2]), (200, 200))  # cells 3 x 60 px
+    >>> grid_factors(m, np.ones((200, 200), bool), 1.0, 1.0)
+    (1, 11)
+    """
+    if k is None:
+        k = grid_factor(metric, mask, size, spacing)
+    c_mask = _c_mask(mask)
+    n_in = int(c_mask.sum())
+    if not n_in:
+        return k, k
+    stride = max(1, -(-n_in // AXIS_SAMPLE))
+
+    def fits(axis: int, m: int) -> bool:
+        if (mask.shape[axis] - 1) / m + 1 < AXIS_MIN_PIXELS:
+            return False
+        k0, k1 = (k, m) if axis else (m, k)
+        short, n = stretch_shortfalls(
+            metric.h00, metric.h01, metric.h11, c_mask, float(size), float(spacing),
+            float(k), float(k0), float(k1), PX_PER_EDGE, FINE_AREA, stride,
+        )  # fmt: skip
+        return short <= EDGE_QUANTILE * n
+
+    best = (k, k)
+    for axis in (0, 1):
+        lo = AXIS_GAIN * k
+        if not fits(axis, lo):
+            continue
+        hi = lo
+        while hi < AXIS_MAX * k and fits(axis, min(2 * hi, AXIS_MAX * k)):
+            hi = lo = min(2 * hi, AXIS_MAX * k)
+        if hi < AXIS_MAX * k:
+            hi = min(2 * hi, AXIS_MAX * k)  # the first that does not fit
+            while hi - lo > 1:
+                mid = (lo + hi) // 2
+                lo, hi = (mid, hi) if fits(axis, mid) else (lo, mid)
+        if lo > max(best):
+            best = (k, lo) if axis else (lo, k)
+    return best
+
+
+def coarse_problem(domain: Domain, metric: Metric, k) -> tuple[Domain, Metric]:
     """The domain and metric on the grid of every ``k``-th pixel (spacing ``k h``).
 
     The grid covers the fine one (``⌈(n - 1) / k⌉ + 1`` pixels a side, the
@@ -135,6 +210,13 @@ def coarse_problem(domain: Domain, metric: Metric, k: int) -> tuple[Domain, Metr
     pixels, with the same corners; the mask holds the coarse pixels whose
     centre is inside, plus the nearest pixel of every boundary point (so that
     any boundary point can be a seed, as :meth:`Domain.from_polygons` does).
+
+    ``k`` may be a pair ``(k0, k1)`` (rows, columns) from :func:`grid_factors`.
+    The grid's pixels are then ``k0 h`` by ``k1 h``; the returned domain has
+    square pixels of spacing ``min(k0, k1) h`` and the metric
+    ``A H A``, ``A = diag(k0, k1) / min(k0, k1)``, so that every curve has the
+    same length in it as in the input (docs/design.md, Meshing, "Cost"):
+    coarse pixel ``p`` is input point ``p · (k0, k1)``.
 
     Examples
     --------
@@ -144,29 +226,49 @@ def coarse_problem(domain: Domain, metric: Metric, k: int) -> tuple[Domain, Metr
     >>> cd, cm = coarse_problem(d, Metric.constant(np.eye(2), (41, 41)), 4)
     >>> cd.shape, cd.spacing, float(cd.curves[0].points.max()), cm.shape
     ((11, 11), 4.0, 10.0, (11, 11))
+    >>> cd, cm = coarse_problem(d, Metric.constant(np.eye(2), (41, 41)), (1, 4))
+    >>> cd.shape, cd.spacing, float(cm.h00[0, 0]), float(cm.h11[0, 0])
+    ((41, 11), 1.0, 1.0, 16.0)
     """
+    k0, k1 = (int(k), int(k)) if np.ndim(k) == 0 else (int(k[0]), int(k[1]))
     n0, n1 = domain.shape
-    ii = np.minimum(np.arange(-(-(n0 - 1) // k) + 1) * k, n0 - 1)
-    jj = np.minimum(np.arange(-(-(n1 - 1) // k) + 1) * k, n1 - 1)
-    return _resampled(domain, metric, ii, jj, 1, k)
+    ii = np.minimum(np.arange(-(-(n0 - 1) // k0) + 1) * k0, n0 - 1)
+    jj = np.minimum(np.arange(-(-(n1 - 1) // k1) + 1) * k1, n1 - 1)
+    if k0 == k1:
+        return _resampled(domain, metric, ii, jj, 1, k0)
+    return _resampled(domain, metric, ii, jj, 1, (k0, k1))
 
 
-def _resampled(domain: Domain, metric: Metric, ii, jj, num: int, den: int):
+def _resampled(domain: Domain, metric: Metric, ii, jj, num: int, den):
     """The domain and metric on a grid of ``num / den`` pixels per input pixel.
 
     Grid pixel ``(a, b)`` takes the tensor of input pixel ``(ii[a], jj[b])``;
     the curves are the domain's times ``num / den`` (same corners), and the
     mask holds the pixels whose centre is inside plus the nearest pixel of
-    every boundary point (so that any boundary point can be a seed).
+    every boundary point (so that any boundary point can be a seed). A pair
+    ``den = (d0, d1)`` stretches the axes apart: the grid keeps square pixels
+    of ``min(d) / num`` input pixels and the metric is scaled to match
+    (:func:`coarse_problem`).
     """
     sub = np.ix_(ii, jj)
     # the gathered components are contiguous already: no (n0, n1, 3) stack to copy apart
-    rmetric = Metric._from_components(metric.h00[sub], metric.h01[sub], metric.h11[sub], "metric")
+    h00, h01, h11 = metric.h00[sub], metric.h01[sub], metric.h11[sub]
+    if np.ndim(den):
+        d = min(den)
+        a0, a1 = den[0] / d, den[1] / d
+        h00 *= a0 * a0
+        h01 *= a0 * a1
+        h11 *= a1 * a1
+        scale = num / np.array(den, dtype=np.float64)
+    else:
+        d = den
+        scale = num / den
+    rmetric = Metric._from_components(h00, h01, h11, "metric")
     mask = np.zeros((len(ii), len(jj)), dtype=bool)
     curves = []
     for c in domain.curves:
-        pts = np.ascontiguousarray(c.points * num / den)
+        pts = np.ascontiguousarray(c.points * scale if np.ndim(den) else c.points * num / den)
         toggle_polygon(pts, mask)
         curves.append(BoundaryCurve(pts, c.corners.copy(), c.is_hole, c.component, c.raster))
     _mark_boundary_pixels(mask, curves)
-    return Domain(mask, curves, domain.spacing * den / num, domain.kind), rmetric
+    return Domain(mask, curves, domain.spacing * d / num, domain.kind), rmetric

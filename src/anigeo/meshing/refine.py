@@ -555,7 +555,9 @@ class _Mesher:
             points=np.asarray(self.points),
             loops=self.bnd.loops(),
             vor=vor,
-            corners=np.array([self.points[k] for k in self.bnd.corner_angles], dtype=np.float64),
+            corners=np.array(
+                [self.points[k] for k in self.bnd.corner_angles], dtype=np.float64
+            ).reshape(-1, 2),
             sharp_corners=[self.points[k] for k in self.rules.sharp_corners()],
             counts=self.counts,
             wall_floors=(
