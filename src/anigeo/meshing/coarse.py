@@ -14,6 +14,14 @@ and a mask rasterised from them; the coarse metric samples the tensors at
 the coarse pixels. The refiner runs there; the assembly and the optimiser
 take its points in physical units, with the full-resolution metric.
 
+Where the field is coarse along one axis only (a boundary layer along a
+straight wall), :func:`grid_factors` stretches that grid: every ``k0``-th
+row and ``k1``-th column, the long factor as large as keeps the unit cells
+resolved as on the square grid. The refiner still sees square pixels, of
+``min(k0, k1) h``, and the metric ``A H A`` with ``A = diag(k0, k1) /
+min(k0, k1)`` (:func:`coarse_problem`), so that its lengths are the input's;
+its points map back as ``p · (k0, k1) h``.
+
 The other way, where the smallest unit cells hold fewer than
 :data:`FINE_AREA` pixels (a medial metric's 1 px elements in a 3 px vessel
 or a letter's stroke), :func:`fine_factor` gives ``f > 1`` and
