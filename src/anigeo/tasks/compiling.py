@@ -135,7 +135,7 @@ def warmup_cases() -> list[tuple[str, Callable[[Path], object]]]:
 
         tile_entries(np.zeros(1, dtype=np.int64), 4, 4, 2, 1)
         # ... and the stretched grid's test, which the ring's fine grid skips.
-        from ..meshing._coarse_kernels import stretch_shortfalls
+        from ..meshing.coarse import stretch_shortfalls
 
         one = np.ones((2, 2))
         stretch_shortfalls(one, 0 * one, one, one > 0, 1.0, 1.0, 1.0, 1.0, 2.0, 5.0, 16.0, 1)
