@@ -630,3 +630,20 @@ def overlapping_pairs(triangles, seeds) -> list[tuple[int, int]]:
             if s1 * s2 > 0:
                 out.add((min(k1, k2), max(k1, k2)))
     return sorted(out)
+
+
+def first_claims(pix, val) -> np.ndarray:
+    """Which start entries a fresh march keeps: per pixel the smallest value, ties to the first.
+
+    ``pix, val`` (m,) in their listed order; a bool mask over them, from one
+    dict of each pixel's best entry (the reference of
+    :func:`anigeo.marching._seed_kernels.first_seed_pixels`).
+    """
+    best: dict = {}
+    pl, vl = np.asarray(pix).tolist(), np.asarray(val).tolist()
+    for t, (p, v) in enumerate(zip(pl, vl, strict=True)):
+        if p not in best or v < vl[best[p]]:
+            best[p] = t
+    keep = np.zeros(len(pix), dtype=bool)
+    keep[list(best.values())] = True
+    return keep

@@ -183,3 +183,41 @@ def test_all_seed_pixels_equals_one_call_per_seed():
     assert np.array_equal(lab, np.repeat(np.arange(7, 47, dtype=np.int32), sizes))
     assert np.array_equal(radii, [r for _, _, r in parts])
     assert lab.dtype == np.int32 and pix.dtype == np.int64
+
+
+@pytest.mark.parametrize("grid", [False, True])
+def test_first_seed_pixels_equals_all_seed_pixels_first_claims(grid):
+    """The fresh start lists exactly the first smallest claim of each pixel, in listed order.
+
+    With ``grid`` the seeds sit on integer pixels of a constant metric, some
+    twice, so that claims of equal value (ties, to the first) abound.
+    """
+    from naive import first_claims
+
+    from anigeo.marching.propagation import SEED_METRIC_TOL, SEED_RADIUS
+
+    rng = np.random.default_rng(6)
+    n0, n1 = 57, 48
+    inside = rng.random(n0 * n1) > 0.05
+    if grid:
+        m = Metric.constant(np.array([[2.0, 0.5], [0.5, 1.0]]), (n0, n1))
+        inside[:] = True
+        pts = np.argwhere(np.ones((n0, n1)))[rng.choice(n0 * n1, 30, replace=False)].astype(float)
+        pts = np.concatenate([pts, pts[:5], pts[3:9] + [3.0, -4.0]])
+        pts = np.clip(pts, 0, [n0 - 1, n1 - 1])
+    else:
+        m = smooth_metric(rng, n0, n1, 10.0)
+        pts = np.argwhere(inside.reshape(n0, n1))[rng.choice(int(inside.sum()), 60, replace=False)]
+        pts = pts + rng.uniform(-0.4, 0.4, pts.shape)
+    comps = [np.ascontiguousarray(c).ravel() for c in (m.h00, m.h01, m.h11)]
+    args = (SEED_RADIUS, SEED_METRIC_TOL, n0, n1, inside, *comps, 0.5)
+    pix, val, lab, radii = SK.all_seed_pixels(pts, 3, *args)
+    keep = first_claims(pix, val)
+    best = np.full(n0 * n1, np.inf)
+    own = np.full(n0 * n1, -1, dtype=np.int32)
+    got = SK.first_seed_pixels(pts, 3, *args, best, own)
+    for a, b in zip(got, (pix[keep], val[keep], lab[keep], radii), strict=True):
+        assert a.dtype == b.dtype and np.array_equal(a, b)
+    assert np.isinf(best).all() and (own == -1).all()
+    if grid:
+        assert len(np.unique(val[keep])) < keep.sum() and keep.sum() < len(pix)

@@ -148,28 +148,58 @@ def all_seed_pixels(pts, first_label, radius, tol, n0, n1, inside, h00, h01, h11
 
 
 @njit(cache=True)
-def first_claims(pix, val, best):
-    """Which entries of a multi-seed start a fresh march keeps: per pixel, the first smallest.
+def first_seed_pixels(
+    pts, first_label, radius, tol, n0, n1, inside, h00, h01, h11, spacing, best, own
+):
+    """:func:`all_seed_pixels` less the claims a fresh march skips, which it never lists.
 
-    ``best`` is a scratch of ``inf`` per pixel (a fresh distance array), left
-    as it was. The march keeps, of the entries claiming a pixel, the smallest
-    value, ties to the first (the lower label); it skips the others, so they
-    need not be sorted. Returns a bool mask over the entries.
+    The march keeps, of the entries claiming a pixel, the smallest value, ties
+    to the first (the lower label), and skips the others, so they need not be
+    listed nor sorted. ``best`` (float64, ``inf``) and ``own`` (int32, -1) are
+    per-pixel scratch arrays (a fresh propagation's distances and labels),
+    left as they were. The first pass keeps, per pixel, the smallest value
+    and the first seed that gives it; the second computes the balls again and
+    emits the entries of those seeds, in the order :func:`all_seed_pixels`
+    lists them. The balls are computed twice, but the skipped claims (on the
+    mesher's packed start 1.7 times as many as the kept ones) are never
+    written: that array, its growth and its fresh memory cost more than the
+    second pass (docs/design.md, Meshing, "Cost"). Returns
+    ``(pix, val, lab, radii)``: those of :func:`all_seed_pixels`, the skipped
+    claims left out.
     """
-    m = pix.shape[0]
-    for t in range(m):
-        p = pix[t]
-        if val[t] < best[p]:
-            best[p] = val[t]
-    keep = np.zeros(m, dtype=np.bool_)
-    for t in range(m):
-        p = pix[t]
-        if val[t] == best[p]:
-            keep[t] = True
-            best[p] = -np.inf  # taken: a later equal entry is not
-    for t in range(m):
+    m = pts.shape[0]
+    radii = np.empty(m)
+    cnt = 0
+    for k in range(m):
+        p, v, rb = seed_pixels(
+            pts[k, 0], pts[k, 1], radius, tol, n0, n1, inside, h00, h01, h11, spacing
+        )
+        radii[k] = rb
+        for e in range(p.shape[0]):
+            q = p[e]
+            if v[e] < best[q]:
+                if own[q] < 0:
+                    cnt += 1
+                best[q] = v[e]
+                own[q] = k
+    pix = np.empty(cnt, dtype=np.int64)
+    val = np.empty(cnt)
+    lab = np.empty(cnt, dtype=np.int32)
+    cnt = 0
+    for k in range(m):
+        p, v, _ = seed_pixels(
+            pts[k, 0], pts[k, 1], radius, tol, n0, n1, inside, h00, h01, h11, spacing
+        )
+        for e in range(p.shape[0]):
+            if own[p[e]] == k:
+                pix[cnt] = p[e]
+                val[cnt] = v[e]
+                lab[cnt] = first_label + k
+                cnt += 1
+    for t in range(cnt):
         best[pix[t]] = np.inf
-    return keep
+        own[pix[t]] = -1
+    return pix, val, lab, radii
 
 
 RADIX_BITS = 11  # 2,048 buckets: the counts and write heads stay in the L1 cache

@@ -318,7 +318,7 @@ class Propagation:
         inside = self._inside_flat()
         # Once for all seeds: a component that is a strided view ravels into a copy.
         h00, h01, h11 = (np.ascontiguousarray(c).ravel() for c in (m.h00, m.h01, m.h11))
-        pix, val, lab, balls = SK.all_seed_pixels(
+        args = (
             np.asarray(pts, dtype=np.float64).reshape(-1, 2),
             first_label,
             SEED_RADIUS,
@@ -334,11 +334,13 @@ class Propagation:
         # lower label, whatever the order of insertion. The labels ascend in this
         # order already, so a stable sort on the values is lexsort((lab, val)).
         if fresh and len(pts) > 1:
-            # On a fresh state (the distances all inf) the march skips every
-            # other claim of a pixel: drop them before the sort (the mesher's
-            # packed start: 1.33 M entries for 561 k pixels, case b at s = 4).
-            keep = SK.first_claims(pix, val, self._dist)
-            pix, val, lab = pix[keep], val[keep], lab[keep]
+            # On a fresh state (the distances all inf, the labels -1) the march
+            # skips every other claim of a pixel: they are never listed (the
+            # mesher's packed start: 6.6 M claims for 2.5 M pixels, case b at
+            # s = 8), the distances and labels serving as scratch.
+            pix, val, lab, balls = SK.first_seed_pixels(*args, self._dist, self._lab)
+        else:
+            pix, val, lab, balls = SK.all_seed_pixels(*args)
         order, val = _stable_order(val)
         # The tensor at each seed's nearest pixel, as Metric.at reads it.
         pts = np.asarray(pts, dtype=np.float64).reshape(-1, 2)
