@@ -128,3 +128,21 @@ def test_tiles_must_be_a_bool():
     m = Metric.constant(np.eye(2), (20, 20))
     with pytest.raises(TypeError, match="tiles"):
         fast_marching(m, [[5, 5], [10, 10]], tiles="yes")
+
+
+@pytest.mark.parametrize("m", [50, 40_000])
+def test_tile_entries_lists_each_region_in_entry_order(m):
+    """Region r's entries are those within its tile and halo, ascending (one or 8 chunks)."""
+    rng = np.random.default_rng(7)
+    n0, n1, tile, halo = 150, 131, 40, 9
+    pix = rng.integers(0, n0 * n1, m)
+    ptr, idx = TL.tile_entries(pix, n0, n1, tile, halo)
+    i, j = pix // n1, pix % n1
+    nt0, nt1 = -(-n0 // tile), -(-n1 // tile)
+    assert ptr.shape == (nt0 * nt1 + 1,) and ptr[0] == 0 and ptr[-1] == idx.shape[0]
+    for ti in range(nt0):
+        for tj in range(nt1):
+            r = ti * nt1 + tj
+            inr = (i >= ti * tile - halo) & (i < (ti + 1) * tile + halo)
+            inr &= (j >= tj * tile - halo) & (j < (tj + 1) * tile + halo)
+            assert np.array_equal(idx[ptr[r] : ptr[r + 1]], np.flatnonzero(inr))

@@ -31,7 +31,7 @@ import os
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from . import _full_kernels as FK
 from ._scheme import OUTSIDE, STATUS
@@ -55,7 +55,13 @@ THREADS = min(4, os.cpu_count() or 1)
 _E_I64 = np.empty(0, dtype=np.int64)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
+def _tile_range(x, halo, tile, nt):
+    """Tiles ``lo .. hi`` (inclusive) of one axis whose region (halo included) holds ``x``."""
+    return max((x - halo) // tile, 0), min((x + halo) // tile, nt - 1)
+
+
+@njit(cache=True, parallel=True)
 def tile_entries(pix, n0, n1, tile, halo):
     """Start entries of each tile's region (the tile and its halo), in their order.
 
@@ -63,29 +69,44 @@ def tile_entries(pix, n0, n1, tile, halo):
     ``(ptr, idx)``: the entries of region ``r = ti * nt1 + tj`` are
     ``idx[ptr[r] : ptr[r + 1]]`` (ascending, so in the entries' order); an
     entry within ``halo`` of a tile's border belongs to up to four regions.
+    The entries are cut into consecutive chunks counted and placed in
+    threads, each chunk's entries of a region after the previous chunk's.
     """
     nt0 = -(-n0 // tile)
     nt1 = -(-n1 // tile)
-    cnt = np.zeros(nt0 * nt1 + 1, dtype=np.int64)
-    for t in range(pix.shape[0]):
-        i = pix[t] // n1
-        j = pix[t] - i * n1
-        for ti in range(max((i - halo) // tile, 0), min((i + halo) // tile, nt0 - 1) + 1):
-            for tj in range(max((j - halo) // tile, 0), min((j + halo) // tile, nt1 - 1) + 1):
-                cnt[ti * nt1 + tj + 1] += 1
-    for r in range(nt0 * nt1):
-        cnt[r + 1] += cnt[r]
-    idx = np.empty(cnt[nt0 * nt1], dtype=np.int64)
-    fill = cnt[:-1].copy()
-    for t in range(pix.shape[0]):
-        i = pix[t] // n1
-        j = pix[t] - i * n1
-        for ti in range(max((i - halo) // tile, 0), min((i + halo) // tile, nt0 - 1) + 1):
-            for tj in range(max((j - halo) // tile, 0), min((j + halo) // tile, nt1 - 1) + 1):
-                r = ti * nt1 + tj
-                idx[fill[r]] = t
-                fill[r] += 1
-    return cnt, idx
+    nr = nt0 * nt1
+    m = pix.shape[0]
+    nc = 8 if m >= 8 * 4096 else 1
+    cnt = np.zeros((nc, nr), dtype=np.int64)
+    for c in prange(nc):
+        for t in range(c * m // nc, (c + 1) * m // nc):
+            i = pix[t] // n1
+            a0, a1 = _tile_range(i, halo, tile, nt0)
+            b0, b1 = _tile_range(pix[t] - i * n1, halo, tile, nt1)
+            for ti in range(a0, a1 + 1):
+                for tj in range(b0, b1 + 1):
+                    cnt[c, ti * nt1 + tj] += 1
+    ptr = np.zeros(nr + 1, dtype=np.int64)
+    fill = np.empty((nc, nr), dtype=np.int64)
+    run = 0
+    for r in range(nr):
+        ptr[r] = run
+        for c in range(nc):
+            fill[c, r] = run
+            run += cnt[c, r]
+    ptr[nr] = run
+    idx = np.empty(run, dtype=np.int64)
+    for c in prange(nc):
+        for t in range(c * m // nc, (c + 1) * m // nc):
+            i = pix[t] // n1
+            a0, a1 = _tile_range(i, halo, tile, nt0)
+            b0, b1 = _tile_range(pix[t] - i * n1, halo, tile, nt1)
+            for ti in range(a0, a1 + 1):
+                for tj in range(b0, b1 + 1):
+                    r = ti * nt1 + tj
+                    idx[fill[c, r]] = t
+                    fill[c, r] += 1
+    return ptr, idx
 
 
 def _crop(a, stride, n0, n1, rows, cols):
@@ -140,14 +161,19 @@ def march_tiled(prop, pix, val, lab) -> int:
     # made a wall, never marched, so the reads stay in the crop and count nothing.
     ring = int(np.ceil(st.reach))
     halo = max(HALO, 2 * ring)
-    prop._vdist = np.full(n0 * n1, np.inf)
+    # Every pixel is written by its own tile: no fill (fresh memory is slow to touch).
+    prop._vdist = np.empty(n0 * n1)
     nt0, nt1 = -(-n0 // tile), -(-n1 // tile)
     ptr, idx = tile_entries(pix, n0, n1, tile, halo)
     # The tiles' halos overlap pixels already written back: crop the fresh states.
     state0 = prop._state.copy()
     pi, pj = pix // n1, pix % n1
     halos = np.full((nt0, nt1), halo, dtype=np.int64)
-    tiles = [(ti, tj) for ti in range(nt0) for tj in range(nt1)]
+    # The largest regions first, so that the threads end together.
+    tiles = sorted(
+        ((ti, tj) for ti in range(nt0) for tj in range(nt1)),
+        key=lambda t: -_area(_region(t[0], t[1], tile, halo, n0, n1)),
+    )
 
     def run(t):
         e = idx[ptr[t[0] * nt1 + t[1]] : ptr[t[0] * nt1 + t[1] + 1]]
@@ -193,6 +219,11 @@ def _region(ti, tj, tile, halo, n0, n1):
     i1, j1 = min(i0 + tile, n0), min(j0 + tile, n1)
     r0, r1 = max(i0 - halo, 0), min(i1 + halo, n0)
     return i0, i1, j0, j1, r0, r1, max(j0 - halo, 0), min(j1 + halo, n1)
+
+
+def _area(bounds) -> int:
+    """Pixels of a region given by :func:`_region`'s bounds."""
+    return (bounds[5] - bounds[4]) * (bounds[7] - bounds[6])
 
 
 def _march_tile(prop, state0, ti, tj, tile, halo, ring, pi, pj, e, val, lab):
