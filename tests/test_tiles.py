@@ -132,7 +132,7 @@ def test_tiles_must_be_a_bool():
 
 @pytest.mark.parametrize("m", [50, 40_000])
 def test_tile_entries_lists_each_region_in_entry_order(m):
-    """Region r's entries are those within its tile and halo, ascending (one or 8 chunks)."""
+    """Region r's entries are those within its tile and halo, ascending."""
     rng = np.random.default_rng(7)
     n0, n1, tile, halo = 150, 131, 40, 9
     pix = rng.integers(0, n0 * n1, m)

@@ -8,7 +8,7 @@ Nothing here checks its input; pixels are addressed by their linear index
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 
 @njit(cache=True)
@@ -147,7 +147,7 @@ def all_seed_pixels(pts, first_label, radius, tol, n0, n1, inside, h00, h01, h11
     return pix[:cnt].copy(), val[:cnt].copy(), lab[:cnt].copy(), radii
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def first_seed_pixels(
     pts, first_label, radius, tol, n0, n1, inside, h00, h01, h11, spacing, best, own
 ):
@@ -169,7 +169,7 @@ def first_seed_pixels(
     """
     m = pts.shape[0]
     radii = np.empty(m)
-    kept = np.zeros(m + 1, dtype=np.int64)  # kept[k + 1]: pixels seed k holds
+    cnt = 0
     for k in range(m):
         p, v, rb = seed_pixels(
             pts[k, 0], pts[k, 1], radius, tol, n0, n1, inside, h00, h01, h11, spacing
@@ -178,30 +178,25 @@ def first_seed_pixels(
         for e in range(p.shape[0]):
             q = p[e]
             if v[e] < best[q]:
-                kept[own[q] + 1] -= 1  # kept[0] counts nothing
+                if own[q] < 0:
+                    cnt += 1
                 best[q] = v[e]
                 own[q] = k
-                kept[k + 1] += 1
-    kept[0] = 0
-    for k in range(m):
-        kept[k + 1] += kept[k]
-    cnt = kept[m]
     pix = np.empty(cnt, dtype=np.int64)
     val = np.empty(cnt)
     lab = np.empty(cnt, dtype=np.int32)
-    # Each seed's kept entries go to its own range: the second pass in threads.
-    for k in prange(m):
+    cnt = 0
+    for k in range(m):
         p, v, _ = seed_pixels(
             pts[k, 0], pts[k, 1], radius, tol, n0, n1, inside, h00, h01, h11, spacing
         )
-        t = kept[k]
         for e in range(p.shape[0]):
             if own[p[e]] == k:
-                pix[t] = p[e]
-                val[t] = v[e]
-                lab[t] = first_label + k
-                t += 1
-    for t in prange(cnt):
+                pix[cnt] = p[e]
+                val[cnt] = v[e]
+                lab[cnt] = first_label + k
+                cnt += 1
+    for t in range(cnt):
         best[pix[t]] = np.inf
         own[pix[t]] = -1
     return pix, val, lab, radii

@@ -31,7 +31,7 @@ import os
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from . import _full_kernels as FK
 from ._scheme import OUTSIDE, STATUS
@@ -55,13 +55,7 @@ THREADS = min(4, os.cpu_count() or 1)
 _E_I64 = np.empty(0, dtype=np.int64)
 
 
-@njit(cache=True, inline="always")
-def _tile_range(x, halo, tile, nt):
-    """Tiles ``lo .. hi`` (inclusive) of one axis whose region (halo included) holds ``x``."""
-    return max((x - halo) // tile, 0), min((x + halo) // tile, nt - 1)
-
-
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def tile_entries(pix, n0, n1, tile, halo):
     """Start entries of each tile's region (the tile and its halo), in their order.
 
@@ -69,44 +63,29 @@ def tile_entries(pix, n0, n1, tile, halo):
     ``(ptr, idx)``: the entries of region ``r = ti * nt1 + tj`` are
     ``idx[ptr[r] : ptr[r + 1]]`` (ascending, so in the entries' order); an
     entry within ``halo`` of a tile's border belongs to up to four regions.
-    The entries are cut into consecutive chunks counted and placed in
-    threads, each chunk's entries of a region after the previous chunk's.
     """
     nt0 = -(-n0 // tile)
     nt1 = -(-n1 // tile)
-    nr = nt0 * nt1
-    m = pix.shape[0]
-    nc = 8 if m >= 8 * 4096 else 1
-    cnt = np.zeros((nc, nr), dtype=np.int64)
-    for c in prange(nc):
-        for t in range(c * m // nc, (c + 1) * m // nc):
-            i = pix[t] // n1
-            a0, a1 = _tile_range(i, halo, tile, nt0)
-            b0, b1 = _tile_range(pix[t] - i * n1, halo, tile, nt1)
-            for ti in range(a0, a1 + 1):
-                for tj in range(b0, b1 + 1):
-                    cnt[c, ti * nt1 + tj] += 1
-    ptr = np.zeros(nr + 1, dtype=np.int64)
-    fill = np.empty((nc, nr), dtype=np.int64)
-    run = 0
-    for r in range(nr):
-        ptr[r] = run
-        for c in range(nc):
-            fill[c, r] = run
-            run += cnt[c, r]
-    ptr[nr] = run
-    idx = np.empty(run, dtype=np.int64)
-    for c in prange(nc):
-        for t in range(c * m // nc, (c + 1) * m // nc):
-            i = pix[t] // n1
-            a0, a1 = _tile_range(i, halo, tile, nt0)
-            b0, b1 = _tile_range(pix[t] - i * n1, halo, tile, nt1)
-            for ti in range(a0, a1 + 1):
-                for tj in range(b0, b1 + 1):
-                    r = ti * nt1 + tj
-                    idx[fill[c, r]] = t
-                    fill[c, r] += 1
-    return ptr, idx
+    cnt = np.zeros(nt0 * nt1 + 1, dtype=np.int64)
+    for t in range(pix.shape[0]):
+        i = pix[t] // n1
+        j = pix[t] - i * n1
+        for ti in range(max((i - halo) // tile, 0), min((i + halo) // tile, nt0 - 1) + 1):
+            for tj in range(max((j - halo) // tile, 0), min((j + halo) // tile, nt1 - 1) + 1):
+                cnt[ti * nt1 + tj + 1] += 1
+    for r in range(nt0 * nt1):
+        cnt[r + 1] += cnt[r]
+    idx = np.empty(cnt[nt0 * nt1], dtype=np.int64)
+    fill = cnt[:-1].copy()
+    for t in range(pix.shape[0]):
+        i = pix[t] // n1
+        j = pix[t] - i * n1
+        for ti in range(max((i - halo) // tile, 0), min((i + halo) // tile, nt0 - 1) + 1):
+            for tj in range(max((j - halo) // tile, 0), min((j + halo) // tile, nt1 - 1) + 1):
+                r = ti * nt1 + tj
+                idx[fill[r]] = t
+                fill[r] += 1
+    return cnt, idx
 
 
 def _crop(a, stride, n0, n1, rows, cols):
