@@ -54,26 +54,20 @@ def factoring_radius(si, sj, radius, tol, reach, n0, n1, h00, h01, h11, a, b, c)
     return min(radius, max(np.sqrt(best2) - reach, 0.0))
 
 
-@njit(cache=True)
-def seed_pixels(si, sj, radius, tol, n0, n1, inside, h00, h01, h11, spacing):
-    """Pixels near the seed ``(si, sj)`` with the exact local distance.
-
-    The local distance is ``h sqrt((x - s)ᵀ H (x - s))`` with ``H`` the tensor at
-    the pixel nearest to the seed, which is always included. The ball has
-    radius ``radius`` pixels, shrunk to stay clear of any pixel outside the
-    domain (a wall must not be crossed in a straight line) and of any pixel
-    whose tensor differs from ``H`` by more than ``tol`` (relative Frobenius
-    norm), so that the frozen metric is only trusted where it holds, but never
-    below 1.5 px.
-
-    Returns ``(pix, val, radius)``, ``radius`` that of the ball in pixels.
-    """
+@njit(cache=True, inline="always")
+def _ball_box(si, sj, radius, n0, n1):
+    """``(ci, cj, r)``: the seed's nearest pixel and the half side of the box its ball fits in."""
     ci = min(max(int(np.floor(si + 0.5)), 0), n0 - 1)
     cj = min(max(int(np.floor(sj + 0.5)), 0), n1 - 1)
+    return ci, cj, int(np.ceil(radius)) + 1
+
+
+@njit(cache=True, inline="always")
+def _ball_r2(si, sj, ci, cj, r, radius, tol, n0, n1, inside, h00, h01, h11):
+    """Squared radius of the seed's ball (:func:`seed_pixels`)."""
     c = ci * n1 + cj
     a, b, d = h00[c], h01[c], h11[c]
     hn = np.sqrt(a * a + 2.0 * b * b + d * d)
-    r = int(np.ceil(radius)) + 1
     r2 = radius * radius
     for i in range(ci - r, ci + r + 1):
         for j in range(cj - r, cj + r + 1):
@@ -97,6 +91,33 @@ def seed_pixels(si, sj, radius, tol, n0, n1, inside, h00, h01, h11, spacing):
                 # pixels always keep the frozen value, far better than a first
                 # march step from a point.
                 r2 = max(e2, 2.25)
+    return r2
+
+
+@njit(cache=True, inline="always")
+def _ball_value(di, dj, a, b, d, spacing):
+    """The frozen metric's distance of the offset ``(di, dj)`` from the seed."""
+    return spacing * np.sqrt(max(a * di * di + 2.0 * b * di * dj + d * dj * dj, 0.0))
+
+
+@njit(cache=True)
+def seed_pixels(si, sj, radius, tol, n0, n1, inside, h00, h01, h11, spacing):
+    """Pixels near the seed ``(si, sj)`` with the exact local distance.
+
+    The local distance is ``h sqrt((x - s)ᵀ H (x - s))`` with ``H`` the tensor at
+    the pixel nearest to the seed, which is always included. The ball has
+    radius ``radius`` pixels, shrunk to stay clear of any pixel outside the
+    domain (a wall must not be crossed in a straight line) and of any pixel
+    whose tensor differs from ``H`` by more than ``tol`` (relative Frobenius
+    norm), so that the frozen metric is only trusted where it holds, but never
+    below 1.5 px.
+
+    Returns ``(pix, val, radius)``, ``radius`` that of the ball in pixels.
+    """
+    ci, cj, r = _ball_box(si, sj, radius, n0, n1)
+    r2 = _ball_r2(si, sj, ci, cj, r, radius, tol, n0, n1, inside, h00, h01, h11)
+    c = ci * n1 + cj
+    a, b, d = h00[c], h01[c], h11[c]
     cnt = 0
     pix = np.empty((2 * r + 1) * (2 * r + 1), dtype=np.int64)
     val = np.empty((2 * r + 1) * (2 * r + 1))
@@ -108,7 +129,7 @@ def seed_pixels(si, sj, radius, tol, n0, n1, inside, h00, h01, h11, spacing):
             if p != c and (di * di + dj * dj >= r2 or not inside[p]):
                 continue
             pix[cnt] = p
-            val[cnt] = spacing * np.sqrt(max(a * di * di + 2.0 * b * di * dj + d * dj * dj, 0.0))
+            val[cnt] = _ball_value(di, dj, a, b, d, spacing)
             cnt += 1
     return pix[:cnt], val[:cnt], np.sqrt(r2)
 
@@ -158,12 +179,12 @@ def first_seed_pixels(
     listed nor sorted. ``best`` (float64, ``inf``) and ``own`` (int32, -1) are
     per-pixel scratch arrays (a fresh propagation's distances and labels),
     left as they were. The first pass keeps, per pixel, the smallest value
-    and the first seed that gives it; the second computes the balls again and
-    emits the entries of those seeds, in the order :func:`all_seed_pixels`
-    lists them. The balls are computed twice, but the skipped claims (on the
-    mesher's packed start 1.7 times as many as the kept ones) are never
-    written: that array, its growth and its fresh memory cost more than the
-    second pass (docs/design.md, Meshing, "Cost"). Returns
+    and the first seed that gives it; the second walks each seed's box again
+    and emits the pixels it holds, in the order :func:`all_seed_pixels` lists
+    them. The skipped claims (on the mesher's packed start 1.7 times as many
+    as the kept ones) are never written: that array, its growth and its
+    fresh memory cost more than the second walk (docs/design.md, Meshing,
+    "Cost"). Returns
     ``(pix, val, lab, radii)``: those of :func:`all_seed_pixels`, the skipped
     claims left out.
     """
@@ -171,31 +192,42 @@ def first_seed_pixels(
     radii = np.empty(m)
     cnt = 0
     for k in range(m):
-        p, v, rb = seed_pixels(
-            pts[k, 0], pts[k, 1], radius, tol, n0, n1, inside, h00, h01, h11, spacing
-        )
-        radii[k] = rb
-        for e in range(p.shape[0]):
-            q = p[e]
-            if v[e] < best[q]:
-                if own[q] < 0:
-                    cnt += 1
-                best[q] = v[e]
-                own[q] = k
+        si, sj = pts[k, 0], pts[k, 1]
+        ci, cj, r = _ball_box(si, sj, radius, n0, n1)
+        r2 = _ball_r2(si, sj, ci, cj, r, radius, tol, n0, n1, inside, h00, h01, h11)
+        radii[k] = np.sqrt(r2)
+        c = ci * n1 + cj
+        a, b, d = h00[c], h01[c], h11[c]
+        # seed_pixels' entries, in its order, without listing them
+        for i in range(max(ci - r, 0), min(ci + r + 1, n0)):
+            for j in range(max(cj - r, 0), min(cj + r + 1, n1)):
+                p = i * n1 + j
+                di = i - si
+                dj = j - sj
+                if p != c and (di * di + dj * dj >= r2 or not inside[p]):
+                    continue
+                v = _ball_value(di, dj, a, b, d, spacing)
+                if v < best[p]:
+                    if own[p] < 0:
+                        cnt += 1
+                    best[p] = v
+                    own[p] = k
     pix = np.empty(cnt, dtype=np.int64)
     val = np.empty(cnt)
     lab = np.empty(cnt, dtype=np.int32)
     cnt = 0
     for k in range(m):
-        p, v, _ = seed_pixels(
-            pts[k, 0], pts[k, 1], radius, tol, n0, n1, inside, h00, h01, h11, spacing
-        )
-        for e in range(p.shape[0]):
-            if own[p[e]] == k:
-                pix[cnt] = p[e]
-                val[cnt] = v[e]
-                lab[cnt] = first_label + k
-                cnt += 1
+        # A pixel seed k holds lies in its ball: its box, in the same order, suffices.
+        si, sj = pts[k, 0], pts[k, 1]
+        ci, cj, r = _ball_box(si, sj, radius, n0, n1)
+        for i in range(max(ci - r, 0), min(ci + r + 1, n0)):
+            for j in range(max(cj - r, 0), min(cj + r + 1, n1)):
+                p = i * n1 + j
+                if own[p] == k:
+                    pix[cnt] = p
+                    val[cnt] = best[p]
+                    lab[cnt] = first_label + k
+                    cnt += 1
     for t in range(cnt):
         best[pix[t]] = np.inf
         own[pix[t]] = -1
