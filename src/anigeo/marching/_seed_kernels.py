@@ -114,13 +114,21 @@ def seed_pixels(si, sj, radius, tol, n0, n1, inside, h00, h01, h11, spacing):
 
     Returns ``(pix, val, radius)``, ``radius`` that of the ball in pixels.
     """
+    side = 2 * (int(np.ceil(radius)) + 1) + 1
+    pix = np.empty(side * side, dtype=np.int64)
+    val = np.empty(side * side)
+    cnt, r2 = _ball_entries(si, sj, radius, tol, n0, n1, inside, h00, h01, h11, spacing, pix, val)
+    return pix[:cnt], val[:cnt], np.sqrt(r2)
+
+
+@njit(cache=True, inline="always")
+def _ball_entries(si, sj, radius, tol, n0, n1, inside, h00, h01, h11, spacing, pix, val):
+    """:func:`seed_pixels` into ``pix, val`` (room for its box); returns ``(count, r2)``."""
     ci, cj, r = _ball_box(si, sj, radius, n0, n1)
     r2 = _ball_r2(si, sj, ci, cj, r, radius, tol, n0, n1, inside, h00, h01, h11)
     c = ci * n1 + cj
     a, b, d = h00[c], h01[c], h11[c]
     cnt = 0
-    pix = np.empty((2 * r + 1) * (2 * r + 1), dtype=np.int64)
-    val = np.empty((2 * r + 1) * (2 * r + 1))
     for i in range(max(ci - r, 0), min(ci + r + 1, n0)):
         for j in range(max(cj - r, 0), min(cj + r + 1, n1)):
             p = i * n1 + j
@@ -131,7 +139,7 @@ def seed_pixels(si, sj, radius, tol, n0, n1, inside, h00, h01, h11, spacing):
             pix[cnt] = p
             val[cnt] = _ball_value(di, dj, a, b, d, spacing)
             cnt += 1
-    return pix[:cnt], val[:cnt], np.sqrt(r2)
+    return cnt, r2
 
 
 @njit(cache=True)
@@ -191,27 +199,21 @@ def first_seed_pixels(
     m = pts.shape[0]
     radii = np.empty(m)
     cnt = 0
+    side = 2 * (int(np.ceil(radius)) + 1) + 1
+    bpix = np.empty(side * side, dtype=np.int64)  # one seed's entries, reused
+    bval = np.empty(side * side)
     for k in range(m):
-        si, sj = pts[k, 0], pts[k, 1]
-        ci, cj, r = _ball_box(si, sj, radius, n0, n1)
-        r2 = _ball_r2(si, sj, ci, cj, r, radius, tol, n0, n1, inside, h00, h01, h11)
+        nb, r2 = _ball_entries(
+            pts[k, 0], pts[k, 1], radius, tol, n0, n1, inside, h00, h01, h11, spacing, bpix, bval
+        )
         radii[k] = np.sqrt(r2)
-        c = ci * n1 + cj
-        a, b, d = h00[c], h01[c], h11[c]
-        # seed_pixels' entries, in its order, without listing them
-        for i in range(max(ci - r, 0), min(ci + r + 1, n0)):
-            for j in range(max(cj - r, 0), min(cj + r + 1, n1)):
-                p = i * n1 + j
-                di = i - si
-                dj = j - sj
-                if p != c and (di * di + dj * dj >= r2 or not inside[p]):
-                    continue
-                v = _ball_value(di, dj, a, b, d, spacing)
-                if v < best[p]:
-                    if own[p] < 0:
-                        cnt += 1
-                    best[p] = v
-                    own[p] = k
+        for e in range(nb):
+            p = bpix[e]
+            if bval[e] < best[p]:
+                if own[p] < 0:
+                    cnt += 1
+                best[p] = bval[e]
+                own[p] = k
     pix = np.empty(cnt, dtype=np.int64)
     val = np.empty(cnt)
     lab = np.empty(cnt, dtype=np.int32)
