@@ -140,14 +140,19 @@ def march_tiled(prop, pix, val, lab) -> int:
     # made a wall, never marched, so the reads stay in the crop and count nothing.
     ring = int(np.ceil(st.reach))
     halo = max(HALO, 2 * ring)
-    prop._vdist = np.full(n0 * n1, np.inf)
+    # Every pixel is written by its own tile: no fill (fresh memory is slow to touch).
+    prop._vdist = np.empty(n0 * n1)
     nt0, nt1 = -(-n0 // tile), -(-n1 // tile)
     ptr, idx = tile_entries(pix, n0, n1, tile, halo)
     # The tiles' halos overlap pixels already written back: crop the fresh states.
     state0 = prop._state.copy()
     pi, pj = pix // n1, pix % n1
     halos = np.full((nt0, nt1), halo, dtype=np.int64)
-    tiles = [(ti, tj) for ti in range(nt0) for tj in range(nt1)]
+    # The largest regions first, so that the threads end together.
+    tiles = sorted(
+        ((ti, tj) for ti in range(nt0) for tj in range(nt1)),
+        key=lambda t: -_area(_region(t[0], t[1], tile, halo, n0, n1)),
+    )
 
     def run(t):
         e = idx[ptr[t[0] * nt1 + t[1]] : ptr[t[0] * nt1 + t[1] + 1]]
@@ -193,6 +198,11 @@ def _region(ti, tj, tile, halo, n0, n1):
     i1, j1 = min(i0 + tile, n0), min(j0 + tile, n1)
     r0, r1 = max(i0 - halo, 0), min(i1 + halo, n0)
     return i0, i1, j0, j1, r0, r1, max(j0 - halo, 0), min(j1 + halo, n1)
+
+
+def _area(bounds) -> int:
+    """Pixels of a region given by :func:`_region`'s bounds."""
+    return (bounds[5] - bounds[4]) * (bounds[7] - bounds[6])
 
 
 def _march_tile(prop, state0, ti, tj, tile, halo, ring, pi, pj, e, val, lab):
