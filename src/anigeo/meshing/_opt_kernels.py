@@ -272,38 +272,59 @@ def _incidence(T, n_points):
 
 
 @njit(cache=True)
-def _star_q(P, H, T, ptr, idx, v, px, py, qbuf):
-    """(min Q, mean Q) of the triangles around ``v`` with ``v`` moved to ``(px, py)``.
+def _gather(P, T, ptr, idx, v, xy, slot):
+    """The star of ``v`` copied out: ``xy[r]`` its triangle ``r``'s corners, ``slot[r]`` v's.
 
-    Each triangle's Q goes to ``qbuf`` (at least the star's size), in star order.
+    ``xy`` (degree, 6) holds ``(ax, ay, bx, by, cx, cy)`` in the triangle's own
+    vertex order, so that :func:`_local_q` passes :func:`_quality` the same
+    numbers at every candidate position without reading ``T`` and ``P``
+    again.
     """
-    qmin, qmean, _ = _star_q_cut(P, H, T, ptr, idx, v, px, py, -np.inf, -np.inf, qbuf)
-    return qmin, qmean
+    for r in range(ptr[v + 1] - ptr[v]):
+        t = idx[ptr[v] + r]
+        for k in range(3):
+            w = T[t, k]
+            if w == v:
+                slot[r] = k
+            xy[r, 2 * k] = P[w, 0]
+            xy[r, 2 * k + 1] = P[w, 1]
 
 
 @njit(cache=True)
-def _star_q_cut(P, H, T, ptr, idx, v, px, py, lt, le, qbuf):
-    """:func:`_star_q` and False, or ``(q, q, True)`` at the first Q ``q < lt`` or ``q <= le``.
+def _star_buffers(d):
+    """Scratch ``(xy (d, 6), slot (d,))`` for :func:`_gather` of stars of up to ``d`` triangles."""
+    return np.empty((d, 6)), np.empty(d, dtype=np.int64)
 
-    The smallest Q is then below ``lt`` (or at most ``le``): the callers pass
-    bounds under which they refuse the move, so the rest of the star is not
-    evaluated.
+
+@njit(cache=True)
+def _local_q(H, xy, slot, deg, px, py, lt, le, lm, qbuf):
+    """``(min Q, mean Q, False)`` of the star of ``deg`` triangles with its centre at ``(px, py)``.
+
+    The star is as :func:`_gather` copied it out; each Q goes to ``qbuf``, in
+    star order. Cut short, returning ``(q, q, True)`` with ``q`` the last Q,
+    at the first Q ``q < lt`` or ``q <= le`` (the smallest Q is then below
+    ``lt``, or at most ``le``) or once the mean cannot exceed ``lm`` even if
+    every Q not yet evaluated were 1 (no Q exceeds 1, Weitzenböck's
+    inequality; the margins cover rounding): the callers pass bounds under
+    which they refuse the move, so the rest of the star is not evaluated.
     """
     qmin = 1e300
     qsum = 0.0
-    for r in range(ptr[v], ptr[v + 1]):
-        t = idx[r]
-        a, b, c = T[t, 0], T[t, 1], T[t, 2]
-        ax, ay = (px, py) if a == v else (P[a, 0], P[a, 1])
-        bx, by = (px, py) if b == v else (P[b, 0], P[b, 1])
-        cx, cy = (px, py) if c == v else (P[c, 0], P[c, 1])
+    need = lm * deg - 1e-9 * (abs(lm) * deg + 1.0)
+    for r in range(deg):
+        k = slot[r]
+        ax, ay = (px, py) if k == 0 else (xy[r, 0], xy[r, 1])
+        bx, by = (px, py) if k == 1 else (xy[r, 2], xy[r, 3])
+        cx, cy = (px, py) if k == 2 else (xy[r, 4], xy[r, 5])
         q = _quality(H, ax, ay, bx, by, cx, cy)
         if q < lt or q <= le:
             return q, q, True
-        qbuf[r - ptr[v]] = q
+        qbuf[r] = q
         qmin = min(qmin, q)
         qsum += q
-    return qmin, qsum / max(ptr[v + 1] - ptr[v], 1), False
+        if qsum + (deg - 1 - r) * (1.0 + 1e-9) < need:
+            return q, q, True
+    return qmin, qsum / max(deg, 1), False
 
 
 @njit(cache=True)
@@ -462,12 +483,15 @@ def smooth_pass(P, H, T, fixed, sl, ptr, idx, q_floor, unit, st, skip):
     moved = 0
     vver, seen, clock = st[1], st[3], st[4]
     qbuf = np.empty(_max_degree(ptr))
+    xy, slot = _star_buffers(qbuf.shape[0])
     for v in range(P.shape[0]):
         if fixed[v] or ptr[v + 1] == ptr[v]:
             continue
         if skip and seen[0, v] >= vver[v]:
             continue
         px, py = P[v, 0], P[v, 1]
+        deg = ptr[v + 1] - ptr[v]
+        _gather(P, T, ptr, idx, v, xy, slot)
         target = 1.0
         if not unit:
             tot = 0.0
@@ -495,7 +519,7 @@ def smooth_pass(P, H, T, fixed, sl, ptr, idx, q_floor, unit, st, skip):
                 cnt += 1
         tx /= cnt
         ty /= cnt
-        qmin0, qmean0 = _star_q(P, H, T, ptr, idx, v, px, py, qbuf)
+        qmin0, qmean0, _ = _local_q(H, xy, slot, deg, px, py, -np.inf, -np.inf, -np.inf, qbuf)
         boundary = sl[0][v] >= 0
         # a Q this low (or not positive) fails both acceptance tests below
         lt = min(qmin0, max(q_floor, 0.8 * qmin0)) if skip else -np.inf
@@ -508,7 +532,7 @@ def smooth_pass(P, H, T, fixed, sl, ptr, idx, q_floor, unit, st, skip):
             if boundary:
                 nx, ny, ns, ok = _constrain(P, sl, v, nx, ny)
             if ok:
-                qmin1, qmean1, cut = _star_q_cut(P, H, T, ptr, idx, v, nx, ny, lt, le, qbuf)
+                qmin1, qmean1, cut = _local_q(H, xy, slot, deg, nx, ny, lt, le, -np.inf, qbuf)
                 if (
                     not cut
                     and qmin1 > 0.0
@@ -530,28 +554,28 @@ def smooth_pass(P, H, T, fixed, sl, ptr, idx, q_floor, unit, st, skip):
 
 
 @njit(cache=True)
-def _pattern_search(P, H, T, sl, ptr, idx, v, use_mean, cuts, dirs, qbuf, qbest):
+def _pattern_search(P, H, sl, v, use_mean, cuts, dirs, xy, slot, deg, q0, qbuf, qbest):
     """Best position of vertex ``v`` by a pattern search on its star's quality.
 
     Eight directions, the step starting at a quarter of the shortest star edge
     (pixels) and halved when no direction improves, five levels. The
     objective is the star's smallest Q, or (``use_mean``) its mean Q with the
     smallest Q never below its current value. With ``cuts``, a candidate's
-    star is evaluated only until a Q rules it out (:func:`_star_q_cut`).
-    ``dirs`` (8, 2): :func:`_directions`; ``qbuf`` scratch and ``qbest`` the
-    star's Q at the returned position (when moved), as :func:`_star_q` fills
-    them. Returns ``(x, y, s, moved)``.
+    star is evaluated only until a Q or the mean so far rules it out
+    (:func:`_local_q`). ``dirs`` (8, 2): :func:`_directions`; ``xy``,
+    ``slot``: the star of ``deg`` triangles, :func:`_gather`; ``q0`` its
+    ``(min Q, mean Q)`` where ``v`` is; ``qbuf`` scratch and ``qbest`` the
+    star's Q at the returned position (when moved), as :func:`_local_q`
+    fills them. Returns ``(x, y, s, moved)``.
     """
     px, py = P[v, 0], P[v, 1]
-    qmin0, qmean0 = _star_q(P, H, T, ptr, idx, v, px, py, qbuf)
+    qmin0, qmean0 = q0
     start = qmean0 if use_mean else qmin0
     emin = 1e300
-    for r in range(ptr[v], ptr[v + 1]):
-        t = idx[r]
+    for r in range(deg):
         for k in range(3):
-            w = T[t, k]
-            if w != v:
-                emin = min(emin, math.hypot(P[w, 0] - px, P[w, 1] - py))
+            if k != slot[r]:
+                emin = min(emin, math.hypot(xy[r, 2 * k] - px, xy[r, 2 * k + 1] - py))
     step = 0.25 * emin
     best = start
     bx, by, bs = px, py, sl[1][v]
@@ -566,13 +590,14 @@ def _pattern_search(P, H, T, sl, ptr, idx, v, use_mean, cuts, dirs, qbuf, qbest)
                 nx, ny, ns, ok = _constrain(P, sl, v, nx, ny)
             if not ok:
                 continue
-            lt, le = -np.inf, -np.inf
+            lt, le, lm = -np.inf, -np.inf, -np.inf
             if cuts:
                 if use_mean:
                     lt = qmin0
+                    lm = best * (1.0 + 1e-6)
                 else:
                     le = best * (1.0 + 1e-6)
-            q1, m1, cut = _star_q_cut(P, H, T, ptr, idx, v, nx, ny, lt, le, qbuf)
+            q1, m1, cut = _local_q(H, xy, slot, deg, nx, ny, lt, le, lm, qbuf)
             if cut:
                 continue
             score = m1 if use_mean else q1
@@ -580,7 +605,7 @@ def _pattern_search(P, H, T, sl, ptr, idx, v, use_mean, cuts, dirs, qbuf, qbest)
                 best = score
                 cx, cy, cs = nx, ny, ns
                 improved = True
-                for r in range(ptr[v + 1] - ptr[v]):
+                for r in range(deg):
                     qbest[r] = qbuf[r]
         if improved:
             bx, by, bs = cx, cy, cs
@@ -620,12 +645,18 @@ def maxmean_pass(P, H, T, fixed, sl, ptr, idx, st, skip):
     dirs = _directions()
     qbuf = np.empty(_max_degree(ptr))
     qbest = np.empty_like(qbuf)
+    xy, slot = _star_buffers(qbuf.shape[0])
     for v in range(P.shape[0]):
         if fixed[v] or ptr[v + 1] == ptr[v]:
             continue
         if skip and seen[2, v] >= vver[v]:
             continue
-        x, y, sv, ok = _pattern_search(P, H, T, sl, ptr, idx, v, True, skip, dirs, qbuf, qbest)
+        deg = ptr[v + 1] - ptr[v]
+        _gather(P, T, ptr, idx, v, xy, slot)
+        q0 = _local_q(H, xy, slot, deg, P[v, 0], P[v, 1], -np.inf, -np.inf, -np.inf, qbuf)[:2]
+        x, y, sv, ok = _pattern_search(
+            P, H, sl, v, True, skip, dirs, xy, slot, deg, q0, qbuf, qbest
+        )
         if ok:
             P[v, 0], P[v, 1] = x, y
             sl[1][v] = sv
@@ -647,16 +678,21 @@ def maxmin_pass(P, H, T, fixed, sl, ptr, idx, q_below, st, skip):
     dirs = _directions()
     qbuf = np.empty(_max_degree(ptr))
     qbest = np.empty_like(qbuf)
+    xy, slot = _star_buffers(qbuf.shape[0])
     for v in range(P.shape[0]):
         if fixed[v] or ptr[v + 1] == ptr[v]:
             continue
         if skip and seen[1, v] >= vver[v]:
             continue
-        q0, _ = _star_q(P, H, T, ptr, idx, v, P[v, 0], P[v, 1], qbuf)
-        if q0 >= q_below:
+        deg = ptr[v + 1] - ptr[v]
+        _gather(P, T, ptr, idx, v, xy, slot)
+        q0 = _local_q(H, xy, slot, deg, P[v, 0], P[v, 1], -np.inf, -np.inf, -np.inf, qbuf)[:2]
+        if q0[0] >= q_below:
             seen[1, v] = clock[0]
             continue
-        x, y, sv, ok = _pattern_search(P, H, T, sl, ptr, idx, v, False, skip, dirs, qbuf, qbest)
+        x, y, sv, ok = _pattern_search(
+            P, H, sl, v, False, skip, dirs, xy, slot, deg, q0, qbuf, qbest
+        )
         if ok:
             P[v, 0], P[v, 1] = x, y
             sl[1][v] = sv
