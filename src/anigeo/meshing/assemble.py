@@ -88,12 +88,24 @@ def assemble(P: np.ndarray, vor, loops, sampler):
     H = np.stack([h00, h01, h11], axis=1)
     T2, flips = metric_cdt(P, loops, H, lambda q: _in_loops(q, P, loops))
     check_triangulation(P, T2, loops)
-    raw = set(map(tuple, np.sort(T, axis=1).tolist())) if len(T) else set()
-    kept = sum(tuple(t) in raw for t in np.sort(T2, axis=1).tolist())
+    kept = int(np.isin(_triple_keys(T2, len(P)), _triple_keys(T, len(P))).sum())
     info["repair"] = "metric_cdt"
     info["repaired_triangles"] = int(len(T2) - kept)
     info.update(flips)
     return P, T2, loops, info
+
+
+def _triple_keys(T: np.ndarray, n: int) -> np.ndarray:
+    """One key per triangle of ``T`` (M, 3) on ``n`` points, equal exactly for the same vertex set.
+
+    The sorted triple in base ``n`` (one int64 while ``n³`` fits), else its
+    row's bytes: a set test by :func:`numpy.isin` instead of Python tuples
+    (about 0.25 s per 30,000 triangles).
+    """
+    S = np.sort(np.asarray(T, dtype=np.int64).reshape(-1, 3), axis=1)
+    if n < 2_000_000:
+        return (S[:, 0] * n + S[:, 1]) * n + S[:, 2]
+    return np.ascontiguousarray(S).view(np.dtype((np.void, 24))).ravel()
 
 
 def _span(P: np.ndarray) -> float:
