@@ -484,6 +484,8 @@ def smooth_pass(P, H, T, fixed, sl, ptr, idx, q_floor, unit, st, skip):
     vver, seen, clock = st[1], st[3], st[4]
     qbuf = np.empty(_max_degree(ptr))
     xy, slot = _star_buffers(qbuf.shape[0])
+    ew = np.empty(2 * qbuf.shape[0], dtype=np.int64)
+    el = np.empty(2 * qbuf.shape[0])
     for v in range(P.shape[0]):
         if fixed[v] or ptr[v + 1] == ptr[v]:
             continue
@@ -492,31 +494,33 @@ def smooth_pass(P, H, T, fixed, sl, ptr, idx, q_floor, unit, st, skip):
         px, py = P[v, 0], P[v, 1]
         deg = ptr[v + 1] - ptr[v]
         _gather(P, T, ptr, idx, v, xy, slot)
+        # The star's edges in star order, two per triangle: each inner edge
+        # comes twice, its length (the same numbers) is computed once.
+        cnt = 0
+        for r in range(deg):
+            for k in range(3):
+                if k == slot[r]:
+                    continue
+                w = T[idx[ptr[v] + r], k]
+                ew[cnt] = w
+                e = 0
+                while e < cnt and ew[e] != w:
+                    e += 1
+                el[cnt] = el[e] if e < cnt else _edge_len(H, px, py, P[w, 0], P[w, 1])
+                cnt += 1
         target = 1.0
         if not unit:
             tot = 0.0
-            cnt = 0
-            for r in range(ptr[v], ptr[v + 1]):
-                t = idx[r]
-                for k in range(3):
-                    w = T[t, k]
-                    if w != v:
-                        tot += _edge_len(H, px, py, P[w, 0], P[w, 1])
-                        cnt += 1
+            for e in range(cnt):
+                tot += el[e]
             target = tot / cnt
         tx = 0.0
         ty = 0.0
-        cnt = 0
-        for r in range(ptr[v], ptr[v + 1]):
-            t = idx[r]
-            for k in range(3):
-                w = T[t, k]
-                if w == v:
-                    continue
-                ll = _edge_len(H, px, py, P[w, 0], P[w, 1]) / target
-                tx += P[w, 0] + (px - P[w, 0]) / ll
-                ty += P[w, 1] + (py - P[w, 1]) / ll
-                cnt += 1
+        for e in range(cnt):
+            w = ew[e]
+            ll = el[e] / target
+            tx += P[w, 0] + (px - P[w, 0]) / ll
+            ty += P[w, 1] + (py - P[w, 1]) / ll
         tx /= cnt
         ty /= cnt
         qmin0, qmean0, _ = _local_q(H, xy, slot, deg, px, py, -np.inf, -np.inf, -np.inf, qbuf)
