@@ -708,10 +708,11 @@ def maxmin_pass(P, H, T, fixed, sl, ptr, idx, q_below, st, skip):
 
 
 @njit(cache=True)
-def _mean_q(P, H, T):
+def _mean_q(P, H, T, st, skip):
+    """Mean Q of the triangles, each read from ``st`` where it is kept (:func:`_tri_q_kept`)."""
     s = 0.0
     for t in range(T.shape[0]):
-        s += _tri_q(P, H, T, t)
+        s += _tri_q_kept(P, H, T, t, st, skip)
     return s / max(T.shape[0], 1)
 
 
@@ -734,7 +735,7 @@ def optimise(P, H, T, fixed, sl, iterations, q_floor, unit, q_below, tol, skip=T
     flips = 0
     moves = 0
     st = stamps(T.shape[0], n)
-    q_prev = _mean_q(P, H, T) if tol > 0.0 else 0.0
+    q_prev = _mean_q(P, H, T, st, skip) if tol > 0.0 else 0.0
     # flip_pass keeps Nb up to date, and only flips change T: with skip it is
     # built once (the plain passes rebuild it, and the tests compare the two)
     Nb = neighbours(T, n)
@@ -751,7 +752,7 @@ def optimise(P, H, T, fixed, sl, iterations, q_floor, unit, q_below, tol, skip=T
         moves += maxmin_pass(P, H, T, fixed, sl, ptr, idx, q_below, st, skip)
         moves += maxmean_pass(P, H, T, fixed, sl, ptr, idx, st, skip)
         if tol > 0.0:
-            q = _mean_q(P, H, T)
+            q = _mean_q(P, H, T, st, skip)
             if q - q_prev < tol and 2 * (_it + 1) >= iterations:
                 break
             q_prev = q
