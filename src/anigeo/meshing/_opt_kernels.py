@@ -197,7 +197,7 @@ def flip_pass(P, H, T, Nb, max_sweeps, st, skip):
     """
     m = T.shape[0]
     flips = 0
-    tver, vver, fail, clock = st[0], st[1], st[2], st[4]
+    tver, vver, fail, clock, tq, tqs = st[0], st[1], st[2], st[4], st[5], st[6]
     for _sweep in range(max_sweeps):
         changed = 0
         for t in range(m):
@@ -240,6 +240,9 @@ def flip_pass(P, H, T, Nb, max_sweeps, st, skip):
                 clock[0] += 1
                 tver[t] = clock[0]
                 tver[s] = clock[0]
+                # q1, q2 are t' and s' with their corners in T's new order
+                tq[t], tqs[t] = q1, clock[0]
+                tq[s], tqs[s] = q2, clock[0]
                 vver[w] = clock[0]
                 vver[u] = clock[0]
                 vver[v] = clock[0]
@@ -288,6 +291,37 @@ def _gather(P, T, ptr, idx, v, xy, slot):
                 slot[r] = k
             xy[r, 2 * k] = P[w, 0]
             xy[r, 2 * k + 1] = P[w, 1]
+
+
+@njit(cache=True)
+def _star_now(P, H, ptr, idx, v, xy, slot, deg, st, skip):
+    """``(min Q, mean Q)`` of the star of ``v`` where ``v`` is (:func:`_gather` copied it out).
+
+    With ``skip``, each triangle's Q is read from ``st`` where it is kept and
+    kept there otherwise (:func:`_tri_q_kept`): the same numbers, as the
+    same corners in the same order, without the metric reads; the mean is
+    summed in star order.
+    """
+    tver, clock, tq, tqs = st[0], st[4], st[5], st[6]
+    qmin = 1e300
+    qsum = 0.0
+    px, py = P[v, 0], P[v, 1]
+    for r in range(deg):
+        t = idx[ptr[v] + r]
+        if skip and tqs[t] >= tver[t]:
+            q = tq[t]
+        else:
+            k = slot[r]
+            ax, ay = (px, py) if k == 0 else (xy[r, 0], xy[r, 1])
+            bx, by = (px, py) if k == 1 else (xy[r, 2], xy[r, 3])
+            cx, cy = (px, py) if k == 2 else (xy[r, 4], xy[r, 5])
+            q = _quality(H, ax, ay, bx, by, cx, cy)
+            if skip:
+                tq[t] = q
+                tqs[t] = clock[0]
+        qmin = min(qmin, q)
+        qsum += q
+    return qmin, qsum / max(deg, 1)
 
 
 @njit(cache=True)
@@ -523,7 +557,7 @@ def smooth_pass(P, H, T, fixed, sl, ptr, idx, q_floor, unit, st, skip):
             ty += P[w, 1] + (py - P[w, 1]) / ll
         tx /= cnt
         ty /= cnt
-        qmin0, qmean0, _ = _local_q(H, xy, slot, deg, px, py, -np.inf, -np.inf, -np.inf, qbuf)
+        qmin0, qmean0 = _star_now(P, H, ptr, idx, v, xy, slot, deg, st, skip)
         boundary = sl[0][v] >= 0
         # a Q this low (or not positive) fails both acceptance tests below
         lt = min(qmin0, max(q_floor, 0.8 * qmin0)) if skip else -np.inf
@@ -657,7 +691,7 @@ def maxmean_pass(P, H, T, fixed, sl, ptr, idx, st, skip):
             continue
         deg = ptr[v + 1] - ptr[v]
         _gather(P, T, ptr, idx, v, xy, slot)
-        q0 = _local_q(H, xy, slot, deg, P[v, 0], P[v, 1], -np.inf, -np.inf, -np.inf, qbuf)[:2]
+        q0 = _star_now(P, H, ptr, idx, v, xy, slot, deg, st, skip)
         x, y, sv, ok = _pattern_search(
             P, H, sl, v, True, skip, dirs, xy, slot, deg, q0, qbuf, qbest
         )
@@ -690,7 +724,7 @@ def maxmin_pass(P, H, T, fixed, sl, ptr, idx, q_below, st, skip):
             continue
         deg = ptr[v + 1] - ptr[v]
         _gather(P, T, ptr, idx, v, xy, slot)
-        q0 = _local_q(H, xy, slot, deg, P[v, 0], P[v, 1], -np.inf, -np.inf, -np.inf, qbuf)[:2]
+        q0 = _star_now(P, H, ptr, idx, v, xy, slot, deg, st, skip)
         if q0[0] >= q_below:
             seen[1, v] = clock[0]
             continue
