@@ -157,14 +157,15 @@ def grid_factors(
     resolves the unit cells as well: where a field is fine across one axis
     and coarse along the other (a boundary layer along a straight wall) the
     square grid keeps the pixels the fine direction needs in both. The long
-    factor ``m`` (the short one is ``k``) is the largest for which no more
-    pixels than on the square grid, or than :data:`EDGE_QUANTILE` of them,
-    have a unit cell's shortest edge under :data:`PX_PER_EDGE` grid pixels,
-    and no more have its area under :data:`FINE_AREA` grid pixels (the two
-    measures behind ``k`` and :func:`fine_factor`, in the stretched grid's
-    pixels). Both only grow with ``m``, so it is found by doubling, then
-    bisection. Where :func:`fine_factor` asks for a finer grid the caller
-    takes that instead. ``k``: :func:`grid_factor`'s, when the caller has it.
+    factor ``m`` (the short one is ``k``) is the largest for which at most
+    :data:`EDGE_QUANTILE` of the domain's pixels have a unit cell resolved
+    worse than on the square grid: a shortest edge under :data:`PX_PER_EDGE`
+    grid pixels and under its length on the square grid, or an area under
+    :data:`FINE_AREA` grid pixels and under its area there (the two measures
+    behind ``k`` and :func:`fine_factor`, in the stretched grid's pixels).
+    That share only grows with ``m``, so ``m`` is found by bisection. Where
+    :func:`fine_factor` asks for a finer grid the caller takes that instead.
+    ``k``: :func:`grid_factor`'s, when the caller has it.
 
     Examples
     --------
@@ -194,17 +195,12 @@ def grid_factors(
 
     best = (k, k)
     for axis in (0, 1):
-        lo = AXIS_GAIN * k
+        lo, hi = AXIS_GAIN * k, AXIS_MAX * k + 1  # lo is tested first; hi is past the range
         if not fits(axis, lo):
             continue
-        hi = lo
-        while hi < AXIS_MAX * k and fits(axis, min(2 * hi, AXIS_MAX * k)):
-            hi = lo = min(2 * hi, AXIS_MAX * k)
-        if hi < AXIS_MAX * k:
-            hi = min(2 * hi, AXIS_MAX * k)  # the first that does not fit
-            while hi - lo > 1:
-                mid = (lo + hi) // 2
-                lo, hi = (mid, hi) if fits(axis, mid) else (lo, mid)
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            lo, hi = (mid, hi) if fits(axis, mid) else (lo, mid)
         if lo > max(best):
             best = (k, lo) if axis else (lo, k)
     return best
@@ -242,9 +238,7 @@ def coarse_problem(domain: Domain, metric: Metric, k) -> tuple[Domain, Metric]:
     n0, n1 = domain.shape
     ii = np.minimum(np.arange(-(-(n0 - 1) // k0) + 1) * k0, n0 - 1)
     jj = np.minimum(np.arange(-(-(n1 - 1) // k1) + 1) * k1, n1 - 1)
-    if k0 == k1:
-        return _resampled(domain, metric, ii, jj, 1, k0)
-    return _resampled(domain, metric, ii, jj, 1, (k0, k1))
+    return _resampled(domain, metric, ii, jj, 1, k0 if k0 == k1 else (k0, k1))
 
 
 def _resampled(domain: Domain, metric: Metric, ii, jj, num: int, den):
@@ -261,21 +255,19 @@ def _resampled(domain: Domain, metric: Metric, ii, jj, num: int, den):
     sub = np.ix_(ii, jj)
     # the gathered components are contiguous already: no (n0, n1, 3) stack to copy apart
     h00, h01, h11 = metric.h00[sub], metric.h01[sub], metric.h11[sub]
-    if np.ndim(den):
-        d = min(den)
+    stretched = np.ndim(den) > 0
+    d = min(den) if stretched else den
+    if stretched:
         a0, a1 = den[0] / d, den[1] / d
         h00 *= a0 * a0
         h01 *= a0 * a1
         h11 *= a1 * a1
-        scale = num / np.array(den, dtype=np.float64)
-    else:
-        d = den
-        scale = num / den
+        per_axis = num / np.array(den, dtype=np.float64)
     rmetric = Metric._from_components(h00, h01, h11, "metric")
     mask = np.zeros((len(ii), len(jj)), dtype=bool)
     curves = []
     for c in domain.curves:
-        pts = np.ascontiguousarray(c.points * scale if np.ndim(den) else c.points * num / den)
+        pts = np.ascontiguousarray(c.points * per_axis if stretched else c.points * num / den)
         toggle_polygon(pts, mask)
         curves.append(BoundaryCurve(pts, c.corners.copy(), c.is_hole, c.component, c.raster))
     _mark_boundary_pixels(mask, curves)
