@@ -156,23 +156,26 @@ def all_seed_pixels(pts, first_label, radius, tol, n0, n1, inside, h00, h01, h11
     val = np.empty(cap)
     lab = np.empty(cap, dtype=np.int32)
     radii = np.empty(m)
+    side = 2 * (int(np.ceil(radius)) + 1) + 1
+    bpix = np.empty(side * side, dtype=np.int64)  # one seed's entries, reused
+    bval = np.empty(side * side)
     cnt = 0
     for k in range(m):
-        p, v, rb = seed_pixels(
-            pts[k, 0], pts[k, 1], radius, tol, n0, n1, inside, h00, h01, h11, spacing
+        nb, r2 = _ball_entries(
+            pts[k, 0], pts[k, 1], radius, tol, n0, n1, inside, h00, h01, h11, spacing, bpix, bval
         )
-        if cnt + p.shape[0] > cap:
-            cap = 2 * (cnt + p.shape[0])
+        if cnt + nb > cap:
+            cap = 2 * (cnt + nb)
             pix2, val2, lab2 = np.empty(cap, dtype=np.int64), np.empty(cap), np.empty(cap, np.int32)
             pix2[:cnt] = pix[:cnt]
             val2[:cnt] = val[:cnt]
             lab2[:cnt] = lab[:cnt]
             pix, val, lab = pix2, val2, lab2
-        pix[cnt : cnt + p.shape[0]] = p
-        val[cnt : cnt + p.shape[0]] = v
-        lab[cnt : cnt + p.shape[0]] = first_label + k
-        cnt += p.shape[0]
-        radii[k] = rb
+        pix[cnt : cnt + nb] = bpix[:nb]
+        val[cnt : cnt + nb] = bval[:nb]
+        lab[cnt : cnt + nb] = first_label + k
+        cnt += nb
+        radii[k] = np.sqrt(r2)
     return pix[:cnt].copy(), val[:cnt].copy(), lab[:cnt].copy(), radii
 
 

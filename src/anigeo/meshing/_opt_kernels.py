@@ -300,7 +300,9 @@ def _star_now(P, H, ptr, idx, v, xy, slot, deg, st, skip):
     With ``skip``, each triangle's Q is read from ``st`` where it is kept and
     kept there otherwise (:func:`_tri_q_kept`): the same numbers, as the
     same corners in the same order, without the metric reads; the mean is
-    summed in star order.
+    summed in star order. It reads the copied star rather than calling
+    :func:`_tri_q_kept` on ``T`` and ``P``: that was 1.25× the optimiser's
+    time on case b at s = 8 (three alternating in-process pairs).
     """
     tver, clock, tq, tqs = st[0], st[4], st[5], st[6]
     qmin = 1e300
